@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+project(mechsearch VERSION 0.1.0 LANGUAGES C CXX)
+
+# release by default: researchers run thousands of heaps
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MECHSEARCH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(MECHSEARCH_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ON)
+option(MECHSEARCH_WERROR "Treat warnings as errors" OFF)
+
+# warnings on for our own targets only
+add_library(mechsearch_warnings INTERFACE)
+target_compile_options(mechsearch_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused
+                       -Woverloaded-virtual -Wdouble-promotion)
+if(MECHSEARCH_WERROR)
+  target_compile_options(mechsearch_warnings INTERFACE -Werror)
+endif()
+
+# packaged dependencies (Debian 12)
+find_package(mujoco 2.2 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(assimp REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(CGAL 5.5 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS EGL OpenGL)
+
+add_subdirectory(models)
+add_subdirectory(sim)
+add_subdirectory(perception)
+add_subdirectory(policies)
+add_subdirectory(tools)
+
+if(MECHSEARCH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,20 @@
+// Small file helpers shared by every module: atomic writes and whole-file reads.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace mechsearch {
+
+// writes to PATH.tmp.PID then renames over PATH, so readers never see a torn file.
+// throws std::runtime_error naming the file and the reason (e.g. disk full).
+void WriteFileAtomic(const std::filesystem::path& path, std::string_view bytes);
+
+// reads a whole file; throws std::runtime_error naming the file when it cannot.
+std::string ReadFile(const std::filesystem::path& path);
+
+// 64-bit FNV-1a hash, as 16 hex digits: content keys for caches.
+std::string ContentHash(std::string_view bytes);
+
+}  // namespace mechsearch

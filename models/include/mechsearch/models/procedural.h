@@ -1,0 +1,32 @@
+// The built-in object set: procedurally generated household-sized objects.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mechsearch/models/object_model.h"
+
+namespace mechsearch {
+
+// the shape families of the built-in set; the last six are non-convex.
+const std::vector<std::string>& ProceduralFamilies();
+
+// generates object `index` of the set with `seed`: a pure function of (seed, index).
+// The family cycles through ProceduralFamilies() so every family is represented.
+ObjectModel GenerateObject(uint64_t seed, int index);
+
+// generates `count` objects into DIR (index + object files), using `workers` threads.
+// progress(done, total) is called from the calling thread. Output is identical for any
+// number of workers.
+void GenerateObjectSet(const std::filesystem::path& dir, int count, uint64_t seed, int workers,
+                       const std::function<void(int, int)>& progress = {});
+
+// the default object set: 1600 objects from seed 0, generated once into the user cache
+// ($MECHSEARCH_CACHE, else $XDG_CACHE_HOME/mechsearch, else ~/.cache/mechsearch) and
+// reused. Returns its folder.
+std::filesystem::path BuiltinObjectSetDir(int workers = 0);
+
+}  // namespace mechsearch

@@ -1,0 +1,170 @@
+#include "mechsearch/models/object_set.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/models/io.h"
+
+namespace mechsearch {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kFormatVersion = 1;
+
+// flat arrays keep msgpack files compact
+json FlattenPoints(const std::vector<Eigen::Vector3d>& pts) {
+  std::vector<float> flat;
+  flat.reserve(pts.size() * 3);
+  for (const Eigen::Vector3d& p : pts) {
+    flat.push_back(static_cast<float>(p.x()));
+    flat.push_back(static_cast<float>(p.y()));
+    flat.push_back(static_cast<float>(p.z()));
+  }
+  return flat;
+}
+
+std::vector<Eigen::Vector3d> UnflattenPoints(const json& j) {
+  std::vector<float> flat = j.get<std::vector<float>>();
+  if (flat.size() % 3 != 0) throw std::runtime_error("point array length not a multiple of 3");
+  std::vector<Eigen::Vector3d> pts(flat.size() / 3);
+  for (size_t i = 0; i < pts.size(); ++i) pts[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
+  return pts;
+}
+
+json ToJson(const ObjectModel& o) {
+  std::vector<int> faces;
+  faces.reserve(o.visual.faces.size() * 3);
+  for (const Eigen::Vector3i& f : o.visual.faces) faces.insert(faces.end(), {f[0], f[1], f[2]});
+  json hulls = json::array();
+  for (const auto& h : o.hulls) hulls.push_back(FlattenPoints(h));
+  std::vector<double> inertia(o.inertia.data(), o.inertia.data() + 9);
+  return {{"format", kFormatVersion},
+          {"name", o.name},
+          {"family", o.family},
+          {"source", o.source},
+          {"visual_vertices", FlattenPoints(o.visual.vertices)},
+          {"visual_faces", faces},
+          {"hulls", hulls},
+          {"density", o.density},
+          {"mass", o.mass},
+          {"inertia", inertia},
+          {"rgba", {o.rgba[0], o.rgba[1], o.rgba[2], o.rgba[3]}},
+          {"mesh_volume", o.mesh_volume},
+          {"hull_volume", o.hull_volume}};
+}
+
+ObjectModel FromJson(const json& j) {
+  if (j.at("format").get<int>() != kFormatVersion) throw std::runtime_error("unknown format version");
+  ObjectModel o;
+  o.name = j.at("name").get<std::string>();
+  o.family = j.at("family").get<std::string>();
+  o.source = j.at("source").get<std::string>();
+  o.visual.vertices = UnflattenPoints(j.at("visual_vertices"));
+  std::vector<int> faces = j.at("visual_faces").get<std::vector<int>>();
+  if (faces.size() % 3 != 0) throw std::runtime_error("face array length not a multiple of 3");
+  const int nv = static_cast<int>(o.visual.vertices.size());
+  for (size_t i = 0; i < faces.size(); i += 3) {
+    Eigen::Vector3i f(faces[i], faces[i + 1], faces[i + 2]);
+    if (f.minCoeff() < 0 || f.maxCoeff() >= nv) throw std::runtime_error("face index out of range");
+    o.visual.faces.push_back(f);
+  }
+  for (const json& h : j.at("hulls")) o.hulls.push_back(UnflattenPoints(h));
+  o.density = j.at("density").get<double>();
+  o.mass = j.at("mass").get<double>();
+  std::vector<double> inertia = j.at("inertia").get<std::vector<double>>();
+  if (inertia.size() != 9) throw std::runtime_error("inertia must have 9 entries");
+  o.inertia = Eigen::Map<const Eigen::Matrix3d>(inertia.data());
+  std::vector<float> rgba = j.at("rgba").get<std::vector<float>>();
+  if (rgba.size() != 4) throw std::runtime_error("rgba must have 4 entries");
+  o.rgba = {rgba[0], rgba[1], rgba[2], rgba[3]};
+  o.mesh_volume = j.at("mesh_volume").get<double>();
+  o.hull_volume = j.at("hull_volume").get<double>();
+  if (o.hulls.empty()) throw std::runtime_error("object has no collision hulls");
+  if (!(o.mass > 0.0)) throw std::runtime_error("object mass must be positive");
+  return o;
+}
+
+}  // namespace
+
+void SaveObject(const std::filesystem::path& dir, const ObjectModel& object) {
+  std::filesystem::create_directories(dir / "objects");
+  std::vector<std::uint8_t> bytes = json::to_msgpack(ToJson(object));
+  WriteFileAtomic(dir / "objects" / (object.name + ".msgpack"),
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+ObjectModel LoadObjectFile(const std::filesystem::path& file) {
+  std::string bytes = ReadFile(file);
+  try {
+    return FromJson(json::from_msgpack(bytes));
+  } catch (const std::exception& e) {
+    throw std::runtime_error(file.string() + ": not a valid object file: " + e.what());
+  }
+}
+
+ObjectSummary Summarize(const ObjectModel& o) {
+  ObjectSummary s;
+  s.name = o.name;
+  s.family = o.family;
+  s.source = o.source;
+  s.mass = o.mass;
+  s.longest_side = o.LongestSide();
+  s.hull_count = static_cast<int>(o.hulls.size());
+  s.hull_volume_ratio = o.mesh_volume > 0.0 ? o.hull_volume / o.mesh_volume : 0.0;
+  return s;
+}
+
+void WriteIndex(const std::filesystem::path& dir, std::vector<ObjectSummary> summaries) {
+  std::sort(summaries.begin(), summaries.end(),
+            [](const ObjectSummary& a, const ObjectSummary& b) { return a.name < b.name; });
+  json list = json::array();
+  for (const ObjectSummary& s : summaries) {
+    list.push_back({{"name", s.name},
+                    {"family", s.family},
+                    {"source", s.source},
+                    {"mass", s.mass},
+                    {"longest_side", s.longest_side},
+                    {"hull_count", s.hull_count},
+                    {"hull_volume_ratio", s.hull_volume_ratio}});
+  }
+  std::filesystem::create_directories(dir);
+  WriteFileAtomic(dir / "objects.json",
+                  json({{"format", kFormatVersion}, {"objects", list}}).dump(1) + "\n");
+}
+
+ObjectSet ObjectSet::Open(const std::filesystem::path& dir) {
+  std::filesystem::path index = dir / "objects.json";
+  if (!std::filesystem::exists(index)) {
+    throw std::runtime_error(dir.string() + ": not an object set (no objects.json)");
+  }
+  ObjectSet set;
+  set.dir_ = dir;
+  try {
+    json j = json::parse(ReadFile(index));
+    for (const json& o : j.at("objects")) {
+      ObjectSummary s;
+      s.name = o.at("name").get<std::string>();
+      s.family = o.at("family").get<std::string>();
+      s.source = o.value("source", "");
+      s.mass = o.at("mass").get<double>();
+      s.longest_side = o.at("longest_side").get<double>();
+      s.hull_count = o.at("hull_count").get<int>();
+      s.hull_volume_ratio = o.at("hull_volume_ratio").get<double>();
+      set.summaries_.push_back(std::move(s));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(index.string() + ": malformed index: " + e.what());
+  }
+  if (set.summaries_.empty()) throw std::runtime_error(dir.string() + ": object set is empty");
+  return set;
+}
+
+ObjectModel ObjectSet::Load(size_t index) const {
+  if (index >= summaries_.size()) throw std::out_of_range("object index out of range");
+  return LoadObjectFile(dir_ / "objects" / (summaries_[index].name + ".msgpack"));
+}
+
+}  // namespace mechsearch

@@ -1,0 +1,117 @@
+// Heap generation (seed, appendix IX-C): sample, drop one by one, settle, pick the target.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "mechsearch/models/object_set.h"
+#include "mechsearch/sim/renderer.h"
+#include "mechsearch/sim/scene.h"
+#include "mechsearch/sim/world.h"
+
+namespace mechsearch {
+
+// parameters of the drop protocol; defaults follow the authors' public heap generator.
+struct HeapConfig {
+  int num_objects = 15;
+  BinSpec bin;
+  Camera camera = OverheadCamera();
+  PhysicsOptions physics;
+  double drop_height = 0.2;      // m above the bin floor (raised to clear the heap)
+  double center_range = 0.1;     // heap centre uniform within +-range of the bin centre, m
+  double offset_range = 0.025;   // per-object planar offset within +-range, m
+  double rest_linear = 0.005;    // m/s: at rest below this
+  double rest_angular = 0.1;     // rad/s
+  double min_drop_time = 0.1;    // s simulated after a drop before the next may follow
+  double max_drop_time = 0.15;   // s simulated at most between two drops
+  double quiet_factor = 10.0;    // the next drop waits until speeds < factor x rest thresholds
+  double max_settle_time = 3.0;  // s simulated for the final settle
+  double max_speed = 10.0;       // m/s: faster is a blow-up
+  double max_penetration = 0.01; // m: deeper resting contact is a blow-up
+  int max_attempts = 4;          // a blown-up heap is retried with a derived seed
+};
+
+// one sampled object and where it ended up.
+struct HeapObject {
+  int set_index = -1;
+  std::string name;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  bool in_bin = true;          // false: it left the workspace and was removed
+  int modal_pixels = 0;
+  int amodal_pixels = 0;
+  double visible_fraction = 0;  // modal / amodal pixels
+};
+
+// wall-clock cost of each phase, seconds
+struct HeapTimings {
+  double load = 0, build = 0, compile = 0, settle = 0, render = 0;
+  int steps = 0;
+  double Total() const { return load + build + compile + settle + render; }
+};
+
+// a settled heap: a pure function of (object set, seed, config). Copyable, movable.
+struct Heap {
+  uint64_t seed = 0;
+  int attempt = 0;  // 0 unless a blow-up forced a retry with a derived seed
+  std::vector<HeapObject> objects;
+  int target = -1;                 // index into objects
+  std::vector<std::string> notes;  // removed objects, retried blow-ups, warnings
+  HeapTimings timings;
+};
+
+// a heap with its live simulation, ready to render or act on. Move-only.
+struct HeapScene {
+  Heap heap;
+  SceneSpec spec;
+  std::vector<ObjectModel> models;  // the sampled objects (spec points into these)
+  std::optional<World> world;
+};
+
+// generates heaps from one object set; keeps loaded objects in memory. Not thread-safe:
+// use one generator (and one Renderer) per worker thread.
+class HeapGenerator {
+ public:
+  HeapGenerator(const ObjectSet& objects, HeapConfig config);
+
+  // samples, drops and settles a heap, and picks the target with `renderer`.
+  // Throws std::runtime_error when every attempt blew up.
+  HeapScene Generate(uint64_t seed, Renderer& renderer);
+
+  const HeapConfig& config() const { return config_; }
+
+ private:
+  const ObjectModel& Model(int index);
+  enum class Outcome { kOk, kBlowUp, kBufferFull };
+  // one attempt with contact buffers scaled by buffer_scale; a blow-up adds a note
+  Outcome TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out);
+
+  const ObjectSet& objects_;
+  HeapConfig config_;
+  std::map<int, ObjectModel> cache_;
+};
+
+// generates one heap per seed on `workers` threads, each with its own generator, MuJoCo
+// data and GL context. The result is in seed order and identical for any worker count.
+// A heap that fails every attempt is returned with target -1 and the reason in its notes.
+// progress(done, total) is called from the calling thread.
+std::vector<Heap> GenerateHeaps(const ObjectSet& objects, const HeapConfig& config,
+                                const std::vector<uint64_t>& seeds, int workers,
+                                const std::function<void(int, int)>& progress = {});
+
+// the state vector address of object k in a compiled heap
+int ObjectQposAddress(const mjModel* m, int k);
+int ObjectDofAddress(const mjModel* m, int k);
+
+// fills modal/amodal counts and visible fractions, and chooses the target: the object
+// with the smallest modal/amodal area ratio (the least visible), ties to the lower index.
+void ChooseTarget(Heap& heap, const cv::Mat& modal, const std::vector<cv::Mat>& amodal);
+
+}  // namespace mechsearch

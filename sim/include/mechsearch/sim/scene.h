@@ -1,0 +1,65 @@
+// A scene description: the bin, the objects and their poses, camera, lights, physics.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "mechsearch/models/object_model.h"
+#include "mechsearch/sim/camera.h"
+
+namespace mechsearch {
+
+// an open-top box: outside dimensions, wall thickness; the floor's top face is at z = 0.
+struct BinSpec {
+  double length = 0.68;  // along world x, m
+  double width = 0.47;   // along world y, m
+  double height = 0.155;
+  double wall = 0.01;
+  Eigen::Vector4f rgba = Eigen::Vector4f(0.25f, 0.25f, 0.28f, 1.0f);
+
+  // half extents of the free inner volume
+  double InnerHalfX() const { return length / 2 - wall; }
+  double InnerHalfY() const { return width / 2 - wall; }
+};
+
+// physics settings (issue 7 measures the trade-offs behind these defaults).
+struct PhysicsOptions {
+  double timestep = 0.004;  // s
+  int iterations = 20;
+  std::string cone = "pyramidal";
+  double friction = 0.8;
+  int condim = 3;               // 3 sliding; 4 adds torsional, 6 rolling friction
+  int floor_condim = 3;         // the bin floor (6 adds rolling friction; measured slower)
+  double rolling_friction = 0.0001;  // m, with condim 6
+  bool multiccd = true;  // several contact points per convex pair (stable stacking)
+  int nconmax = 0;  // 0: sized from the scene
+  int njmax = 0;    // 0: sized from the scene
+};
+
+// one object of the scene with its world pose.
+struct PlacedObject {
+  const ObjectModel* model = nullptr;  // not owned; must outlive the compiled scene
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+};
+
+// everything MJCF compilation needs. Copyable, movable (object models are borrowed).
+struct SceneSpec {
+  BinSpec bin;
+  Camera camera = OverheadCamera();
+  PhysicsOptions physics;
+  std::vector<PlacedObject> objects;
+  int render_width = 0;  // offscreen buffer size; 0: the camera's
+  int render_height = 0;
+};
+
+// names used in the compiled model, so the simulator can find its parts
+std::string ObjectBodyName(int index);
+
+// compiles a scene to MJCF text (no files referenced: meshes are inline).
+std::string BuildMjcf(const SceneSpec& scene);
+
+}  // namespace mechsearch

@@ -1,0 +1,362 @@
+#include "mechsearch/sim/heap.h"
+
+#include <algorithm>
+#include <atomic>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <stdexcept>
+
+#include <opencv2/core.hpp>
+
+#include "mechsearch/models/random.h"
+
+namespace mechsearch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+// where an object waits before its drop: far from the bin and from each other
+Eigen::Vector3d ParkingSpot(int k) { return {20.0 + 2.0 * k, 20.0, 1.0}; }
+
+// a uniformly random rotation (normalised 4D Gaussian)
+Eigen::Quaterniond RandomRotation(Rng& rng) {
+  Eigen::Quaterniond q(rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal());
+  return q.normalized();
+}
+
+void SetPose(const mjModel* m, mjData* d, int k, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  mjtNum* qpos = d->qpos + ObjectQposAddress(m, k);
+  qpos[0] = p.x(), qpos[1] = p.y(), qpos[2] = p.z();
+  qpos[3] = q.w(), qpos[4] = q.x(), qpos[5] = q.y(), qpos[6] = q.z();
+  mju_zero(d->qvel + ObjectDofAddress(m, k), 6);
+}
+
+bool AtRest(const mjModel* m, const mjData* d, int k, double lin, double ang) {
+  const mjtNum* v = d->qvel + ObjectDofAddress(m, k);
+  return mju_norm3(v) < lin && mju_norm3(v + 3) < ang;
+}
+
+}  // namespace
+
+int ObjectQposAddress(const mjModel* m, int k) {
+  int joint = mj_name2id(m, mjOBJ_JOINT, (ObjectBodyName(k) + "_joint").c_str());
+  if (joint < 0) throw std::out_of_range("no object " + std::to_string(k) + " in the model");
+  return m->jnt_qposadr[joint];
+}
+
+int ObjectDofAddress(const mjModel* m, int k) {
+  int joint = mj_name2id(m, mjOBJ_JOINT, (ObjectBodyName(k) + "_joint").c_str());
+  if (joint < 0) throw std::out_of_range("no object " + std::to_string(k) + " in the model");
+  return m->jnt_dofadr[joint];
+}
+
+void ChooseTarget(Heap& heap, const cv::Mat& modal, const std::vector<cv::Mat>& amodal) {
+  // modal pixel counts per label
+  std::vector<int> modal_count(heap.objects.size() + 1, 0);
+  for (int r = 0; r < modal.rows; ++r) {
+    const uint16_t* row = modal.ptr<uint16_t>(r);
+    for (int c = 0; c < modal.cols; ++c) {
+      if (row[c] > 0 && row[c] <= heap.objects.size()) ++modal_count[row[c]];
+    }
+  }
+  heap.target = -1;
+  double best = 2.0;
+  for (size_t k = 0; k < heap.objects.size(); ++k) {
+    HeapObject& o = heap.objects[k];
+    o.modal_pixels = modal_count[k + 1];
+    o.amodal_pixels = k < amodal.size() ? cv::countNonZero(amodal[k]) : 0;
+    o.visible_fraction = o.amodal_pixels > 0 ? static_cast<double>(o.modal_pixels) / o.amodal_pixels : 0.0;
+    if (!o.in_bin || o.amodal_pixels == 0) continue;
+    if (o.visible_fraction < best) {
+      best = o.visible_fraction;
+      heap.target = static_cast<int>(k);
+    }
+  }
+}
+
+HeapGenerator::HeapGenerator(const ObjectSet& objects, HeapConfig config)
+    : objects_(objects), config_(std::move(config)) {
+  if (config_.num_objects <= 0 || static_cast<size_t>(config_.num_objects) > objects_.size()) {
+    throw std::invalid_argument("num-objects must be between 1 and the set size (" +
+                                std::to_string(objects_.size()) + ")");
+  }
+}
+
+const ObjectModel& HeapGenerator::Model(int index) {
+  auto it = cache_.find(index);
+  if (it == cache_.end()) it = cache_.emplace(index, objects_.Load(static_cast<size_t>(index))).first;
+  return it->second;
+}
+
+HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
+  HeapScene out;
+  std::vector<std::string> notes;
+  int buffer_scale = 1;
+  for (int attempt = 0;;) {
+    out = HeapScene();
+    const Outcome outcome = TryGenerate(seed, attempt, buffer_scale, out);
+    if (outcome == Outcome::kOk) break;
+    // a full contact buffer is our sizing, not the heap's fault: grow it and rerun
+    if (outcome == Outcome::kBufferFull && buffer_scale < 16) {
+      buffer_scale *= 2;
+      continue;
+    }
+    notes.insert(notes.end(), out.heap.notes.begin(), out.heap.notes.end());
+    if (++attempt == config_.max_attempts) {
+      throw std::runtime_error("heap seed " + std::to_string(seed) + ": physics blew up in all " +
+                               std::to_string(config_.max_attempts) + " attempts (" + notes.back() + ")");
+    }
+  }
+  out.heap.notes.insert(out.heap.notes.begin(), notes.begin(), notes.end());
+  // render the settled heap: modal ids and amodal masks choose the target
+  auto t0 = Clock::now();
+  World& world = *out.world;
+  Frame frame = renderer.Render(world.model(), world.data(), config_.camera, kRenderModal);
+  std::vector<cv::Mat> amodal = renderer.RenderAmodal(world.model(), world.data(), config_.camera);
+  ChooseTarget(out.heap, frame.modal, amodal);
+  out.heap.timings.render = Seconds(t0, Clock::now());
+  return out;
+}
+
+HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out) {
+  const HeapConfig& cfg = config_;
+  Heap& heap = out.heap;
+  heap.seed = seed;
+  heap.attempt = attempt;
+  Rng rng(attempt == 0 ? seed : DeriveSeed(seed, 1000 + static_cast<uint64_t>(attempt)));
+  auto t0 = Clock::now();
+
+  // sample N distinct objects (partial Fisher-Yates) and their drop poses
+  std::vector<int> order(objects_.size());
+  std::iota(order.begin(), order.end(), 0);
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    size_t j = static_cast<size_t>(k) + rng.Index(order.size() - static_cast<size_t>(k));
+    std::swap(order[static_cast<size_t>(k)], order[j]);
+  }
+  const Eigen::Vector2d centre(rng.Uniform(-cfg.center_range, cfg.center_range),
+                               rng.Uniform(-cfg.center_range, cfg.center_range));
+  std::vector<Eigen::Vector2d> offsets;
+  std::vector<Eigen::Quaterniond> rotations;
+  out.models.reserve(static_cast<size_t>(cfg.num_objects));
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    offsets.emplace_back(centre + Eigen::Vector2d(rng.Uniform(-cfg.offset_range, cfg.offset_range),
+                                                  rng.Uniform(-cfg.offset_range, cfg.offset_range)));
+    rotations.push_back(RandomRotation(rng));
+    out.models.push_back(Model(order[static_cast<size_t>(k)]));
+    HeapObject o;
+    o.set_index = order[static_cast<size_t>(k)];
+    o.name = out.models.back().name;
+    heap.objects.push_back(o);
+  }
+  auto t1 = Clock::now();
+  heap.timings.load = Seconds(t0, t1);
+
+  // one model holds every object; those not yet dropped wait at parking spots
+  out.spec.bin = cfg.bin;
+  out.spec.camera = cfg.camera;
+  out.spec.physics = cfg.physics;
+  // contact buffers sized from the collision parts, grown when a heap overflows them
+  int hulls = 0;
+  for (const ObjectModel& model : out.models) hulls += static_cast<int>(model.hulls.size());
+  if (out.spec.physics.nconmax <= 0) out.spec.physics.nconmax = buffer_scale * (60 + 6 * hulls);
+  if (out.spec.physics.njmax <= 0) {
+    const int rows = out.spec.physics.cone == "elliptic" ? out.spec.physics.condim : 2 * (out.spec.physics.condim - 1);
+    out.spec.physics.njmax = rows * out.spec.physics.nconmax;
+  }
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    out.spec.objects.push_back({&out.models[static_cast<size_t>(k)], ParkingSpot(k), rotations[static_cast<size_t>(k)]});
+  }
+  std::string xml = BuildMjcf(out.spec);
+  auto t2 = Clock::now();
+  heap.timings.build = Seconds(t1, t2);
+  out.world.emplace(World::FromXml(xml));
+  auto t3 = Clock::now();
+  heap.timings.compile = Seconds(t2, t3);
+
+  World& world = *out.world;
+  const mjModel* m = world.model();
+  mjData* d = world.data();
+  const double dt = m->opt.timestep;
+  std::string failure;
+  bool buffer_full = false;
+
+  // one physics step with the parked objects held still; false on a blow-up
+  auto step = [&](int dropped) {
+    mj_step(m, d);
+    ++heap.timings.steps;
+    for (int k = dropped; k < cfg.num_objects; ++k) {
+      SetPose(m, d, k, ParkingSpot(k), rotations[static_cast<size_t>(k)]);
+    }
+    buffer_full = d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0;
+    for (const std::string& w : world.TakeWarnings()) {
+      failure = w;
+      return false;
+    }
+    for (int k = 0; k < dropped; ++k) {
+      const mjtNum* v = d->qvel + ObjectDofAddress(m, k);
+      if (!std::isfinite(mju_norm3(v)) || mju_norm3(v) > cfg.max_speed) {
+        failure = "object " + heap.objects[static_cast<size_t>(k)].name + " reached an exploding speed";
+        return false;
+      }
+    }
+    return true;
+  };
+  auto all_at_rest = [&](int dropped) {
+    for (int k = 0; k < dropped; ++k) {
+      if (!AtRest(m, d, k, cfg.rest_linear, cfg.rest_angular)) return false;
+    }
+    return true;
+  };
+  auto all_quiet = [&](int dropped) {
+    for (int k = 0; k < dropped; ++k) {
+      if (!AtRest(m, d, k, cfg.quiet_factor * cfg.rest_linear, cfg.quiet_factor * cfg.rest_angular)) return false;
+    }
+    return true;
+  };
+  // highest point of the heap so far, to spawn the next object above it
+  auto heap_top = [&](int dropped) {
+    double top = 0.0;
+    for (int k = 0; k < dropped; ++k) {
+      double z = d->qpos[ObjectQposAddress(m, k) + 2] + out.models[static_cast<size_t>(k)].BoundingRadius();
+      top = std::max(top, z);
+    }
+    return top;
+  };
+
+  // drop one by one: each waits until the heap is at rest or its time is up
+  bool ok = true;
+  for (int k = 0; k < cfg.num_objects && ok; ++k) {
+    const double radius = out.models[static_cast<size_t>(k)].BoundingRadius();
+    const double z = std::max(cfg.drop_height, heap_top(k) + radius + 0.01);
+    SetPose(m, d, k, {offsets[static_cast<size_t>(k)].x(), offsets[static_cast<size_t>(k)].y(), z},
+            rotations[static_cast<size_t>(k)]);
+    mj_forward(m, d);
+    const int max_steps = static_cast<int>(std::ceil(cfg.max_drop_time / dt));
+    for (int s = 0; s < max_steps && ok; ++s) {
+      ok = step(k + 1);
+      // the next object drops once the heap is quiet (ten times the rest thresholds)
+      if (ok && s * dt > cfg.min_drop_time && all_quiet(k + 1)) break;
+    }
+  }
+  // final settle of the whole heap
+  const int settle_steps = static_cast<int>(std::ceil(cfg.max_settle_time / dt));
+  bool rested = false;
+  for (int s = 0; s < settle_steps && ok; ++s) {
+    if (all_at_rest(cfg.num_objects)) {
+      rested = true;
+      break;
+    }
+    ok = step(cfg.num_objects);
+  }
+  if (ok && !rested) {
+    // name the fastest object so a user can see what kept moving
+    int worst = 0;
+    double worst_lin = 0, worst_ang = 0;
+    for (int k = 0; k < cfg.num_objects; ++k) {
+      const mjtNum* v = d->qvel + ObjectDofAddress(m, k);
+      if (mju_norm3(v) / cfg.rest_linear + mju_norm3(v + 3) / cfg.rest_angular >
+          worst_lin / cfg.rest_linear + worst_ang / cfg.rest_angular) {
+        worst = k, worst_lin = mju_norm3(v), worst_ang = mju_norm3(v + 3);
+      }
+    }
+    char buf[256];
+    std::snprintf(buf, sizeof(buf), "seed %llu: heap still moving after the %.1f s settle cap (%s at %.4f m/s, %.3f rad/s); kept as is",
+                  static_cast<unsigned long long>(seed), cfg.max_settle_time,
+                  heap.objects[static_cast<size_t>(worst)].name.c_str(), worst_lin, worst_ang);
+    heap.notes.push_back(buf);
+  }
+  // a resting contact deeper than the limit means the solver lost the heap
+  for (int c = 0; c < d->ncon && ok; ++c) {
+    if (d->contact[c].dist < -cfg.max_penetration) {
+      ok = false;
+      failure = "penetration of " + std::to_string(-d->contact[c].dist * 1000) + " mm after settling";
+    }
+  }
+  heap.timings.settle = Seconds(t3, Clock::now());
+  if (!ok && buffer_full) return Outcome::kBufferFull;
+  if (!ok) {
+    heap.notes.push_back("seed " + std::to_string(seed) + " attempt " + std::to_string(attempt) +
+                         ": physics blow-up (" + failure + "); retrying with a derived seed");
+    return Outcome::kBlowUp;
+  }
+
+  // objects outside the bin's inner volume left the workspace: remove them
+  const double hx = cfg.bin.InnerHalfX(), hy = cfg.bin.InnerHalfY();
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    const mjtNum* q = d->qpos + ObjectQposAddress(m, k);
+    HeapObject& o = heap.objects[static_cast<size_t>(k)];
+    o.in_bin = std::abs(q[0]) < hx && std::abs(q[1]) < hy && q[2] > -0.005 && q[2] < cfg.bin.height + 0.15;
+    if (!o.in_bin) {
+      heap.notes.push_back("object " + o.name + " left the workspace and was removed");
+      SetPose(m, d, k, ParkingSpot(k), rotations[static_cast<size_t>(k)]);
+      // parked objects no longer collide
+      for (int g = 0; g < m->ngeom; ++g) {
+        if (m->geom_bodyid[g] == mj_name2id(m, mjOBJ_BODY, ObjectBodyName(k).c_str())) {
+          world.model()->geom_contype[g] = 0;
+          world.model()->geom_conaffinity[g] = 0;
+        }
+      }
+    }
+  }
+  mju_zero(d->qvel, m->nv);
+  mj_forward(m, d);
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    const mjtNum* q = d->qpos + ObjectQposAddress(m, k);
+    HeapObject& o = heap.objects[static_cast<size_t>(k)];
+    o.position = {q[0], q[1], q[2]};
+    o.orientation = Eigen::Quaterniond(q[3], q[4], q[5], q[6]);
+  }
+  return Outcome::kOk;
+}
+
+std::vector<Heap> GenerateHeaps(const ObjectSet& objects, const HeapConfig& config,
+                                const std::vector<uint64_t>& seeds, int workers,
+                                const std::function<void(int, int)>& progress) {
+  std::vector<Heap> heaps(seeds.size());
+  std::atomic<size_t> next{0};
+  std::atomic<int> done{0};
+  std::mutex error_mutex;
+  std::exception_ptr setup_error;
+  std::atomic<bool> failed{false};
+  // each worker owns a generator and a renderer (one GL context per thread)
+  auto work = [&] {
+    try {
+      HeapGenerator generator(objects, config);
+      Renderer renderer;
+      for (size_t i = next++; i < seeds.size(); i = next++) {
+        try {
+          heaps[i] = generator.Generate(seeds[i], renderer).heap;
+        } catch (const std::runtime_error& e) {
+          heaps[i].seed = seeds[i];
+          heaps[i].notes.push_back(e.what());
+        }
+        ++done;
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!setup_error) setup_error = std::current_exception();
+      next = seeds.size();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 0; w < std::max(1, workers); ++w) threads.emplace_back(work);
+  while (done.load() < static_cast<int>(seeds.size()) && !failed) {
+    if (progress) progress(done.load(), static_cast<int>(seeds.size()));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  for (std::thread& t : threads) t.join();
+  if (setup_error) std::rethrow_exception(setup_error);
+  if (progress) progress(static_cast<int>(seeds.size()), static_cast<int>(seeds.size()));
+  return heaps;
+}
+
+}  // namespace mechsearch

@@ -1,0 +1,140 @@
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "mechsearch/sim/scene.h"
+
+namespace mechsearch {
+namespace {
+
+// shortest round-trip decimal for a double, so MJCF text reproduces the numbers exactly
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.9g", v);
+  return buf;
+}
+
+std::string Vec(const Eigen::Vector3d& v) { return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z()); }
+
+std::string Rgba(const Eigen::Vector4f& c) {
+  return Num(c[0]) + " " + Num(c[1]) + " " + Num(c[2]) + " " + Num(c[3]);
+}
+
+std::string Quat(const Eigen::Quaterniond& q) {
+  Eigen::Quaterniond n = q.normalized();
+  return Num(n.w()) + " " + Num(n.x()) + " " + Num(n.y()) + " " + Num(n.z());
+}
+
+void AppendPoints(std::ostringstream& out, const std::vector<Eigen::Vector3d>& pts) {
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (i) out << ' ';
+    out << Num(pts[i].x()) << ' ' << Num(pts[i].y()) << ' ' << Num(pts[i].z());
+  }
+}
+
+}  // namespace
+
+std::string ObjectBodyName(int index) { return "obj_" + std::to_string(index); }
+
+std::string BuildMjcf(const SceneSpec& scene) {
+  const Camera& cam = scene.camera;
+  if (std::abs(cam.fx - cam.fy) > 1e-9) throw std::invalid_argument("camera: MuJoCo renders fx = fy only");
+  // contact and constraint buffers: the caller's, else sized from the collision parts
+  int hulls = 0;
+  for (const PlacedObject& o : scene.objects) hulls += static_cast<int>(o.model->hulls.size());
+  const int nconmax = scene.physics.nconmax > 0 ? scene.physics.nconmax : 60 + 6 * hulls;
+  const int rows = scene.physics.cone == "elliptic" ? scene.physics.condim : 2 * (scene.physics.condim - 1);
+  const int njmax = scene.physics.njmax > 0 ? scene.physics.njmax : rows * nconmax;
+  const int off_w = std::max(scene.render_width, cam.width);
+  const int off_h = std::max(scene.render_height, cam.height);
+
+  std::ostringstream x;
+  x << "<mujoco model=\"mechsearch_heap\">\n";
+  x << "  <compiler angle=\"radian\" boundmass=\"1e-6\" boundinertia=\"1e-12\"/>\n";
+  x << "  <option timestep=\"" << Num(scene.physics.timestep) << "\" iterations=\""
+    << scene.physics.iterations << "\" cone=\"" << scene.physics.cone << "\">\n";
+  x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable") << "\"/>\n  </option>\n";
+  x << "  <size nconmax=\"" << nconmax << "\" njmax=\"" << njmax << "\"/>\n";
+  // explicit clip planes so depth converts exactly: near = znear * extent
+  x << "  <statistic extent=\"1\" center=\"0 0 0.1\"/>\n";
+  x << "  <visual>\n    <global offwidth=\"" << off_w << "\" offheight=\"" << off_h << "\"/>\n";
+  x << "    <quality offsamples=\"0\" shadowsize=\"1024\"/>\n";
+  x << "    <map znear=\"0.05\" zfar=\"4\"/>\n";
+  x << "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.4 0.4 0.4\" specular=\"0.1 0.1 0.1\"/>\n";
+  x << "  </visual>\n";
+  x << "  <default>\n    <geom friction=\"" << Num(scene.physics.friction)
+    << " 0.005 " << Num(scene.physics.rolling_friction) << "\" condim=\"" << scene.physics.condim
+    << "\" solref=\"0.01 1\"/>\n";
+  x << "    <default class=\"hull\"><geom type=\"mesh\" group=\"3\" rgba=\"1 1 1 0\"/></default>\n";
+  x << "    <default class=\"visual\"><geom type=\"mesh\" group=\"0\" contype=\"0\" conaffinity=\"0\"/></default>\n";
+  x << "  </default>\n";
+
+  // meshes: one visual mesh and one hull mesh per part, vertices inline
+  x << "  <asset>\n";
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const ObjectModel& m = *scene.objects[i].model;
+    x << "    <mesh name=\"o" << i << "_v\" vertex=\"";
+    AppendPoints(x, m.visual.vertices);
+    x << "\" face=\"";
+    for (size_t f = 0; f < m.visual.faces.size(); ++f) {
+      if (f) x << ' ';
+      x << m.visual.faces[f][0] << ' ' << m.visual.faces[f][1] << ' ' << m.visual.faces[f][2];
+    }
+    x << "\"/>\n";
+    for (size_t h = 0; h < m.hulls.size(); ++h) {
+      x << "    <mesh name=\"o" << i << "_h" << h << "\" vertex=\"";
+      AppendPoints(x, m.hulls[h]);
+      x << "\"/>\n";
+    }
+  }
+  x << "  </asset>\n";
+
+  x << "  <worldbody>\n";
+  x << "    <light name=\"key\" directional=\"true\" castshadow=\"false\" pos=\"0.3 -0.3 2\" dir=\"-0.15 0.15 -1\" diffuse=\"0.55 0.55 0.55\"/>\n";
+  // the camera: MuJoCo looks along its -z with y up; OpenCV's frame is (x, -y, -z) of it
+  const Eigen::Matrix3d r = cam.world_from_camera.linear();
+  x << "    <camera name=\"overhead\" pos=\"" << Vec(cam.world_from_camera.translation())
+    << "\" xyaxes=\"" << Vec(r.col(0)) << " " << Vec(-r.col(1)) << "\" fovy=\""
+    << Num(cam.FovyDegrees()) << "\"/>\n";
+  // the bin: a floor plane (multi-point contacts) inside four walls
+  const BinSpec& b = scene.bin;
+  const double hx = b.length / 2, hy = b.width / 2, hw = b.wall / 2, hz = b.height / 2;
+  x << "    <body name=\"bin\">\n";
+  x << "      <geom name=\"bin_floor\" type=\"plane\" condim=\"" << scene.physics.floor_condim << "\" size=\"" << Num(hx) << " " << Num(hy)
+    << " 0.05\" rgba=\"" << Rgba(b.rgba) << "\"/>\n";
+  x << "      <geom name=\"bin_floor_under\" type=\"box\" pos=\"0 0 " << Num(-hw) << "\" size=\""
+    << Num(hx) << " " << Num(hy) << " " << Num(hw) << "\" contype=\"0\" conaffinity=\"0\" rgba=\""
+    << Rgba(b.rgba) << "\"/>\n";
+  const char* names[4] = {"bin_wall_xn", "bin_wall_xp", "bin_wall_yn", "bin_wall_yp"};
+  for (int w = 0; w < 4; ++w) {
+    double sx = w < 2 ? hw : hx, sy = w < 2 ? hy : hw;
+    double px = w == 0 ? -hx + hw : w == 1 ? hx - hw : 0.0;
+    double py = w == 2 ? -hy + hw : w == 3 ? hy - hw : 0.0;
+    x << "      <geom name=\"" << names[w] << "\" type=\"box\" pos=\"" << Num(px) << " " << Num(py) << " "
+      << Num(hz) << "\" size=\"" << Num(sx) << " " << Num(sy) << " " << Num(hz) << "\" rgba=\""
+      << Rgba(b.rgba) << "\"/>\n";
+  }
+  x << "    </body>\n";
+
+  // the objects: a free body each with explicit inertia, hull geoms and a visual geom
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const PlacedObject& p = scene.objects[i];
+    const ObjectModel& m = *p.model;
+    const Eigen::Matrix3d& I = m.inertia;
+    x << "    <body name=\"" << ObjectBodyName(static_cast<int>(i)) << "\" pos=\"" << Vec(p.position)
+      << "\" quat=\"" << Quat(p.orientation) << "\">\n";
+    x << "      <freejoint name=\"" << ObjectBodyName(static_cast<int>(i)) << "_joint\"/>\n";
+    x << "      <inertial pos=\"0 0 0\" mass=\"" << Num(m.mass) << "\" fullinertia=\"" << Num(I(0, 0))
+      << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " " << Num(I(0, 2))
+      << " " << Num(I(1, 2)) << "\"/>\n";
+    for (size_t h = 0; h < m.hulls.size(); ++h) {
+      x << "      <geom class=\"hull\" mesh=\"o" << i << "_h" << h << "\"/>\n";
+    }
+    x << "      <geom class=\"visual\" mesh=\"o" << i << "_v\" rgba=\"" << Rgba(m.rgba) << "\"/>\n";
+    x << "    </body>\n";
+  }
+  x << "  </worldbody>\n</mujoco>\n";
+  return x.str();
+}
+
+}  // namespace mechsearch

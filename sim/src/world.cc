@@ -1,0 +1,57 @@
+#include "mechsearch/sim/world.h"
+
+#include <cstring>
+#include <stdexcept>
+
+namespace mechsearch {
+
+ModelPtr CompileMjcf(const std::string& xml) {
+  // hand the text to MuJoCo through a virtual file system: no temporary files
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* name = "scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+    throw std::runtime_error("MuJoCo: cannot allocate the in-memory scene file");
+  }
+  int index = mj_findFileVFS(vfs.get(), name);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  char error[1024] = "";
+  mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (!model) throw std::runtime_error(std::string("MuJoCo: scene does not compile: ") + error);
+  return ModelPtr(model);
+}
+
+World::World(ModelPtr model) : model_(std::move(model)), data_(mj_makeData(model_.get())) {
+  if (!data_) throw std::runtime_error("MuJoCo: cannot allocate mjData");
+  mj_forward(model_.get(), data_.get());
+}
+
+std::vector<std::string> World::TakeWarnings() {
+  static const char* kNames[mjNWARNING] = {
+      "near-singular inertia matrix", "contact buffer full (nconmax too small)",
+      "constraint buffer full (njmax too small)", "visual geom buffer full",
+      "bad number in qpos", "bad number in qvel", "bad number in qacc", "bad number in ctrl"};
+  std::vector<std::string> out;
+  for (int i = 0; i < mjNWARNING; ++i) {
+    mjWarningStat& w = data_->warning[i];
+    if (w.number > 0) {
+      out.push_back(std::string("MuJoCo warning: ") + kNames[i] + " (" + std::to_string(w.number) +
+                    "x, info " + std::to_string(w.lastinfo) + ")");
+      w.number = 0;
+    }
+  }
+  return out;
+}
+
+void World::CopyStateFrom(const World& other) {
+  if (other.model_->nq != model_->nq || other.model_->nv != model_->nv) {
+    throw std::invalid_argument("CopyStateFrom: worlds have different layouts");
+  }
+  data_->time = other.data_->time;
+  mju_copy(data_->qpos, other.data_->qpos, model_->nq);
+  mju_copy(data_->qvel, other.data_->qvel, model_->nv);
+  mj_forward(model_.get(), data_.get());
+}
+
+}  // namespace mechsearch

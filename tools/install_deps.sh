@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package that mechsearch needs to build, test and run.
+# Idempotent: when everything is present it only checks, in about a second.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake pkg-config git
+  # physics: MuJoCo 2.2 (its CMake config also needs the qhull headers)
+  libmujoco-dev libqhull-dev libccd-dev liblodepng-dev libtinyxml2-dev
+  # geometry and meshes
+  libeigen3-dev libassimp-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+  # headless rendering: EGL through glvnd, Mesa's EGL and llvmpipe for CPU-only machines
+  libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
+  # perception and images
+  libopencv-dev
+  # CLI, JSON, tests, benchmarks
+  libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -q
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
