@@ -107,6 +107,8 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
     // a full contact buffer is our sizing, not the heap's fault: grow it and rerun
     if (outcome == Outcome::kBufferFull && buffer_scale < 16) {
       buffer_scale *= 2;
+      notes.push_back("seed " + std::to_string(seed) + ": contact buffer full; rerun with " +
+                      std::to_string(buffer_scale) + "x buffers");
       continue;
     }
     notes.insert(notes.end(), out.heap.notes.begin(), out.heap.notes.end());
@@ -166,7 +168,7 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   // contact buffers sized from the collision parts, grown when a heap overflows them
   int hulls = 0;
   for (const ObjectModel& model : out.models) hulls += static_cast<int>(model.hulls.size());
-  if (out.spec.physics.nconmax <= 0) out.spec.physics.nconmax = buffer_scale * (60 + 6 * hulls);
+  if (out.spec.physics.nconmax <= 0) out.spec.physics.nconmax = buffer_scale * (40 + 4 * hulls);
   if (out.spec.physics.njmax <= 0) {
     const int rows = out.spec.physics.cone == "elliptic" ? out.spec.physics.condim : 2 * (out.spec.physics.condim - 1);
     out.spec.physics.njmax = rows * out.spec.physics.nconmax;

@@ -42,7 +42,7 @@ std::string BuildMjcf(const SceneSpec& scene) {
   // contact and constraint buffers: the caller's, else sized from the collision parts
   int hulls = 0;
   for (const PlacedObject& o : scene.objects) hulls += static_cast<int>(o.model->hulls.size());
-  const int nconmax = scene.physics.nconmax > 0 ? scene.physics.nconmax : 60 + 6 * hulls;
+  const int nconmax = scene.physics.nconmax > 0 ? scene.physics.nconmax : 40 + 4 * hulls;
   const int rows = scene.physics.cone == "elliptic" ? scene.physics.condim : 2 * (scene.physics.condim - 1);
   const int njmax = scene.physics.njmax > 0 ? scene.physics.njmax : rows * nconmax;
   const int off_w = std::max(scene.render_width, cam.width);
@@ -54,7 +54,11 @@ std::string BuildMjcf(const SceneSpec& scene) {
   x << "  <option timestep=\"" << Num(scene.physics.timestep) << "\" iterations=\""
     << scene.physics.iterations << "\" cone=\"" << scene.physics.cone << "\">\n";
   x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable") << "\"/>\n  </option>\n";
-  x << "  <size nconmax=\"" << nconmax << "\" njmax=\"" << njmax << "\"/>\n";
+  // MuJoCo's automatic stack is 5 njmax^2 numbers (hundreds of MB); the Newton solver
+  // needs about nefc x nv plus nv^2, so size it from the degrees of freedom instead
+  const long nv = 6L * static_cast<long>(scene.objects.size()) + 12;
+  const long nstack = 500000L + 4L * (static_cast<long>(njmax) * nv + nv * nv);
+  x << "  <size nconmax=\"" << nconmax << "\" njmax=\"" << njmax << "\" nstack=\"" << nstack << "\"/>\n";
   // explicit clip planes so depth converts exactly: near = znear * extent
   x << "  <statistic extent=\"1\" center=\"0 0 0.1\"/>\n";
   x << "  <visual>\n    <global offwidth=\"" << off_w << "\" offheight=\"" << off_h << "\"/>\n";

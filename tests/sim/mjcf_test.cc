@@ -37,7 +37,8 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
   for (const ObjectModel& o : models) hulls += static_cast<int>(o.hulls.size());
   EXPECT_EQ(colliding, hulls);
   // buffers are sized from the scene, not MuJoCo's defaults
-  EXPECT_GE(m->nconmax, 60 + 6 * hulls);
+  EXPECT_GE(m->nconmax, 40 + 4 * hulls);
+  EXPECT_LT(m->nstack, 20000000);  // not MuJoCo's automatic 5 njmax^2
   EXPECT_LT(m->njmax, 20000);
   // the hull meshes appear where the object model put them (MuJoCo recentres meshes)
   mj_forward(m, world.data());
