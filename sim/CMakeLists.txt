@@ -1,8 +1,12 @@
 # sim: MJCF compilation, the MuJoCo world, heap generation, headless EGL rendering.
 add_library(mechsearch_sim
   src/camera.cc
+  src/dataset.cc
   src/egl_context.cc
+  src/action.cc
+  src/executor.cc
   src/heap.cc
+  src/heap_sim.cc
   src/heap_output.cc
   src/image_io.cc
   src/mjcf.cc

@@ -14,6 +14,8 @@ function(mechsearch_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+mechsearch_test(perception_test perception/perception_test.cc)
+
 mechsearch_test(models_test
   models/procedural_test.cc
   models/mesh_test.cc
@@ -22,4 +24,8 @@ mechsearch_test(models_test
 mechsearch_test(sim_test
   sim/mjcf_test.cc
   sim/render_test.cc
-  sim/heap_test.cc)
+  sim/heap_test.cc
+  sim/dataset_test.cc)
+mechsearch_test(policies_test
+  policies/action_test.cc)
+target_link_libraries(policies_test PRIVATE mechsearch_policies)

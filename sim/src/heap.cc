@@ -299,13 +299,6 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
     if (!o.in_bin) {
       heap.notes.push_back("object " + o.name + " left the workspace and was removed");
       SetPose(m, d, k, ParkingSpot(k), rotations[static_cast<size_t>(k)]);
-      // parked objects no longer collide
-      for (int g = 0; g < m->ngeom; ++g) {
-        if (m->geom_bodyid[g] == mj_name2id(m, mjOBJ_BODY, ObjectBodyName(k).c_str())) {
-          world.model()->geom_contype[g] = 0;
-          world.model()->geom_conaffinity[g] = 0;
-        }
-      }
     }
   }
   mju_zero(d->qvel, m->nv);
@@ -317,6 +310,28 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
     o.orientation = Eigen::Quaterniond(q[3], q[4], q[5], q[6]);
   }
   return Outcome::kOk;
+}
+
+HeapScene SceneFromPoses(std::vector<ObjectModel> models, const std::vector<Eigen::Vector3d>& positions,
+                         const std::vector<Eigen::Quaterniond>& orientations, const HeapConfig& config) {
+  if (positions.size() != models.size() || orientations.size() != models.size()) {
+    throw std::invalid_argument("SceneFromPoses: one position and orientation per object");
+  }
+  HeapScene out;
+  out.models = std::move(models);
+  out.spec.bin = config.bin;
+  out.spec.camera = config.camera;
+  out.spec.physics = config.physics;
+  for (size_t k = 0; k < out.models.size(); ++k) {
+    out.spec.objects.push_back({&out.models[k], positions[k], orientations[k]});
+    HeapObject o;
+    o.name = out.models[k].name;
+    o.position = positions[k];
+    o.orientation = orientations[k];
+    out.heap.objects.push_back(o);
+  }
+  out.world.emplace(World::FromXml(BuildMjcf(out.spec)));
+  return out;
 }
 
 std::vector<Heap> GenerateHeaps(const ObjectSet& objects, const HeapConfig& config,

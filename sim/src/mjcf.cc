@@ -36,6 +36,8 @@ void AppendPoints(std::ostringstream& out, const std::vector<Eigen::Vector3d>& p
 
 std::string ObjectBodyName(int index) { return "obj_" + std::to_string(index); }
 
+Eigen::Vector3d ToolParkingSpot(int tool) { return {-20.0, -20.0 - 2.0 * tool, 1.0}; }
+
 std::string BuildMjcf(const SceneSpec& scene) {
   const Camera& cam = scene.camera;
   if (std::abs(cam.fx - cam.fy) > 1e-9) throw std::invalid_argument("camera: MuJoCo renders fx = fy only");
@@ -137,7 +139,51 @@ std::string BuildMjcf(const SceneSpec& scene) {
     x << "      <geom class=\"visual\" mesh=\"o" << i << "_v\" rgba=\"" << Rgba(m.rgba) << "\"/>\n";
     x << "    </body>\n";
   }
-  x << "  </worldbody>\n</mujoco>\n";
+
+  // the tools: suction cup, parallel-jaw gripper (two motorised fingers), pusher
+  if (scene.tools.include) {
+    const ToolSpec& t = scene.tools;
+    const double half_open = t.jaw_opening / 2, ft = t.finger_thickness / 2, fl = t.finger_length / 2;
+    x << "    <body name=\"" << kCupBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(0)) << "\">\n";
+    x << "      <geom name=\"cup\" type=\"cylinder\" size=\"" << Num(t.cup_radius) << " 0.008\" pos=\"0 0 0.008\" rgba=\"0.9 0.9 0.9 1\"/>\n";
+    x << "      <geom name=\"cup_shaft\" type=\"cylinder\" size=\"0.006 0.1\" pos=\"0 0 0.116\" rgba=\"0.6 0.6 0.6 1\"/>\n";
+    x << "    </body>\n";
+    x << "    <body name=\"" << kPalmBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(1)) << "\">\n";
+    x << "      <geom name=\"palm\" type=\"box\" size=\"" << Num(half_open + 2 * ft + 0.005) << " " << Num(t.finger_width / 2)
+      << " 0.01\" pos=\"0 0 " << Num(t.finger_length + 0.01) << "\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+    for (int side = 0; side < 2; ++side) {
+      const double sign = side == 0 ? -1.0 : 1.0;
+      x << "      <body name=\"finger_body_" << side << "\">\n";
+      x << "        <joint name=\"" << kFingerJoints[side] << "\" type=\"slide\" axis=\"" << Num(sign)
+        << " 0 0\" range=\"0 " << Num(half_open) << "\" limited=\"true\" damping=\"20\" armature=\"0.01\"/>\n";
+      x << "        <geom name=\"finger_" << side << "\" type=\"box\" size=\"" << Num(ft) << " " << Num(t.finger_width / 2)
+        << " " << Num(fl) << "\" pos=\"" << Num(sign * ft) << " 0 " << Num(fl) << "\" mass=\"0.05\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+      x << "      </body>\n";
+    }
+    x << "    </body>\n";
+    x << "    <body name=\"" << kPusherBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(2)) << "\">\n";
+    x << "      <geom name=\"pusher\" type=\"box\" size=\"" << Num(t.pusher_size / 2) << " " << Num(t.pusher_size / 2)
+      << " 0.04\" pos=\"0 0 0.04\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+    x << "    </body>\n";
+  }
+  x << "  </worldbody>\n";
+  if (scene.tools.include) {
+    // suction: one inactive weld per object, switched on when the cup seals on it
+    x << "  <equality>\n";
+    for (size_t i = 0; i < scene.objects.size(); ++i) {
+      x << "    <weld name=\"suction_" << i << "\" body1=\"" << kCupBody << "\" body2=\""
+        << ObjectBodyName(static_cast<int>(i)) << "\" active=\"false\" solref=\"0.01 1\"/>\n";
+    }
+    x << "  </equality>\n";
+    // finger motors: positive opens, negative squeezes (newtons)
+    x << "  <actuator>\n";
+    for (int side = 0; side < 2; ++side) {
+      x << "    <motor name=\"" << kFingerActuators[side] << "\" joint=\"" << kFingerJoints[side]
+        << "\" ctrllimited=\"true\" ctrlrange=\"-100 100\"/>\n";
+    }
+    x << "  </actuator>\n";
+  }
+  x << "</mujoco>\n";
   return x.str();
 }
 

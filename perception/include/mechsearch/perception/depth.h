@@ -20,4 +20,11 @@ std::vector<Eigen::Vector3d> DeprojectDepth(const cv::Mat& depth_m, const Camera
 std::vector<Eigen::Vector3d> DeprojectToWorld(const cv::Mat& depth_m, const Camera& camera,
                                               const cv::Mat& mask = cv::Mat());
 
+// the world point of every pixel (CV_32FC3, x y z in metres; NaN where depth is invalid)
+cv::Mat WorldPointImage(const cv::Mat& depth_m, const Camera& camera);
+
+// unit surface normals (CV_32FC3, world frame, facing the camera; NaN where unknown) from
+// central differences of the world points `step` pixels apart
+cv::Mat NormalImage(const cv::Mat& world_points, int step = 2);
+
 }  // namespace mechsearch

@@ -98,6 +98,11 @@ class HeapGenerator {
   std::map<int, ObjectModel> cache_;
 };
 
+// a scene of given objects at given poses (no drop, no settling): for hand-made test
+// scenes and for restoring a saved heap. Positions and orientations must match models.
+HeapScene SceneFromPoses(std::vector<ObjectModel> models, const std::vector<Eigen::Vector3d>& positions,
+                         const std::vector<Eigen::Quaterniond>& orientations, const HeapConfig& config = {});
+
 // generates one heap per seed on `workers` threads, each with its own generator, MuJoCo
 // data and GL context. The result is in seed order and identical for any worker count.
 // A heap that fails every attempt is returned with target -1 and the reason in its notes.

@@ -39,6 +39,20 @@ struct PhysicsOptions {
   int njmax = 0;    // 0: sized from the scene
 };
 
+// the robot's tools, driven kinematically (mocap bodies); parked far away when idle.
+struct ToolSpec {
+  bool include = true;
+  double cup_radius = 0.0075;     // suction cup, m (Dex-Net 3.0: 15 mm diameter)
+  double jaw_opening = 0.05;      // parallel-jaw maximum opening, m
+  double finger_length = 0.06;    // m
+  double finger_thickness = 0.008;
+  double finger_width = 0.02;     // m, across the grasp axis
+  double pusher_size = 0.02;      // closed gripper as a square pusher, m
+};
+
+// where idle tools wait (far from the bin, apart from each other)
+Eigen::Vector3d ToolParkingSpot(int tool);
+
 // one object of the scene with its world pose.
 struct PlacedObject {
   const ObjectModel* model = nullptr;  // not owned; must outlive the compiled scene
@@ -51,6 +65,7 @@ struct SceneSpec {
   BinSpec bin;
   Camera camera = OverheadCamera();
   PhysicsOptions physics;
+  ToolSpec tools;
   std::vector<PlacedObject> objects;
   int render_width = 0;  // offscreen buffer size; 0: the camera's
   int render_height = 0;
@@ -58,6 +73,11 @@ struct SceneSpec {
 
 // names used in the compiled model, so the simulator can find its parts
 std::string ObjectBodyName(int index);
+inline constexpr const char* kCupBody = "tool_cup";
+inline constexpr const char* kPalmBody = "tool_palm";
+inline constexpr const char* kPusherBody = "tool_pusher";
+inline constexpr const char* kFingerJoints[2] = {"finger_left", "finger_right"};
+inline constexpr const char* kFingerActuators[2] = {"finger_left_motor", "finger_right_motor"};
 
 // compiles a scene to MJCF text (no files referenced: meshes are inline).
 std::string BuildMjcf(const SceneSpec& scene);

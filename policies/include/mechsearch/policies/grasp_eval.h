@@ -1,0 +1,84 @@
+// Grasp evaluation: plan actions on objects of random heaps, execute each from the same
+// saved state, and measure how well the planners' qualities predict physical success.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+
+#include "mechsearch/models/object_set.h"
+#include "mechsearch/policies/observation.h"
+#include "mechsearch/policies/planner.h"
+#include "mechsearch/sim/executor.h"
+#include "mechsearch/sim/heap.h"
+
+namespace mechsearch {
+
+struct GraspEvalConfig {
+  HeapConfig heap;                  // heap.num_objects objects per heap
+  int heaps = 200;
+  uint64_t seed = 0;
+  std::vector<Primitive> primitives = {Primitive::kSuction, Primitive::kParallelJaw, Primitive::kPush};
+  int objects_per_heap = 3;         // random visible objects planned on per heap
+  int min_visible_pixels = 150;
+  int workers = 1;
+  PlannerConfig planner;
+  ExecutionConfig execution;
+  std::filesystem::path show_dir;   // non-empty: one picture per trial here
+  int show_limit = 60;
+};
+
+// one planned-and-executed action. Value type.
+struct GraspTrial {
+  uint64_t heap_seed = 0;
+  int heap_index = 0;
+  int object = -1;
+  Primitive primitive = Primitive::kSuction;
+  bool planned = false;
+  double quality = 0;
+  bool success = false;         // grasps: lifted out; pushes: moved toward free space
+  std::string reason;           // no action, or the failure cause
+  double plan_ms = 0;
+  int steps = 0;
+  double execute_s = 0;
+  double push_gain = 0;         // pushes: gain in distance to the nearest other object, m
+};
+
+struct PrimitiveSummary {
+  Primitive primitive = Primitive::kSuction;
+  int planned = 0, executed = 0, succeeded = 0, no_action = 0;
+  double auc = 0.5;                       // ROC AUC of quality predicting success
+  std::vector<int> decile_trials = std::vector<int>(10, 0);
+  std::vector<int> decile_successes = std::vector<int>(10, 0);
+  double plan_ms_median = 0, plan_ms_p95 = 0;
+  double steps_median = 0, execute_s_median = 0;
+};
+
+struct GraspEvalResult {
+  std::vector<GraspTrial> trials;
+  std::vector<PrimitiveSummary> summaries;
+  double wall_seconds = 0;
+  int heaps_failed = 0;
+};
+
+// ROC AUC of scores for positives vs negatives (ties count one half); 0.5 when a class
+// is empty
+double RocAuc(const std::vector<double>& scores, const std::vector<bool>& positive);
+
+// runs the evaluation; progress(done, total) from the calling thread. Deterministic for
+// any number of workers.
+GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& config,
+                             const std::function<void(int, int)>& progress = {});
+
+nlohmann::json GraspEvalToJson(const GraspEvalResult& result, const GraspEvalConfig& config);
+
+// a picture of a planned action: depth in false colour, the goal mask outlined, the
+// action drawn (suction cup circle and approach, jaw axis and fingers, push arrow)
+cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Action& action, const std::string& caption);
+
+}  // namespace mechsearch

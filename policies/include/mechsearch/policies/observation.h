@@ -1,0 +1,36 @@
+// What a policy sees: images, the camera, object masks and the known bin. Never the
+// MuJoCo state, so the same policy could run on a real camera.
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mechsearch/sim/camera.h"
+#include "mechsearch/sim/scene.h"
+
+namespace mechsearch {
+
+// Value type (cv::Mat members share pixels on copy; clone to modify).
+struct Observation {
+  cv::Mat depth;   // CV_32FC1 metres, planar z; 0 = no return
+  cv::Mat rgb;     // CV_8UC3 (optional)
+  cv::Mat labels;  // CV_16UC1 instance ids from perception or the oracle; 0 = none
+  Camera camera;
+  BinSpec bin;     // the bin's known geometry (floor at z = 0, centred at the origin)
+  int target_label = 0;  // label recognised as the target; 0 = not visible
+  // derived once from depth: world point and normal of every pixel (CV_32FC3, NaN = none)
+  cv::Mat points;
+  cv::Mat normals;
+
+  // binary mask (CV_8U, 255) of one label
+  cv::Mat Mask(int label) const { return labels == label; }
+  // the labels present, ascending
+  std::vector<int> Labels() const;
+};
+
+// fills points and normals from depth and camera
+Observation MakeObservation(cv::Mat depth, cv::Mat rgb, cv::Mat labels, const Camera& camera,
+                            const BinSpec& bin, int target_label);
+
+}  // namespace mechsearch

@@ -1,0 +1,152 @@
+// Parallel-jaw planner: top-down antipodal grasps. Grasp axes are sampled through points of
+// the goal mask; the contacts are where the axis leaves the mask; each candidate is scored
+// by the friction-cone test on the outline normals, the jaw opening, the clearance of the
+// fingers against the depth image, and the distance of the axis from the centre of mass.
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <opencv2/imgproc.hpp>
+
+#include "../src/planner_common.h"
+#include "mechsearch/models/random.h"
+#include "mechsearch/policies/planner.h"
+
+namespace mechsearch {
+namespace {
+
+using planning::ObjectView;
+
+class ParallelJawPlanner final : public ActionPlanner {
+ public:
+  explicit ParallelJawPlanner(const PlannerConfig& c) : config_(c) {}
+  Primitive primitive() const override { return Primitive::kParallelJaw; }
+
+  Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t seed) const override {
+    std::string reason;
+    std::optional<ObjectView> view = planning::ViewObject(obs, mask, reason);
+    if (!view) return planning::NoAction(Primitive::kParallelJaw, reason);
+    const double ppm = planning::PixelsPerMetre(obs, view->median_depth);
+    // outline normals from the smoothed mask's gradient (pointing outward)
+    cv::Mat soft, gx, gy;
+    view->mask.convertTo(soft, CV_32F, 1.0 / 255);
+    cv::GaussianBlur(soft, soft, {7, 7}, 1.5);
+    cv::Sobel(soft, gx, CV_32F, 1, 0, 3);
+    cv::Sobel(soft, gy, CV_32F, 0, 1, 3);
+    std::vector<cv::Point> pixels;
+    cv::findNonZero(view->mask, pixels);
+    const Eigen::Matrix3d r = obs.camera.world_from_camera.linear();
+    const double cone = std::atan(config_.friction);
+    const int max_walk = static_cast<int>(config_.jaw_opening * ppm * 1.5) + 4;
+    Rng rng(seed);
+    Action best = planning::NoAction(Primitive::kParallelJaw, "no antipodal pair fits the 5 cm jaws with clear fingers");
+    for (int i = 0; i < config_.samples; ++i) {
+      const cv::Point c = pixels[rng.Index(pixels.size())];
+      const double theta = std::numbers::pi * rng.Uniform();
+      const Eigen::Vector2d axis_img(std::cos(theta), std::sin(theta));
+      // walk both ways to the outline
+      cv::Point ends[2];
+      bool closed = true;
+      for (int side = 0; side < 2 && closed; ++side) {
+        const double sgn = side == 0 ? -1.0 : 1.0;
+        cv::Point last = c;
+        bool left = false;
+        for (int s = 1; s <= max_walk; ++s) {
+          const cv::Point q(c.x + static_cast<int>(std::lround(sgn * s * axis_img.x())),
+                            c.y + static_cast<int>(std::lround(sgn * s * axis_img.y())));
+          if (q.x < 0 || q.y < 0 || q.x >= mask.cols || q.y >= mask.rows || !view->mask.at<unsigned char>(q)) {
+            left = true;
+            break;
+          }
+          last = q;
+        }
+        closed = left;
+        ends[side] = last;
+      }
+      if (!closed) continue;  // wider than the jaws along this axis
+      const Eigen::Vector3d p0 = planning::PointAt(obs, ends[0].x, ends[0].y);
+      const Eigen::Vector3d p1 = planning::PointAt(obs, ends[1].x, ends[1].y);
+      Eigen::Vector3d axis = p1 - p0;
+      axis.z() = 0;
+      const double width = axis.norm();
+      if (width < 0.004 || width > config_.jaw_opening - 2 * 0.004) continue;
+      axis /= width;
+      // friction cone: each outline normal within atan(mu) of the grasp axis
+      double worst = 0;
+      for (int side = 0; side < 2; ++side) {
+        const cv::Point e = ends[side];
+        Eigen::Vector3d n = r * Eigen::Vector3d(-gx.at<float>(e), -gy.at<float>(e), 0.0);
+        n.z() = 0;
+        if (n.norm() < 1e-6) {
+          worst = 10;
+          break;
+        }
+        n.normalize();
+        const Eigen::Vector3d outward = side == 0 ? -axis : axis;
+        worst = std::max(worst, std::acos(std::clamp(n.dot(outward), -1.0, 1.0)));
+      }
+      if (worst > cone) continue;
+      // grasp height: below the top of the object between the contacts, above what surrounds it
+      double top = -1e9;
+      for (int s = 0; s <= 16; ++s) {
+        const int u = ends[0].x + (ends[1].x - ends[0].x) * s / 16, v = ends[0].y + (ends[1].y - ends[0].y) * s / 16;
+        top = std::max(top, static_cast<double>(planning::HeightAt(obs, u, v)));
+      }
+      // fingers: footprints just outside each contact, thickness x width, must be below the grasp
+      const double half_w = config_.finger_width / 2;
+      const Eigen::Vector3d across(-axis.y(), axis.x(), 0);
+      double below = 1e9, obstacle = -1e9;
+      for (int side = 0; side < 2; ++side) {
+        const Eigen::Vector3d base = (side == 0 ? p0 : p1);
+        const Eigen::Vector3d out = side == 0 ? -axis : axis;
+        for (double a = 0.002; a <= 0.002 + config_.finger_thickness + 1e-9; a += 0.002) {
+          for (double b = -half_w; b <= half_w + 1e-9; b += 0.004) {
+            const Eigen::Vector3d w = base + a * out + b * across;
+            const Eigen::Vector2d uv = obs.camera.Project(obs.camera.world_from_camera.inverse() * w);
+            const float h = planning::HeightAt(obs, static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+            if (!std::isfinite(h)) continue;
+            if (std::abs(b) < 0.003 && a < 0.005) below = std::min(below, static_cast<double>(h));
+            obstacle = std::max(obstacle, static_cast<double>(h));
+          }
+        }
+      }
+      if (below > 1e8) continue;
+      const double depth_in = std::min(0.02, 0.6 * (top - below));
+      if (depth_in < 0.005) continue;  // too flat to pinch
+      const double grasp_z = top - depth_in;
+      // fingers land on something higher than the grasp height: a collision
+      const double clearance = grasp_z - obstacle;
+      if (clearance < -0.002) continue;
+      const double q_fc = 1.0 - worst / cone;
+      const Eigen::Vector3d centre = 0.5 * (p0 + p1);
+      const Eigen::Vector3d to_com = view->centroid - centre;
+      const double lever = std::abs(to_com.head<2>().dot(across.head<2>()));
+      const double q_com = std::exp(-lever / 0.03);
+      const double q_depth = std::min(1.0, depth_in / 0.015);
+      const double q_free = 1.0 - 0.9 * view->occluded_border;
+      const double q = q_fc * q_com * q_depth * q_free;
+      if (!best.valid || q > best.quality) {
+        best.valid = true;
+        best.reason.clear();
+        best.quality = q;
+        best.position = Eigen::Vector3d(centre.x(), centre.y(), grasp_z);
+        best.direction = axis;
+        best.width = width;
+        best.pixel_u = c.x;
+        best.pixel_v = c.y;
+      }
+    }
+    return best;
+  }
+
+ private:
+  PlannerConfig config_;
+};
+
+}  // namespace
+
+std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const PlannerConfig& config) {
+  return std::make_unique<ParallelJawPlanner>(config);
+}
+
+}  // namespace mechsearch

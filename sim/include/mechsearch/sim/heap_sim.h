@@ -1,0 +1,82 @@
+// A heap in simulation: the world plus which objects are out of play, stepping that holds
+// out-of-play objects and idle tools still, snapshots, and bin membership.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/world.h"
+
+namespace mechsearch {
+
+// model indices of the tools
+struct ToolIndex {
+  int cup_mocap = -1, palm_mocap = -1, pusher_mocap = -1;
+  int finger_qpos[2] = {-1, -1};
+  int finger_dof[2] = {-1, -1};
+  int finger_actuator[2] = {-1, -1};
+  int cup_geom = -1, pusher_geom = -1;
+  int finger_geom[2] = {-1, -1}, palm_geom = -1;
+  bool present() const { return cup_mocap >= 0; }
+};
+
+// a full copy of the simulation state. Value type.
+struct SimSnapshot {
+  std::vector<mjtNum> qpos, qvel, act, ctrl, mocap_pos, mocap_quat;
+  mjtNum time = 0;
+  std::vector<char> parked;
+  std::vector<mjtByte> eq_active;  // suction welds live in the model
+};
+
+// owns the world of a settled heap. Move-only (World is move-only).
+class HeapSim {
+ public:
+  // takes the world of a generated heap; objects already out of the bin start parked
+  explicit HeapSim(HeapScene&& scene);
+
+  World& world() { return world_; }
+  const mjModel* model() const { return world_.model(); }
+  mjData* data() { return world_.data(); }
+  const HeapScene& scene() const { return scene_; }
+  const BinSpec& bin() const { return scene_.spec.bin; }
+  const ToolIndex& tools() const { return tools_; }
+  int num_objects() const { return static_cast<int>(parked_.size()); }
+
+  // one physics step; parked objects and idle tools are put back where they wait
+  void Step();
+  // steps until every object in play is at rest or max_time has passed; returns steps
+  int Settle(double max_time, double rest_linear = 0.005, double rest_angular = 0.1);
+
+  // takes object k out of play (moves it to its parking spot)
+  void Park(int k);
+  bool parked(int k) const { return parked_[static_cast<size_t>(k)] != 0; }
+  // object k is in play and its centre lies inside the bin's inner volume
+  bool InBin(int k) const;
+  Eigen::Vector3d ObjectPosition(int k) const;
+  Eigen::Quaterniond ObjectOrientation(int k) const;
+  // body id of object k
+  int ObjectBody(int k) const { return object_body_[static_cast<size_t>(k)]; }
+  // object index of a body id, or -1
+  int ObjectOfBody(int body) const;
+
+  // sends every tool back to its parking spot, fingers open
+  void ParkTools();
+
+  SimSnapshot Save() const;
+  void Restore(const SimSnapshot& snapshot);
+
+ private:
+  void HoldParked();
+
+  HeapScene scene_;
+  World world_;
+  ToolIndex tools_;
+  std::vector<char> parked_;
+  std::vector<int> object_body_, object_qpos_, object_dof_;
+  std::vector<Eigen::Quaterniond> park_rotation_;
+};
+
+}  // namespace mechsearch

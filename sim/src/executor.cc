@@ -1,0 +1,274 @@
+#include "mechsearch/sim/executor.h"
+
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace mechsearch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// a quaternion turning the tool's +z axis onto `axis`
+Eigen::Quaterniond ToolUp(const Eigen::Vector3d& axis) {
+  return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis.normalized());
+}
+
+void SetMocap(mjData* d, int mocap, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  mju_copy3(d->mocap_pos + 3 * mocap, p.data());
+  d->mocap_quat[4 * mocap] = q.w(), d->mocap_quat[4 * mocap + 1] = q.x();
+  d->mocap_quat[4 * mocap + 2] = q.y(), d->mocap_quat[4 * mocap + 3] = q.z();
+}
+
+// true when any contact involves one of the given geoms
+bool Touches(const mjData* d, std::initializer_list<int> geoms, int* other = nullptr) {
+  for (int c = 0; c < d->ncon; ++c) {
+    for (int g : geoms) {
+      if (d->contact[c].geom1 == g || d->contact[c].geom2 == g) {
+        if (other) *other = d->contact[c].geom1 == g ? d->contact[c].geom2 : d->contact[c].geom1;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+// moves a mocap tool in a straight line at `speed`, calling `each` after every step;
+// stops early when `each` returns false. Returns the steps taken.
+template <typename F>
+int MoveTool(HeapSim& sim, int mocap, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+             const Eigen::Quaterniond& q, double speed, F&& each) {
+  const double dt = sim.model()->opt.timestep;
+  const int steps = std::max(1, static_cast<int>(std::ceil((to - from).norm() / (speed * dt))));
+  for (int s = 1; s <= steps; ++s) {
+    SetMocap(sim.data(), mocap, from + (to - from) * (static_cast<double>(s) / steps), q);
+    sim.Step();
+    if (!each()) return s;
+  }
+  return steps;
+}
+
+// lists the objects that left the bin, takes them out of play, and settles the rest
+void FinishAction(HeapSim& sim, int goal, bool goal_grasped, Primitive primitive,
+                  const std::vector<char>& was_in_play, const ExecutionConfig& cfg, ActionOutcome& out) {
+  sim.ParkTools();
+  out.steps += sim.Settle(cfg.settle_time);
+  for (int k = 0; k < sim.num_objects(); ++k) {
+    if (!was_in_play[static_cast<size_t>(k)] || sim.InBin(k)) continue;
+    Removal kind = Removal::kFell;
+    if (k == goal && goal_grasped) {
+      kind = Removal::kGrasped;
+    } else if (primitive == Primitive::kPush) {
+      kind = Removal::kPushedOut;
+    } else {
+      kind = Removal::kDragged;
+    }
+    out.removed.push_back(k);
+    out.removal_kind.push_back(kind);
+    sim.Park(k);
+  }
+}
+
+bool BodyIsGoal(const HeapSim& sim, int geom, int goal) {
+  return geom >= 0 && sim.ObjectOfBody(sim.model()->geom_bodyid[geom]) == goal;
+}
+
+// suction: approach along the planned direction, test the seal on the simulated surface,
+// then lift with a force-limited attachment
+bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& cfg, ActionOutcome& out) {
+  const ToolIndex& t = sim.tools();
+  const mjModel* m = sim.model();
+  mjData* d = sim.data();
+  const Eigen::Vector3d dir = a.direction.normalized();
+  const Eigen::Quaterniond q = ToolUp(-dir);
+  const Eigen::Vector3d start = a.position - cfg.approach_distance * dir;
+  SetMocap(d, t.cup_mocap, start, q);
+  mj_forward(m, d);
+  if (Touches(d, {t.cup_geom, t.cup_geom + 1})) {
+    out.reason = "suction: start pose in collision";
+    return false;
+  }
+  out.executed = true;
+  // approach until the cup touches something
+  Eigen::Vector3d tip = start;
+  out.steps += MoveTool(sim, t.cup_mocap, start, a.position + 0.01 * dir, q, cfg.speed, [&] {
+    tip = Eigen::Map<const Eigen::Vector3d>(d->mocap_pos + 3 * t.cup_mocap);
+    return !Touches(d, {t.cup_geom});
+  });
+  // seal: rays from the cup's lip ring along the approach must all meet the goal object
+  // within the tolerance of a plane (the simulated surface, not the depth image)
+  // every geom but the cup's own (MuJoCo 2.2's geomgroup filter in mj_ray misreports the
+  // hit geom, so none is used); an object's visual and hull geoms share its body
+  const int cup_body = m->geom_bodyid[t.cup_geom];
+  const Eigen::Vector3d u = dir.unitOrthogonal(), v = dir.cross(u);
+  const double radius = sim.scene().spec.tools.cup_radius;
+  auto ray = [&](const Eigen::Vector3d& origin, int* geom) {
+    Eigen::Vector3d o = origin - 0.005 * dir;
+    return mj_ray(m, d, o.data(), dir.data(), nullptr, 1, cup_body, geom);
+  };
+  int centre_geom = -1;
+  const double centre = ray(tip, &centre_geom);
+  if (centre < 0 || centre > 0.025 || !BodyIsGoal(sim, centre_geom, goal)) {
+    out.reason = "suction: no seal (the cup did not reach the object)";
+    return false;
+  }
+  for (int i = 0; i < 8; ++i) {
+    const double phi = 2.0 * M_PI * i / 8;
+    int geom = -1;
+    const double dist = ray(tip + radius * (std::cos(phi) * u + std::sin(phi) * v), &geom);
+    if (dist < 0 || !BodyIsGoal(sim, geom, goal)) {
+      out.reason = "suction: no seal (the cup's lip leaves the object)";
+      return false;
+    }
+    if (std::abs(dist - centre) > cfg.seal_tolerance) {
+      out.reason = "suction: no seal (the surface under the cup is not flat)";
+      return false;
+    }
+  }
+  // the seal holds: a weld between cup and object whose force the vacuum must supply
+  const int weld = mj_name2id(m, mjOBJ_EQUALITY, ("suction_" + std::to_string(goal)).c_str());
+  const int body = sim.ObjectBody(goal);
+  const int cup_body_id = m->geom_bodyid[t.cup_geom];
+  {
+    // relative pose of the object in the cup's frame, as it is now
+    const Eigen::Quaterniond q_cup(d->xquat[4 * cup_body_id], d->xquat[4 * cup_body_id + 1], d->xquat[4 * cup_body_id + 2],
+                                   d->xquat[4 * cup_body_id + 3]);
+    const Eigen::Vector3d p_cup = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * cup_body_id);
+    const Eigen::Vector3d rel_p = q_cup.inverse() * (sim.ObjectPosition(goal) - p_cup);
+    const Eigen::Quaterniond rel_q = q_cup.inverse() * sim.ObjectOrientation(goal);
+    mjModel* mm = sim.world().model();
+    mjtNum* data = mm->eq_data + mjNEQDATA * weld;
+    mju_zero(data, 3);
+    data[3] = rel_p.x(), data[4] = rel_p.y(), data[5] = rel_p.z();
+    data[6] = rel_q.w(), data[7] = rel_q.x(), data[8] = rel_q.y(), data[9] = rel_q.z();
+    data[10] = 1.0;
+    mm->eq_active[weld] = 1;
+  }
+  // the cup resists a pull up to the vacuum force and a moment up to force x radius
+  bool sealed = true;
+  const double top = sim.bin().height + cfg.lift_clearance + 0.15;
+  const Eigen::Vector3d lift_to(tip.x(), tip.y(), std::max(top, tip.z() + 0.05));
+  out.steps += MoveTool(sim, t.cup_mocap, tip, lift_to, q, cfg.speed, [&] {
+    if (!sealed) return true;
+    Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+    int row = 0;
+    for (int e = 0; e < d->nefc; ++e) {
+      if (d->efc_type[e] != mjCNSTR_EQUALITY || d->efc_id[e] != weld) continue;
+      if (row < 3) force[row] = d->efc_force[e];
+      else if (row < 6) moment[row - 3] = d->efc_force[e];
+      ++row;
+    }
+    if (force.norm() > cfg.suction_force || moment.norm() > cfg.suction_force * radius) {
+      sealed = false;
+      sim.world().model()->eq_active[weld] = 0;
+    }
+    return true;
+  });
+  sim.world().model()->eq_active[weld] = 0;
+  (void)body;
+  const bool lifted = sealed && sim.ObjectPosition(goal).z() > sim.bin().height + 0.02;
+  if (!sealed) out.reason = "suction: the seal broke during the lift";
+  else if (!lifted) out.reason = "suction: the object did not come up";
+  out.success = lifted;
+  if (lifted) sim.Park(goal);
+  return lifted;
+}
+
+// parallel jaw: top-down approach with open fingers, squeeze, lift
+bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& cfg, ActionOutcome& out) {
+  const ToolIndex& t = sim.tools();
+  const mjModel* m = sim.model();
+  mjData* d = sim.data();
+  const double yaw = std::atan2(a.direction.y(), a.direction.x());
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  const Eigen::Vector3d start = a.position + Eigen::Vector3d(0, 0, cfg.approach_distance);
+  SetMocap(d, t.palm_mocap, start, q);
+  mj_forward(m, d);
+  if (Touches(d, {t.palm_geom, t.finger_geom[0], t.finger_geom[1]})) {
+    out.reason = "jaw: start pose in collision";
+    return false;
+  }
+  out.executed = true;
+  for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = 5.0;
+  out.steps += MoveTool(sim, t.palm_mocap, start, a.position, q, cfg.speed, [] { return true; });
+  // squeeze
+  for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = -cfg.grip_force;
+  const int close_steps = static_cast<int>(std::ceil(cfg.close_time / m->opt.timestep));
+  for (int i = 0; i < close_steps; ++i) sim.Step();
+  out.steps += close_steps;
+  const Eigen::Vector3d top(a.position.x(), a.position.y(), sim.bin().height + cfg.lift_clearance + 0.12);
+  out.steps += MoveTool(sim, t.palm_mocap, a.position, top, q, cfg.speed, [] { return true; });
+  const Eigen::Vector3d p = sim.ObjectPosition(goal);
+  const bool lifted = p.z() > sim.bin().height + 0.02 && (p.head<2>() - top.head<2>()).norm() < 0.12;
+  if (!lifted) out.reason = "jaw: the object slipped or was not held";
+  out.success = lifted;
+  if (lifted) sim.Park(goal);
+  return lifted;
+}
+
+// push: the closed gripper starts at p (collision-free) and moves to p', then withdraws
+bool ExecutePush(HeapSim& sim, const Action& a, const ExecutionConfig& cfg, ActionOutcome& out) {
+  const ToolIndex& t = sim.tools();
+  const mjModel* m = sim.model();
+  mjData* d = sim.data();
+  const Eigen::Vector3d dir = (a.end - a.position).normalized();
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Eigen::Vector3d::UnitZ()));
+  SetMocap(d, t.pusher_mocap, a.position, q);
+  mj_forward(m, d);
+  if (Touches(d, {t.pusher_geom})) {
+    out.reason = "push: start pose in collision";
+    return false;
+  }
+  out.executed = true;
+  out.steps += MoveTool(sim, t.pusher_mocap, a.position, a.end, q, cfg.push_speed, [] { return true; });
+  const Eigen::Vector3d up = a.end + Eigen::Vector3d(0, 0, 0.15);
+  out.steps += MoveTool(sim, t.pusher_mocap, a.end, up, q, cfg.speed, [] { return true; });
+  return true;
+}
+
+}  // namespace
+
+ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const ExecutionConfig& config) {
+  const auto start = Clock::now();
+  ActionOutcome out;
+  if (!action.valid) {
+    out.reason = "no action: " + action.reason;
+    return out;
+  }
+  if (!sim.tools().present()) {
+    out.reason = "the scene has no tools";
+    return out;
+  }
+  if (goal < 0 || goal >= sim.num_objects() || sim.parked(goal)) {
+    out.reason = "the goal object is not in the bin";
+    return out;
+  }
+  std::vector<char> in_play(static_cast<size_t>(sim.num_objects()));
+  for (int k = 0; k < sim.num_objects(); ++k) in_play[static_cast<size_t>(k)] = !sim.parked(k);
+  bool grasped = false;
+  switch (action.primitive) {
+    case Primitive::kSuction: grasped = ExecuteSuction(sim, action, goal, config, out); break;
+    case Primitive::kParallelJaw: grasped = ExecuteJaw(sim, action, goal, config, out); break;
+    case Primitive::kPush: ExecutePush(sim, action, config, out); break;
+  }
+  if (grasped) {
+    out.removed.push_back(goal);
+    out.removal_kind.push_back(Removal::kGrasped);
+    in_play[static_cast<size_t>(goal)] = 0;
+  }
+  if (out.executed) FinishAction(sim, goal, grasped, action.primitive, in_play, config, out);
+  else sim.ParkTools();
+  // keep the removal list in object order
+  std::vector<std::pair<int, Removal>> pairs;
+  for (size_t i = 0; i < out.removed.size(); ++i) pairs.emplace_back(out.removed[i], out.removal_kind[i]);
+  std::sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  out.removed.clear();
+  out.removal_kind.clear();
+  for (const auto& [k, r] : pairs) out.removed.push_back(k), out.removal_kind.push_back(r);
+  out.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return out;
+}
+
+}  // namespace mechsearch

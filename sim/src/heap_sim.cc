@@ -1,0 +1,167 @@
+#include "mechsearch/sim/heap_sim.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace mechsearch {
+namespace {
+
+Eigen::Vector3d ObjectParkingSpot(int k) { return {20.0 + 2.0 * k, 20.0, 1.0}; }
+
+int Id(const mjModel* m, mjtObj type, const char* name) {
+  int id = mj_name2id(m, type, name);
+  if (id < 0) throw std::runtime_error(std::string("model has no ") + name);
+  return id;
+}
+
+}  // namespace
+
+HeapSim::HeapSim(HeapScene&& scene) : scene_(std::move(scene)), world_(std::move(*scene_.world)) {
+  scene_.world.reset();
+  const mjModel* m = world_.model();
+  const int n = static_cast<int>(scene_.heap.objects.size());
+  parked_.assign(static_cast<size_t>(n), 0);
+  for (int k = 0; k < n; ++k) {
+    object_body_.push_back(Id(m, mjOBJ_BODY, ObjectBodyName(k).c_str()));
+    object_qpos_.push_back(ObjectQposAddress(m, k));
+    object_dof_.push_back(ObjectDofAddress(m, k));
+    park_rotation_.push_back(scene_.heap.objects[static_cast<size_t>(k)].orientation);
+  }
+  // tool indices, when the scene has tools
+  if (mj_name2id(m, mjOBJ_BODY, kCupBody) >= 0) {
+    tools_.cup_mocap = m->body_mocapid[Id(m, mjOBJ_BODY, kCupBody)];
+    tools_.palm_mocap = m->body_mocapid[Id(m, mjOBJ_BODY, kPalmBody)];
+    tools_.pusher_mocap = m->body_mocapid[Id(m, mjOBJ_BODY, kPusherBody)];
+    tools_.cup_geom = Id(m, mjOBJ_GEOM, "cup");
+    tools_.pusher_geom = Id(m, mjOBJ_GEOM, "pusher");
+    tools_.palm_geom = Id(m, mjOBJ_GEOM, "palm");
+    for (int s = 0; s < 2; ++s) {
+      const int j = Id(m, mjOBJ_JOINT, kFingerJoints[s]);
+      tools_.finger_qpos[s] = m->jnt_qposadr[j];
+      tools_.finger_dof[s] = m->jnt_dofadr[j];
+      tools_.finger_actuator[s] = Id(m, mjOBJ_ACTUATOR, kFingerActuators[s]);
+      tools_.finger_geom[s] = Id(m, mjOBJ_GEOM, (std::string("finger_") + std::to_string(s)).c_str());
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    if (!scene_.heap.objects[static_cast<size_t>(k)].in_bin) Park(k);
+  }
+  ParkTools();
+  mj_forward(m, world_.data());
+}
+
+void HeapSim::HoldParked() {
+  mjData* d = world_.data();
+  for (size_t k = 0; k < parked_.size(); ++k) {
+    if (!parked_[k]) continue;
+    mjtNum* q = d->qpos + object_qpos_[k];
+    const Eigen::Vector3d p = ObjectParkingSpot(static_cast<int>(k));
+    const Eigen::Quaterniond& r = park_rotation_[k];
+    q[0] = p.x(), q[1] = p.y(), q[2] = p.z(), q[3] = r.w(), q[4] = r.x(), q[5] = r.y(), q[6] = r.z();
+    mju_zero(d->qvel + object_dof_[k], 6);
+  }
+}
+
+void HeapSim::Step() {
+  mj_step(world_.model(), world_.data());
+  HoldParked();
+}
+
+int HeapSim::Settle(double max_time, double rest_linear, double rest_angular) {
+  const int max_steps = static_cast<int>(std::ceil(max_time / world_.model()->opt.timestep));
+  const mjData* d = world_.data();
+  for (int s = 0; s < max_steps; ++s) {
+    bool rest = true;
+    for (size_t k = 0; k < parked_.size() && rest; ++k) {
+      if (parked_[k]) continue;
+      const mjtNum* v = d->qvel + object_dof_[k];
+      rest = mju_norm3(v) < rest_linear && mju_norm3(v + 3) < rest_angular;
+    }
+    if (rest && s > 0) return s;
+    Step();
+  }
+  return max_steps;
+}
+
+void HeapSim::Park(int k) {
+  parked_[static_cast<size_t>(k)] = 1;
+  HoldParked();
+}
+
+bool HeapSim::InBin(int k) const {
+  if (parked(k)) return false;
+  const Eigen::Vector3d p = ObjectPosition(k);
+  const BinSpec& b = bin();
+  return std::abs(p.x()) < b.InnerHalfX() && std::abs(p.y()) < b.InnerHalfY() && p.z() > -0.01 && p.z() < b.height + 0.05;
+}
+
+Eigen::Vector3d HeapSim::ObjectPosition(int k) const {
+  const mjtNum* q = world_.data()->qpos + object_qpos_[static_cast<size_t>(k)];
+  return {q[0], q[1], q[2]};
+}
+
+Eigen::Quaterniond HeapSim::ObjectOrientation(int k) const {
+  const mjtNum* q = world_.data()->qpos + object_qpos_[static_cast<size_t>(k)];
+  return Eigen::Quaterniond(q[3], q[4], q[5], q[6]);
+}
+
+int HeapSim::ObjectOfBody(int body) const {
+  for (size_t k = 0; k < object_body_.size(); ++k) {
+    if (object_body_[k] == body) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+void HeapSim::ParkTools() {
+  if (!tools_.present()) return;
+  mjData* d = world_.data();
+  const int mocaps[3] = {tools_.cup_mocap, tools_.palm_mocap, tools_.pusher_mocap};
+  for (int t = 0; t < 3; ++t) {
+    const Eigen::Vector3d p = ToolParkingSpot(t);
+    mju_copy3(d->mocap_pos + 3 * mocaps[t], p.data());
+    d->mocap_quat[4 * mocaps[t]] = 1;
+    mju_zero(d->mocap_quat + 4 * mocaps[t] + 1, 3);
+  }
+  // fingers open, at rest
+  for (int s = 0; s < 2; ++s) {
+    d->qpos[tools_.finger_qpos[s]] = world_.model()->jnt_range[2 * mj_name2id(world_.model(), mjOBJ_JOINT, kFingerJoints[s]) + 1];
+    d->qvel[tools_.finger_dof[s]] = 0;
+    d->ctrl[tools_.finger_actuator[s]] = 5.0;
+  }
+}
+
+SimSnapshot HeapSim::Save() const {
+  const mjModel* m = world_.model();
+  const mjData* d = world_.data();
+  SimSnapshot s;
+  s.qpos.assign(d->qpos, d->qpos + m->nq);
+  s.qvel.assign(d->qvel, d->qvel + m->nv);
+  s.act.assign(d->act, d->act + m->na);
+  s.ctrl.assign(d->ctrl, d->ctrl + m->nu);
+  s.mocap_pos.assign(d->mocap_pos, d->mocap_pos + 3 * m->nmocap);
+  s.mocap_quat.assign(d->mocap_quat, d->mocap_quat + 4 * m->nmocap);
+  s.time = d->time;
+  s.parked = parked_;
+  s.eq_active.assign(m->eq_active, m->eq_active + m->neq);
+  return s;
+}
+
+void HeapSim::Restore(const SimSnapshot& s) {
+  const mjModel* m = world_.model();
+  mjData* d = world_.data();
+  // reset clears warm starts and contacts so a restored state replays bit for bit
+  mj_resetData(m, d);
+  mju_copy(d->qpos, s.qpos.data(), m->nq);
+  mju_copy(d->qvel, s.qvel.data(), m->nv);
+  mju_copy(d->act, s.act.data(), m->na);
+  mju_copy(d->ctrl, s.ctrl.data(), m->nu);
+  mju_copy(d->mocap_pos, s.mocap_pos.data(), 3 * m->nmocap);
+  mju_copy(d->mocap_quat, s.mocap_quat.data(), 4 * m->nmocap);
+  d->time = s.time;
+  parked_ = s.parked;
+  std::copy(s.eq_active.begin(), s.eq_active.end(), world_.model()->eq_active);
+  mj_forward(m, d);
+}
+
+}  // namespace mechsearch
