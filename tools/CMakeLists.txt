@@ -5,7 +5,10 @@ add_executable(mechsearch
   mechsearch/objects_cmd.cc
   mechsearch/heap_cmd.cc
   mechsearch/benchmark_cmd.cc
+  mechsearch/grasp_eval_cmd.cc
+  mechsearch/dataset_cmd.cc
+  mechsearch/perception_cmd.cc
 )
-target_link_libraries(mechsearch PRIVATE mechsearch_sim mechsearch_perception mechsearch_models
+target_link_libraries(mechsearch PRIVATE mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
                       CLI11::CLI11 nlohmann_json::nlohmann_json mechsearch_warnings)
 install(TARGETS mechsearch)

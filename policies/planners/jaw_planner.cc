@@ -38,11 +38,14 @@ class ParallelJawPlanner final : public ActionPlanner {
     const Eigen::Matrix3d r = obs.camera.world_from_camera.linear();
     const double cone = std::atan(config_.friction);
     const int max_walk = static_cast<int>(config_.jaw_opening * ppm * 1.5) + 4;
+    // the mask's minor axis: the narrow way across the object, tried for half the samples
+    cv::Moments mom = cv::moments(view->mask, true);
+    const double minor = 0.5 * std::atan2(2 * mom.mu11, mom.mu20 - mom.mu02) + std::numbers::pi / 2;
     Rng rng(seed);
     Action best = planning::NoAction(Primitive::kParallelJaw, "no antipodal pair fits the 5 cm jaws with clear fingers");
     for (int i = 0; i < config_.samples; ++i) {
       const cv::Point c = pixels[rng.Index(pixels.size())];
-      const double theta = std::numbers::pi * rng.Uniform();
+      const double theta = i % 2 ? minor + 0.3 * (rng.Uniform() - 0.5) : std::numbers::pi * rng.Uniform();
       const Eigen::Vector2d axis_img(std::cos(theta), std::sin(theta));
       // walk both ways to the outline
       cv::Point ends[2];
@@ -111,7 +114,7 @@ class ParallelJawPlanner final : public ActionPlanner {
         }
       }
       if (below > 1e8) continue;
-      const double depth_in = std::min(0.02, 0.6 * (top - below));
+      const double depth_in = std::min(0.03, 0.8 * (top - below));
       if (depth_in < 0.005) continue;  // too flat to pinch
       const double grasp_z = top - depth_in;
       // fingers land on something higher than the grasp height: a collision

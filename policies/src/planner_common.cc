@@ -38,7 +38,11 @@ std::optional<ObjectView> ViewObject(const Observation& obs, const cv::Mat& mask
     reason = "no valid depth on the object";
     return std::nullopt;
   }
-  view.box = cv::boundingRect(view.mask);
+  // the box of the pixels themselves: OpenCV 4.6's boundingRect of a mask image is wrong
+  // for some widths
+  std::vector<cv::Point> nonzero;
+  cv::findNonZero(view.mask, nonzero);
+  view.box = cv::boundingRect(nonzero);
   // an object cut by the image border may continue outside the view
   if (view.box.x == 0 || view.box.y == 0 || view.box.br().x >= mask.cols || view.box.br().y >= mask.rows) {
     reason = "the object touches the image border";

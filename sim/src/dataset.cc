@@ -883,8 +883,9 @@ class SceneChecker {
     }
   }
 
-  // the pose must land on the mask: its centre projects into the amodal box, and the
-  // visible pixels, deprojected with cam_K and depth, lie within the object's radius
+  // the pose must land on the mask: the amodal mask lies within the projected bounding
+  // sphere about the pose, and the visible pixels, deprojected with cam_K and depth, lie
+  // within the object's radius of it (the point cloud lands on the geometry)
   void CheckPose(const json& gt, const json& object, const Eigen::Matrix3d& K, const Eigen::Matrix3d& r_w2c,
                  const Eigen::Vector3d& t_w2c, const cv::Mat& full, const cv::Mat& depth_m, const cv::Mat& visib,
                  const std::string& key, int g) {
@@ -899,20 +900,24 @@ class SceneChecker {
     if ((r_w2c * qw.toRotationMatrix() - r).norm() > 1e-6) Problem(where, "cam_R_m2c disagrees with cam_R_w2c and heap.json");
     if (std::abs(r.determinant() - 1.0) > 1e-6) Problem(where, "cam_R_m2c is not a rotation");
 
-    const std::vector<int> b = RleBox(EncodeRle(full));
-    const cv::Rect box(b[0], b[1], b[2], b[3]);
-    if (box.area() == 0 || t.z() <= 0) return;
+    if (t.z() <= 0) return;
     const Eigen::Vector3d p = K * t;
     const double u = p.x() / p.z(), v = p.y() / p.z();
-    // a box cut by the image border may hold its centre anywhere beyond that border
-    const double margin = std::max(5.0, 0.25 * std::max(box.width, box.height));
-    const bool open_left = box.x == 0, open_top = box.y == 0;
-    const bool open_right = box.x + box.width == full.cols, open_bottom = box.y + box.height == full.rows;
-    if ((u < box.x - margin && !open_left) || (u > box.x + box.width + margin && !open_right) ||
-        (v < box.y - margin && !open_top) || (v > box.y + box.height + margin && !open_bottom)) {
-      char buf[160];
-      std::snprintf(buf, sizeof(buf), "object centre projects to (%.1f, %.1f), outside its amodal box [%d, %d, %d, %d]", u, v,
-                    box.x, box.y, box.width, box.height);
+    // every amodal pixel lies within the image of the object's bounding sphere about the
+    // projected centre (true for objects cut by the border too); 1.3 covers off-axis stretch
+    const double radius_m = object.at("radius_m").get<double>();
+    const double limit = 1.3 * K(0, 0) * radius_m / std::max(t.z() - radius_m, 1e-3) + 2.0;
+    double reach2 = -1;
+    for (int row = 0; row < full.rows; ++row) {
+      const unsigned char* mrow = full.ptr<unsigned char>(row);
+      for (int col = 0; col < full.cols; ++col) {
+        if (mrow[col]) reach2 = std::max(reach2, (col - u) * (col - u) + (row - v) * (row - v));
+      }
+    }
+    if (reach2 > limit * limit) {
+      char buf[200];
+      std::snprintf(buf, sizeof(buf), "amodal mask reaches %.0f px from the pose's projection (%.1f, %.1f), more than the object's radius allows (%.0f px)",
+                    std::sqrt(reach2), u, v, limit);
       Problem(where, buf);
     }
     // the point cloud of the visible pixels lands on the object
@@ -1119,7 +1124,13 @@ AssembleResult MergeDatasets(const std::vector<fs::path>& sources, const fs::pat
       const fs::path from = sources[s] / SceneRel(i), to = out / SceneRel(i);
       fs::remove_all(to, ec);
       for (const char* sub : kImageFolders) MakeDirs(to / sub);
-      for (const auto& [name, rec] : src.at("files").items()) WriteNoSync(to / name, ReadFile(from / name));
+      for (const auto& [name, rec] : src.at("files").items()) {
+        const std::string bytes = ReadFile(from / name);
+        if (ContentHash(bytes) != rec.at("fnv1a64").get<std::string>()) {
+          throw std::runtime_error((from / name).string() + ": content differs from its completion record; not merged");
+        }
+        WriteNoSync(to / name, bytes);
+      }
       SyncFilesystem(to);
       WriteFileAtomic(to / kMarker, ReadFile(from / kMarker));
     }

@@ -3,8 +3,6 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace mechsearch {
 namespace {
@@ -35,7 +33,8 @@ bool Touches(const mjData* d, std::initializer_list<int> geoms, int* other = nul
   return false;
 }
 
-// moves a mocap tool in a straight line at `speed`, calling `each` after every step;
+// moves a mocap tool in a straight line with a minimum-jerk profile at average `speed`
+// (no jumps in velocity for what the tool carries), calling `each` after every step;
 // stops early when `each` returns false. Returns the steps taken.
 template <typename F>
 int MoveTool(HeapSim& sim, int mocap, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
@@ -43,7 +42,9 @@ int MoveTool(HeapSim& sim, int mocap, const Eigen::Vector3d& from, const Eigen::
   const double dt = sim.model()->opt.timestep;
   const int steps = std::max(1, static_cast<int>(std::ceil((to - from).norm() / (speed * dt))));
   for (int s = 1; s <= steps; ++s) {
-    SetMocap(sim.data(), mocap, from + (to - from) * (static_cast<double>(s) / steps), q);
+    const double tau = static_cast<double>(s) / steps;
+    const double smooth = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    SetMocap(sim.data(), mocap, from + (to - from) * smooth, q);
     sim.Step();
     if (!each()) return s;
   }
@@ -131,42 +132,59 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   const int weld = mj_name2id(m, mjOBJ_EQUALITY, ("suction_" + std::to_string(goal)).c_str());
   const int body = sim.ObjectBody(goal);
   const int cup_body_id = m->geom_bodyid[t.cup_geom];
+  const Eigen::Vector3d seal_point = tip - 0.005 * dir + centre * dir;
+  mjModel* mm = sim.world().model();
+  const Eigen::Vector3d anchor = sim.ObjectOrientation(goal).inverse() * (seal_point - sim.ObjectPosition(goal));
   {
-    // relative pose of the object in the cup's frame, as it is now
+    // anchor at the seal point (object frame); relative pose of that point and of the
+    // object's orientation in the cup's frame, as they are now
     const Eigen::Quaterniond q_cup(d->xquat[4 * cup_body_id], d->xquat[4 * cup_body_id + 1], d->xquat[4 * cup_body_id + 2],
                                    d->xquat[4 * cup_body_id + 3]);
     const Eigen::Vector3d p_cup = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * cup_body_id);
-    const Eigen::Vector3d rel_p = q_cup.inverse() * (sim.ObjectPosition(goal) - p_cup);
-    const Eigen::Quaterniond rel_q = q_cup.inverse() * sim.ObjectOrientation(goal);
-    mjModel* mm = sim.world().model();
+    const Eigen::Quaterniond q_obj = sim.ObjectOrientation(goal);
+    const Eigen::Vector3d rel_p = q_cup.inverse() * (seal_point - p_cup);
+    const Eigen::Quaterniond rel_q = q_cup.inverse() * q_obj;
     mjtNum* data = mm->eq_data + mjNEQDATA * weld;
-    mju_zero(data, 3);
+    data[0] = anchor.x(), data[1] = anchor.y(), data[2] = anchor.z();
     data[3] = rel_p.x(), data[4] = rel_p.y(), data[5] = rel_p.z();
     data[6] = rel_q.w(), data[7] = rel_q.x(), data[8] = rel_q.y(), data[9] = rel_q.z();
     data[10] = 1.0;
     mm->eq_active[weld] = 1;
   }
+  // while sealed, the object is held by the weld, not pushed by the cup's own shape
+  const int cup_contype = mm->geom_contype[t.cup_geom], cup_conaffinity = mm->geom_conaffinity[t.cup_geom];
+  mm->geom_contype[t.cup_geom] = 0;
+  mm->geom_conaffinity[t.cup_geom] = 0;
   // the cup resists a pull up to the vacuum force and a moment up to force x radius
   bool sealed = true;
+  int over = 0;
   const double top = sim.bin().height + cfg.lift_clearance + 0.15;
   const Eigen::Vector3d lift_to(tip.x(), tip.y(), std::max(top, tip.z() + 0.05));
   out.steps += MoveTool(sim, t.cup_mocap, tip, lift_to, q, cfg.speed, [&] {
     if (!sealed) return true;
-    Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+    // the weld's translational rows: the pull the vacuum supplies at the seal
+    Eigen::Vector3d force = Eigen::Vector3d::Zero();
     int row = 0;
-    for (int e = 0; e < d->nefc; ++e) {
+    for (int e = 0; e < d->nefc && row < 3; ++e) {
       if (d->efc_type[e] != mjCNSTR_EQUALITY || d->efc_id[e] != weld) continue;
-      if (row < 3) force[row] = d->efc_force[e];
-      else if (row < 6) moment[row - 3] = d->efc_force[e];
-      ++row;
+      force[row++] = d->efc_force[e];
     }
-    if (force.norm() > cfg.suction_force || moment.norm() > cfg.suction_force * radius) {
+    // the moment that pull makes about the centre of mass must be carried by the seal
+    // (the gravity-wrench model of Dex-Net 3.0)
+    const Eigen::Vector3d com = Eigen::Map<const Eigen::Vector3d>(d->xipos + 3 * body);
+    const Eigen::Vector3d seal = sim.ObjectPosition(goal) + sim.ObjectOrientation(goal) * anchor;
+    const Eigen::Vector3d moment = (com - seal).cross(force);
+    // a seal fails when overloaded for a sustained 20 ms, not on a one-step solver transient
+    over = (force.norm() > cfg.suction_force || moment.norm() > cfg.suction_force * radius) ? over + 1 : 0;
+    if (over >= 5) {
       sealed = false;
       sim.world().model()->eq_active[weld] = 0;
     }
     return true;
   });
-  sim.world().model()->eq_active[weld] = 0;
+  mm->eq_active[weld] = 0;
+  mm->geom_contype[t.cup_geom] = cup_contype;
+  mm->geom_conaffinity[t.cup_geom] = cup_conaffinity;
   (void)body;
   const bool lifted = sealed && sim.ObjectPosition(goal).z() > sim.bin().height + 0.02;
   if (!sealed) out.reason = "suction: the seal broke during the lift";
@@ -184,7 +202,7 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   const double yaw = std::atan2(a.direction.y(), a.direction.x());
   const Eigen::Quaterniond q(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   const Eigen::Vector3d start = a.position + Eigen::Vector3d(0, 0, cfg.approach_distance);
-  SetMocap(d, t.palm_mocap, start, q);
+  sim.PlaceGripper(start, q);
   mj_forward(m, d);
   if (Touches(d, {t.palm_geom, t.finger_geom[0], t.finger_geom[1]})) {
     out.reason = "jaw: start pose in collision";
@@ -260,6 +278,11 @@ ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const Execut
   }
   if (out.executed) FinishAction(sim, goal, grasped, action.primitive, in_play, config, out);
   else sim.ParkTools();
+  // an unstable step is reported, never silently kept
+  for (const std::string& w : sim.world().TakeWarnings()) {
+    out.success = false;
+    out.reason = "physics unstable during the action (" + w + ")";
+  }
   // keep the removal list in object order
   std::vector<std::pair<int, Removal>> pairs;
   for (size_t i = 0; i < out.removed.size(); ++i) pairs.emplace_back(out.removed[i], out.removal_kind[i]);

@@ -31,7 +31,10 @@ HeapSim::HeapSim(HeapScene&& scene) : scene_(std::move(scene)), world_(std::move
   // tool indices, when the scene has tools
   if (mj_name2id(m, mjOBJ_BODY, kCupBody) >= 0) {
     tools_.cup_mocap = m->body_mocapid[Id(m, mjOBJ_BODY, kCupBody)];
-    tools_.palm_mocap = m->body_mocapid[Id(m, mjOBJ_BODY, kPalmBody)];
+    tools_.palm_mocap = m->body_mocapid[Id(m, mjOBJ_BODY, kPalmTargetBody)];
+    const int palm_joint = Id(m, mjOBJ_JOINT, "tool_palm_joint");
+    tools_.palm_qpos = m->jnt_qposadr[palm_joint];
+    tools_.palm_dof = m->jnt_dofadr[palm_joint];
     tools_.pusher_mocap = m->body_mocapid[Id(m, mjOBJ_BODY, kPusherBody)];
     tools_.cup_geom = Id(m, mjOBJ_GEOM, "cup");
     tools_.pusher_geom = Id(m, mjOBJ_GEOM, "pusher");
@@ -123,9 +126,24 @@ void HeapSim::ParkTools() {
     d->mocap_quat[4 * mocaps[t]] = 1;
     mju_zero(d->mocap_quat + 4 * mocaps[t] + 1, 3);
   }
+  PlaceGripper(ToolParkingSpot(1), Eigen::Quaterniond::Identity());
+}
+
+void HeapSim::PlaceGripper(const Eigen::Vector3d& position, const Eigen::Quaterniond& q) {
+  if (!tools_.present()) return;
+  const mjModel* m = world_.model();
+  mjData* d = world_.data();
+  mju_copy3(d->mocap_pos + 3 * tools_.palm_mocap, position.data());
+  d->mocap_quat[4 * tools_.palm_mocap] = q.w(), d->mocap_quat[4 * tools_.palm_mocap + 1] = q.x();
+  d->mocap_quat[4 * tools_.palm_mocap + 2] = q.y(), d->mocap_quat[4 * tools_.palm_mocap + 3] = q.z();
+  mjtNum* palm = d->qpos + tools_.palm_qpos;
+  palm[0] = position.x(), palm[1] = position.y(), palm[2] = position.z();
+  palm[3] = q.w(), palm[4] = q.x(), palm[5] = q.y(), palm[6] = q.z();
+  mju_zero(d->qvel + tools_.palm_dof, 6);
   // fingers open, at rest
   for (int s = 0; s < 2; ++s) {
-    d->qpos[tools_.finger_qpos[s]] = world_.model()->jnt_range[2 * mj_name2id(world_.model(), mjOBJ_JOINT, kFingerJoints[s]) + 1];
+    const int joint = mj_name2id(m, mjOBJ_JOINT, kFingerJoints[s]);
+    d->qpos[tools_.finger_qpos[s]] = m->jnt_range[2 * joint + 1];
     d->qvel[tools_.finger_dof[s]] = 0;
     d->ctrl[tools_.finger_actuator[s]] = 5.0;
   }

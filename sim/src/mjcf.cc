@@ -54,7 +54,8 @@ std::string BuildMjcf(const SceneSpec& scene) {
   x << "<mujoco model=\"mechsearch_heap\">\n";
   x << "  <compiler angle=\"radian\" boundmass=\"1e-6\" boundinertia=\"1e-12\"/>\n";
   x << "  <option timestep=\"" << Num(scene.physics.timestep) << "\" iterations=\""
-    << scene.physics.iterations << "\" cone=\"" << scene.physics.cone << "\">\n";
+    << scene.physics.iterations << "\" cone=\"" << scene.physics.cone << "\" impratio=\""
+    << Num(scene.physics.impratio) << "\">\n";
   x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable") << "\"/>\n  </option>\n";
   // MuJoCo's automatic stack is 5 njmax^2 numbers (hundreds of MB); the Newton solver
   // needs about nefc x nv plus nv^2, so size it from the degrees of freedom instead
@@ -148,9 +149,14 @@ std::string BuildMjcf(const SceneSpec& scene) {
     x << "      <geom name=\"cup\" type=\"cylinder\" size=\"" << Num(t.cup_radius) << " 0.008\" pos=\"0 0 0.008\" rgba=\"0.9 0.9 0.9 1\"/>\n";
     x << "      <geom name=\"cup_shaft\" type=\"cylinder\" size=\"0.006 0.1\" pos=\"0 0 0.116\" rgba=\"0.6 0.6 0.6 1\"/>\n";
     x << "    </body>\n";
-    x << "    <body name=\"" << kPalmBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(1)) << "\">\n";
+    // the gripper is a dynamic body welded to a mocap target, so its motion has real
+    // velocities and friction at the fingers can carry an object (a teleported mocap
+    // body would slide past it)
+    x << "    <body name=\"" << kPalmTargetBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(1)) << "\"/>\n";
+    x << "    <body name=\"" << kPalmBody << "\" pos=\"" << Vec(ToolParkingSpot(1)) << "\">\n";
+    x << "      <freejoint name=\"tool_palm_joint\"/>\n";
     x << "      <geom name=\"palm\" type=\"box\" size=\"" << Num(half_open + 2 * ft + 0.005) << " " << Num(t.finger_width / 2)
-      << " 0.01\" pos=\"0 0 " << Num(t.finger_length + 0.01) << "\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+      << " 0.01\" pos=\"0 0 " << Num(t.finger_length + 0.01) << "\" mass=\"0.5\" rgba=\"0.3 0.3 0.35 1\"/>\n";
     for (int side = 0; side < 2; ++side) {
       const double sign = side == 0 ? -1.0 : 1.0;
       x << "      <body name=\"finger_body_" << side << "\">\n";
@@ -174,6 +180,11 @@ std::string BuildMjcf(const SceneSpec& scene) {
       x << "    <weld name=\"suction_" << i << "\" body1=\"" << kCupBody << "\" body2=\""
         << ObjectBodyName(static_cast<int>(i)) << "\" active=\"false\" solref=\"0.01 1\"/>\n";
     }
+    x << "    <weld name=\"palm_drive\" body1=\"" << kPalmTargetBody << "\" body2=\"" << kPalmBody
+      << "\" relpose=\"0 0 0 1 0 0 0\" solref=\"0.01 1\"/>\n";
+    // the fingers move symmetrically, as in a real parallel-jaw gripper
+    x << "    <joint name=\"finger_coupling\" joint1=\"" << kFingerJoints[0] << "\" joint2=\"" << kFingerJoints[1]
+      << "\" polycoef=\"0 1 0 0 0\"/>\n";
     x << "  </equality>\n";
     // finger motors: positive opens, negative squeezes (newtons)
     x << "  <actuator>\n";

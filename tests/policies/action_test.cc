@@ -68,5 +68,113 @@ TEST_F(ActionTest, SuctionOnALoneFlatBoxScoresHighAndSucceeds) {
   EXPECT_EQ(out.removal_kind[0], Removal::kGrasped);
 }
 
+TEST_F(ActionTest, ParallelJawOnALoneLyingCylinderSucceeds) {
+  HeapSim sim = Scene({LyingCylinder(0.018, 0.12)}, {{0.05, 0.02, 0.0185}});
+  Observation obs = OracleObservation(sim, renderer_);
+  Action a = MakeParallelJawPlanner()->Plan(obs, obs.Mask(1), 3);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_GT(a.quality, 0.5);
+  // the jaws close across the cylinder, not along it
+  EXPECT_LT(std::abs(a.direction.x()), 0.3);
+  ActionOutcome out = Execute(sim, a, 0);
+  EXPECT_TRUE(out.success) << out.reason;
+}
+
+TEST_F(ActionTest, BuriedObjectScoresLowOrFailsPhysically) {
+  // a small box pinned under a steel plate that leaves only a strip of it visible
+  HeapSim sim = Scene({Box("small", {0.08, 0.06, 0.03}), Box("plate", {0.16, 0.14, 0.015}, 7800)},
+                      {{0.0, 0.0, 0.016}, {-0.06, 0.0, 0.04}});
+  Observation obs = OracleObservation(sim, renderer_);
+  ASSERT_GT(cv::countNonZero(obs.Mask(1)), 100);
+  const SimSnapshot start = sim.Save();
+  for (Primitive p : {Primitive::kSuction, Primitive::kParallelJaw}) {
+    Action a = MakePlanner(p)->Plan(obs, obs.Mask(1), 5);
+    if (!a.valid || a.quality < 0.3) continue;  // scored low: the contract holds
+    sim.Restore(start);
+    EXPECT_FALSE(Execute(sim, a, 0).success) << PrimitiveName(p) << " q=" << a.quality;
+  }
+}
+
+TEST_F(ActionTest, PushMovesAnObjectAgainstAWallTowardFreeSpace) {
+  const double wall_x = BinSpec().InnerHalfX();
+  HeapSim sim = Scene({Box("box", {0.06, 0.06, 0.05})}, {{wall_x - 0.032, 0.0, 0.026}});
+  Observation obs = OracleObservation(sim, renderer_);
+  Action a = MakePushPlanner()->Plan(obs, obs.Mask(1), 0);
+  ASSERT_TRUE(a.valid) << a.reason;
+  EXPECT_EQ(a.quality, 1.0);
+  const double before = wall_x - sim.ObjectPosition(0).x();
+  ActionOutcome out = Execute(sim, a, 0);
+  ASSERT_TRUE(out.executed) << out.reason;
+  EXPECT_GT(wall_x - sim.ObjectPosition(0).x(), before + 0.03);  // moved away from the wall
+}
+
+TEST_F(ActionTest, PushWithNoCollisionFreeStartScoresZero) {
+  // a box boxed in by four tall neighbours touching it on every side
+  std::vector<ObjectModel> models = {Box("centre", {0.05, 0.05, 0.03})};
+  std::vector<Eigen::Vector3d> at = {{0, 0, 0.0151}};
+  const Eigen::Vector3d offsets[4] = {{0.051, 0, 0}, {-0.051, 0, 0}, {0, 0.051, 0}, {0, -0.051, 0}};
+  for (int i = 0; i < 4; ++i) {
+    models.push_back(Box("wall" + std::to_string(i), {i < 2 ? 0.05 : 0.152, i < 2 ? 0.152 : 0.05, 0.08}));
+    at.push_back(offsets[i] * (i < 2 ? 1.0 : 1.0) + Eigen::Vector3d(0, 0, 0.0401));
+  }
+  // the two long walls sit further out so the four do not overlap
+  at[1].x() = -0.051;
+  at[3].y() = -0.051;
+  HeapSim sim(SceneFromPoses(std::move(models), at, std::vector<Eigen::Quaterniond>(5, Eigen::Quaterniond::Identity())));
+  Observation obs = OracleObservation(sim, renderer_);
+  Action a = MakePushPlanner()->Plan(obs, obs.Mask(1), 0);
+  EXPECT_FALSE(a.valid);
+  EXPECT_EQ(a.quality, 0.0);
+  EXPECT_FALSE(a.reason.empty());
+}
+
+TEST_F(ActionTest, ExecutionFromASavedStateIsDeterministic) {
+  HeapConfig config;
+  config.num_objects = 8;
+  HeapGenerator generator(testing::SmallObjectSet(), config);
+  HeapSim sim(generator.Generate(21, renderer_));
+  const SimSnapshot start = sim.Save();
+  Observation obs = OracleObservation(sim, renderer_);
+  const int object = obs.Labels().front() - 1;
+  for (Primitive p : {Primitive::kSuction, Primitive::kPush}) {
+    Action a = MakePlanner(p)->Plan(obs, obs.Mask(object + 1), 9);
+    if (!a.valid) continue;
+    std::vector<std::vector<mjtNum>> finals;
+    for (int run = 0; run < 2; ++run) {
+      sim.Restore(start);
+      ActionOutcome out = Execute(sim, a, object);
+      finals.push_back(std::vector<mjtNum>(sim.data()->qpos, sim.data()->qpos + sim.model()->nq));
+    }
+    EXPECT_EQ(finals[0], finals[1]) << PrimitiveName(p);
+  }
+}
+
+TEST_F(ActionTest, BadInputsGiveNoActionWithAReason) {
+  HeapSim sim = Scene({Box("box", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}});
+  Observation obs = OracleObservation(sim, renderer_);
+  cv::Mat empty(obs.depth.size(), CV_8UC1, cv::Scalar(0));
+  cv::Mat wrong_size(10, 10, CV_8UC1, cv::Scalar(255));
+  cv::Mat border = obs.Mask(1).clone();
+  border(cv::Rect(0, 150, 4, 60)) = 255;  // touches the image border where the wall has depth
+  Observation no_depth = obs;
+  // a new buffer: assigning cv::Mat::zeros would overwrite the pixels obs shares
+  no_depth.depth = cv::Mat(obs.depth.size(), CV_32FC1, cv::Scalar(0));
+  for (Primitive p : {Primitive::kSuction, Primitive::kParallelJaw, Primitive::kPush}) {
+    auto planner = MakePlanner(p);
+    for (const auto& [o, m, why] : std::vector<std::tuple<const Observation*, cv::Mat, std::string>>{
+             {&obs, empty, "empty mask"},
+             {&obs, wrong_size, "mask size"},
+             {&obs, border, "image border"},
+             {&no_depth, obs.Mask(1), "no valid depth"}}) {
+      Action a = planner->Plan(*o, m, 0);
+      EXPECT_FALSE(a.valid) << PrimitiveName(p) << " " << why;
+      EXPECT_NE(a.reason.find(why), std::string::npos) << PrimitiveName(p) << " " << why << ": " << a.reason;
+    }
+  }
+  // and executing "no action" moves nothing
+  Action none;
+  EXPECT_FALSE(Execute(sim, none, 0).executed);
+}
+
 }  // namespace
 }  // namespace mechsearch

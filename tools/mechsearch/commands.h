@@ -12,6 +12,9 @@ namespace mechsearch::cli {
 void RegisterObjectsCommand(CLI::App& app);
 void RegisterHeapCommand(CLI::App& app);
 void RegisterBenchmarkCommand(CLI::App& app);
+void RegisterGraspEvalCommand(CLI::App& app);
+void RegisterDatasetCommand(CLI::App& app);
+void RegisterPerceptionCommands(CLI::App& app);
 
 // the --objects folder, or the built-in set (generated once into the cache)
 ObjectSet OpenObjectSet(const std::string& dir);

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterObjectsCommand(app);
   mechsearch::cli::RegisterHeapCommand(app);
   mechsearch::cli::RegisterBenchmarkCommand(app);
+  mechsearch::cli::RegisterGraspEvalCommand(app);
+  mechsearch::cli::RegisterDatasetCommand(app);
+  mechsearch::cli::RegisterPerceptionCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Error& e) {

@@ -35,8 +35,16 @@ struct ImportReport {
   double seconds = 0.0;
 };
 
-// imports one mesh file. On failure returns std::nullopt-like: report.ok = false with
-// report.error set, and the returned model is empty. Never throws for bad input.
+// imports one mesh file: all triangles of the scene in metres (units, then scale), checked
+// (missing/empty/unreadable file, no triangles, NaN/inf, all faces degenerate, flat, size
+// outside [min_longest_side, max_longest_side]); a mesh that is not a closed solid is
+// repaired (holes filled, else alpha-wrapped; report.repaired); the render mesh is
+// simplified to about 2000 triangles, then decomposed into convex hulls; mass from the hulls
+// at options.density, centred at the centre of mass. With cache_dir, the result is stored
+// under cache_dir/KEY (KEY = hash of the file bytes and the options; cache_dir is not part
+// of it) and a later import of the same bytes and options loads it (report.cached).
+// On failure returns std::nullopt-like: report.ok = false with report.error set to one
+// line naming the reason (not the file), and the returned model is empty. Never throws.
 ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& options,
                        ImportReport& report);
 

@@ -14,7 +14,8 @@ namespace mechsearch {
 
 // model indices of the tools
 struct ToolIndex {
-  int cup_mocap = -1, palm_mocap = -1, pusher_mocap = -1;
+  int cup_mocap = -1, palm_mocap = -1, pusher_mocap = -1;  // palm_mocap drives the palm
+  int palm_qpos = -1, palm_dof = -1;
   int finger_qpos[2] = {-1, -1};
   int finger_dof[2] = {-1, -1};
   int finger_actuator[2] = {-1, -1};
@@ -64,6 +65,8 @@ class HeapSim {
 
   // sends every tool back to its parking spot, fingers open
   void ParkTools();
+  // places the gripper (palm, its target and open fingers) at a pose, at rest
+  void PlaceGripper(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
 
   SimSnapshot Save() const;
   void Restore(const SimSnapshot& snapshot);

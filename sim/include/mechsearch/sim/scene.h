@@ -31,6 +31,7 @@ struct PhysicsOptions {
   int iterations = 20;
   std::string cone = "pyramidal";
   double friction = 0.8;
+  double impratio = 10.0;       // stiff friction relative to normal force: grasps hold
   int condim = 3;               // 3 sliding; 4 adds torsional, 6 rolling friction
   int floor_condim = 3;         // the bin floor (6 adds rolling friction; measured slower)
   double rolling_friction = 0.0001;  // m, with condim 6
@@ -75,6 +76,7 @@ struct SceneSpec {
 std::string ObjectBodyName(int index);
 inline constexpr const char* kCupBody = "tool_cup";
 inline constexpr const char* kPalmBody = "tool_palm";
+inline constexpr const char* kPalmTargetBody = "tool_palm_target";
 inline constexpr const char* kPusherBody = "tool_pusher";
 inline constexpr const char* kFingerJoints[2] = {"finger_left", "finger_right"};
 inline constexpr const char* kFingerActuators[2] = {"finger_left_motor", "finger_right_motor"};

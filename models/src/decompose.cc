@@ -1,0 +1,825 @@
+#include "mechsearch/models/decompose.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+#include <utility>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+// CGAL's triangulation containers trip gcc's flow-based null check (a false positive
+// inside CGAL, reported through inlining, so the system-header exemption misses it)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/alpha_wrap_3.h>
+#include <CGAL/convex_hull_3.h>
+#pragma GCC diagnostic pop
+
+namespace mechsearch {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point3 = Kernel::Point_3;
+using SurfaceMesh = CGAL::Surface_mesh<Point3>;
+using Soup = std::vector<std::array<std::size_t, 3>>;
+
+namespace pmp = CGAL::Polygon_mesh_processing;
+
+// meshes above this many faces skip the (quadratic-ish) self-intersection test
+constexpr size_t kMaxFacesForSelfIntersection = 200000;
+
+// ---------------------------------------------------------------- conversions
+
+std::vector<Point3> ToPoints(const TriMesh& mesh) {
+  std::vector<Point3> pts;
+  pts.reserve(mesh.vertices.size());
+  for (const Eigen::Vector3d& v : mesh.vertices) pts.emplace_back(v.x(), v.y(), v.z());
+  return pts;
+}
+
+Soup ToSoup(const TriMesh& mesh) {
+  Soup soup;
+  soup.reserve(mesh.faces.size());
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    soup.push_back({static_cast<std::size_t>(f[0]), static_cast<std::size_t>(f[1]),
+                    static_cast<std::size_t>(f[2])});
+  }
+  return soup;
+}
+
+// copies a surface mesh (garbage collected first) into a TriMesh.
+TriMesh FromSurfaceMesh(SurfaceMesh& sm) {
+  sm.collect_garbage();
+  TriMesh out;
+  out.vertices.reserve(sm.number_of_vertices());
+  std::vector<int> remap(sm.number_of_vertices(), -1);
+  for (SurfaceMesh::Vertex_index v : sm.vertices()) {
+    remap[v.idx()] = static_cast<int>(out.vertices.size());
+    const Point3& p = sm.point(v);
+    out.vertices.emplace_back(p.x(), p.y(), p.z());
+  }
+  out.faces.reserve(sm.number_of_faces());
+  for (SurfaceMesh::Face_index f : sm.faces()) {
+    Eigen::Vector3i tri;
+    int k = 0;
+    for (SurfaceMesh::Vertex_index v : CGAL::vertices_around_face(sm.halfedge(f), sm)) {
+      if (k < 3) tri[k] = remap[v.idx()];
+      ++k;
+    }
+    if (k == 3) out.faces.push_back(tri);
+  }
+  return out;
+}
+
+// true when every index is in range and no face repeats a vertex.
+bool FacesWellFormed(const TriMesh& mesh) {
+  const int nv = static_cast<int>(mesh.vertices.size());
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    if (f.minCoeff() < 0 || f.maxCoeff() >= nv) return false;
+    if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0]) return false;
+  }
+  return true;
+}
+
+// true when every directed edge has exactly one reverse twin: closed, edge-manifold and
+// consistently oriented (cheap, no CGAL).
+bool EdgesPaired(const TriMesh& mesh) {
+  std::unordered_map<uint64_t, int> count;
+  count.reserve(mesh.faces.size() * 3);
+  auto key = [](int a, int b) {
+    return (static_cast<uint64_t>(static_cast<uint32_t>(a)) << 32) | static_cast<uint32_t>(b);
+  };
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) {
+      if (++count[key(f[k], f[(k + 1) % 3])] > 1) return false;
+    }
+  }
+  for (const auto& [k, c] : count) {
+    int a = static_cast<int>(k >> 32);
+    int b = static_cast<int>(k & 0xffffffffu);
+    if (count.find(key(b, a)) == count.end()) return false;
+  }
+  return true;
+}
+
+// drops vertices no face uses.
+TriMesh Compact(const TriMesh& mesh) {
+  TriMesh out;
+  std::vector<int> remap(mesh.vertices.size(), -1);
+  out.faces.reserve(mesh.faces.size());
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    Eigen::Vector3i g;
+    for (int k = 0; k < 3; ++k) {
+      int& r = remap[f[k]];
+      if (r < 0) {
+        r = static_cast<int>(out.vertices.size());
+        out.vertices.push_back(mesh.vertices[f[k]]);
+      }
+      g[k] = r;
+    }
+    out.faces.push_back(g);
+  }
+  return out;
+}
+
+double HullVolume(const std::vector<Eigen::Vector3d>& points) {
+  if (points.size() < 4) return 0.0;
+  // a tiny deterministic jitter puts structured meshes (rings of coplanar, cocircular
+  // vertices, flat caps) in general position, so the filtered predicates never fall back
+  // to exact arithmetic; the volume moves by a relative 1e-8 at most
+  Aabb box = BoundsOf(points);
+  const double jitter = 1e-9 * box.Size().norm();
+  uint32_t state = 12345u;
+  auto next = [&state]() {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<double>(state >> 8) / static_cast<double>(1u << 24) - 0.5;
+  };
+  std::vector<Point3> pts;
+  pts.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) {
+    pts.emplace_back(p.x() + jitter * next(), p.y() + jitter * next(), p.z() + jitter * next());
+  }
+  // (the indexed-triangle-set overload of convex_hull_3 crashed here on coplanar input)
+  SurfaceMesh hull;
+  CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
+  if (hull.number_of_faces() < 4) return 0.0;
+  // signed tetrahedra from the first point
+  const Point3& o = pts[0];
+  auto rel = [&](const Point3& p) { return Eigen::Vector3d(p.x() - o.x(), p.y() - o.y(), p.z() - o.z()); };
+  double vol6 = 0.0;
+  for (SurfaceMesh::Face_index f : hull.faces()) {
+    SurfaceMesh::Halfedge_index h = hull.halfedge(f);
+    Eigen::Vector3d a = rel(hull.point(hull.source(h)));
+    Eigen::Vector3d b = rel(hull.point(hull.target(h)));
+    Eigen::Vector3d c = rel(hull.point(hull.target(hull.next(h))));
+    vol6 += a.dot(b.cross(c));
+  }
+  return std::abs(vol6) / 6.0;
+}
+
+// the vertices of the 2d convex hull of points lying in a plane (monotone chain, collinear
+// points dropped): the only cap points that can be vertices of a half's hull.
+std::vector<Eigen::Vector3d> PlanarHull(const std::vector<Eigen::Vector3d>& points,
+                                        const Eigen::Vector3d& normal) {
+  if (points.size() <= 3) return points;
+  Eigen::Vector3d helper =
+      std::abs(normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  Eigen::Vector3d u = normal.cross(helper).normalized();
+  Eigen::Vector3d v = normal.cross(u);
+  struct P2 {
+    double x, y;
+    int id;
+  };
+  std::vector<P2> p(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    p[i] = {points[i].dot(u), points[i].dot(v), static_cast<int>(i)};
+  }
+  std::sort(p.begin(), p.end(), [](const P2& a, const P2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  auto cross = [](const P2& o, const P2& a, const P2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  std::vector<P2> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  std::vector<Eigen::Vector3d> out;
+  for (size_t i = 0; i + 1 < k; ++i) out.push_back(points[h[i].id]);
+  return out;
+}
+
+// ---------------------------------------------------------------- plane cuts
+
+// a cut plane n.x = d, with the part below (n.x < d) and above.
+struct Plane {
+  Eigen::Vector3d n;
+  double d = 0.0;
+};
+
+// signed distances of the vertices to the plane; false when a vertex lies (almost) on it.
+bool SignedDistances(const TriMesh& mesh, const Plane& plane, double eps, std::vector<double>& s) {
+  s.resize(mesh.vertices.size());
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) {
+    s[i] = plane.n.dot(mesh.vertices[i]) - plane.d;
+    if (std::abs(s[i]) < eps) return false;
+  }
+  return true;
+}
+
+// volume and hull points of both sides of a cut, without building the halves: with the
+// origin on the plane the caps add no volume, so the clipped triangles give it exactly.
+struct CutScore {
+  double volume[2] = {0.0, 0.0};
+  double hull_volume[2] = {0.0, 0.0};
+  double excess = std::numeric_limits<double>::infinity();
+};
+
+bool ScoreCut(const TriMesh& mesh, const Plane& plane, double eps, CutScore& score) {
+  std::vector<double> s;
+  if (!SignedDistances(mesh, plane, eps, s)) return false;
+  const Eigen::Vector3d origin = plane.n * plane.d;
+  std::vector<Eigen::Vector3d> pts[2], cap;
+  for (size_t i = 0; i < mesh.vertices.size(); ++i) pts[s[i] < 0 ? 0 : 1].push_back(mesh.vertices[i]);
+  if (pts[0].empty() || pts[1].empty()) return false;
+  double vol6[2] = {0.0, 0.0};
+  auto tet = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    return (a - origin).dot((b - origin).cross(c - origin));
+  };
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    int side[3];
+    for (int k = 0; k < 3; ++k) side[k] = s[f[k]] < 0 ? 0 : 1;
+    if (side[0] == side[1] && side[1] == side[2]) {
+      vol6[side[0]] += tet(mesh.vertices[f[0]], mesh.vertices[f[1]], mesh.vertices[f[2]]);
+      continue;
+    }
+    // rotate so that vertex 0 is alone on its side
+    int r = (side[1] == side[2]) ? 0 : (side[0] == side[2]) ? 1 : 2;
+    int ia = f[r], ib = f[(r + 1) % 3], ic = f[(r + 2) % 3];
+    const Eigen::Vector3d& a = mesh.vertices[ia];
+    const Eigen::Vector3d& b = mesh.vertices[ib];
+    const Eigen::Vector3d& c = mesh.vertices[ic];
+    Eigen::Vector3d pab = a + (b - a) * (s[ia] / (s[ia] - s[ib]));
+    Eigen::Vector3d pac = a + (c - a) * (s[ia] / (s[ia] - s[ic]));
+    int lone = side[r];
+    vol6[lone] += tet(a, pab, pac);
+    vol6[1 - lone] += tet(pab, b, c) + tet(pab, c, pac);
+    // each cut edge once (its two faces see it in opposite directions)
+    if (ia < ib) cap.push_back(pab);
+    if (ia < ic) cap.push_back(pac);
+  }
+  cap = PlanarHull(cap, plane.n);
+  for (int k = 0; k < 2; ++k) {
+    pts[k].insert(pts[k].end(), cap.begin(), cap.end());
+    score.volume[k] = vol6[k] / 6.0;
+    score.hull_volume[k] = HullVolume(pts[k]);
+  }
+  if (score.volume[0] <= 0.0 || score.volume[1] <= 0.0) return false;
+  score.excess = std::max(0.0, score.hull_volume[0] - score.volume[0]) +
+                 std::max(0.0, score.hull_volume[1] - score.volume[1]);
+  return true;
+}
+
+// constrained triangulation of the cut polygons, vertices tagged with their mesh index
+struct CapFaceInfo {
+  int nesting = -1;
+};
+using CapVb = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
+using CapFbi = CGAL::Triangulation_face_base_with_info_2<CapFaceInfo, Kernel>;
+using CapFb = CGAL::Constrained_triangulation_face_base_2<Kernel, CapFbi>;
+using CapTds = CGAL::Triangulation_data_structure_2<CapVb, CapFb>;
+using CapCdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, CapTds, CGAL::Exact_predicates_tag>;
+
+// triangulates the region enclosed by the cut segments (odd nesting depth), appending
+// triangles facing +n (seen from above). false when the loops do not triangulate cleanly.
+bool TriangulateCap(const std::vector<Eigen::Vector3d>& vertices,
+                    const std::vector<std::pair<int, int>>& segments, const Plane& plane,
+                    std::vector<Eigen::Vector3i>& cap) {
+  // orthonormal basis of the plane with u x v = n
+  Eigen::Vector3d helper =
+      std::abs(plane.n.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  Eigen::Vector3d u = plane.n.cross(helper).normalized();
+  Eigen::Vector3d v = plane.n.cross(u);
+  CapCdt cdt;
+  std::unordered_map<int, CapCdt::Vertex_handle> handles;
+  auto handle = [&](int id) {
+    auto it = handles.find(id);
+    if (it != handles.end()) return it->second;
+    const Eigen::Vector3d& p = vertices[id];
+    const size_t before = cdt.number_of_vertices();
+    CapCdt::Vertex_handle h = cdt.insert(Kernel::Point_2(p.dot(u), p.dot(v)));
+    if (cdt.number_of_vertices() == before) return CapCdt::Vertex_handle();  // merged points
+    h->info() = id;
+    handles.emplace(id, h);
+    return h;
+  };
+  for (const auto& [a, b] : segments) {
+    CapCdt::Vertex_handle ha = handle(a), hb = handle(b);
+    if (ha == CapCdt::Vertex_handle() || hb == CapCdt::Vertex_handle() || ha == hb) return false;
+    cdt.insert_constraint(ha, hb);
+  }
+  // crossing constraints would have added untagged vertices
+  if (cdt.number_of_vertices() != handles.size()) return false;
+  // flood fill nesting depth from the infinite face, +1 across each constrained edge
+  for (CapCdt::All_faces_iterator f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) {
+    f->info().nesting = -1;
+  }
+  std::vector<CapCdt::Face_handle> frontier{cdt.infinite_face()};
+  cdt.infinite_face()->info().nesting = 0;
+  std::vector<CapCdt::Face_handle> next;
+  while (!frontier.empty()) {
+    next.clear();
+    // fill the current depth, queueing faces across constraints for the next depth
+    std::vector<CapCdt::Face_handle> stack = frontier;
+    while (!stack.empty()) {
+      CapCdt::Face_handle f = stack.back();
+      stack.pop_back();
+      const int depth = f->info().nesting;
+      for (int i = 0; i < 3; ++i) {
+        CapCdt::Face_handle g = f->neighbor(i);
+        if (g->info().nesting >= 0) continue;
+        if (cdt.is_constrained(CapCdt::Edge(f, i))) {
+          next.push_back(g);
+        } else {
+          g->info().nesting = depth;
+          stack.push_back(g);
+        }
+      }
+    }
+    const int depth = frontier.front()->info().nesting;
+    frontier.clear();
+    for (CapCdt::Face_handle g : next) {
+      if (g->info().nesting < 0) {
+        g->info().nesting = depth + 1;
+        frontier.push_back(g);
+      }
+    }
+  }
+  size_t before = cap.size();
+  for (CapCdt::Finite_faces_iterator f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+    if (f->info().nesting % 2 != 1) continue;
+    cap.emplace_back(f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info());
+  }
+  return cap.size() > before;
+}
+
+// cuts a closed mesh into its closed parts below and above the plane (caps triangulated).
+bool SplitMesh(const TriMesh& mesh, const Plane& plane, double eps, TriMesh halves[2]) {
+  std::vector<double> s;
+  if (!SignedDistances(mesh, plane, eps, s)) return false;
+  // shared vertex pool: the mesh vertices, then one point per cut edge
+  std::vector<Eigen::Vector3d> pool = mesh.vertices;
+  std::unordered_map<uint64_t, int> edge_point;
+  auto cut = [&](int a, int b) {
+    int lo = std::min(a, b), hi = std::max(a, b);
+    uint64_t key = (static_cast<uint64_t>(lo) << 32) | static_cast<uint32_t>(hi);
+    auto it = edge_point.find(key);
+    if (it != edge_point.end()) return it->second;
+    double t = s[lo] / (s[lo] - s[hi]);
+    pool.push_back(mesh.vertices[lo] + (mesh.vertices[hi] - mesh.vertices[lo]) * t);
+    int id = static_cast<int>(pool.size()) - 1;
+    edge_point.emplace(key, id);
+    return id;
+  };
+  std::vector<Eigen::Vector3i> faces[2];
+  std::vector<std::pair<int, int>> segments;  // cap boundary of the lower half, oriented
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    int side[3];
+    for (int k = 0; k < 3; ++k) side[k] = s[f[k]] < 0 ? 0 : 1;
+    if (side[0] == side[1] && side[1] == side[2]) {
+      faces[side[0]].push_back(f);
+      continue;
+    }
+    int r = (side[1] == side[2]) ? 0 : (side[0] == side[2]) ? 1 : 2;
+    int a = f[r], b = f[(r + 1) % 3], c = f[(r + 2) % 3];
+    int pab = cut(a, b), pac = cut(a, c);
+    int lone = side[r];
+    faces[lone].emplace_back(a, pab, pac);
+    faces[1 - lone].emplace_back(pab, b, c);
+    faces[1 - lone].emplace_back(pab, c, pac);
+    if (lone == 0) {
+      segments.emplace_back(pab, pac);
+    } else {
+      segments.emplace_back(pac, pab);
+    }
+  }
+  if (faces[0].empty() || faces[1].empty()) return false;
+  // (a plane between the shells of a part cuts nothing: no cap then)
+  std::vector<Eigen::Vector3i> cap;
+  if (!segments.empty() && !TriangulateCap(pool, segments, plane, cap)) return false;
+  for (const Eigen::Vector3i& t : cap) {
+    faces[0].push_back(t);                          // lower half: cap faces +n
+    faces[1].emplace_back(t[0], t[2], t[1]);        // upper half: cap faces -n
+  }
+  for (int k = 0; k < 2; ++k) {
+    TriMesh half;
+    half.vertices = pool;
+    half.faces = std::move(faces[k]);
+    halves[k] = Compact(half);
+    if (!EdgesPaired(halves[k])) return false;
+  }
+  return true;
+}
+
+// splits a mesh into its face-connected components.
+std::vector<TriMesh> Components(const TriMesh& mesh) {
+  std::vector<int> parent(mesh.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    int a = find(f[0]);
+    parent[find(f[1])] = a;
+    parent[find(f[2])] = a;
+  }
+  std::unordered_map<int, int> label;
+  std::vector<TriMesh> parts;
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    int root = find(f[0]);
+    auto [it, inserted] = label.emplace(root, static_cast<int>(parts.size()));
+    if (inserted) {
+      parts.emplace_back();
+      parts.back().vertices = mesh.vertices;
+    }
+    parts[it->second].faces.push_back(f);
+  }
+  if (parts.size() == 1) return {mesh};
+  for (TriMesh& p : parts) p = Compact(p);
+  return parts;
+}
+
+// ---------------------------------------------------------------- decomposition
+
+struct Part {
+  TriMesh mesh;
+  double volume = 0.0;
+  double hull_volume = 0.0;
+  bool done = false;  // no plane cuts it
+
+  double Excess() const { return std::max(0.0, hull_volume - volume); }
+  double Concavity() const { return volume > 0.0 ? Excess() / volume : 0.0; }
+};
+
+Part MakePart(TriMesh mesh) {
+  Part p;
+  p.volume = ComputeMassProperties(mesh).volume;
+  p.hull_volume = HullVolume(mesh.vertices);
+  p.mesh = std::move(mesh);
+  return p;
+}
+
+// candidate cut directions: the part's principal axes, then the world axes.
+std::vector<Eigen::Vector3d> CutAxes(const TriMesh& mesh) {
+  std::vector<Eigen::Vector3d> axes;
+  MassProperties mp = ComputeMassProperties(mesh);
+  if (mp.volume > 0.0 && mp.inertia.allFinite()) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(mp.inertia);
+    if (eig.info() == Eigen::Success) {
+      for (int k = 0; k < 3; ++k) axes.push_back(eig.eigenvectors().col(k).normalized());
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector3d e = Eigen::Vector3d::Unit(k);
+    bool dup = false;
+    for (const Eigen::Vector3d& a : axes) dup = dup || std::abs(a.dot(e)) > 0.97;
+    if (!dup) axes.push_back(e);
+  }
+  return axes;
+}
+
+// the cut of a part that leaves the least summed hull excess, plus a small penalty on
+// unequal halves; false when no plane cuts it. A cut never adds excess, but one alone may
+// not lower it (any cut of a ring keeps its total hull volume): then the balance term
+// picks the halving cut, whose pieces improve on the next cuts.
+bool BestCut(const Part& part, double eps, Plane& best_plane) {
+  constexpr double kBalance = 0.05;
+  double best = std::numeric_limits<double>::infinity();
+  bool found = false;
+  auto try_plane = [&](Plane plane) {
+    CutScore score;
+    // jitter a plane that passes through a vertex
+    bool ok = false;
+    for (int attempt = 0; attempt < 4 && !ok; ++attempt) {
+      ok = ScoreCut(part.mesh, plane, eps, score);
+      if (!ok) plane.d += 7.3 * eps * (attempt + 1);
+    }
+    if (!ok) return;
+    double cost = score.excess + kBalance * std::abs(score.volume[0] - score.volume[1]);
+    if (cost < best) {
+      best = cost;
+      best_plane = plane;
+      found = true;
+    }
+  };
+  for (const Eigen::Vector3d& axis : CutAxes(part.mesh)) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Eigen::Vector3d& v : part.mesh.vertices) {
+      double t = axis.dot(v);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    if (!(hi - lo > 100.0 * eps)) continue;
+    constexpr int kSteps = 8;
+    for (int i = 1; i < kSteps; ++i) try_plane({axis, lo + (hi - lo) * i / kSteps});
+  }
+  // refine around the best plane along its own axis
+  if (found) {
+    Plane coarse = best_plane;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Eigen::Vector3d& v : part.mesh.vertices) {
+      double t = coarse.n.dot(v);
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    for (double f : {-1.0 / 16, 1.0 / 16}) try_plane({coarse.n, coarse.d + f * (hi - lo)});
+  }
+  return found;
+}
+
+// at most max_vertices hull vertices: greedily add the point farthest outside the current
+// hull (a truncated quickhull), so the kept hull loses as little volume as possible.
+std::vector<Eigen::Vector3d> ReduceHull(const std::vector<Eigen::Vector3d>& points,
+                                        int max_vertices) {
+  TriMesh hull = ConvexHullMesh(points);
+  if (hull.empty()) return {};
+  if (static_cast<int>(hull.vertices.size()) <= max_vertices || max_vertices < 4) {
+    return hull.vertices;
+  }
+  const std::vector<Eigen::Vector3d>& cand = hull.vertices;
+  // seed tetrahedron: extreme point, farthest from it, from their line, from their plane
+  std::vector<int> chosen;
+  std::vector<char> used(cand.size(), 0);
+  auto pick = [&](auto&& dist) {
+    int arg = -1;
+    double best = -1.0;
+    for (size_t i = 0; i < cand.size(); ++i) {
+      if (used[i]) continue;
+      double d = dist(cand[i]);
+      if (d > best) {
+        best = d;
+        arg = static_cast<int>(i);
+      }
+    }
+    if (arg >= 0) {
+      used[arg] = 1;
+      chosen.push_back(arg);
+    }
+  };
+  pick([](const Eigen::Vector3d& p) { return -p.x(); });
+  const Eigen::Vector3d p0 = cand[chosen[0]];
+  pick([&](const Eigen::Vector3d& p) { return (p - p0).squaredNorm(); });
+  const Eigen::Vector3d dir = (cand[chosen[1]] - p0).normalized();
+  pick([&](const Eigen::Vector3d& p) { return (p - p0).cross(dir).squaredNorm(); });
+  const Eigen::Vector3d nrm = dir.cross(cand[chosen[2]] - p0).normalized();
+  pick([&](const Eigen::Vector3d& p) { return std::abs((p - p0).dot(nrm)); });
+  std::vector<Eigen::Vector3d> kept;
+  for (int i : chosen) kept.push_back(cand[i]);
+  while (static_cast<int>(kept.size()) < max_vertices) {
+    TriMesh h = ConvexHullMesh(kept);
+    if (h.empty()) break;
+    // outward face planes of the current hull
+    std::vector<Eigen::Vector4d> planes;
+    for (const Eigen::Vector3i& f : h.faces) {
+      Eigen::Vector3d n = (h.vertices[f[1]] - h.vertices[f[0]]).cross(h.vertices[f[2]] - h.vertices[f[0]]);
+      double len = n.norm();
+      if (len <= 0.0) continue;
+      n /= len;
+      planes.emplace_back(n.x(), n.y(), n.z(), n.dot(h.vertices[f[0]]));
+    }
+    int arg = -1;
+    double best = 0.0;
+    for (size_t i = 0; i < cand.size(); ++i) {
+      if (used[i]) continue;
+      double out = -std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector4d& pl : planes) out = std::max(out, pl.head<3>().dot(cand[i]) - pl[3]);
+      if (out > best) {
+        best = out;
+        arg = static_cast<int>(i);
+      }
+    }
+    if (arg < 0) break;
+    used[arg] = 1;
+    kept.push_back(cand[arg]);
+  }
+  TriMesh final_hull = ConvexHullMesh(kept);
+  if (final_hull.empty()) return kept;
+  // the kept hull is inscribed in the full one: scale it about its centroid to the full
+  // volume (by 20% at most), so masses and contact surfaces err on both sides, not inside
+  MassProperties reduced = ComputeMassProperties(final_hull);
+  const double full = ComputeMassProperties(hull).volume;
+  std::vector<Eigen::Vector3d> out = final_hull.vertices;
+  if (reduced.volume > 0.0 && full > reduced.volume) {
+    const double grow = std::min(1.2, std::cbrt(full / reduced.volume));
+    for (Eigen::Vector3d& p : out) p = reduced.centroid + grow * (p - reduced.centroid);
+  }
+  return out;
+}
+
+}  // namespace
+
+bool IsClosedSolid(const TriMesh& mesh) {
+  try {
+    if (mesh.faces.size() < 4 || !AllFinite(mesh) || !FacesWellFormed(mesh)) return false;
+    // closed and consistently oriented: every directed edge has its reverse twin
+    if (!EdgesPaired(mesh)) return false;
+    // no pinched (non-manifold) vertices
+    if (!pmp::is_polygon_soup_a_polygon_mesh(ToSoup(mesh))) return false;
+    // outward orientation: positive enclosed volume
+    if (!(ComputeMassProperties(mesh).volume > 0.0)) return false;
+    // intersection-free, when affordable
+    if (mesh.faces.size() <= kMaxFacesForSelfIntersection) {
+      SurfaceMesh sm;
+      pmp::polygon_soup_to_polygon_mesh(ToPoints(mesh), ToSoup(mesh), sm);
+      if (pmp::does_self_intersect(sm)) return false;
+    }
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+TriMesh FillHoles(const TriMesh& mesh) {
+  // holes with more boundary edges than this are left to alpha wrapping (the filling
+  // search grows fast with the loop length)
+  constexpr size_t kMaxHoleEdges = 400;
+  try {
+    if (mesh.empty() || !AllFinite(mesh)) return {};
+    std::vector<Point3> points = ToPoints(mesh);
+    std::vector<std::vector<std::size_t>> polygons;
+    polygons.reserve(mesh.faces.size());
+    const int nv = static_cast<int>(mesh.vertices.size());
+    for (const Eigen::Vector3i& f : mesh.faces) {
+      if (f.minCoeff() < 0 || f.maxCoeff() >= nv) return {};
+      polygons.push_back({static_cast<std::size_t>(f[0]), static_cast<std::size_t>(f[1]),
+                          static_cast<std::size_t>(f[2])});
+    }
+    // merge duplicates, drop degenerate faces, then orient (splitting pinched vertices)
+    pmp::repair_polygon_soup(points, polygons);
+    if (polygons.size() < 2) return {};
+    pmp::orient_polygon_soup(points, polygons);
+    SurfaceMesh sm;
+    pmp::polygon_soup_to_polygon_mesh(points, polygons, sm);
+    std::vector<SurfaceMesh::Halfedge_index> borders;
+    pmp::extract_boundary_cycles(sm, std::back_inserter(borders));
+    for (SurfaceMesh::Halfedge_index h : borders) {
+      size_t length = 0;
+      for (SurfaceMesh::Halfedge_index g : CGAL::halfedges_around_face(h, sm)) {
+        (void)g;
+        ++length;
+      }
+      if (length > kMaxHoleEdges) return {};
+      std::vector<SurfaceMesh::Face_index> patch;
+      pmp::triangulate_hole(sm, h, std::back_inserter(patch));
+      if (patch.empty()) return {};
+    }
+    TriMesh out = FromSurfaceMesh(sm);
+    // the soup may have been oriented inside out
+    if (ComputeMassProperties(out).volume < 0.0) {
+      for (Eigen::Vector3i& f : out.faces) std::swap(f[1], f[2]);
+    }
+    return IsClosedSolid(out) ? out : TriMesh{};
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+TriMesh AlphaWrap(const TriMesh& soup, double relative_alpha, double relative_offset) {
+  try {
+    if (soup.empty() || !AllFinite(soup) || !(relative_alpha > 0.0) || !(relative_offset > 0.0)) {
+      return {};
+    }
+    Aabb box = BoundsOf(soup.vertices);
+    double diag = box.Size().norm();
+    if (!(diag > 0.0)) return {};
+    // keep only triangles with area (the oracle dislikes degenerate ones)
+    Soup faces;
+    faces.reserve(soup.faces.size());
+    const int nv = static_cast<int>(soup.vertices.size());
+    for (const Eigen::Vector3i& f : soup.faces) {
+      if (f.minCoeff() < 0 || f.maxCoeff() >= nv) continue;
+      const Eigen::Vector3d& a = soup.vertices[f[0]];
+      double area2 = (soup.vertices[f[1]] - a).cross(soup.vertices[f[2]] - a).norm();
+      if (!(area2 > 1e-14 * diag * diag)) continue;
+      faces.push_back({static_cast<std::size_t>(f[0]), static_cast<std::size_t>(f[1]),
+                       static_cast<std::size_t>(f[2])});
+    }
+    if (faces.empty()) return {};
+    SurfaceMesh wrap;
+    CGAL::alpha_wrap_3(ToPoints(soup), faces, relative_alpha * diag, relative_offset * diag, wrap);
+    if (wrap.number_of_faces() < 4) return {};
+    return FromSurfaceMesh(wrap);
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+TriMesh Simplify(const TriMesh& mesh, int target_faces) {
+  if (target_faces < 4 || static_cast<int>(mesh.faces.size()) <= target_faces) return mesh;
+  try {
+    if (!FacesWellFormed(mesh) || !pmp::is_polygon_soup_a_polygon_mesh(ToSoup(mesh))) return mesh;
+    SurfaceMesh sm;
+    pmp::polygon_soup_to_polygon_mesh(ToPoints(mesh), ToSoup(mesh), sm);
+    if (!CGAL::is_triangle_mesh(sm)) return mesh;
+    // a closed triangle mesh has 3/2 edges per face
+    namespace sms = CGAL::Surface_mesh_simplification;
+    sms::Count_stop_predicate<SurfaceMesh> stop(static_cast<std::size_t>(target_faces) * 3 / 2);
+    sms::edge_collapse(sm, stop);
+    TriMesh out = FromSurfaceMesh(sm);
+    // keep the input when the collapse broke the solid
+    if (out.faces.size() < 4 || !EdgesPaired(out) || !(ComputeMassProperties(out).volume > 0.0)) {
+      return mesh;
+    }
+    return out;
+  } catch (const std::exception&) {
+    return mesh;
+  }
+}
+
+std::vector<std::vector<Eigen::Vector3d>> DecomposeConvex(const TriMesh& solid,
+                                                          const DecomposeOptions& options) {
+  std::vector<std::vector<Eigen::Vector3d>> hulls;
+  if (solid.empty() || !AllFinite(solid)) return hulls;
+  const int max_vertices = std::max(4, options.max_hull_vertices);
+  // without a usable solid, the single hull of the points
+  auto single = [&]() {
+    std::vector<Eigen::Vector3d> h = ReduceHull(solid.vertices, max_vertices);
+    if (!h.empty()) hulls.push_back(std::move(h));
+    return hulls;
+  };
+  try {
+    if (options.max_hulls <= 1 || !FacesWellFormed(solid) || !EdgesPaired(solid)) return single();
+    Part root = MakePart(Compact(solid));
+    if (!(root.volume > 0.0)) return single();
+    const double eps = 1e-9 * BoundsOf(root.mesh.vertices).Size().norm();
+
+    // one part per shell; inside-out shells are cavities, which the hulls fill anyway.
+    // More shells than hulls: start from the whole, the cuts group shells by place.
+    std::vector<Part> parts;
+    for (TriMesh& c : Components(root.mesh)) {
+      Part p = MakePart(std::move(c));
+      if (p.volume > 0.0) parts.push_back(std::move(p));
+    }
+    if (parts.empty()) return single();
+    if (static_cast<int>(parts.size()) > options.max_hulls) {
+      parts.clear();
+      parts.push_back(std::move(root));
+    }
+    // split the part with the largest hull excess until every part is convex enough
+    while (static_cast<int>(parts.size()) < options.max_hulls) {
+      int worst = -1;
+      for (size_t i = 0; i < parts.size(); ++i) {
+        const Part& p = parts[i];
+        if (p.done || p.Concavity() < options.concavity_tolerance) continue;
+        if (worst < 0 || p.Excess() > parts[worst].Excess()) worst = static_cast<int>(i);
+      }
+      if (worst < 0) break;
+      Part& part = parts[worst];
+      Plane plane;
+      TriMesh halves[2];
+      bool split = false;
+      if (BestCut(part, eps, plane)) {
+        try {
+          split = SplitMesh(part.mesh, plane, eps, halves);
+          if (!split) {
+            plane.d += 13.1 * eps;  // once more, a hair off
+            split = SplitMesh(part.mesh, plane, eps, halves);
+          }
+        } catch (const std::exception&) {
+          split = false;
+        }
+      }
+      if (!split) {
+        part.done = true;
+        continue;
+      }
+      // each side's connected pieces become parts, budget allowing
+      std::vector<TriMesh> pieces;
+      for (TriMesh& h : halves) {
+        std::vector<TriMesh> comps = Components(h);
+        for (TriMesh& c : comps) pieces.push_back(std::move(c));
+      }
+      if (parts.size() - 1 + pieces.size() > static_cast<size_t>(options.max_hulls)) {
+        pieces.clear();
+        pieces.push_back(std::move(halves[0]));
+        pieces.push_back(std::move(halves[1]));
+      }
+      parts.erase(parts.begin() + worst);
+      for (TriMesh& p : pieces) parts.push_back(MakePart(std::move(p)));
+    }
+    for (const Part& p : parts) {
+      std::vector<Eigen::Vector3d> h = ReduceHull(p.mesh.vertices, max_vertices);
+      if (!h.empty()) hulls.push_back(std::move(h));
+    }
+    if (hulls.empty()) return single();
+    return hulls;
+  } catch (const std::exception&) {
+    hulls.clear();
+    return single();
+  }
+}
+
+}  // namespace mechsearch

@@ -1,0 +1,367 @@
+#include "mechsearch/models/mesh_import.h"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/models/decompose.h"
+#include "mechsearch/models/io.h"
+#include "mechsearch/models/mesh.h"
+#include "mechsearch/models/object_set.h"
+
+namespace mechsearch {
+namespace {
+
+// alpha wrapping of open meshes, as fractions of the bounding-box diagonal
+constexpr double kWrapAlpha = 1.0 / 50.0;
+constexpr double kWrapOffset = 1.0 / 600.0;
+// render meshes above this many triangles are simplified to it
+constexpr int kVisualFaces = 2000;
+// bumped whenever the pipeline changes what it produces, so old cache entries miss
+constexpr const char* kPipelineVersion = "mechsearch-import-2";
+// a triangle with less area than this fraction of the squared diagonal counts as degenerate
+constexpr double kDegenerateArea = 1e-12;
+// a mesh thinner than this fraction of its longest extent is flat
+constexpr double kFlatThickness = 1e-6;
+
+double MetresPerUnit(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::kMillimetre:
+      return 1e-3;
+    case LengthUnit::kCentimetre:
+      return 1e-2;
+    case LengthUnit::kMetre:
+      return 1.0;
+  }
+  return 1.0;
+}
+
+// one line: newlines and tabs become spaces, trailing blanks and periods trimmed
+std::string OneLine(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  }
+  while (!text.empty() && (text.back() == ' ' || text.back() == '.')) text.pop_back();
+  return text;
+}
+
+std::string Number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4g", v);
+  return buf;
+}
+
+// file stem reduced to [A-Za-z0-9_-]
+std::string SanitizedName(const std::filesystem::path& file) {
+  std::string name = file.stem().string();
+  for (char& c : name) {
+    bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+              c == '_' || c == '-';
+    if (!ok) c = '_';
+  }
+  return name.empty() ? std::string("mesh") : name;
+}
+
+// every option that changes the result, in a stable text form
+std::string OptionsKey(const ImportOptions& o) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), "%s units=%d scale=%.17g density=%.17g hulls=%d verts=%d min=%.17g max=%.17g",
+                kPipelineVersion, static_cast<int>(o.units), o.scale, o.density, o.max_hulls,
+                o.max_hull_vertices, o.min_longest_side, o.max_longest_side);
+  return buf;
+}
+
+// a saturated, not too dark colour picked by the content hash (hsv to rgb)
+Eigen::Vector4f ColourFromHash(const std::string& hex) {
+  uint64_t h = std::strtoull(hex.c_str(), nullptr, 16);
+  double hue = static_cast<double>(h % 3600) / 3600.0 * 6.0;
+  double sat = 0.55 + 0.25 * static_cast<double>((h >> 16) % 256) / 255.0;
+  double val = 0.75 + 0.2 * static_cast<double>((h >> 24) % 256) / 255.0;
+  int sector = static_cast<int>(hue) % 6;
+  double f = hue - std::floor(hue);
+  double p = val * (1.0 - sat), q = val * (1.0 - sat * f), t = val * (1.0 - sat * (1.0 - f));
+  const double rgb[6][3] = {{val, t, p}, {q, val, p}, {p, val, t},
+                            {p, q, val}, {t, p, val}, {val, p, q}};
+  return Eigen::Vector4f(static_cast<float>(rgb[sector][0]), static_cast<float>(rgb[sector][1]),
+                         static_cast<float>(rgb[sector][2]), 1.0f);
+}
+
+// reads every triangle of every mesh in the scene (node transforms applied), welding
+// vertices by exact position; false with a reason when assimp cannot read the file.
+bool ReadTriangles(const std::filesystem::path& file, TriMesh& mesh, std::string& error) {
+  Assimp::Importer importer;
+  // drop points and lines; keep degenerate triangles so they can be reported as such
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                         aiProcess_PreTransformVertices | aiProcess_SortByPType |
+                         aiProcess_ValidateDataStructure;
+  const aiScene* scene = importer.ReadFile(file.string(), flags);
+  if (!scene) {
+    std::string why = importer.GetErrorString();
+    // the caller names the file already: keep only its name in assimp's message
+    const std::string full = file.string(), base = file.filename().string();
+    for (size_t at = why.find(full); !full.empty() && at != std::string::npos; at = why.find(full, at)) {
+      why.replace(at, full.size(), base);
+      at += base.size();
+    }
+    error = "unreadable mesh: " + (why.empty() ? std::string("unknown format") : why);
+    return false;
+  }
+  // normals or uvs keep assimp from joining vertices; weld by position for a solid
+  std::unordered_map<std::string, int> index;
+  auto vertex = [&](const aiVector3D& p) {
+    std::string key(reinterpret_cast<const char*>(&p), sizeof(p));
+    auto [it, inserted] = index.emplace(std::move(key), static_cast<int>(mesh.vertices.size()));
+    if (inserted) mesh.vertices.emplace_back(p.x, p.y, p.z);
+    return it->second;
+  };
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    if (!am || !am->mVertices) continue;
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      Eigen::Vector3i tri;
+      bool ok = true;
+      for (int k = 0; k < 3; ++k) {
+        unsigned i = face.mIndices[k];
+        if (i >= am->mNumVertices) {
+          ok = false;
+          break;
+        }
+        tri[k] = vertex(am->mVertices[i]);
+      }
+      if (ok) mesh.faces.push_back(tri);
+    }
+  }
+  return true;
+}
+
+// extent of the points along their thinnest principal direction
+double Thickness(const std::vector<Eigen::Vector3d>& points) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d axis = eig.eigenvectors().col(0);  // smallest eigenvalue first
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Eigen::Vector3d& p : points) {
+    double t = axis.dot(p - mean);
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  return hi - lo;
+}
+
+// cache entry of one (content, options) key: a one-object set folder plus a note
+struct CacheEntry {
+  std::filesystem::path dir;
+  std::filesystem::path object_file;
+  std::filesystem::path note_file;
+};
+
+CacheEntry CacheEntryFor(const ImportOptions& options, const std::string& key,
+                         const std::string& name) {
+  CacheEntry e;
+  e.dir = options.cache_dir / key;
+  e.object_file = e.dir / "objects" / (name + ".msgpack");
+  e.note_file = e.dir / "import.json";
+  return e;
+}
+
+void FillReport(const ObjectModel& object, ImportReport& report) {
+  report.ok = true;
+  report.error.clear();
+  report.hull_count = static_cast<int>(object.hulls.size());
+  report.hull_volume_ratio = object.mesh_volume > 0.0 ? object.hull_volume / object.mesh_volume : 0.0;
+  report.mass = object.mass;
+}
+
+}  // namespace
+
+ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& options,
+                       ImportReport& report) {
+  const auto start = std::chrono::steady_clock::now();
+  report = ImportReport{};
+  report.file = file.string();
+  auto elapsed = [&]() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  auto fail = [&](const std::string& reason) {
+    report.ok = false;
+    report.error = OneLine(reason);
+    report.seconds = elapsed();
+    return ObjectModel{};
+  };
+
+  try {
+    // options that cannot give a sane object
+    if (!(options.scale > 0.0) || !std::isfinite(options.scale)) return fail("invalid scale (must be > 0)");
+    if (!(options.density > 0.0) || !std::isfinite(options.density)) return fail("invalid density (must be > 0)");
+    if (options.max_hulls < 1) return fail("invalid max_hulls (must be >= 1)");
+    if (options.max_hull_vertices < 4) return fail("invalid max_hull_vertices (must be >= 4)");
+    if (!(options.min_longest_side < options.max_longest_side)) {
+      return fail("invalid size bounds (min_longest_side must be below max_longest_side)");
+    }
+
+    // the file itself
+    std::error_code ec;
+    std::filesystem::file_status status = std::filesystem::status(file, ec);
+    if (ec || !std::filesystem::exists(status)) return fail("file not found");
+    if (std::filesystem::is_directory(status)) return fail("not a file (a directory)");
+    std::string bytes;
+    try {
+      bytes = ReadFile(file);
+    } catch (const std::exception&) {
+      return fail(std::string("unreadable file: ") + std::strerror(errno));
+    }
+    if (bytes.empty()) return fail("empty file (0 bytes)");
+
+    // cache lookup: content plus every option
+    const std::string name = SanitizedName(file);
+    const std::string key = ContentHash(bytes + '\n' + OptionsKey(options));
+    CacheEntry cache;
+    if (!options.cache_dir.empty()) {
+      cache = CacheEntryFor(options, key, name);
+      if (std::filesystem::exists(cache.object_file, ec)) {
+        try {
+          ObjectModel object = LoadObjectFile(cache.object_file);
+          object.name = name;
+          object.source = file.string();
+          try {
+            report.repaired = nlohmann::json::parse(ReadFile(cache.note_file)).value("repaired", false);
+          } catch (const std::exception&) {
+            report.repaired = false;
+          }
+          report.cached = true;
+          FillReport(object, report);
+          report.seconds = elapsed();
+          return object;
+        } catch (const std::exception&) {
+          // a corrupt entry is rebuilt below
+        }
+      }
+    }
+
+    // triangles in metres
+    TriMesh mesh;
+    std::string error;
+    if (!ReadTriangles(file, mesh, error)) return fail(error);
+    if (mesh.faces.empty()) return fail("no triangles in the file");
+    if (!AllFinite(mesh)) return fail("non-finite vertex coordinates (NaN or inf)");
+    const double factor = MetresPerUnit(options.units) * options.scale;
+    for (Eigen::Vector3d& v : mesh.vertices) v *= factor;
+    if (!AllFinite(mesh)) return fail("non-finite vertex coordinates after scaling (overflow)");
+
+    // drop zero-area triangles (and the vertices only they used)
+    const double diag = BoundsOf(mesh.vertices).Size().norm();
+    const size_t total_faces = mesh.faces.size();
+    {
+      TriMesh kept;
+      std::vector<int> remap(mesh.vertices.size(), -1);
+      for (const Eigen::Vector3i& f : mesh.faces) {
+        const Eigen::Vector3d& a = mesh.vertices[f[0]];
+        double area2 = (mesh.vertices[f[1]] - a).cross(mesh.vertices[f[2]] - a).norm();
+        if (!(area2 > 2.0 * kDegenerateArea * diag * diag)) continue;
+        Eigen::Vector3i g;
+        for (int k = 0; k < 3; ++k) {
+          if (remap[f[k]] < 0) {
+            remap[f[k]] = static_cast<int>(kept.vertices.size());
+            kept.vertices.push_back(mesh.vertices[f[k]]);
+          }
+          g[k] = remap[f[k]];
+        }
+        kept.faces.push_back(g);
+      }
+      if (kept.faces.empty()) {
+        return fail("degenerate: all " + std::to_string(total_faces) + " triangles have zero area");
+      }
+      mesh = std::move(kept);
+    }
+
+    // plausible size for an object to pick
+    const double longest = BoundsOf(mesh.vertices).Size().maxCoeff();
+    if (longest < options.min_longest_side || longest > options.max_longest_side) {
+      return fail("absurd size: longest side " + Number(longest) + " m is outside [" +
+                  Number(options.min_longest_side) + ", " + Number(options.max_longest_side) +
+                  "] m (check units and scale)");
+    }
+    if (Thickness(mesh.vertices) < kFlatThickness * longest) {
+      return fail("degenerate: flat mesh (all triangles in one plane, no volume)");
+    }
+
+    // a closed solid as is, else holes filled, else alpha-wrapped
+    TriMesh solid;
+    if (IsClosedSolid(mesh)) {
+      solid = std::move(mesh);
+    } else {
+      report.repaired = true;
+      solid = FillHoles(mesh);
+      if (solid.empty()) solid = AlphaWrap(mesh, kWrapAlpha, kWrapOffset);
+      if (solid.empty()) return fail("repair failed: alpha wrapping gave no closed surface");
+    }
+    const double mesh_volume = ComputeMassProperties(solid).volume;
+    if (!(mesh_volume > 0.0)) return fail("degenerate: the solid has zero volume");
+
+    // render mesh, then the convex parts of it
+    ObjectModel object;
+    object.visual = static_cast<int>(solid.faces.size()) > kVisualFaces ? Simplify(solid, kVisualFaces)
+                                                                        : std::move(solid);
+    DecomposeOptions decompose;
+    decompose.max_hulls = options.max_hulls;
+    decompose.max_hull_vertices = options.max_hull_vertices;
+    object.hulls = DecomposeConvex(object.visual, decompose);
+    if (object.hulls.empty()) return fail("convex decomposition failed (no hull)");
+
+    object.name = name;
+    object.family = "imported";
+    object.source = file.string();
+    object.mesh_volume = mesh_volume;
+    object.rgba = ColourFromHash(key);
+    SetMassFromHulls(object, options.density);
+    if (!(object.mass > 0.0) || !std::isfinite(object.mass)) {
+      return fail("degenerate: convex parts have zero volume");
+    }
+
+    // store for next time; a failed write only costs the next import its time
+    if (!options.cache_dir.empty()) {
+      try {
+        std::filesystem::create_directories(cache.dir);
+        WriteFileAtomic(cache.note_file, nlohmann::json({{"repaired", report.repaired}}).dump() + "\n");
+        SaveObject(cache.dir, object);
+      } catch (const std::exception&) {
+      }
+    }
+
+    FillReport(object, report);
+    report.seconds = elapsed();
+    return object;
+  } catch (const std::exception& e) {
+    return fail(std::string("internal error: ") + e.what());
+  } catch (...) {
+    return fail("internal error");
+  }
+}
+
+}  // namespace mechsearch

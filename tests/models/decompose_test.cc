@@ -1,0 +1,221 @@
+#include "mechsearch/models/decompose.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "mechsearch/models/mesh.h"
+#include "mechsearch/models/object_model.h"
+
+namespace mechsearch {
+namespace {
+
+// closed, outward box [0,sx] x [0,sy] x [0,sz]
+TriMesh Box(double sx, double sy, double sz) {
+  TriMesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1 ? sx : 0.0, i & 2 ? sy : 0.0, i & 4 ? sz : 0.0);
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.faces.emplace_back(q[0], q[1], q[2]);
+    m.faces.emplace_back(q[0], q[2], q[3]);
+  }
+  return m;
+}
+
+// torus around z: nu segments along the ring, nv around the tube (2 nu nv triangles)
+TriMesh Torus(double major, double minor, int nu, int nv) {
+  TriMesh m;
+  for (int i = 0; i < nu; ++i) {
+    double u = 2.0 * std::numbers::pi * i / nu;
+    for (int j = 0; j < nv; ++j) {
+      double v = 2.0 * std::numbers::pi * j / nv;
+      double rho = major + minor * std::cos(v);
+      m.vertices.emplace_back(rho * std::cos(u), rho * std::sin(u), minor * std::sin(v));
+    }
+  }
+  auto id = [&](int i, int j) { return ((i + nu) % nu) * nv + (j + nv) % nv; };
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      int a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      m.faces.emplace_back(a, b, c);
+      m.faces.emplace_back(a, c, d);
+    }
+  }
+  return m;
+}
+
+// L-shaped prism: the L (0,0) (2,0) (2,1) (1,1) (1,2) (0,2) times s, extruded by h
+TriMesh LShape(double s, double h) {
+  const double xy[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  TriMesh m;
+  for (int z = 0; z < 2; ++z) {
+    for (const auto& p : xy) m.vertices.emplace_back(p[0] * s, p[1] * s, z * h);
+  }
+  // caps: fan from the reflex corner (3); bottom faces down, top faces up
+  const int fan[4][3] = {{3, 4, 5}, {3, 5, 0}, {3, 0, 1}, {3, 1, 2}};
+  for (const auto& t : fan) {
+    m.faces.emplace_back(t[0], t[2], t[1]);
+    m.faces.emplace_back(t[0] + 6, t[1] + 6, t[2] + 6);
+  }
+  for (int i = 0; i < 6; ++i) {
+    int j = (i + 1) % 6;
+    m.faces.emplace_back(i, j, j + 6);
+    m.faces.emplace_back(i, j + 6, i + 6);
+  }
+  return m;
+}
+
+double HullsVolume(const std::vector<std::vector<Eigen::Vector3d>>& hulls) {
+  double v = 0.0;
+  for (const auto& h : hulls) v += ComputeMassProperties(ConvexHullMesh(h)).volume;
+  return v;
+}
+
+// timing contracts hold for optimized builds (CGAL's debug checks are slow)
+#ifdef NDEBUG
+constexpr bool kCheckTiming = true;
+#else
+constexpr bool kCheckTiming = false;
+#endif
+
+struct Decomposed {
+  std::vector<std::vector<Eigen::Vector3d>> hulls;
+  double ratio = 0.0;
+  double seconds = 0.0;
+};
+
+Decomposed Decompose(const TriMesh& mesh, const DecomposeOptions& options, const char* label) {
+  auto t0 = std::chrono::steady_clock::now();
+  Decomposed d;
+  d.hulls = DecomposeConvex(mesh, options);
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  d.ratio = HullsVolume(d.hulls) / ComputeMassProperties(mesh).volume;
+  std::printf("%s: %zu hulls, hull/mesh volume %.3f, %.3f s\n", label, d.hulls.size(), d.ratio,
+              d.seconds);
+  return d;
+}
+
+TEST(IsClosedSolidTest, AcceptsSolidsAndRejectsOthers) {
+  EXPECT_TRUE(IsClosedSolid(Box(1, 2, 3)));
+  EXPECT_TRUE(IsClosedSolid(Torus(0.04, 0.01, 24, 12)));
+  EXPECT_TRUE(IsClosedSolid(LShape(0.05, 0.02)));
+  // open: one face missing
+  TriMesh open = Box(1, 1, 1);
+  open.faces.pop_back();
+  EXPECT_FALSE(IsClosedSolid(open));
+  // inside out
+  TriMesh flipped = Box(1, 1, 1);
+  for (Eigen::Vector3i& f : flipped.faces) std::swap(f[1], f[2]);
+  EXPECT_FALSE(IsClosedSolid(flipped));
+  // inconsistently oriented
+  TriMesh mixed = Box(1, 1, 1);
+  std::swap(mixed.faces[0][1], mixed.faces[0][2]);
+  EXPECT_FALSE(IsClosedSolid(mixed));
+  // two boxes overlapping: closed but self-intersecting
+  TriMesh a = Box(1, 1, 1), b = Box(1, 1, 1);
+  for (Eigen::Vector3d& v : b.vertices) v += Eigen::Vector3d(0.5, 0.5, 0.5);
+  EXPECT_FALSE(IsClosedSolid(ConcatenateMeshes({a, b})));
+  EXPECT_FALSE(IsClosedSolid(TriMesh{}));
+}
+
+TEST(AlphaWrapTest, ClosesAnOpenMeshQuickly) {
+  TriMesh ring = Torus(0.04, 0.01, 50, 50);  // 5000 triangles
+  // punch a hole smaller than alpha: drop two quads
+  TriMesh open = ring;
+  open.faces.erase(open.faces.begin() + 200, open.faces.begin() + 204);
+  ASSERT_FALSE(IsClosedSolid(open));
+  auto t0 = std::chrono::steady_clock::now();
+  TriMesh wrap = AlphaWrap(open, 1.0 / 50, 1.0 / 600);
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("alpha wrap of %zu triangles: %zu faces, %.3f s\n", open.faces.size(),
+              wrap.faces.size(), s);
+  ASSERT_FALSE(wrap.empty());
+  EXPECT_TRUE(IsClosedSolid(wrap));
+  double v = ComputeMassProperties(wrap).volume;
+  double v0 = ComputeMassProperties(ring).volume;
+  EXPECT_NEAR(v / v0, 1.0, 0.15);
+  if (kCheckTiming) {
+    EXPECT_LT(s, 2.0);
+  }
+}
+
+TEST(SimplifyTest, ReducesAndStaysClosed) {
+  TriMesh ring = Torus(0.04, 0.01, 80, 40);  // 6400 triangles
+  TriMesh simple = Simplify(ring, 1000);
+  EXPECT_LE(simple.faces.size(), 1100u);
+  EXPECT_GE(simple.faces.size(), 500u);
+  EXPECT_TRUE(IsClosedSolid(simple));
+  EXPECT_NEAR(ComputeMassProperties(simple).volume / ComputeMassProperties(ring).volume, 1.0, 0.05);
+  // already small: unchanged
+  EXPECT_EQ(Simplify(Box(1, 1, 1), 1000).faces.size(), 12u);
+}
+
+TEST(DecomposeConvexTest, BoxIsOneHull) {
+  Decomposed d = Decompose(Box(0.1, 0.05, 0.02), DecomposeOptions{}, "box");
+  ASSERT_EQ(d.hulls.size(), 1u);
+  EXPECT_NEAR(d.ratio, 1.0, 1e-6);
+  EXPECT_EQ(d.hulls[0].size(), 8u);
+}
+
+TEST(DecomposeConvexTest, LShapeIsSeveralHulls) {
+  Decomposed d = Decompose(LShape(0.05, 0.02), DecomposeOptions{}, "L shape");
+  EXPECT_GE(d.hulls.size(), 2u);
+  EXPECT_NEAR(d.ratio, 1.0, 0.15);
+}
+
+TEST(DecomposeConvexTest, RingIsSeveralHullsAndFast) {
+  TriMesh ring = Torus(0.04, 0.01, 40, 25);  // 2000 triangles
+  DecomposeOptions options;
+  Decomposed d = Decompose(ring, options, "ring");
+  EXPECT_GE(d.hulls.size(), 4u);
+  EXPECT_LE(d.hulls.size(), static_cast<size_t>(options.max_hulls));
+  EXPECT_NEAR(d.ratio, 1.0, 0.15);
+  if (kCheckTiming) {
+    EXPECT_LT(d.seconds, 2.0);
+  }
+  for (const auto& h : d.hulls) {
+    EXPECT_GE(h.size(), 4u);
+    EXPECT_LE(h.size(), static_cast<size_t>(options.max_hull_vertices));
+  }
+}
+
+TEST(DecomposeConvexTest, RespectsBudgets) {
+  TriMesh ring = Torus(0.04, 0.01, 40, 25);
+  DecomposeOptions options;
+  options.max_hulls = 5;
+  options.max_hull_vertices = 12;
+  Decomposed d = Decompose(ring, options, "ring, 5 hulls of 12 vertices");
+  EXPECT_GE(d.hulls.size(), 2u);
+  EXPECT_LE(d.hulls.size(), 5u);
+  for (const auto& h : d.hulls) EXPECT_LE(h.size(), 12u);
+  // one hull allowed: the convex hull
+  options.max_hulls = 1;
+  EXPECT_EQ(DecomposeConvex(ring, options).size(), 1u);
+}
+
+TEST(DecomposeConvexTest, WrappedSoupDecomposes) {
+  // an open ring, repaired then decomposed, as the importer does
+  TriMesh open = Torus(0.04, 0.01, 40, 25);
+  open.faces.resize(open.faces.size() - 2);
+  TriMesh solid = AlphaWrap(open, 1.0 / 50, 1.0 / 600);
+  ASSERT_TRUE(IsClosedSolid(solid));
+  Decomposed d = Decompose(Simplify(solid, 2000), DecomposeOptions{}, "wrapped ring");
+  EXPECT_GE(d.hulls.size(), 4u);
+  EXPECT_NEAR(d.ratio, 1.0, 0.15);
+}
+
+TEST(DecomposeConvexTest, BadInputGivesNoCrash) {
+  EXPECT_TRUE(DecomposeConvex(TriMesh{}, DecomposeOptions{}).empty());
+  // an open mesh falls back to its single hull
+  TriMesh open = Box(1, 1, 1);
+  open.faces.pop_back();
+  EXPECT_EQ(DecomposeConvex(open, DecomposeOptions{}).size(), 1u);
+}
+
+}  // namespace
+}  // namespace mechsearch

@@ -1,0 +1,515 @@
+#include "mechsearch/models/mesh_import.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "mechsearch/models/mesh.h"
+#include "mechsearch/models/object_model.h"
+
+namespace mechsearch {
+namespace {
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------- shapes
+
+// closed, outward box centred at c with sides s
+TriMesh Box(const Eigen::Vector3d& s, const Eigen::Vector3d& c = Eigen::Vector3d::Zero()) {
+  TriMesh m;
+  for (int i = 0; i < 8; ++i) {
+    m.vertices.push_back(c + 0.5 * Eigen::Vector3d(i & 1 ? s.x() : -s.x(), i & 2 ? s.y() : -s.y(),
+                                                   i & 4 ? s.z() : -s.z()));
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.faces.emplace_back(q[0], q[1], q[2]);
+    m.faces.emplace_back(q[0], q[2], q[3]);
+  }
+  return m;
+}
+
+TriMesh Cube(double side) { return Box(Eigen::Vector3d::Constant(side)); }
+
+// torus around z (2 nu nv triangles)
+TriMesh Torus(double major, double minor, int nu, int nv) {
+  TriMesh m;
+  for (int i = 0; i < nu; ++i) {
+    double u = 2.0 * std::numbers::pi * i / nu;
+    for (int j = 0; j < nv; ++j) {
+      double v = 2.0 * std::numbers::pi * j / nv;
+      double rho = major + minor * std::cos(v);
+      m.vertices.emplace_back(rho * std::cos(u), rho * std::sin(u), minor * std::sin(v));
+    }
+  }
+  auto id = [&](int i, int j) { return ((i + nu) % nu) * nv + (j + nv) % nv; };
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      int a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
+      m.faces.emplace_back(a, b, c);
+      m.faces.emplace_back(a, c, d);
+    }
+  }
+  return m;
+}
+
+// closed cylinder along z, radius r, height h, n segments
+TriMesh Cylinder(double r, double h, int n) {
+  TriMesh m;
+  for (int z = 0; z < 2; ++z) {
+    for (int i = 0; i < n; ++i) {
+      double a = 2.0 * std::numbers::pi * i / n;
+      m.vertices.emplace_back(r * std::cos(a), r * std::sin(a), z * h);
+    }
+  }
+  const int bottom = 2 * n, top = 2 * n + 1;
+  m.vertices.emplace_back(0, 0, 0);
+  m.vertices.emplace_back(0, 0, h);
+  for (int i = 0; i < n; ++i) {
+    int j = (i + 1) % n;
+    m.faces.emplace_back(i, j, j + n);
+    m.faces.emplace_back(i, j + n, i + n);
+    m.faces.emplace_back(bottom, j, i);
+    m.faces.emplace_back(top, i + n, j + n);
+  }
+  return m;
+}
+
+// L-shaped prism, arms of width s, extruded by h
+TriMesh LShape(double s, double h) {
+  const double xy[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  TriMesh m;
+  for (int z = 0; z < 2; ++z) {
+    for (const auto& p : xy) m.vertices.emplace_back(p[0] * s, p[1] * s, z * h);
+  }
+  const int fan[4][3] = {{3, 4, 5}, {3, 5, 0}, {3, 0, 1}, {3, 1, 2}};
+  for (const auto& t : fan) {
+    m.faces.emplace_back(t[0], t[2], t[1]);
+    m.faces.emplace_back(t[0] + 6, t[1] + 6, t[2] + 6);
+  }
+  for (int i = 0; i < 6; ++i) {
+    int j = (i + 1) % 6;
+    m.faces.emplace_back(i, j, j + 6);
+    m.faces.emplace_back(i, j + 6, i + 6);
+  }
+  return m;
+}
+
+// ---------------------------------------------------------------- writers
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+void WriteObj(const fs::path& path, const TriMesh& m) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "# test mesh\no part\n";
+  for (const Eigen::Vector3d& v : m.vertices) s << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  for (const Eigen::Vector3i& f : m.faces) s << "f " << f[0] + 1 << ' ' << f[1] + 1 << ' ' << f[2] + 1 << '\n';
+  WriteText(path, s.str());
+}
+
+void WriteBinaryStl(const fs::path& path, const TriMesh& m) {
+  std::string bytes(80, ' ');
+  auto put = [&](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
+  uint32_t count = static_cast<uint32_t>(m.faces.size());
+  put(&count, 4);
+  for (const Eigen::Vector3i& f : m.faces) {
+    Eigen::Vector3d n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).normalized();
+    float data[12] = {static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z())};
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < 3; ++c) data[3 + 3 * k + c] = static_cast<float>(m.vertices[f[k]][c]);
+    }
+    put(data, sizeof(data));
+    uint16_t attr = 0;
+    put(&attr, 2);
+  }
+  WriteText(path, bytes);
+}
+
+void WritePly(const fs::path& path, const TriMesh& m) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "ply\nformat ascii 1.0\nelement vertex " << m.vertices.size()
+    << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << m.faces.size()
+    << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const Eigen::Vector3d& v : m.vertices) s << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  for (const Eigen::Vector3i& f : m.faces) s << "3 " << f[0] << ' ' << f[1] << ' ' << f[2] << '\n';
+  WriteText(path, s.str());
+}
+
+void WriteOff(const fs::path& path, const TriMesh& m) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "OFF\n" << m.vertices.size() << ' ' << m.faces.size() << " 0\n";
+  for (const Eigen::Vector3d& v : m.vertices) s << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  for (const Eigen::Vector3i& f : m.faces) s << "3 " << f[0] << ' ' << f[1] << ' ' << f[2] << '\n';
+  WriteText(path, s.str());
+}
+
+std::string Base64(const std::string& in) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    uint32_t v = (static_cast<uint8_t>(in[i]) << 16) | (static_cast<uint8_t>(in[i + 1]) << 8) |
+                 static_cast<uint8_t>(in[i + 2]);
+    for (int k = 3; k >= 0; --k) out += table[(v >> (6 * k)) & 63];
+  }
+  if (i < in.size()) {
+    uint32_t v = static_cast<uint8_t>(in[i]) << 16;
+    if (i + 1 < in.size()) v |= static_cast<uint8_t>(in[i + 1]) << 8;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < in.size() ? table[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+// glTF 2.0 with the buffer embedded as a data uri
+void WriteGltf(const fs::path& path, const TriMesh& m) {
+  std::string buffer;
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e30f), hi = -lo;
+  for (const Eigen::Vector3d& v : m.vertices) {
+    Eigen::Vector3f p = v.cast<float>();
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+    buffer.append(reinterpret_cast<const char*>(p.data()), 12);
+  }
+  const size_t index_offset = buffer.size();
+  for (const Eigen::Vector3i& f : m.faces) {
+    for (int k = 0; k < 3; ++k) {
+      uint32_t i = static_cast<uint32_t>(f[k]);
+      buffer.append(reinterpret_cast<const char*>(&i), 4);
+    }
+  }
+  std::ostringstream s;
+  s << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+    << R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],)"
+    << R"("buffers":[{"byteLength":)" << buffer.size()
+    << R"(,"uri":"data:application/octet-stream;base64,)" << Base64(buffer) << R"("}],)"
+    << R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" << index_offset
+    << R"(},{"buffer":0,"byteOffset":)" << index_offset
+    << R"(,"byteLength":)" << buffer.size() - index_offset << "}],"
+    << R"("accessors":[{"bufferView":0,"componentType":5126,"count":)" << m.vertices.size()
+    << R"(,"type":"VEC3","min":[)" << lo.x() << ',' << lo.y() << ',' << lo.z() << "],\"max\":["
+    << hi.x() << ',' << hi.y() << ',' << hi.z() << "]},"
+    << R"({"bufferView":1,"componentType":5125,"count":)" << 3 * m.faces.size()
+    << R"(,"type":"SCALAR"}]})";
+  WriteText(path, s.str());
+}
+
+// ---------------------------------------------------------------- fixture
+
+class MeshImportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("mechsearch_import_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path Path(const std::string& name) const { return dir_ / name; }
+
+  ObjectModel Import(const fs::path& file, const ImportOptions& options = {}) {
+    ObjectModel o = ImportMesh(file, options, report_);
+    if (!report_.ok) std::printf("  %s: %s\n", file.filename().c_str(), report_.error.c_str());
+    return o;
+  }
+
+  // imports a bad file: must fail with one line naming the reason
+  void ExpectRejected(const fs::path& file, const std::string& word) {
+    ObjectModel o = ImportMesh(file, ImportOptions{}, report_);
+    std::printf("  %s: %s\n", file.filename().c_str(), report_.error.c_str());
+    EXPECT_FALSE(report_.ok) << file;
+    EXPECT_NE(report_.error.find(word), std::string::npos) << report_.error;
+    EXPECT_EQ(report_.error.find('\n'), std::string::npos) << report_.error;
+    EXPECT_TRUE(o.hulls.empty());
+    EXPECT_EQ(report_.file, file.string());
+  }
+
+  fs::path dir_;
+  ImportReport report_;
+};
+
+// common checks of a good import
+void ExpectSane(const ObjectModel& o, const ImportReport& r, double volume, double tolerance) {
+  ASSERT_TRUE(r.ok) << r.error;
+  EXPECT_TRUE(r.error.empty());
+  EXPECT_EQ(o.family, "imported");
+  EXPECT_FALSE(o.visual.empty());
+  EXPECT_EQ(r.hull_count, static_cast<int>(o.hulls.size()));
+  EXPECT_GE(r.hull_count, 1);
+  EXPECT_NEAR(o.mesh_volume / volume, 1.0, tolerance);
+  EXPECT_NEAR(r.hull_volume_ratio, 1.0, 0.15);
+  EXPECT_NEAR(o.mass, 500.0 * o.hull_volume, 1e-9);
+  EXPECT_DOUBLE_EQ(r.mass, o.mass);
+  EXPECT_GT(o.inertia.trace(), 0.0);
+  for (int k = 0; k < 3; ++k) EXPECT_GT(o.rgba[k], 0.0f);
+  EXPECT_EQ(o.rgba[3], 1.0f);
+  // centred at the centre of mass: hull vertices average near zero for these shapes
+  Aabb box;
+  for (const auto& h : o.hulls) {
+    EXPECT_LE(h.size(), 32u);
+    for (const Eigen::Vector3d& p : h) box.Extend(p);
+  }
+  EXPECT_LT(((box.min + box.max) / 2).norm(), 0.2 * box.Size().norm());
+}
+
+// ---------------------------------------------------------------- good meshes
+
+TEST_F(MeshImportTest, ObjCube) {
+  WriteObj(Path("cube.obj"), Cube(0.05));
+  ObjectModel o = Import(Path("cube.obj"));
+  ExpectSane(o, report_, 1.25e-4, 1e-6);
+  EXPECT_EQ(o.name, "cube");
+  EXPECT_EQ(o.source, Path("cube.obj").string());
+  EXPECT_EQ(report_.hull_count, 1);
+  EXPECT_FALSE(report_.repaired);
+  EXPECT_FALSE(report_.cached);
+  EXPECT_NEAR(o.mass, 0.0625, 1e-6);
+  EXPECT_NEAR(o.LongestSide(), 0.05, 1e-9);
+}
+
+TEST_F(MeshImportTest, StlRing) {
+  WriteBinaryStl(Path("ring.stl"), Torus(0.04, 0.01, 40, 24));
+  ObjectModel o = Import(Path("ring.stl"));
+  ExpectSane(o, report_, 2 * std::numbers::pi * std::numbers::pi * 0.04 * 0.01 * 0.01, 0.03);
+  EXPECT_FALSE(report_.repaired);
+  EXPECT_GE(report_.hull_count, 4);
+  std::printf("  ring: %d hulls, ratio %.3f, mass %.4f kg, %.3f s\n", report_.hull_count,
+              report_.hull_volume_ratio, report_.mass, report_.seconds);
+}
+
+TEST_F(MeshImportTest, PlyCylinderOffLShapeGltfBox) {
+  WritePly(Path("can.ply"), Cylinder(0.03, 0.1, 32));
+  ObjectModel can = Import(Path("can.ply"));
+  ExpectSane(can, report_, std::numbers::pi * 0.03 * 0.03 * 0.1, 0.02);
+  EXPECT_EQ(report_.hull_count, 1);
+
+  WriteOff(Path("ell.off"), LShape(0.03, 0.02));
+  ObjectModel ell = Import(Path("ell.off"));
+  ExpectSane(ell, report_, 3 * 0.03 * 0.03 * 0.02, 1e-6);
+  EXPECT_GE(report_.hull_count, 2);
+
+  WriteGltf(Path("brick.gltf"), Box({0.08, 0.04, 0.02}, {0.5, 0.2, 0.1}));
+  ObjectModel brick = Import(Path("brick.gltf"));
+  ExpectSane(brick, report_, 0.08 * 0.04 * 0.02, 1e-4);
+  EXPECT_EQ(report_.hull_count, 1);
+}
+
+TEST_F(MeshImportTest, UnitsAndScale) {
+  WriteObj(Path("mm cube.obj"), Cube(50.0));
+  ImportOptions options;
+  options.units = LengthUnit::kMillimetre;
+  ObjectModel o = Import(Path("mm cube.obj"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_EQ(o.name, "mm_cube");
+  EXPECT_NEAR(o.LongestSide(), 0.05, 1e-9);
+  EXPECT_NEAR(o.mass, 0.0625, 1e-6);
+  options.units = LengthUnit::kCentimetre;
+  options.scale = 0.2;
+  o = Import(Path("mm cube.obj"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_NEAR(o.LongestSide(), 0.1, 1e-9);
+}
+
+TEST_F(MeshImportTest, LargeMeshIsSimplified) {
+  WriteBinaryStl(Path("fine_ring.stl"), Torus(0.04, 0.012, 120, 60));  // 14400 triangles
+  ObjectModel o = Import(Path("fine_ring.stl"));
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_LE(o.visual.faces.size(), 2200u);
+  EXPECT_GE(report_.hull_count, 4);
+  EXPECT_NEAR(report_.hull_volume_ratio, 1.0, 0.15);
+  std::printf("  fine ring: %zu visual faces, %d hulls, %.3f s\n", o.visual.faces.size(),
+              report_.hull_count, report_.seconds);
+}
+
+// ---------------------------------------------------------------- repair
+
+TEST_F(MeshImportTest, OpenMeshIsRepaired) {
+  // a box with its lid missing: the hole is filled
+  TriMesh box = Cube(0.05);
+  box.faces.resize(box.faces.size() - 2);
+  WriteObj(Path("open_box.obj"), box);
+  ObjectModel o = Import(Path("open_box.obj"));
+  ExpectSane(o, report_, 1.25e-4, 0.01);
+  EXPECT_TRUE(report_.repaired);
+
+  // a ring with a few triangles missing and a stray sliver of soup
+  TriMesh ring = Torus(0.04, 0.01, 40, 24);
+  ring.faces.erase(ring.faces.begin() + 100, ring.faces.begin() + 103);
+  WriteBinaryStl(Path("broken_ring.stl"), ring);
+  o = Import(Path("broken_ring.stl"));
+  ExpectSane(o, report_, 2 * std::numbers::pi * std::numbers::pi * 0.04 * 0.01 * 0.01, 0.1);
+  EXPECT_TRUE(report_.repaired);
+
+  // two overlapping boxes (closed but self-intersecting): wrapped into one solid
+  WriteObj(Path("overlap.obj"), ConcatenateMeshes({Cube(0.04), Box(Eigen::Vector3d::Constant(0.04),
+                                                                   Eigen::Vector3d::Constant(0.02))}));
+  o = Import(Path("overlap.obj"));
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_TRUE(report_.repaired);
+  EXPECT_NEAR(o.mesh_volume / (2 * 6.4e-5 - 8e-6), 1.0, 0.1);
+}
+
+// ---------------------------------------------------------------- bad meshes
+
+TEST_F(MeshImportTest, MissingFile) { ExpectRejected(Path("nope.obj"), "not found"); }
+
+TEST_F(MeshImportTest, EmptyFile) {
+  WriteText(Path("empty.stl"), "");
+  ExpectRejected(Path("empty.stl"), "empty");
+}
+
+TEST_F(MeshImportTest, GarbageText) {
+  WriteText(Path("garbage.obj"), "this is not a mesh\n%%%% 12 x y z\nf a b c\n");
+  ExpectRejected(Path("garbage.obj"), "unreadable");
+  WriteText(Path("garbage.ply"), "ply\nthis is not a header\n\x01\x02\x03");
+  ExpectRejected(Path("garbage.ply"), "unreadable");
+  WriteText(Path("noise.xyzzy"), std::string(300, '\x07'));
+  ExpectRejected(Path("noise.xyzzy"), "unreadable");
+}
+
+TEST_F(MeshImportTest, NanVertex) {
+  TriMesh cube = Cube(0.05);
+  cube.vertices[3].x() = std::nan("");
+  WriteBinaryStl(Path("nan.stl"), cube);
+  ExpectRejected(Path("nan.stl"), "NaN");
+  WriteObj(Path("nan.obj"), cube);
+  ExpectRejected(Path("nan.obj"), "NaN");
+  // (assimp's PLY reader turns a "nan" token into a number: nothing to see there)
+}
+
+TEST_F(MeshImportTest, DegenerateFaces) {
+  // every triangle has collinear corners
+  WriteText(Path("needles.obj"), "v 0 0 0\nv 0.01 0 0\nv 0.02 0 0\nv 0 0.01 0\nv 0 0.02 0\n"
+                                 "f 1 2 3\nf 1 4 5\nf 3 2 1\n");
+  ExpectRejected(Path("needles.obj"), "degenerate");
+  // triangles with area, all in one plane
+  WriteText(Path("sheet.obj"), "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nf 1 2 3\nf 1 3 4\n");
+  ExpectRejected(Path("sheet.obj"), "flat");
+}
+
+TEST_F(MeshImportTest, AbsurdSize) {
+  WriteObj(Path("house.obj"), Cube(50.0));
+  ExpectRejected(Path("house.obj"), "absurd size");
+  WriteObj(Path("dust.obj"), Cube(1e-4));
+  ExpectRejected(Path("dust.obj"), "absurd size");
+}
+
+TEST_F(MeshImportTest, BatchGoesOnPastBadFiles) {
+  WriteObj(Path("a_cube.obj"), Cube(0.04));
+  WriteText(Path("b_empty.obj"), "");
+  WriteOff(Path("c_ell.off"), LShape(0.02, 0.02));
+  WriteObj(Path("d_huge.obj"), Cube(50.0));
+  WritePly(Path("e_can.ply"), Cylinder(0.02, 0.05, 24));
+  std::vector<fs::path> files = {Path("a_cube.obj"), Path("b_empty.obj"), Path("c_ell.off"),
+                                 Path("missing.stl"), Path("d_huge.obj"), Path("e_can.ply")};
+  int ok = 0, bad = 0;
+  for (const fs::path& f : files) {
+    ImportReport r;
+    ObjectModel o = ImportMesh(f, ImportOptions{}, r);
+    if (r.ok) {
+      ++ok;
+      EXPECT_FALSE(o.hulls.empty());
+    } else {
+      ++bad;
+      EXPECT_FALSE(r.error.empty());
+      std::printf("  %s: %s\n", f.filename().c_str(), r.error.c_str());
+    }
+  }
+  EXPECT_EQ(ok, 3);
+  EXPECT_EQ(bad, 3);
+}
+
+TEST_F(MeshImportTest, BadOptions) {
+  WriteObj(Path("cube.obj"), Cube(0.05));
+  ImportOptions options;
+  options.scale = 0.0;
+  ImportMesh(Path("cube.obj"), options, report_);
+  EXPECT_FALSE(report_.ok);
+  EXPECT_NE(report_.error.find("scale"), std::string::npos);
+  options = {};
+  options.density = -1;
+  ImportMesh(Path("cube.obj"), options, report_);
+  EXPECT_NE(report_.error.find("density"), std::string::npos);
+}
+
+// ---------------------------------------------------------------- cache
+
+TEST_F(MeshImportTest, CacheHit) {
+  WriteBinaryStl(Path("ring.stl"), Torus(0.04, 0.01, 40, 24));
+  ImportOptions options;
+  options.cache_dir = Path("cache");
+  ObjectModel first = Import(Path("ring.stl"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_FALSE(report_.cached);
+  const ImportReport miss = report_;
+
+  ObjectModel second = Import(Path("ring.stl"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_TRUE(report_.cached);
+  EXPECT_EQ(report_.hull_count, miss.hull_count);
+  EXPECT_EQ(second.hulls.size(), first.hulls.size());
+  EXPECT_NEAR(report_.mass, miss.mass, 1e-6 * miss.mass);
+  EXPECT_NEAR(report_.hull_volume_ratio, miss.hull_volume_ratio, 1e-6);
+  EXPECT_EQ(report_.repaired, miss.repaired);
+  EXPECT_EQ(second.name, first.name);
+  EXPECT_EQ(second.rgba, first.rgba);
+  EXPECT_LT(report_.seconds, 0.5);  // milliseconds in practice, even unoptimized
+  std::printf("  miss %.3f s, hit %.4f s\n", miss.seconds, report_.seconds);
+
+  // another option is another key
+  options.density = 800.0;
+  Import(Path("ring.stl"), options);
+  ASSERT_TRUE(report_.ok);
+  EXPECT_FALSE(report_.cached);
+  EXPECT_NEAR(report_.mass, miss.mass * 800.0 / 500.0, 1e-6 * miss.mass);
+
+  // a corrupt entry is rebuilt
+  for (const auto& entry : fs::recursive_directory_iterator(Path("cache"))) {
+    if (entry.path().extension() == ".msgpack") WriteText(entry.path(), "garbage");
+  }
+  Import(Path("ring.stl"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_FALSE(report_.cached);
+  Import(Path("ring.stl"), options);
+  EXPECT_TRUE(report_.cached);
+}
+
+TEST_F(MeshImportTest, CacheKeepsRepairFlag) {
+  TriMesh box = Cube(0.05);
+  box.faces.pop_back();
+  WriteObj(Path("open.obj"), box);
+  ImportOptions options;
+  options.cache_dir = Path("cache");
+  Import(Path("open.obj"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_TRUE(report_.repaired);
+  Import(Path("open.obj"), options);
+  EXPECT_TRUE(report_.cached);
+  EXPECT_TRUE(report_.repaired);
+}
+
+}  // namespace
+}  // namespace mechsearch
