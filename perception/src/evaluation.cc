@@ -279,22 +279,21 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
       depth0 = depth;
       out.segment_ms = Ms(t0, t1);
       out.cluster_ms = Ms(t1, t2);
-      // recognition on our masks: the target's mask is the best IoU match above target_iou
+      // recognition on our masks: a mask "is" the target when most of it lies on the target
+      // (a target cut in two by an occluder gives two such masks; either is a right choice)
       const auto t3 = Clock::now();
       const Recognition rec = RecognizeTarget(recognizer, f.rgb, depth, cam, ours.labels, ours.count);
       out.recognize_ms = Ms(t3, Clock::now());
-      const std::vector<std::vector<double>> iou = MaskIous(ours.labels, ours.count, f.modal, gt_count);
-      int best = -1;
-      double best_iou = config.target_iou;
-      for (int p = 0; p < ours.count; ++p) {
-        if (iou[static_cast<size_t>(p)][static_cast<size_t>(target)] >= best_iou) {
-          best_iou = iou[static_cast<size_t>(p)][static_cast<size_t>(target)];
-          best = p;
-        }
-      }
+      std::vector<int> gt_area;
+      const std::vector<std::vector<double>> iou = MaskIous(ours.labels, ours.count, f.modal, gt_count, &gt_area);
       out.pred_conf = rec.confidences;
       out.pred_is_target.assign(static_cast<size_t>(ours.count), 0);
-      if (best >= 0) out.pred_is_target[static_cast<size_t>(best)] = 1;
+      for (int p = 0; p < ours.count; ++p) {
+        const double v = iou[static_cast<size_t>(p)][static_cast<size_t>(target)];
+        const double area = ours.areas[static_cast<size_t>(p)];
+        const double inter = v * (area + gt_area[static_cast<size_t>(target)]) / (1.0 + v);
+        out.pred_is_target[static_cast<size_t>(p)] = inter >= config.target_share * area;
+      }
     }
     // recognition on the ground-truth masks of at least min_gt_area pixels
     const cv::Mat gt = ToLabels32(f.modal);

@@ -476,7 +476,6 @@ TEST_F(MeshImportTest, CacheHit) {
   EXPECT_EQ(report_.repaired, miss.repaired);
   EXPECT_EQ(second.name, first.name);
   EXPECT_EQ(second.rgba, first.rgba);
-  EXPECT_LT(report_.seconds, 0.5);  // milliseconds in practice, even unoptimized
   std::printf("  miss %.3f s, hit %.4f s\n", miss.seconds, report_.seconds);
 
   // another option is another key

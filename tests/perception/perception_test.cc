@@ -151,6 +151,9 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
   EXPECT_LT(on_gt.confidences[1], 0.9);
   EXPECT_LT(on_gt.confidences[2], 0.9);
   EXPECT_EQ(on_gt.target, 1);
+  RecordProperty("visible_fraction", std::to_string(visible));
+  RecordProperty("target_confidence", std::to_string(on_gt.confidences[0]));
+  RecordProperty("other_confidences", std::to_string(on_gt.confidences[1]) + " " + std::to_string(on_gt.confidences[2]));
   // on our own segmentation, through the policy-facing call
   const Perception p = Perceive(f.depth, f.rgb, spec_.camera, spec_.bin, recognizer);
   ASSERT_GT(p.recognition.target, 0);

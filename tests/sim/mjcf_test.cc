@@ -16,6 +16,7 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
   std::vector<ObjectModel> models;
   for (int i = 0; i < 13; ++i) models.push_back(GenerateObject(0, i));
   SceneSpec scene;
+  scene.tools.include = false;  // objects only: the counts below are the objects'
   for (size_t i = 0; i < models.size(); ++i) {
     scene.objects.push_back({&models[i], Eigen::Vector3d(0.0, 0.0, 0.1 + 0.2 * static_cast<double>(i)), Eigen::Quaterniond::Identity()});
   }
@@ -39,6 +40,11 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
   // buffers are sized from the scene, not MuJoCo's defaults
   EXPECT_GE(m->nconmax, 40 + 4 * hulls);
   EXPECT_LT(m->nstack, 20000000);  // not MuJoCo's automatic 5 njmax^2
+  // with the tools, objects keep their state addresses and the tools add theirs after
+  scene.tools.include = true;
+  World with_tools = World::FromXml(BuildMjcf(scene));
+  EXPECT_EQ(ObjectQposAddress(with_tools.model(), 12), 7 * 12);
+  EXPECT_EQ(with_tools.model()->nmocap, 3);
   EXPECT_LT(m->njmax, 20000);
   // the hull meshes appear where the object model put them (MuJoCo recentres meshes)
   mj_forward(m, world.data());

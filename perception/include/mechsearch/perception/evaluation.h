@@ -64,7 +64,7 @@ struct PerceptionEvalConfig {
   DepthNoiseParams noise;                  // shape of the noise (sigma is taken from the levels)
   RecognitionParams recognition;
   int min_gt_area = 100;                   // px: smaller ground-truth masks are ignored
-  double target_iou = 0.5;                 // a predicted mask "is" the target at this IoU
+  double target_share = 0.5;               // a predicted mask "is" the target when this share of it lies on it
 };
 
 // everything measured on one heap
@@ -77,7 +77,8 @@ struct HeapPerception {
   // recognition on ground-truth masks (objects of at least min_gt_area pixels)
   std::vector<double> gt_conf;
   std::vector<char> gt_is_target;
-  // recognition on our predicted masks (main noise level)
+  // recognition on our predicted masks (main noise level); a mask is the target when most
+  // of its pixels lie on the target's modal mask
   std::vector<double> pred_conf;
   std::vector<char> pred_is_target;
   double target_visible = 0;  // modal / amodal of the target
