@@ -229,13 +229,28 @@ nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& 
                      {"execution_steps_median", s.steps_median},
                      {"execution_seconds_median", s.execute_s_median}});
   }
+  nlohmann::json trials = nlohmann::json::array();
+  for (const GraspTrial& t : r.trials) {
+    trials.push_back({{"heap", t.heap_index},
+                      {"heap_seed", t.heap_seed},
+                      {"object", t.object},
+                      {"primitive", PrimitiveName(t.primitive)},
+                      {"planned", t.planned},
+                      {"quality", t.quality},
+                      {"success", t.success},
+                      {"reason", t.reason},
+                      {"plan_ms", t.plan_ms},
+                      {"steps", t.steps},
+                      {"push_gain_m", t.push_gain}});
+  }
   return {{"heaps", cfg.heaps},
           {"num_objects", cfg.heap.num_objects},
           {"seed", cfg.seed},
           {"objects_per_heap", cfg.objects_per_heap},
           {"heaps_failed", r.heaps_failed},
           {"wall_seconds", r.wall_seconds},
-          {"primitives", prims}};
+          {"primitives", prims},
+          {"trials", trials}};
 }
 
 cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Action& a, const std::string& caption) {

@@ -34,8 +34,13 @@ cv::Mat MillimetresToDepth(const cv::Mat& depth_mm) {
 }
 
 void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
-  cv::Mat out = image;
-  if (image.channels() == 3) cv::cvtColor(image, out, cv::COLOR_RGB2BGR);
+  // a converted copy: the caller's RGB image stays as it is
+  cv::Mat out;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, out, cv::COLOR_RGB2BGR);
+  } else {
+    out = image;
+  }
   std::vector<unsigned char> bytes;
   if (!cv::imencode(".png", out, bytes)) throw std::runtime_error(path.string() + ": PNG encoding failed");
   WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));

@@ -129,5 +129,15 @@ TEST(DepthImages, MillimetrePngRoundTrip) {
   EXPECT_EQ(npy.at<float>(3, 4), depth.at<float>(3, 4));
 }
 
+TEST(ImageFiles, WritingAnRgbPngLeavesTheImageUnchanged) {
+  cv::Mat rgb(2, 2, CV_8UC3, cv::Scalar(10, 20, 30));
+  const cv::Mat before = rgb.clone();
+  auto dir = testing::TempDir("rgbpng");
+  WritePng(dir / "c.png", rgb);
+  EXPECT_EQ(cv::norm(rgb, before, cv::NORM_INF), 0.0);
+  cv::Mat back = ReadPng(dir / "c.png");
+  EXPECT_EQ(back.at<cv::Vec3b>(0, 0), cv::Vec3b(10, 20, 30));  // RGB order survives the round trip
+}
+
 }  // namespace
 }  // namespace mechsearch
