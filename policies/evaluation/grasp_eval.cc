@@ -83,7 +83,7 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
       const ActionOutcome outcome = Execute(sim, action, object, cfg.execution);
       t.steps = outcome.steps;
       t.execute_s = outcome.wall_seconds;
-      t.reason = outcome.reason;
+      t.reason = outcome.reason.empty() ? action.reason : outcome.reason + " | " + action.reason;
       if (p == Primitive::kPush) {
         const bool stayed = !sim.parked(object);
         t.push_gain = stayed ? NearestNeighbour(sim, object) - before : 0.0;

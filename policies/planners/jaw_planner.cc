@@ -1,9 +1,11 @@
 // Parallel-jaw planner: top-down antipodal grasps. Grasp axes are sampled through points of
 // the goal mask; the contacts are where the axis leaves the mask; each candidate is scored
 // by the friction-cone test on the outline normals, the jaw opening, the clearance of the
-// fingers against the depth image, and the distance of the axis from the centre of mass.
+// fingers against the depth image, the distance of the axis from the centre of mass, the
+// grasp depth, neighbours lying on the object, and the contact separation.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <opencv2/imgproc.hpp>
@@ -127,10 +129,16 @@ class ParallelJawPlanner final : public ActionPlanner {
       const double q_com = std::exp(-lever / 0.03);
       const double q_depth = std::min(1.0, depth_in / 0.015);
       const double q_free = 1.0 - 0.9 * view->occluded_border;
-      const double q = q_fc * q_com * q_depth * q_free;
+      // wrench resistance grows with the contact separation (friction at two points a
+      // width apart resists moments in proportion to it); 3 cm and wider count fully
+      const double q_sep = std::min(1.0, width / 0.03);
+      const double q = q_fc * q_com * q_depth * q_free * q_sep;
       if (!best.valid || q > best.quality) {
         best.valid = true;
-        best.reason.clear();
+        char note[160];
+        std::snprintf(note, sizeof(note), "fc=%.2f com=%.2f depth=%.3f free=%.2f sep=%.2f width=%.3f clear=%.3f top=%.3f",
+                      q_fc, q_com, depth_in, q_free, q_sep, width, clearance, top);
+        best.reason = note;
         best.quality = q;
         best.position = Eigen::Vector3d(centre.x(), centre.y(), grasp_z);
         best.direction = axis;
