@@ -6,6 +6,7 @@ add_library(mechsearch_models
   src/object_model.cc
   src/object_set.cc
   src/procedural.cc
+  src/statistics.cc
   src/decompose.cc
   src/mesh_import.cc
 )

@@ -19,6 +19,7 @@ mechsearch_test(perception_test perception/perception_test.cc)
 mechsearch_test(models_test
   models/procedural_test.cc
   models/mesh_test.cc
+  models/statistics_test.cc
   models/mesh_import_test.cc
   models/decompose_test.cc)
 mechsearch_test(sim_test

@@ -177,27 +177,6 @@ ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_det
   return out;
 }
 
-double RocAuc(const std::vector<double>& scores, const std::vector<char>& positive) {
-  // Mann-Whitney U with mid-ranks for ties
-  std::vector<size_t> order(scores.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scores[a] < scores[b]; });
-  double rank_sum = 0;
-  size_t npos = 0;
-  for (size_t i = 0; i < order.size();) {
-    size_t j = i;
-    while (j < order.size() && scores[order[j]] == scores[order[i]]) ++j;
-    const double mid = 0.5 * static_cast<double>(i + 1 + j);
-    for (size_t k = i; k < j; ++k) {
-      if (positive[order[k]]) rank_sum += mid, ++npos;
-    }
-    i = j;
-  }
-  const size_t nneg = scores.size() - npos;
-  if (npos == 0 || nneg == 0) return -1;
-  const double np = static_cast<double>(npos), nn = static_cast<double>(nneg);
-  return (rank_sum - np * (np + 1) / 2) / (np * nn);
-}
 
 SegmentationParams SegmentationParamsForNoise(double sigma) {
   SegmentationParams p;

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "mechsearch/models/random.h"
+#include "mechsearch/models/statistics.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/sim/heap_sim.h"
 #include "mechsearch/sim/image_io.h"
@@ -19,17 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size() - 1) + 0.5))];
-}
 
 // distance from object k to the nearest other object in the bin (centres, xy)
 double NearestNeighbour(const HeapSim& sim, int k) {
@@ -112,27 +102,6 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
 
 }  // namespace
 
-double RocAuc(const std::vector<double>& scores, const std::vector<bool>& positive) {
-  // rank-sum (Mann-Whitney) with average ranks for ties
-  std::vector<size_t> order(scores.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scores[a] < scores[b]; });
-  double rank_sum = 0;
-  size_t pos = 0;
-  for (size_t i = 0; i < order.size();) {
-    size_t j = i;
-    while (j < order.size() && scores[order[j]] == scores[order[i]]) ++j;
-    const double rank = 0.5 * static_cast<double>(i + 1 + j);
-    for (size_t k = i; k < j; ++k) {
-      if (positive[order[k]]) rank_sum += rank, ++pos;
-    }
-    i = j;
-  }
-  const size_t neg = scores.size() - pos;
-  if (pos == 0 || neg == 0) return 0.5;
-  const double p = static_cast<double>(pos), n = static_cast<double>(neg);
-  return (rank_sum - p * (p + 1) / 2) / (p * n);
-}
 
 GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cfg,
                              const std::function<void(int, int)>& progress) {
@@ -175,7 +144,7 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
     PrimitiveSummary s;
     s.primitive = p;
     std::vector<double> scores, plan_ms, steps, exec_s;
-    std::vector<bool> labels;
+    std::vector<char> labels;
     for (const GraspTrial& t : result.trials) {
       if (t.primitive != p) continue;
       plan_ms.push_back(t.plan_ms);
@@ -196,7 +165,7 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
     }
     s.auc = RocAuc(scores, labels);
     s.plan_ms_median = Median(plan_ms);
-    s.plan_ms_p95 = Percentile(plan_ms, 0.95);
+    s.plan_ms_p95 = Quantile(plan_ms, 0.95);
     s.steps_median = Median(steps);
     s.execute_s_median = Median(exec_s);
     result.summaries.push_back(s);

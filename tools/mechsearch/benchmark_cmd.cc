@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "mechsearch/models/statistics.h"
 #include "mechsearch/models/io.h"
 #include "mechsearch/sim/heap.h"
 
@@ -16,18 +17,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
-}
 
 }  // namespace
 
@@ -75,7 +64,7 @@ void RegisterBenchmarkCommand(CLI::App& app) {
         retried += scene.heap.attempt > 0;
         last = std::move(scene);
       }
-      std::printf("%5d %6d %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %7.0f\n", n, a->heaps, Median(total), Percentile(total, 0.95),
+      std::printf("%5d %6d %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %7.0f\n", n, a->heaps, Median(total), Quantile(total, 0.95),
                   Median(build), Median(compile), Median(settle), Median(render), Median(steps));
       // frame rate of one depth + modal-mask render of the last heap
       const auto t0 = Clock::now();
@@ -86,7 +75,7 @@ void RegisterBenchmarkCommand(CLI::App& app) {
       std::printf("      depth+mask render %dx%d: %.0f frames/s\n", config.camera.width, config.camera.height, fps);
       out["sizes"].push_back({{"num_objects", n},
                               {"median_total_ms", Median(total)},
-                              {"p95_total_ms", Percentile(total, 0.95)},
+                              {"p95_total_ms", Quantile(total, 0.95)},
                               {"median_build_ms", Median(build)},
                               {"median_compile_ms", Median(compile)},
                               {"median_settle_ms", Median(settle)},

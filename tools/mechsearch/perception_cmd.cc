@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "mechsearch/models/statistics.h"
 #include "mechsearch/models/io.h"
 #include "mechsearch/perception/evaluation.h"
 #include "mechsearch/perception/target_views.h"
@@ -16,14 +17,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double Quantile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double x = p * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(x);
-  const double f = x - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
 
 nlohmann::json ApJson(const ApSummary& s) {
   return {{"ap", s.ap}, {"ap50", s.ap50}, {"ap75", s.ap75}, {"ar", s.ar}, {"images", s.images}, {"gt", s.gt},

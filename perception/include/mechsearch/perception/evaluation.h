@@ -2,6 +2,8 @@
 // segmenters, precision/recall/ROC AUC for target recognition, and per-frame timings.
 #pragma once
 
+#include "mechsearch/models/statistics.h"  // RocAuc, Quantile
+
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -46,8 +48,6 @@ struct ApSummary {
 ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_dets = 100);
 
 // area under the ROC curve of scores for positives vs negatives (ties count half); -1 if
-// either class is empty
-double RocAuc(const std::vector<double>& scores, const std::vector<char>& positive);
 
 // segmenter parameters adapted to depth noise of standard deviation sigma (m)
 SegmentationParams SegmentationParamsForNoise(double sigma);

@@ -52,7 +52,7 @@ struct GraspTrial {
 struct PrimitiveSummary {
   Primitive primitive = Primitive::kSuction;
   int planned = 0, executed = 0, succeeded = 0, no_action = 0;
-  double auc = 0.5;                       // ROC AUC of quality predicting success
+  double auc = -1;                        // ROC AUC of quality predicting success (-1: one class empty)
   std::vector<int> decile_trials = std::vector<int>(10, 0);
   std::vector<int> decile_successes = std::vector<int>(10, 0);
   double plan_ms_median = 0, plan_ms_p95 = 0;
@@ -65,10 +65,6 @@ struct GraspEvalResult {
   double wall_seconds = 0;
   int heaps_failed = 0;
 };
-
-// ROC AUC of scores for positives vs negatives (ties count one half); 0.5 when a class
-// is empty
-double RocAuc(const std::vector<double>& scores, const std::vector<bool>& positive);
 
 // runs the evaluation; progress(done, total) from the calling thread. Deterministic for
 // any number of workers.
