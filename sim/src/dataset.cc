@@ -168,24 +168,6 @@ std::string PngBytes(const cv::Mat& image) {
   return std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-// the bytes WriteNpy writes: '<f4', C order, header padded to 64 bytes
-std::string NpyBytes(const cv::Mat& image) {
-  CV_Assert(image.type() == CV_32FC1);
-  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + std::to_string(image.rows) + ", " +
-                       std::to_string(image.cols) + "), }";
-  const size_t total = 10 + header.size() + 1;
-  header.append((64 - total % 64) % 64, ' ');
-  header.push_back('\n');
-  std::string bytes = "\x93NUMPY";
-  bytes.push_back('\x01');
-  bytes.push_back('\x00');
-  bytes.push_back(static_cast<char>(header.size() & 0xff));
-  bytes.push_back(static_cast<char>(header.size() >> 8));
-  bytes += header;
-  cv::Mat contiguous = image.isContinuous() ? image : image.clone();
-  bytes.append(reinterpret_cast<const char*>(contiguous.data), contiguous.total() * sizeof(float));
-  return bytes;
-}
 
 // the ContentHash of a file, read in pieces
 std::string HashFile(const fs::path& path) {

@@ -53,13 +53,13 @@ cv::Mat ReadPng(const std::filesystem::path& path) {
   return img;
 }
 
-void WriteNpy(const std::filesystem::path& path, const cv::Mat& image) {
+std::string NpyBytes(const cv::Mat& image) {
   CV_Assert(image.type() == CV_32FC1);
   // header padded with spaces so the data starts on a 64-byte boundary
   std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (" +
                        std::to_string(image.rows) + ", " + std::to_string(image.cols) + "), }";
   const size_t preamble = 10;
-  size_t total = preamble + header.size() + 1;
+  const size_t total = preamble + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
   header.push_back('\n');
   std::string bytes = "\x93NUMPY";
@@ -70,8 +70,10 @@ void WriteNpy(const std::filesystem::path& path, const cv::Mat& image) {
   bytes += header;
   cv::Mat contiguous = image.isContinuous() ? image : image.clone();
   bytes.append(reinterpret_cast<const char*>(contiguous.data), contiguous.total() * sizeof(float));
-  WriteFileAtomic(path, bytes);
+  return bytes;
 }
+
+void WriteNpy(const std::filesystem::path& path, const cv::Mat& image) { WriteFileAtomic(path, NpyBytes(image)); }
 
 cv::Mat ReadNpy(const std::filesystem::path& path) {
   std::string bytes = ReadFile(path);

@@ -16,11 +16,16 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "../support/test_meshes.h"
+
 #include "mechsearch/models/mesh.h"
 #include "mechsearch/models/object_model.h"
 
 namespace mechsearch {
 namespace {
+
+using testing::LShape;
+using testing::Torus;
 
 namespace fs = std::filesystem;
 
@@ -44,27 +49,6 @@ TriMesh Box(const Eigen::Vector3d& s, const Eigen::Vector3d& c = Eigen::Vector3d
 
 TriMesh Cube(double side) { return Box(Eigen::Vector3d::Constant(side)); }
 
-// torus around z (2 nu nv triangles)
-TriMesh Torus(double major, double minor, int nu, int nv) {
-  TriMesh m;
-  for (int i = 0; i < nu; ++i) {
-    double u = 2.0 * std::numbers::pi * i / nu;
-    for (int j = 0; j < nv; ++j) {
-      double v = 2.0 * std::numbers::pi * j / nv;
-      double rho = major + minor * std::cos(v);
-      m.vertices.emplace_back(rho * std::cos(u), rho * std::sin(u), minor * std::sin(v));
-    }
-  }
-  auto id = [&](int i, int j) { return ((i + nu) % nu) * nv + (j + nv) % nv; };
-  for (int i = 0; i < nu; ++i) {
-    for (int j = 0; j < nv; ++j) {
-      int a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      m.faces.emplace_back(a, b, c);
-      m.faces.emplace_back(a, c, d);
-    }
-  }
-  return m;
-}
 
 // closed cylinder along z, radius r, height h, n segments
 TriMesh Cylinder(double r, double h, int n) {
@@ -88,25 +72,6 @@ TriMesh Cylinder(double r, double h, int n) {
   return m;
 }
 
-// L-shaped prism, arms of width s, extruded by h
-TriMesh LShape(double s, double h) {
-  const double xy[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
-  TriMesh m;
-  for (int z = 0; z < 2; ++z) {
-    for (const auto& p : xy) m.vertices.emplace_back(p[0] * s, p[1] * s, z * h);
-  }
-  const int fan[4][3] = {{3, 4, 5}, {3, 5, 0}, {3, 0, 1}, {3, 1, 2}};
-  for (const auto& t : fan) {
-    m.faces.emplace_back(t[0], t[2], t[1]);
-    m.faces.emplace_back(t[0] + 6, t[1] + 6, t[2] + 6);
-  }
-  for (int i = 0; i < 6; ++i) {
-    int j = (i + 1) % 6;
-    m.faces.emplace_back(i, j, j + 6);
-    m.faces.emplace_back(i, j + 6, i + 6);
-  }
-  return m;
-}
 
 // ---------------------------------------------------------------- writers
 

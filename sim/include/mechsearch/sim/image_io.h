@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include <opencv2/core.hpp>
 
@@ -19,6 +20,8 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image);
 cv::Mat ReadPng(const std::filesystem::path& path);
 // a float32 single-channel image as a NumPy .npy file (little-endian '<f4', C order)
 void WriteNpy(const std::filesystem::path& path, const cv::Mat& image);
+// the bytes of that .npy file (header padded to 64 bytes, then the pixels)
+std::string NpyBytes(const cv::Mat& image);
 cv::Mat ReadNpy(const std::filesystem::path& path);
 
 // a false-colour view of depth for people (near = warm), CV_8UC3 RGB
