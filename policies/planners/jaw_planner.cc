@@ -37,6 +37,15 @@ class ParallelJawPlanner final : public ActionPlanner {
     cv::Sobel(soft, gy, CV_32F, 0, 1, 3);
     std::vector<cv::Point> pixels;
     cv::findNonZero(view->mask, pixels);
+    // holes of the mask (a cup's or ring's opening seen from above): a finger placed in one
+    // pinches a wall from inside the object's own cavity
+    cv::Mat holes;
+    {
+      cv::Mat padded;
+      cv::copyMakeBorder(view->mask, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+      cv::floodFill(padded, cv::Point(0, 0), cv::Scalar(255));
+      holes = ~padded(cv::Rect(1, 1, view->mask.cols, view->mask.rows));
+    }
     const Eigen::Matrix3d r = obs.camera.world_from_camera.linear();
     const double cone = std::atan(config_.friction);
     const int max_walk = static_cast<int>(config_.jaw_opening * ppm * 1.5) + 4;
@@ -76,6 +85,16 @@ class ParallelJawPlanner final : public ActionPlanner {
       const double width = axis.norm();
       if (width < 0.004 || width > config_.jaw_opening - 2 * 0.004) continue;
       axis /= width;
+      // a contact facing a hole of the object means a finger inside its cavity
+      bool into_cavity = false;
+      for (int side = 0; side < 2; ++side) {
+        const double sgn = side == 0 ? -1.0 : 1.0;
+        const cv::Point beyond(ends[side].x + static_cast<int>(std::lround(3 * sgn * axis_img.x())),
+                               ends[side].y + static_cast<int>(std::lround(3 * sgn * axis_img.y())));
+        if (beyond.x >= 0 && beyond.y >= 0 && beyond.x < mask.cols && beyond.y < mask.rows && holes.at<unsigned char>(beyond)) {
+          into_cavity = true;
+        }
+      }
       // friction cone: each outline normal within atan(mu) of the grasp axis
       double worst = 0;
       for (int side = 0; side < 2; ++side) {
@@ -132,12 +151,13 @@ class ParallelJawPlanner final : public ActionPlanner {
       // wrench resistance grows with the contact separation (friction at two points a
       // width apart resists moments in proportion to it); 3 cm and wider count fully
       const double q_sep = std::min(1.0, width / 0.03);
-      const double q = q_fc * q_com * q_depth * q_free * q_sep;
+      const double q_cavity = into_cavity ? 0.3 : 1.0;
+      const double q = q_fc * q_com * q_depth * q_free * q_sep * q_cavity;
       if (!best.valid || q > best.quality) {
         best.valid = true;
         char note[160];
-        std::snprintf(note, sizeof(note), "fc=%.2f com=%.2f depth=%.3f free=%.2f sep=%.2f width=%.3f clear=%.3f top=%.3f",
-                      q_fc, q_com, depth_in, q_free, q_sep, width, clearance, top);
+        std::snprintf(note, sizeof(note), "fc=%.2f com=%.2f depth=%.3f free=%.2f sep=%.2f cavity=%.1f width=%.3f clear=%.3f top=%.3f",
+                      q_fc, q_com, depth_in, q_free, q_sep, q_cavity, width, clearance, top);
         best.reason = note;
         best.quality = q;
         best.position = Eigen::Vector3d(centre.x(), centre.y(), grasp_z);
