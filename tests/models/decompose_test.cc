@@ -21,16 +21,9 @@ using testing::Torus;
 
 // closed, outward box [0,sx] x [0,sy] x [0,sz]
 TriMesh Box(double sx, double sy, double sz) {
-  TriMesh m;
-  for (int i = 0; i < 8; ++i) m.vertices.emplace_back(i & 1 ? sx : 0.0, i & 2 ? sy : 0.0, i & 4 ? sz : 0.0);
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    m.faces.emplace_back(q[0], q[1], q[2]);
-    m.faces.emplace_back(q[0], q[2], q[3]);
-  }
-  return m;
+  return testing::Box({sx, sy, sz}, {sx / 2, sy / 2, sz / 2});
 }
+
 
 
 

@@ -25,27 +25,13 @@ namespace mechsearch {
 namespace {
 
 using testing::LShape;
+using testing::Box;
 using testing::Torus;
 
 namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------- shapes
 
-// closed, outward box centred at c with sides s
-TriMesh Box(const Eigen::Vector3d& s, const Eigen::Vector3d& c = Eigen::Vector3d::Zero()) {
-  TriMesh m;
-  for (int i = 0; i < 8; ++i) {
-    m.vertices.push_back(c + 0.5 * Eigen::Vector3d(i & 1 ? s.x() : -s.x(), i & 2 ? s.y() : -s.y(),
-                                                   i & 4 ? s.z() : -s.z()));
-  }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
-                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    m.faces.emplace_back(q[0], q[1], q[2]);
-    m.faces.emplace_back(q[0], q[2], q[3]);
-  }
-  return m;
-}
 
 TriMesh Cube(double side) { return Box(Eigen::Vector3d::Constant(side)); }
 
