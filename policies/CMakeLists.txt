@@ -4,10 +4,18 @@ add_library(mechsearch_policies
   src/observation.cc
   src/oracle.cc
   evaluation/grasp_eval.cc
+  evaluation/profile.cc
   src/planner_common.cc
   planners/suction_planner.cc
   planners/jaw_planner.cc
   planners/push_planner.cc
+  search/select_action.cc
+  search/registry.cc
+  search/random_search.cc
+  search/preempted_random_search.cc
+  search/largest_first_search.cc
+  search/search_trial.cc
+  search/search_bench.cc
 )
 target_include_directories(mechsearch_policies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mechsearch_policies

@@ -8,7 +8,17 @@ add_executable(mechsearch
   mechsearch/grasp_eval_cmd.cc
   mechsearch/dataset_cmd.cc
   mechsearch/perception_cmd.cc
+  mechsearch/bench_cmd.cc
+  mechsearch/profile_cmd.cc
 )
+# the commit the binary was built from, refreshed at every build (bench records it)
+add_custom_target(mechsearch_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/mechsearch_version.h
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/mechsearch_version.h
+  COMMENT "git commit into mechsearch_version.h")
+add_dependencies(mechsearch mechsearch_version)
+target_include_directories(mechsearch PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(mechsearch PRIVATE mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
                       CLI11::CLI11 nlohmann_json::nlohmann_json mechsearch_warnings)
 install(TARGETS mechsearch)

@@ -55,7 +55,8 @@ int MoveTool(HeapSim& sim, int mocap, const Eigen::Vector3d& from, const Eigen::
 void FinishAction(HeapSim& sim, int goal, bool goal_grasped, Primitive primitive,
                   const std::vector<char>& was_in_play, const ExecutionConfig& cfg, ActionOutcome& out) {
   sim.ParkTools();
-  out.steps += sim.Settle(cfg.settle_time);
+  out.settle_steps = sim.Settle(cfg.settle_time, cfg.settle_linear, cfg.settle_angular);
+  out.steps += out.settle_steps;
   for (int k = 0; k < sim.num_objects(); ++k) {
     if (!was_in_play[static_cast<size_t>(k)] || sim.InBin(k)) continue;
     Removal kind = Removal::kFell;
@@ -94,7 +95,7 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   out.executed = true;
   // approach until the cup touches something
   Eigen::Vector3d tip = start;
-  out.steps += MoveTool(sim, t.cup_mocap, start, a.position + 0.01 * dir, q, cfg.speed, [&] {
+  out.steps += MoveTool(sim, t.cup_mocap, start, a.position + 0.01 * dir, q, cfg.approach_speed, [&] {
     tip = Eigen::Map<const Eigen::Vector3d>(d->mocap_pos + 3 * t.cup_mocap);
     return !Touches(d, {t.cup_geom});
   });
@@ -159,9 +160,10 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   bool sealed = true;
   int over = 0;
   const double top = sim.bin().height + cfg.lift_clearance + 0.15;
+  const double out_of_bin = sim.bin().height + cfg.lift_clearance;
   const Eigen::Vector3d lift_to(tip.x(), tip.y(), std::max(top, tip.z() + 0.05));
   out.steps += MoveTool(sim, t.cup_mocap, tip, lift_to, q, cfg.speed, [&] {
-    if (!sealed) return true;
+    if (!sealed) return false;  // dropped: nothing more to lift
     // the weld's translational rows: the pull the vacuum supplies at the seal
     Eigen::Vector3d force = Eigen::Vector3d::Zero();
     int row = 0;
@@ -180,7 +182,8 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
       sealed = false;
       sim.world().model()->eq_active[weld] = 0;
     }
-    return true;
+    // out of the bin with the clearance: the grasp has succeeded, stop lifting
+    return sim.ObjectPosition(goal).z() < out_of_bin;
   });
   mm->eq_active[weld] = 0;
   mm->geom_contype[t.cup_geom] = cup_contype;
@@ -210,14 +213,16 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   }
   out.executed = true;
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = 5.0;
-  out.steps += MoveTool(sim, t.palm_mocap, start, a.position, q, cfg.speed, [] { return true; });
+  out.steps += MoveTool(sim, t.palm_mocap, start, a.position, q, cfg.approach_speed, [] { return true; });
   // squeeze
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = -cfg.grip_force;
   const int close_steps = static_cast<int>(std::ceil(cfg.close_time / m->opt.timestep));
   for (int i = 0; i < close_steps; ++i) sim.Step();
   out.steps += close_steps;
   const Eigen::Vector3d top(a.position.x(), a.position.y(), sim.bin().height + cfg.lift_clearance + 0.12);
-  out.steps += MoveTool(sim, t.palm_mocap, a.position, top, q, cfg.speed, [] { return true; });
+  // lift until the object is out of the bin with the clearance, or the palm is at the top
+  out.steps += MoveTool(sim, t.palm_mocap, a.position, top, q, cfg.speed,
+                        [&] { return sim.ObjectPosition(goal).z() < sim.bin().height + cfg.lift_clearance; });
   const Eigen::Vector3d p = sim.ObjectPosition(goal);
   const bool lifted = p.z() > sim.bin().height + 0.02 && (p.head<2>() - top.head<2>()).norm() < 0.12;
   if (!lifted) out.reason = "jaw: the object slipped or was not held";
@@ -242,7 +247,7 @@ bool ExecutePush(HeapSim& sim, const Action& a, const ExecutionConfig& cfg, Acti
   out.executed = true;
   out.steps += MoveTool(sim, t.pusher_mocap, a.position, a.end, q, cfg.push_speed, [] { return true; });
   const Eigen::Vector3d up = a.end + Eigen::Vector3d(0, 0, 0.15);
-  out.steps += MoveTool(sim, t.pusher_mocap, a.end, up, q, cfg.speed, [] { return true; });
+  out.steps += MoveTool(sim, t.pusher_mocap, a.end, up, q, cfg.approach_speed, [] { return true; });
   return true;
 }
 

@@ -69,6 +69,18 @@ void HeapSim::HoldParked() {
 void HeapSim::Step() {
   mj_step(world_.model(), world_.data());
   HoldParked();
+  // explicit integration of a fast spin gains energy every step (a thin capsule rolled
+  // between fingers spun up to 200 rad/s and then diverged): cap the angular speed
+  mjData* d = world_.data();
+  for (size_t k = 0; k < parked_.size(); ++k) {
+    if (parked_[k]) continue;
+    mjtNum* w = d->qvel + object_dof_[k] + 3;
+    const mjtNum speed = mju_norm3(w);
+    if (speed > max_angular_speed_) {
+      mju_scl3(w, w, max_angular_speed_ / speed);
+      ++spin_limited_steps_;
+    }
+  }
 }
 
 int HeapSim::Settle(double max_time, double rest_linear, double rest_angular) {

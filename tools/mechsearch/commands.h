@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "mechsearch/models/object_set.h"
+#include "mechsearch/policies/search_bench.h"
 
 namespace mechsearch::cli {
 
@@ -15,6 +16,26 @@ void RegisterBenchmarkCommand(CLI::App& app);
 void RegisterGraspEvalCommand(CLI::App& app);
 void RegisterDatasetCommand(CLI::App& app);
 void RegisterPerceptionCommands(CLI::App& app);
+void RegisterBenchCommands(CLI::App& app);
+void RegisterRolloutCommand(CLI::App& app);
+void RegisterProfileCommand(CLI::App& app);
+
+// the flags of the policy study shared by bench and reproduce
+struct StudyArgs {
+  std::vector<std::string> policies = {"all"};
+  std::vector<int> sizes = {10, 15, 20};
+  int heaps = 1000;
+  uint64_t seed = 0;
+  int jobs = 0;
+  std::string objects;
+  double t_thresh = 0.15, t_high = 0.3;
+};
+void AddStudyOptions(CLI::App* cmd, StudyArgs& args);
+std::string PolicyNameList();
+// throws std::invalid_argument for unknown policies
+BenchConfig StudyConfig(const StudyArgs& args);
+// runs a study with a progress bar and prints its summary line
+BenchResult RunStudy(const ObjectSet& set, const BenchConfig& config, const std::string& out, bool resume);
 
 // the --objects folder, or the built-in set (generated once into the cache)
 ObjectSet OpenObjectSet(const std::string& dir);

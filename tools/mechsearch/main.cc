@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterGraspEvalCommand(app);
   mechsearch::cli::RegisterDatasetCommand(app);
   mechsearch::cli::RegisterPerceptionCommands(app);
+  mechsearch::cli::RegisterBenchCommands(app);
+  mechsearch::cli::RegisterRolloutCommand(app);
+  mechsearch::cli::RegisterProfileCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Error& e) {

@@ -42,6 +42,7 @@ struct ActionOutcome {
   std::vector<int> removed;            // objects that left the bin, in index order
   std::vector<Removal> removal_kind;   // parallel to removed
   int steps = 0;                       // simulated steps (action and settling)
+  int settle_steps = 0;                // of which settling afterwards
   double wall_seconds = 0.0;
 };
 

@@ -46,8 +46,17 @@ class HeapSim {
   const ToolIndex& tools() const { return tools_; }
   int num_objects() const { return static_cast<int>(parked_.size()); }
 
-  // one physics step; parked objects and idle tools are put back where they wait
+  // one physics step; parked objects and idle tools are put back where they wait, and an
+  // object spinning faster than max_angular_speed() is slowed to it
   void Step();
+  // the cap on an object's angular speed, rad/s: explicit Euler at dt = 4 ms diverges once
+  // a body turns a large fraction of a radian per step (seen: a capsule rolled between
+  // the fingers, 200 rad/s, then NaN). 50 rad/s (8 turns/s) is far above any settling
+  // object's speed.
+  double max_angular_speed() const { return max_angular_speed_; }
+  void set_max_angular_speed(double w) { max_angular_speed_ = w; }
+  // object-steps in which the cap slowed an object, since construction
+  long spin_limited_steps() const { return spin_limited_steps_; }
   // steps until every object in play is at rest or max_time has passed; returns steps
   int Settle(double max_time, double rest_linear = 0.005, double rest_angular = 0.1);
 
@@ -80,6 +89,8 @@ class HeapSim {
   std::vector<char> parked_;
   std::vector<int> object_body_, object_qpos_, object_dof_;
   std::vector<Eigen::Quaterniond> park_rotation_;
+  double max_angular_speed_ = 50.0;
+  long spin_limited_steps_ = 0;
 };
 
 }  // namespace mechsearch

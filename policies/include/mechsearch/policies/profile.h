@@ -1,0 +1,52 @@
+// Per-phase cost of heap generation and of a policy rollout: wall-clock phases, MuJoCo's own
+// step timers, each planner, mask extraction, and peak memory.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/models/object_set.h"
+#include "mechsearch/policies/search_trial.h"
+#include "mechsearch/sim/heap.h"
+
+namespace mechsearch {
+
+struct ProfileConfig {
+  int num_objects = 15;
+  int heaps = 20;
+  uint64_t seed = 0;
+  std::string policy = "largest-first";
+  TrialConfig trial;
+};
+
+// one phase: its samples (ms per call) and how many calls made them
+struct PhaseCost {
+  std::string name;
+  std::string group;          // "heap", "rollout", "detail" (re-timed parts of the rollout) or "mujoco"
+  std::vector<double> ms;     // one sample per heap (heap phases) or per call
+  double total_ms = 0;
+};
+
+struct ProfileResult {
+  std::vector<PhaseCost> phases;  // in table order
+  int heaps = 0, actions = 0;
+  long steps_heap = 0, steps_rollout = 0;
+  double wall_s = 0;
+  long peak_rss_kb = 0;           // of this process (one worker)
+};
+
+// profiles on the calling thread (one worker). Installs MuJoCo's timer callback for the
+// duration of the call. progress(done, total) after each heap.
+ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& config,
+                         const std::function<void(int, int)>& progress = {});
+
+nlohmann::json ProfileToJson(const ProfileResult& result, const ProfileConfig& config);
+// the table: phase, calls, median ms, p95 ms, total s, share of its group
+std::string ProfileTable(const ProfileResult& result);
+
+}  // namespace mechsearch

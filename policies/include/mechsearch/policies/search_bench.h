@@ -1,0 +1,72 @@
+// The batch study: every policy on the very same heaps (each heap generated once and
+// restored for each policy), over worker threads, one JSON line per finished trial.
+// A run folder holds run.json (what the trials depend on), trials.jsonl (appended as
+// trials finish) and sessions.jsonl (one line per invocation: wall time, workers).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/models/object_set.h"
+#include "mechsearch/policies/search_trial.h"
+#include "mechsearch/sim/heap.h"
+
+namespace mechsearch {
+
+struct BenchConfig {
+  std::vector<std::string> policies;  // registered names, in report order
+  std::vector<int> sizes = {10, 15, 20};
+  int heaps = 1000;                   // per size
+  uint64_t seed = 0;
+  int workers = 1;                    // results do not depend on it
+  int shard_index = 0, shard_count = 1;
+  HeapConfig heap;                    // num_objects is set per size
+  TrialConfig trial;
+  std::string code_version;           // recorded per invocation in sessions.jsonl (e.g. the git commit)
+};
+
+// the seed of heap `index` of size n: the same heaps for every policy, shard and run
+uint64_t BenchHeapSeed(uint64_t seed, int n, int index);
+
+// what the trials of a run depend on (run.json); two runs with equal manifests (shards
+// aside) produce the same trials. Throws std::invalid_argument for a bad config.
+nlohmann::json BenchManifest(const BenchConfig& config, const ObjectSet& objects);
+
+struct BenchResult {
+  int trials_total = 0;    // trials of this shard
+  int trials_skipped = 0;  // already in trials.jsonl (resume)
+  int trials_run = 0;
+  int heaps_failed = 0;
+  double wall_s = 0;
+};
+
+// runs the study into out_dir. A folder that already has trials needs resume = true and an
+// equal manifest; resume then runs only what is missing (a torn last line from a killed run
+// is dropped and rerun). progress(done, total) is called from the calling thread.
+// Throws std::runtime_error for an unusable folder, std::invalid_argument for bad input.
+BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const std::filesystem::path& out_dir,
+                     bool resume, const std::function<void(int, int)>& progress = {});
+
+// the complete trial lines of a trials.jsonl. A torn last line (no newline: a killed writer)
+// is skipped and counted in *torn; any other malformed line throws std::invalid_argument
+// naming file and line.
+std::vector<TrialRecord> ReadTrials(const std::filesystem::path& file, int* torn = nullptr);
+
+// the order reports and merges use: size, heap, policy (as the manifest lists them)
+void SortTrials(std::vector<TrialRecord>& trials, const std::vector<std::string>& policy_order);
+
+struct MergeResult {
+  int runs = 0, trials = 0, duplicates = 0, missing = 0;
+};
+
+// joins the run folders of shards (equal manifests but for the shard) into out_dir: trials
+// sorted, identical duplicates dropped, conflicting duplicates an error, sessions kept.
+// Throws std::invalid_argument naming the folder when manifests disagree.
+MergeResult MergeRuns(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out_dir);
+
+}  // namespace mechsearch

@@ -1,0 +1,87 @@
+// Search policies (seed section V): each orders the visible objects into a priority list;
+// one shared rule then executes the first grasp above its object's threshold, or a push.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "mechsearch/models/random.h"
+#include "mechsearch/policies/observation.h"
+#include "mechsearch/policies/planner.h"
+
+namespace mechsearch {
+
+// the seed's action-execution criteria; defaults are its simulation parameters (IX-D)
+struct SearchConfig {
+  double t_thresh = 0.15;          // grasp threshold on the target (and all objects without pushing)
+  double t_high = 0.3;             // grasp threshold on other objects, policies that push
+  int max_consecutive_pushes = 3;  // selecting one more push in a row ends the trial
+  int actions_per_object = 2;      // at most this x N actions (the seed's 2N)
+};
+
+// a search policy: how it ranks the objects and whether it may push. Implementations are
+// stateless and thread-safe; randomness comes only from the rng passed in.
+class SearchPolicy {
+ public:
+  virtual ~SearchPolicy() = default;
+  // true for the "+ Pushing" variants: pushes when no grasp qualifies, and grasps other
+  // objects only above t_high
+  virtual bool pushes() const = 0;
+  // every label visible in obs, in the order the policy tries them
+  virtual std::vector<int> Prioritize(const Observation& obs, Rng& rng) const = 0;
+};
+
+// the planners a policy queries (not owned)
+struct PlannerSet {
+  const ActionPlanner* suction = nullptr;
+  const ActionPlanner* jaw = nullptr;
+  const ActionPlanner* push = nullptr;
+};
+
+// the planners of the seed, owned. Move-only.
+struct OwnedPlanners {
+  std::unique_ptr<ActionPlanner> suction, jaw, push;
+  explicit OwnedPlanners(const PlannerConfig& config = {});
+  PlannerSet view() const { return {suction.get(), jaw.get(), push.get()}; }
+};
+
+enum class StopReason { kNone, kNoAction, kPushLimit };
+
+// one decision of a policy. Value type.
+struct Decision {
+  bool act = false;          // false: the policy stops, see stop and reason
+  StopReason stop = StopReason::kNone;
+  std::string reason;
+  Action action;             // the action to execute
+  int label = 0;             // the object it acts on
+  int planner_calls = 0;
+  double plan_ms = 0;        // wall time spent in the planners
+};
+
+// the grasp threshold t(o) of an object
+double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs, int label);
+
+// the seed's rule: walk the priority list, plan suction and parallel jaw on each object and
+// execute the better of the two if its quality exceeds t(o); failing that, a policy that
+// pushes executes the first valid push along the list, unless that would be push number
+// max_consecutive_pushes + 1 in a row. A pure function of its inputs and seed.
+Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs,
+                      const std::vector<int>& priority, const PlannerSet& planners, int consecutive_pushes,
+                      uint64_t seed);
+
+// the registry of policies, in the order reports list them
+struct SearchPolicyEntry {
+  const char* name;         // command-line name, e.g. "largest-first-push"
+  const char* title;        // the seed's name, e.g. "Largest-First + Pushing"
+  std::unique_ptr<SearchPolicy> (*make)();
+};
+const std::vector<SearchPolicyEntry>& SearchPolicies();
+// the entry of a name; throws std::invalid_argument naming the known policies
+const SearchPolicyEntry& FindSearchPolicy(const std::string& name);
+std::unique_ptr<SearchPolicy> MakeSearchPolicy(const std::string& name);
+// "all" expands to every registered policy; other names are checked
+std::vector<std::string> ExpandPolicyNames(const std::vector<std::string>& names);
+
+}  // namespace mechsearch

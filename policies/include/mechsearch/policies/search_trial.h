@@ -1,0 +1,84 @@
+// One search trial: a policy acts on a heap until the target is extracted or a termination
+// rule of the seed ends it. Every action is executed physically; the record keeps them all.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/policies/search_policy.h"
+#include "mechsearch/sim/executor.h"
+#include "mechsearch/sim/heap_sim.h"
+#include "mechsearch/sim/renderer.h"
+
+namespace mechsearch {
+
+// how a trial ended. The seed's failure modes: (1) no action, (2) target removed,
+// (3) step limit; push limit is its "more than three consecutive pushes"; a simulation
+// error (an unstable step) or a heap that could not be generated are ours.
+enum class TrialEnd { kSuccess, kNoAction, kPushLimit, kTargetRemoved, kStepLimit, kSimError, kHeapFailed };
+const char* TrialEndName(TrialEnd end);
+// throws std::invalid_argument for an unknown name
+TrialEnd ParseTrialEnd(const std::string& name);
+
+struct TrialConfig {
+  SearchConfig search;
+  PlannerConfig planner;
+  ExecutionConfig execution;
+};
+
+// one executed action. Value type.
+struct ActionRecord {
+  Primitive primitive = Primitive::kSuction;
+  int object = -1;          // object index in the heap
+  bool on_target = false;
+  double quality = 0;
+  bool success = false;     // grasps: lifted out; pushes: executed
+  std::string reason;       // the outcome's failure cause, if any
+  std::vector<int> removed; // objects that left the bin
+  std::vector<std::string> removal;  // how (grasped, dragged, pushed_out, fell)
+  int sim_steps = 0;
+  int settle_steps = 0;     // of sim_steps, settling after the action
+  double plan_ms = 0, render_ms = 0, execute_ms = 0;
+};
+
+// a whole trial. Value type.
+struct TrialRecord {
+  std::string policy;
+  int num_objects = 0;      // N, objects in the heap at the start
+  int heap_index = 0;
+  uint64_t heap_seed = 0;
+  int target = -1;
+  bool success = false;
+  TrialEnd end = TrialEnd::kNoAction;
+  std::string reason;
+  std::vector<ActionRecord> actions;
+  int sim_steps = 0;
+  long spin_limited = 0;    // object-steps slowed by HeapSim's angular-speed cap
+  double wall_s = 0;
+  double heap_s = 0;        // wall time of generating the heap (shared by its trials)
+
+  int num_actions() const { return static_cast<int>(actions.size()); }
+};
+
+// called after each executed action with what the policy saw and did (for pictures)
+using ActionObserver = std::function<void(const Observation&, const Decision&, const ActionRecord&)>;
+
+// the policy acts on the heap from its current state until the trial ends; renders with
+// the oracle (ground-truth masks and target identity, planning on rendered depth).
+// A pure function of the heap state, policy, config and seed.
+TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
+                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer = {});
+
+// the trial seed of a policy on a heap: independent streams per policy
+uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy);
+
+// one JSON object per trial (the lines of trials.jsonl) and back; throws
+// std::invalid_argument naming the field for a malformed record
+nlohmann::json TrialToJson(const TrialRecord& trial);
+TrialRecord TrialFromJson(const nlohmann::json& json);
+
+}  // namespace mechsearch

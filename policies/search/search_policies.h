@@ -1,0 +1,21 @@
+// The factories of the registered search policies, one per file in this folder.
+#pragma once
+
+#include <memory>
+
+#include "mechsearch/policies/search_policy.h"
+
+namespace mechsearch::search {
+
+// shuffles labels [first, end) of `labels` with rng (Fisher-Yates, platform independent)
+void Shuffle(std::vector<int>& labels, size_t first, Rng& rng);
+// moves the target's label (if visible) to the front, keeping the others' order
+void TargetFirst(std::vector<int>& labels, int target_label);
+
+std::unique_ptr<SearchPolicy> MakeRandom();
+std::unique_ptr<SearchPolicy> MakePreemptedRandom();
+std::unique_ptr<SearchPolicy> MakePreemptedRandomPushing();
+std::unique_ptr<SearchPolicy> MakeLargestFirst();
+std::unique_ptr<SearchPolicy> MakeLargestFirstPushing();
+
+}  // namespace mechsearch::search

@@ -1,0 +1,195 @@
+// The rollout loop of a search trial and its record's JSON form.
+#include "mechsearch/policies/search_trial.h"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include "mechsearch/policies/oracle.h"
+
+namespace mechsearch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MillisecondsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+constexpr TrialEnd kAllEnds[] = {TrialEnd::kSuccess,        TrialEnd::kNoAction,  TrialEnd::kPushLimit, TrialEnd::kTargetRemoved,
+                                 TrialEnd::kStepLimit,      TrialEnd::kSimError,  TrialEnd::kHeapFailed};
+
+// a field of a trial line, with the field named when it is missing or mistyped
+template <typename T>
+T Field(const nlohmann::json& j, const char* name) {
+  const auto it = j.find(name);
+  if (it == j.end()) throw std::invalid_argument(std::string("trial record has no field '") + name + "'");
+  try {
+    return it->template get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw std::invalid_argument(std::string("trial record field '") + name + "' has the wrong type");
+  }
+}
+
+}  // namespace
+
+const char* TrialEndName(TrialEnd end) {
+  switch (end) {
+    case TrialEnd::kSuccess: return "success";
+    case TrialEnd::kNoAction: return "no_action";
+    case TrialEnd::kPushLimit: return "push_limit";
+    case TrialEnd::kTargetRemoved: return "target_removed";
+    case TrialEnd::kStepLimit: return "step_limit";
+    case TrialEnd::kSimError: return "sim_error";
+    case TrialEnd::kHeapFailed: return "heap_failed";
+  }
+  return "?";
+}
+
+TrialEnd ParseTrialEnd(const std::string& name) {
+  for (TrialEnd e : kAllEnds) {
+    if (name == TrialEndName(e)) return e;
+  }
+  throw std::invalid_argument("unknown trial end '" + name + "'");
+}
+
+uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
+  // FNV-1a of the name: a policy's stream does not depend on which others run
+  uint64_t h = 1469598103934665603ull;
+  for (char c : policy) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return DeriveSeed(heap_seed, h);
+}
+
+TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
+                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer) {
+  const auto start = Clock::now();
+  TrialRecord t;
+  t.target = sim.scene().heap.target;
+  for (int k = 0; k < sim.num_objects(); ++k) t.num_objects += !sim.parked(k);
+  const int max_actions = config.search.actions_per_object * t.num_objects;
+  Rng rng(DeriveSeed(seed, 1));
+  int consecutive_pushes = 0;
+  const long spin_limited_before = sim.spin_limited_steps();
+  auto end = [&](TrialEnd e, std::string reason) {
+    t.end = e;
+    t.success = e == TrialEnd::kSuccess;
+    t.reason = std::move(reason);
+  };
+  for (int step = 0;; ++step) {
+    if (t.target < 0 || sim.parked(t.target)) {
+      end(TrialEnd::kTargetRemoved, "the target is not in the bin");
+      break;
+    }
+    if (step >= max_actions) {
+      end(TrialEnd::kStepLimit, std::to_string(max_actions) + " actions without extracting the target");
+      break;
+    }
+    // observe (oracle masks and identity), rank, select
+    const auto render_start = Clock::now();
+    const Observation obs = OracleObservation(sim, renderer);
+    const double render_ms = MillisecondsSince(render_start);
+    const std::vector<int> priority = policy.Prioritize(obs, rng);
+    const Decision decision =
+        SelectAction(policy, config.search, obs, priority, planners, consecutive_pushes, DeriveSeed(seed, 100 + static_cast<uint64_t>(step)));
+    if (!decision.act) {
+      end(decision.stop == StopReason::kPushLimit ? TrialEnd::kPushLimit : TrialEnd::kNoAction, decision.reason);
+      break;
+    }
+    // execute physically
+    const int goal = decision.label - 1;
+    const ActionOutcome outcome = Execute(sim, decision.action, goal, config.execution);
+    ActionRecord a;
+    a.primitive = decision.action.primitive;
+    a.object = goal;
+    a.on_target = goal == t.target;
+    a.quality = decision.action.quality;
+    a.success = a.primitive == Primitive::kPush ? outcome.executed : outcome.success;
+    a.reason = outcome.reason;
+    a.removed = outcome.removed;
+    for (Removal r : outcome.removal_kind) a.removal.emplace_back(RemovalName(r));
+    a.sim_steps = outcome.steps;
+    a.settle_steps = outcome.settle_steps;
+    a.plan_ms = decision.plan_ms;
+    a.render_ms = render_ms;
+    a.execute_ms = outcome.wall_seconds * 1000.0;
+    t.sim_steps += outcome.steps;
+    t.actions.push_back(a);
+    if (observer) observer(obs, decision, a);
+    consecutive_pushes = a.primitive == Primitive::kPush ? consecutive_pushes + 1 : 0;
+    if (outcome.reason.rfind("physics unstable", 0) == 0) {
+      end(TrialEnd::kSimError, outcome.reason);
+      break;
+    }
+    if (a.on_target && a.primitive != Primitive::kPush && outcome.success) {
+      end(TrialEnd::kSuccess, "");
+      break;
+    }
+    if (std::find(a.removed.begin(), a.removed.end(), t.target) != a.removed.end()) {
+      end(TrialEnd::kTargetRemoved, std::string("the target left the bin during a ") + PrimitiveName(a.primitive) +
+                                        " on object " + std::to_string(goal));
+      break;
+    }
+  }
+  t.spin_limited = sim.spin_limited_steps() - spin_limited_before;
+  t.wall_s = MillisecondsSince(start) / 1000.0;
+  return t;
+}
+
+nlohmann::json TrialToJson(const TrialRecord& t) {
+  nlohmann::json actions = nlohmann::json::array();
+  for (const ActionRecord& a : t.actions) {
+    actions.push_back({{"primitive", PrimitiveName(a.primitive)},
+                       {"object", a.object},
+                       {"on_target", a.on_target},
+                       {"quality", a.quality},
+                       {"success", a.success},
+                       {"reason", a.reason},
+                       {"removed", a.removed},
+                       {"removal", a.removal},
+                       {"sim_steps", a.sim_steps},
+                       {"settle_steps", a.settle_steps},
+                       {"plan_ms", a.plan_ms},
+                       {"render_ms", a.render_ms},
+                       {"execute_ms", a.execute_ms}});
+  }
+  return {{"policy", t.policy},       {"num_objects", t.num_objects}, {"heap_index", t.heap_index},
+          {"heap_seed", t.heap_seed}, {"target", t.target},           {"success", t.success},
+          {"end", TrialEndName(t.end)}, {"reason", t.reason},         {"num_actions", t.num_actions()},
+          {"actions", actions},       {"sim_steps", t.sim_steps},     {"spin_limited", t.spin_limited}, {"wall_s", t.wall_s},
+          {"heap_s", t.heap_s}};
+}
+
+TrialRecord TrialFromJson(const nlohmann::json& j) {
+  if (!j.is_object()) throw std::invalid_argument("trial record is not a JSON object");
+  TrialRecord t;
+  t.policy = Field<std::string>(j, "policy");
+  t.num_objects = Field<int>(j, "num_objects");
+  t.heap_index = Field<int>(j, "heap_index");
+  t.heap_seed = Field<uint64_t>(j, "heap_seed");
+  t.target = Field<int>(j, "target");
+  t.success = Field<bool>(j, "success");
+  t.end = ParseTrialEnd(Field<std::string>(j, "end"));
+  t.reason = Field<std::string>(j, "reason");
+  t.sim_steps = Field<int>(j, "sim_steps");
+  t.spin_limited = Field<long>(j, "spin_limited");
+  t.wall_s = Field<double>(j, "wall_s");
+  t.heap_s = Field<double>(j, "heap_s");
+  for (const nlohmann::json& aj : Field<nlohmann::json>(j, "actions")) {
+    ActionRecord a;
+    a.primitive = ParsePrimitive(Field<std::string>(aj, "primitive"));
+    a.object = Field<int>(aj, "object");
+    a.on_target = Field<bool>(aj, "on_target");
+    a.quality = Field<double>(aj, "quality");
+    a.success = Field<bool>(aj, "success");
+    a.reason = Field<std::string>(aj, "reason");
+    a.removed = Field<std::vector<int>>(aj, "removed");
+    a.removal = Field<std::vector<std::string>>(aj, "removal");
+    a.sim_steps = Field<int>(aj, "sim_steps");
+    a.settle_steps = Field<int>(aj, "settle_steps");
+    a.plan_ms = Field<double>(aj, "plan_ms");
+    a.render_ms = Field<double>(aj, "render_ms");
+    a.execute_ms = Field<double>(aj, "execute_ms");
+    t.actions.push_back(std::move(a));
+  }
+  return t;
+}
+
+}  // namespace mechsearch

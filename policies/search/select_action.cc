@@ -1,0 +1,90 @@
+// The seed's action-execution criteria (section V), shared by every search policy.
+#include <chrono>
+
+#include "search_policies.h"
+
+namespace mechsearch {
+
+namespace search {
+
+void Shuffle(std::vector<int>& labels, size_t first, Rng& rng) {
+  for (size_t i = first; i + 1 < labels.size(); ++i) {
+    std::swap(labels[i], labels[i + rng.Index(labels.size() - i)]);
+  }
+}
+
+void TargetFirst(std::vector<int>& labels, int target_label) {
+  if (target_label <= 0) return;
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (labels[i] != target_label) continue;
+    labels.erase(labels.begin() + static_cast<std::ptrdiff_t>(i));
+    labels.insert(labels.begin(), target_label);
+    return;
+  }
+}
+
+}  // namespace search
+
+OwnedPlanners::OwnedPlanners(const PlannerConfig& config)
+    : suction(MakeSuctionPlanner(config)), jaw(MakeParallelJawPlanner(config)), push(MakePushPlanner(config)) {}
+
+double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs, int label) {
+  if (label == obs.target_label && label > 0) return config.t_thresh;
+  return policy.pushes() ? config.t_high : config.t_thresh;
+}
+
+Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs,
+                      const std::vector<int>& priority, const PlannerSet& planners, int consecutive_pushes,
+                      uint64_t seed) {
+  using Clock = std::chrono::steady_clock;
+  Decision d;
+  const auto start = Clock::now();
+  auto finish = [&](Decision& out) -> Decision& {
+    out.plan_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+    return out;
+  };
+  // grasps: the better of the two planners on each object, executed if above t(o)
+  for (int label : priority) {
+    const cv::Mat mask = obs.Mask(label);
+    const uint64_t object_seed = DeriveSeed(seed, static_cast<uint64_t>(label));
+    Action best;
+    for (const ActionPlanner* planner : {planners.suction, planners.jaw}) {
+      if (!planner) continue;
+      Action a = planner->Plan(obs, mask, DeriveSeed(object_seed, static_cast<uint64_t>(planner->primitive())));
+      ++d.planner_calls;
+      // ties go to the first planner (suction)
+      if (a.valid && (!best.valid || a.quality > best.quality)) best = std::move(a);
+    }
+    if (best.valid && best.quality > GraspThreshold(policy, config, obs, label)) {
+      d.act = true;
+      d.action = std::move(best);
+      d.label = label;
+      return finish(d);
+    }
+  }
+  if (!policy.pushes() || !planners.push) {
+    d.stop = StopReason::kNoAction;
+    d.reason = "no grasp above its threshold";
+    return finish(d);
+  }
+  // pushes: the first valid one along the list
+  for (int label : priority) {
+    Action a = planners.push->Plan(obs, obs.Mask(label), DeriveSeed(seed, 1000003 + static_cast<uint64_t>(label)));
+    ++d.planner_calls;
+    if (!a.valid || a.quality <= 0) continue;
+    if (consecutive_pushes >= config.max_consecutive_pushes) {
+      d.stop = StopReason::kPushLimit;
+      d.reason = "more than " + std::to_string(config.max_consecutive_pushes) + " consecutive pushes";
+      return finish(d);
+    }
+    d.act = true;
+    d.action = std::move(a);
+    d.label = label;
+    return finish(d);
+  }
+  d.stop = StopReason::kNoAction;
+  d.reason = "no grasp above its threshold and no valid push";
+  return finish(d);
+}
+
+}  // namespace mechsearch

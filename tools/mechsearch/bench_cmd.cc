@@ -1,0 +1,194 @@
+// mechsearch bench / merge: the search-policy study over many heaps, resumable and sharded
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "commands.h"
+#include "mechsearch_version.h"
+#include "mechsearch/models/io.h"
+#include "mechsearch/policies/grasp_eval.h"
+#include "mechsearch/policies/search_bench.h"
+#include "mechsearch/sim/image_io.h"
+
+namespace mechsearch::cli {
+
+namespace {
+
+// "i/n" into its two numbers
+void ParseShard(const std::string& text, int& index, int& count) {
+  const size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    size_t used = 0;
+    index = std::stoi(text.substr(0, slash), &used);
+    if (used != slash) throw std::invalid_argument("");
+    count = std::stoi(text.substr(slash + 1), &used);
+    if (used != text.size() - slash - 1) throw std::invalid_argument("");
+  } catch (const std::exception&) {
+    throw CLI::ValidationError("--shard", "'" + text + "' is not i/n (for example 0/4)");
+  }
+  if (count < 1 || index < 0 || index >= count) {
+    throw CLI::ValidationError("--shard", "'" + text + "' needs 0 <= i < n");
+  }
+}
+
+}  // namespace
+
+void AddStudyOptions(CLI::App* cmd, StudyArgs& a) {
+  cmd->add_option("--policies", a.policies, "Policies by name, or all: " + PolicyNameList())
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--num-objects", a.sizes, "Heap sizes N")->delimiter(',')->check(CLI::Range(1, 60))->capture_default_str();
+  cmd->add_option("--heaps", a.heaps, "Heaps per size (every policy runs on the same heaps)")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  cmd->add_option("--seed", a.seed, "Base seed of the heaps and trials")->capture_default_str();
+  cmd->add_option("--jobs", a.jobs, "Worker threads (0 = all cores); results do not depend on it")->capture_default_str();
+  cmd->add_option("--objects", a.objects, "Object set folder (default: the built-in set)");
+  cmd->add_option("--t-thresh", a.t_thresh, "Grasp threshold on the target")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--t-high", a.t_high, "Grasp threshold on other objects, policies that push")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+}
+
+std::string PolicyNameList() {
+  std::string names;
+  for (const SearchPolicyEntry& e : SearchPolicies()) names += (names.empty() ? "" : ", ") + std::string(e.name);
+  return names;
+}
+
+BenchConfig StudyConfig(const StudyArgs& a) {
+  BenchConfig c;
+  c.policies = ExpandPolicyNames(a.policies);
+  c.sizes = a.sizes;
+  c.heaps = a.heaps;
+  c.seed = a.seed;
+  c.workers = ResolveJobs(a.jobs);
+  c.trial.search.t_thresh = a.t_thresh;
+  c.trial.search.t_high = a.t_high;
+  c.code_version = MECHSEARCH_GIT_COMMIT;
+  return c;
+}
+
+BenchResult RunStudy(const ObjectSet& set, const BenchConfig& c, const std::string& out, bool resume) {
+  std::printf("bench: %zu policies x N in {", c.policies.size());
+  for (size_t i = 0; i < c.sizes.size(); ++i) std::printf("%s%d", i ? ", " : "", c.sizes[i]);
+  std::printf("} x %d heaps, shard %d/%d, %d workers -> %s\n", c.heaps, c.shard_index, c.shard_count, c.workers, out.c_str());
+  std::fflush(stdout);
+  const auto start = std::chrono::steady_clock::now();
+  BenchResult r = RunBench(set, c, out, resume, [&](int done, int total) {
+    PrintProgress("trials", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  });
+  std::printf("bench: %d trials run, %d already done, %d of %d in this shard; %d heaps failed; %.1f s wall, %.2f trials/s\n",
+              r.trials_run, r.trials_skipped, r.trials_run + r.trials_skipped, r.trials_total, r.heaps_failed, r.wall_s,
+              r.wall_s > 0 ? r.trials_run / r.wall_s : 0.0);
+  return r;
+}
+
+void RegisterBenchCommands(CLI::App& app) {
+  {
+    struct Args {
+      StudyArgs study;
+      std::string out, shard = "0/1";
+      bool resume = false;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand(
+        "bench",
+        "Run search policies on the same heaps (oracle perception), one JSON line per finished trial in DIR/trials.jsonl");
+    AddStudyOptions(cmd, a->study);
+    cmd->add_option("--out", a->out, "Run folder (run.json, trials.jsonl, sessions.jsonl)")->required();
+    cmd->add_flag("--resume", a->resume, "Continue a killed or partial run in --out: only missing trials run");
+    cmd->add_option("--shard", a->shard, "Run the deterministic slice i of n (heaps i, i+n, ...); join with merge")
+        ->capture_default_str();
+    cmd->callback([a] {
+      BenchConfig c = StudyConfig(a->study);
+      ParseShard(a->shard, c.shard_index, c.shard_count);
+      const ObjectSet set = OpenObjectSet(a->study.objects);
+      RunStudy(set, c, a->out, a->resume);
+    });
+  }
+  {
+    struct Args {
+      std::vector<std::string> inputs;
+      std::string out;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand("merge", "Join the run folders of bench shards into one run folder");
+    cmd->add_option("inputs", a->inputs, "Run folders of the shards")->required()->check(CLI::ExistingDirectory);
+    cmd->add_option("--out", a->out, "Merged run folder")->required();
+    cmd->callback([a] {
+      std::vector<std::filesystem::path> inputs(a->inputs.begin(), a->inputs.end());
+      const MergeResult r = MergeRuns(inputs, a->out);
+      std::printf("merge: %d folders, %d trials (%d duplicates dropped), %d missing -> %s\n", r.runs, r.trials, r.duplicates,
+                  r.missing, a->out.c_str());
+      if (r.missing > 0) std::fprintf(stderr, "merge: warning: %d trials of the study are in no folder\n", r.missing);
+    });
+  }
+}
+
+}  // namespace mechsearch::cli
+
+namespace mechsearch::cli {
+
+void RegisterRolloutCommand(CLI::App& app) {
+  struct Args {
+    std::string policy = "largest-first";
+    int num_objects = 15;
+    int heap = 0;
+    uint64_t seed = 0;
+    std::string objects, out;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "rollout", "Run one policy on one heap of the study and write a picture of every action (what bench runs, shown)");
+  cmd->add_option("--policy", a->policy, "Policy: " + PolicyNameList())->capture_default_str();
+  cmd->add_option("--num-objects", a->num_objects, "Heap size N")->check(CLI::Range(1, 60))->capture_default_str();
+  cmd->add_option("--heap", a->heap, "Heap index within the study (bench's heap_index)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Base seed of the study")->capture_default_str();
+  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  cmd->add_option("--out", a->out, "Folder for action_NN.png and trial.json")->required();
+  cmd->callback([a] {
+    const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(a->policy);
+    const ObjectSet set = OpenObjectSet(a->objects);
+    HeapConfig hc;
+    hc.num_objects = a->num_objects;
+    HeapGenerator generator(set, hc);
+    Renderer renderer;
+    const uint64_t heap_seed = BenchHeapSeed(a->seed, a->num_objects, a->heap);
+    HeapSim sim(generator.Generate(heap_seed, renderer));
+    // the same start as bench: the settled heap restored
+    sim.Restore(sim.Save());
+    std::filesystem::create_directories(a->out);
+    const OwnedPlanners planners;
+    int step = 0;
+    std::printf("%4s %-8s %6s %7s %8s %6s  %s\n", "act", "prim", "object", "quality", "outcome", "steps", "removed / reason");
+    TrialRecord t = RunTrial(sim, renderer, *policy, planners.view(), TrialConfig{}, TrialSeed(heap_seed, a->policy),
+                             [&](const Observation& obs, const Decision& d, const ActionRecord& r) {
+                               ++step;
+                               std::string removed;
+                               for (size_t i = 0; i < r.removed.size(); ++i) {
+                                 removed += std::to_string(r.removed[i]) + ":" + r.removal[i] + " ";
+                               }
+                               std::printf("%4d %-8s %6d%s %7.2f %8s %6d  %s%s\n", step, PrimitiveName(r.primitive), r.object,
+                                           r.on_target ? "*" : " ", r.quality, r.success ? "ok" : "failed", r.sim_steps,
+                                           removed.c_str(), r.reason.c_str());
+                               char caption[200], name[64];
+                               std::snprintf(caption, sizeof(caption), "%s action %d: %s on object %d%s q=%.2f -> %s", a->policy.c_str(),
+                                             step, PrimitiveName(r.primitive), r.object, r.on_target ? " (target)" : "", r.quality,
+                                             r.success ? "ok" : (r.reason.empty() ? "failed" : r.reason.c_str()));
+                               std::snprintf(name, sizeof(name), "action_%02d.png", step);
+                               WritePng(std::filesystem::path(a->out) / name, DrawAction(obs, obs.Mask(d.label), d.action, caption));
+                             });
+    t.policy = a->policy;
+    t.num_objects = a->num_objects;
+    t.heap_index = a->heap;
+    t.heap_seed = heap_seed;
+    WriteFileAtomic(std::filesystem::path(a->out) / "trial.json", TrialToJson(t).dump(2) + "\n");
+    std::printf("rollout: %s after %d actions (%s) target %d, %.2f s wall\n", TrialEndName(t.end), t.num_actions(),
+                t.reason.c_str(), t.target, t.wall_s);
+  });
+}
+
+}  // namespace mechsearch::cli
