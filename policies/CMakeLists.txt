@@ -16,6 +16,8 @@ add_library(mechsearch_policies
   search/largest_first_search.cc
   search/search_trial.cc
   search/search_bench.cc
+  report/plot.cc
+  report/search_report.cc
 )
 target_include_directories(mechsearch_policies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mechsearch_policies

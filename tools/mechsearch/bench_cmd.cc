@@ -2,13 +2,16 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "commands.h"
 #include "mechsearch_version.h"
 #include "mechsearch/models/io.h"
 #include "mechsearch/policies/grasp_eval.h"
 #include "mechsearch/policies/search_bench.h"
+#include "mechsearch/policies/search_report.h"
 #include "mechsearch/sim/image_io.h"
 
 namespace mechsearch::cli {
@@ -189,6 +192,78 @@ void RegisterRolloutCommand(CLI::App& app) {
     std::printf("rollout: %s after %d actions (%s) target %d, %.2f s wall\n", TrialEndName(t.end), t.num_actions(),
                 t.reason.c_str(), t.target, t.wall_s);
   });
+}
+
+}  // namespace mechsearch::cli
+
+namespace mechsearch::cli {
+
+namespace {
+
+// "N x CPU model" from /proc/cpuinfo, for the report's provenance
+std::string MachineDescription() {
+  std::string model = "unknown CPU";
+  try {
+    std::istringstream lines(ReadFile("/proc/cpuinfo"));
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (line.rfind("model name", 0) == 0 && line.find(':') != std::string::npos) {
+        model = line.substr(line.find(':') + 2);
+        break;
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  return std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " + model;
+}
+
+void Report(const std::string& run_dir, const std::string& out, const std::string& command) {
+  const StudyReport r = SummarizeStudy(run_dir);
+  std::printf("%s", FormatTableI(r).c_str());
+  for (const Finding& f : r.findings) std::printf("  [%s] %s\n", f.holds ? "holds" : "does not hold", f.claim.c_str());
+  std::vector<std::string> provenance = {"machine: " + MachineDescription(), "run folder: `" + run_dir + "`"};
+  if (!command.empty()) provenance.insert(provenance.begin(), "command: `" + command + "`");
+  WriteStudyReport(r, out, provenance);
+  std::printf("report: %d of %d trials, %.0f s wall -> %s/report.md\n", r.trials_present, r.trials_expected, r.wall_s,
+              out.c_str());
+}
+
+}  // namespace
+
+void RegisterReportCommands(CLI::App& app) {
+  {
+    struct Args {
+      std::string run, out, command;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand(
+        "report", "Tables I and II, failure modes, Fig. 4 plots and the seed's findings from a bench run folder");
+    cmd->add_option("run", a->run, "Bench run folder")->required()->check(CLI::ExistingDirectory);
+    cmd->add_option("--out", a->out, "Report folder (report.md, report.json, PNG plots)")->required();
+    cmd->add_option("--command", a->command, "The command line that made the run, for the page's provenance");
+    cmd->callback([a] { Report(a->run, a->out, a->command); });
+  }
+  {
+    struct Args {
+      StudyArgs study;
+      std::string out = "runs/reproduce", report;
+      bool resume = false;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* cmd = app.add_subcommand(
+        "reproduce", "The seed's simulation study: every policy x N = 10, 15, 20 x --heaps heaps, then the report");
+    AddStudyOptions(cmd, a->study);
+    cmd->add_option("--out", a->out, "Run folder")->capture_default_str();
+    cmd->add_option("--report", a->report, "Report folder (default: OUT/report)");
+    cmd->add_flag("--resume", a->resume, "Continue a killed or partial run in --out");
+    cmd->callback([a] {
+      const BenchConfig c = StudyConfig(a->study);
+      const ObjectSet set = OpenObjectSet(a->study.objects);
+      RunStudy(set, c, a->out, a->resume);
+      Report(a->out, a->report.empty() ? a->out + "/report" : a->report,
+             "mechsearch reproduce --heaps " + std::to_string(c.heaps) + " --jobs " + std::to_string(c.workers) + " --out " + a->out);
+    });
+  }
 }
 
 }  // namespace mechsearch::cli

@@ -19,6 +19,7 @@ void RegisterPerceptionCommands(CLI::App& app);
 void RegisterBenchCommands(CLI::App& app);
 void RegisterRolloutCommand(CLI::App& app);
 void RegisterProfileCommand(CLI::App& app);
+void RegisterReportCommands(CLI::App& app);
 
 // the flags of the policy study shared by bench and reproduce
 struct StudyArgs {

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterBenchCommands(app);
   mechsearch::cli::RegisterRolloutCommand(app);
   mechsearch::cli::RegisterProfileCommand(app);
+  mechsearch::cli::RegisterReportCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Error& e) {

@@ -1,0 +1,35 @@
+// Line plots drawn with OpenCV (no plotting library on the machines): axes with round
+// ticks, axis titles with units, a legend, markers and error bars.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace mechsearch {
+
+// one line of a plot. Value type.
+struct PlotSeries {
+  std::string label;
+  std::vector<double> x, y;
+  std::vector<double> error;  // optional: +- error bar per point
+  bool markers = true;
+  bool steps = false;         // a staircase (cumulative counts) instead of straight segments
+};
+
+struct PlotSpec {
+  std::string title, x_label, y_label;
+  int width = 960, height = 620;
+  bool y_from_zero = true;
+  bool legend_bottom_right = false;  // default: top left
+  std::vector<double> x_ticks;  // empty: chosen automatically
+};
+
+// draws the plot as an RGB image (for WritePng); throws std::invalid_argument for series whose sizes differ
+cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series);
+
+// round tick positions covering [lo, hi], about `count` of them (1, 2 or 5 x 10^k apart)
+std::vector<double> NiceTicks(double lo, double hi, int count);
+
+}  // namespace mechsearch

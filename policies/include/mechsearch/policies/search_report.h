@@ -1,0 +1,74 @@
+// The study's report: the seed's Table I (success, mean actions), Table II (actions by
+// primitive), the failure modes, Fig. 4 as PNG plots, and the seed's findings checked
+// against our figures. Reads a bench run folder; writes a markdown page with its plots.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/policies/search_trial.h"
+
+namespace mechsearch {
+
+// one policy at one heap size. Value type.
+struct PolicyStats {
+  std::string policy, title;
+  int num_objects = 0;
+  int trials = 0;                // trials with a heap (heap failures excluded)
+  int successes = 0;
+  double success_rate = 0;
+  double mean_actions = 0;       // over successes
+  double se_actions = 0;         // standard error of that mean
+  std::map<std::string, int> ends;  // trials by how they ended
+  int suction = 0, jaw = 0, push = 0;  // actions by primitive, all trials
+  std::vector<int> success_actions;    // actions of each success, ascending
+};
+
+// a claim of the seed and whether our figures bear it out
+struct Finding {
+  std::string claim;
+  bool holds = false;
+  std::string evidence;
+};
+
+// the seed's published simulation numbers (Tables I and II, 15-object heaps, 1000 trials)
+struct SeedRow {
+  const char* title;
+  double success_rate, mean_actions, se_actions;
+  int suction, jaw, push;
+};
+const std::vector<SeedRow>& SeedSimulationTables();
+
+struct StudyReport {
+  nlohmann::json manifest;
+  std::vector<std::string> policies;  // names, manifest order
+  std::vector<int> sizes;
+  std::vector<PolicyStats> stats;     // per policy and size
+  int trials_present = 0, trials_expected = 0, heaps_failed = 0, sim_errors = 0;
+  long spin_limited = 0;              // object-steps slowed by the angular-speed cap
+  double wall_s = 0;                  // all invocations together
+  int sessions = 0;
+  std::vector<std::string> code_versions;
+  std::vector<int> workers;
+  std::vector<Finding> findings;
+
+  const PolicyStats* Find(const std::string& policy, int n) const;
+};
+
+// reads DIR (run.json, trials.jsonl, sessions.jsonl) and computes everything; throws
+// std::invalid_argument naming the file for a folder that is not a bench run
+StudyReport SummarizeStudy(const std::filesystem::path& run_dir);
+
+// Table I as text (the terminal's summary)
+std::string FormatTableI(const StudyReport& report);
+
+// writes out_dir/report.md, report.json, fig4a_mean_actions.png and fig4b_cumulative_nN.png.
+// `provenance` lines (command, machine) go at the top of the page.
+void WriteStudyReport(const StudyReport& report, const std::filesystem::path& out_dir,
+                      const std::vector<std::string>& provenance);
+
+}  // namespace mechsearch
