@@ -28,5 +28,7 @@ mechsearch_test(sim_test
   sim/heap_test.cc
   sim/dataset_test.cc)
 mechsearch_test(policies_test
-  policies/action_test.cc)
+  policies/action_test.cc
+  policies/search_test.cc
+  policies/report_test.cc)
 target_link_libraries(policies_test PRIVATE mechsearch_policies)

@@ -193,7 +193,6 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   if (!sealed) out.reason = "suction: the seal broke during the lift";
   else if (!lifted) out.reason = "suction: the object did not come up";
   out.success = lifted;
-  if (lifted) sim.Park(goal);
   return lifted;
 }
 
@@ -227,7 +226,6 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   const bool lifted = p.z() > sim.bin().height + 0.02 && (p.head<2>() - top.head<2>()).norm() < 0.12;
   if (!lifted) out.reason = "jaw: the object slipped or was not held";
   out.success = lifted;
-  if (lifted) sim.Park(goal);
   return lifted;
 }
 
@@ -277,9 +275,18 @@ ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const Execut
     case Primitive::kPush: ExecutePush(sim, action, config, out); break;
   }
   if (grasped) {
+    // what rides on the lifted object above the rim leaves with it
+    for (int k = 0; k < sim.num_objects(); ++k) {
+      if (k == goal || sim.parked(k) || sim.ObjectPosition(k).z() < sim.bin().height) continue;
+      out.removed.push_back(k);
+      out.removal_kind.push_back(Removal::kDragged);
+      in_play[static_cast<size_t>(k)] = 0;
+      sim.Park(k);
+    }
     out.removed.push_back(goal);
     out.removal_kind.push_back(Removal::kGrasped);
     in_play[static_cast<size_t>(goal)] = 0;
+    sim.Park(goal);
   }
   if (out.executed) FinishAction(sim, goal, grasped, action.primitive, in_play, config, out);
   else sim.ParkTools();

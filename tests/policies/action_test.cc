@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
+#include "../support/test_objects.h"
 #include "mechsearch/models/procedural.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/policies/planner.h"
@@ -11,34 +12,10 @@
 namespace mechsearch {
 namespace {
 
-ObjectModel Box(const std::string& name, const Eigen::Vector3d& size, double density = 400) {
-  ObjectModel o;
-  o.name = name;
-  o.family = "box";
-  std::vector<Eigen::Vector3d> c;
-  for (int i = 0; i < 8; ++i) {
-    c.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(), (i & 4 ? 0.5 : -0.5) * size.z());
-  }
-  o.hulls = {c};
-  o.visual = ConvexHullMesh(c);
-  o.rgba = {0.8f, 0.3f, 0.2f, 1.0f};
-  SetMassFromHulls(o, density);
-  return o;
-}
+using testing::LyingCylinder;
 
-ObjectModel LyingCylinder(double radius, double length) {
-  ObjectModel o;
-  o.name = "cylinder";
-  o.family = "cylinder";
-  std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < 20; ++i) {
-    const double a = 2 * M_PI * i / 20;
-    for (double x : {-length / 2, length / 2}) pts.emplace_back(x, radius * std::cos(a), radius * std::sin(a));
-  }
-  o.hulls = {pts};
-  o.visual = ConvexHullMesh(pts);
-  SetMassFromHulls(o, 500);
-  return o;
+ObjectModel Box(const std::string& name, const Eigen::Vector3d& size, double density = 400) {
+  return testing::BoxObject(name, size, density);
 }
 
 class ActionTest : public testing::MujocoTest {

@@ -1,0 +1,414 @@
+// Search policies: priority orders and thresholds on hand-made observations, every
+// termination rule of a trial, and the batch study's determinism, resume, shards and merge.
+#include <fstream>
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "../support/mujoco_test.h"
+#include "../support/test_objects.h"
+#include "mechsearch/models/io.h"
+#include "mechsearch/policies/oracle.h"
+#include "mechsearch/policies/search_bench.h"
+#include "mechsearch/policies/search_policy.h"
+#include "mechsearch/policies/search_trial.h"
+
+namespace mechsearch {
+namespace {
+
+// an observation of rectangles: label k covers areas[k-1] pixels
+Observation Rectangles(const std::vector<int>& widths, int target_label) {
+  Observation obs;
+  obs.labels = cv::Mat(384, 512, CV_16UC1, cv::Scalar(0));
+  int x = 0;
+  for (size_t k = 0; k < widths.size(); ++k) {
+    obs.labels(cv::Rect(x, 0, widths[k], 20)) = static_cast<int>(k + 1);
+    x += widths[k] + 2;
+  }
+  obs.depth = cv::Mat(384, 512, CV_32FC1, cv::Scalar(0.8));
+  obs.target_label = target_label;
+  return obs;
+}
+
+// a planner that returns fixed qualities per label (absent: no action)
+class FakePlanner final : public ActionPlanner {
+ public:
+  FakePlanner(Primitive p, std::map<int, double> quality, Action proto = {}) : p_(p), quality_(std::move(quality)), proto_(proto) {}
+  Primitive primitive() const override { return p_; }
+  Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t) const override {
+    std::vector<cv::Point> pts;
+    cv::findNonZero(mask, pts);
+    Action a = proto_;
+    a.primitive = p_;
+    const int label = pts.empty() ? 0 : obs.labels.at<uint16_t>(pts[0]);
+    const auto it = quality_.find(label);
+    a.valid = it != quality_.end();
+    a.quality = a.valid ? it->second : 0.0;
+    if (!a.valid) a.reason = "fake: none";
+    return a;
+  }
+
+ private:
+  Primitive p_;
+  std::map<int, double> quality_;
+  Action proto_;
+};
+
+TEST(SearchPolicy, RegistryHasTheFiveSeedPoliciesAndRejectsUnknownNames) {
+  const std::vector<std::string> all = ExpandPolicyNames({"all"});
+  EXPECT_EQ(all, (std::vector<std::string>{"random", "preempted-random", "preempted-random-push", "largest-first",
+                                           "largest-first-push"}));
+  EXPECT_EQ(ExpandPolicyNames({"largest-first", "all", "random"}).size(), 5u);  // no duplicates
+  try {
+    MakeSearchPolicy("largest-last");
+    FAIL() << "no error for an unknown policy";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("largest-last"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("largest-first-push"), std::string::npos);  // lists the known ones
+  }
+  EXPECT_FALSE(MakeSearchPolicy("largest-first")->pushes());
+  EXPECT_TRUE(MakeSearchPolicy("preempted-random-push")->pushes());
+}
+
+TEST(SearchPolicy, LargestFirstPutsTheTargetFirstThenTheLargestVisibleArea) {
+  Rng rng(1);
+  const auto policy = MakeSearchPolicy("largest-first");
+  EXPECT_EQ(policy->Prioritize(Rectangles({10, 40, 5, 40}, 3), rng), (std::vector<int>{3, 2, 4, 1}));
+  // no target visible: by area alone, ties to the lower label
+  EXPECT_EQ(policy->Prioritize(Rectangles({10, 40, 5, 40}, 0), rng), (std::vector<int>{2, 4, 1, 3}));
+}
+
+TEST(SearchPolicy, PreemptedRandomPutsTheTargetFirstAndShufflesTheRest) {
+  const auto policy = MakeSearchPolicy("preempted-random");
+  const Observation obs = Rectangles({10, 10, 10, 10, 10}, 4);
+  std::set<std::vector<int>> orders;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    Rng rng(seed);
+    std::vector<int> p = policy->Prioritize(obs, rng);
+    ASSERT_EQ(p.front(), 4);
+    std::sort(p.begin(), p.end());
+    EXPECT_EQ(p, (std::vector<int>{1, 2, 3, 4, 5}));
+    Rng again(seed);
+    orders.insert(policy->Prioritize(obs, again));
+  }
+  EXPECT_GT(orders.size(), 10u);
+}
+
+TEST(SearchPolicy, RandomHasNoPreferenceForTheTarget) {
+  const auto policy = MakeSearchPolicy("random");
+  const Observation obs = Rectangles({10, 10, 10, 10}, 2);
+  std::map<int, int> first;
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    Rng rng(seed);
+    ++first[policy->Prioritize(obs, rng).front()];
+  }
+  ASSERT_EQ(first.size(), 4u);
+  for (const auto& [label, count] : first) EXPECT_GT(count, 25) << label;  // about 50 each
+}
+
+TEST(SearchPolicy, ThresholdsAreTThreshForTheTargetAndTHighForOthersWhenPushing) {
+  const SearchConfig cfg;
+  const Observation obs = Rectangles({10, 10}, 2);
+  EXPECT_DOUBLE_EQ(GraspThreshold(*MakeSearchPolicy("largest-first"), cfg, obs, 1), 0.15);
+  EXPECT_DOUBLE_EQ(GraspThreshold(*MakeSearchPolicy("largest-first"), cfg, obs, 2), 0.15);
+  EXPECT_DOUBLE_EQ(GraspThreshold(*MakeSearchPolicy("largest-first-push"), cfg, obs, 1), 0.3);
+  EXPECT_DOUBLE_EQ(GraspThreshold(*MakeSearchPolicy("largest-first-push"), cfg, obs, 2), 0.15);
+  EXPECT_DOUBLE_EQ(GraspThreshold(*MakeSearchPolicy("random"), cfg, obs, 2), 0.15);
+}
+
+TEST(SearchPolicy, SelectionTakesTheBetterGraspOfTheFirstObjectAboveItsThreshold) {
+  const Observation obs = Rectangles({10, 10, 10}, 3);
+  const FakePlanner suction(Primitive::kSuction, {{1, 0.10}, {2, 0.25}, {3, 0.12}});
+  const FakePlanner jaw(Primitive::kParallelJaw, {{1, 0.05}, {2, 0.28}});
+  const FakePlanner push(Primitive::kPush, {{1, 1.0}, {2, 1.0}});
+  const SearchConfig cfg;
+  // without pushing: label 1 is below 0.15, label 2's jaw grasp (0.28) beats its suction
+  Decision d = SelectAction(*MakeSearchPolicy("largest-first"), cfg, obs, {1, 2, 3}, {&suction, &jaw, &push}, 0, 1);
+  ASSERT_TRUE(d.act);
+  EXPECT_EQ(d.label, 2);
+  EXPECT_EQ(d.action.primitive, Primitive::kParallelJaw);
+  EXPECT_DOUBLE_EQ(d.action.quality, 0.28);
+  // with pushing, non-targets need 0.3: nothing qualifies, so the first valid push
+  d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {2, 1, 3}, {&suction, &jaw, &push}, 0, 1);
+  ASSERT_TRUE(d.act);
+  EXPECT_EQ(d.action.primitive, Primitive::kPush);
+  EXPECT_EQ(d.label, 2);
+  // the target needs only t_thresh even when pushing
+  const FakePlanner target_ok(Primitive::kSuction, {{3, 0.2}});
+  d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {3, 1}, {&target_ok, &jaw, &push}, 0, 1);
+  ASSERT_TRUE(d.act);
+  EXPECT_EQ(d.label, 3);
+  EXPECT_EQ(d.action.primitive, Primitive::kSuction);
+}
+
+TEST(SearchPolicy, NoQualifyingGraspStopsAPolicyWithoutPushing) {
+  const Observation obs = Rectangles({10, 10}, 0);
+  const FakePlanner low(Primitive::kSuction, {{1, 0.15}, {2, 0.1}});  // 0.15 does not exceed t_thresh
+  const FakePlanner none(Primitive::kParallelJaw, {});
+  const FakePlanner push(Primitive::kPush, {{1, 1.0}});
+  const Decision d = SelectAction(*MakeSearchPolicy("preempted-random"), SearchConfig{}, obs, {1, 2}, {&low, &none, &push}, 0, 1);
+  EXPECT_FALSE(d.act);
+  EXPECT_EQ(d.stop, StopReason::kNoAction);
+  EXPECT_FALSE(d.reason.empty());
+}
+
+TEST(SearchPolicy, AFourthConsecutivePushStopsThePolicy) {
+  const Observation obs = Rectangles({10, 10}, 0);
+  const FakePlanner none(Primitive::kSuction, {});
+  const FakePlanner push(Primitive::kPush, {{2, 1.0}});
+  const auto policy = MakeSearchPolicy("preempted-random-push");
+  EXPECT_TRUE(SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &push}, 2, 1).act);
+  const Decision d = SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &push}, 3, 1);
+  EXPECT_FALSE(d.act);
+  EXPECT_EQ(d.stop, StopReason::kPushLimit);
+  // no valid push at all: no action
+  const FakePlanner no_push(Primitive::kPush, {});
+  EXPECT_EQ(SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &no_push}, 0, 1).stop, StopReason::kNoAction);
+}
+
+TEST(SearchPolicy, TrialEndsAndRecordsRoundTripThroughJson) {
+  for (TrialEnd e : {TrialEnd::kSuccess, TrialEnd::kNoAction, TrialEnd::kPushLimit, TrialEnd::kTargetRemoved,
+                     TrialEnd::kStepLimit, TrialEnd::kSimError, TrialEnd::kHeapFailed}) {
+    EXPECT_EQ(ParseTrialEnd(TrialEndName(e)), e);
+  }
+  TrialRecord t;
+  t.policy = "random";
+  t.num_objects = 10;
+  t.heap_index = 3;
+  t.heap_seed = 123456789012345ull;
+  t.end = TrialEnd::kTargetRemoved;
+  ActionRecord a;
+  a.primitive = Primitive::kPush;
+  a.object = 2;
+  a.removed = {1, 2};
+  a.removal = {"pushed_out", "fell"};
+  t.actions = {a};
+  EXPECT_EQ(TrialToJson(TrialFromJson(TrialToJson(t))), TrialToJson(t));
+  nlohmann::json broken = TrialToJson(t);
+  broken.erase("end");
+  try {
+    TrialFromJson(broken);
+    FAIL() << "no error for a record without its end";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'end'"), std::string::npos);
+  }
+}
+
+// trials on hand-made scenes, with real physics
+class TrialTest : public testing::MujocoTest {
+ protected:
+  HeapSim Scene(std::vector<ObjectModel> models, std::vector<Eigen::Vector3d> at, int target) {
+    HeapScene scene = SceneFromPoses(std::move(models), at, std::vector<Eigen::Quaterniond>(at.size(), Eigen::Quaterniond::Identity()));
+    scene.heap.target = target;
+    HeapSim sim(std::move(scene));
+    sim.Settle(1.0);
+    return sim;
+  }
+  Renderer renderer_;
+  OwnedPlanners real_;
+};
+
+TEST_F(TrialTest, GraspingTheTargetEndsInSuccess) {
+  HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
+  EXPECT_EQ(t.end, TrialEnd::kSuccess) << t.reason;
+  EXPECT_TRUE(t.success);
+  ASSERT_EQ(t.num_actions(), 1);
+  EXPECT_TRUE(t.actions[0].on_target);
+  EXPECT_EQ(t.num_objects, 1);
+}
+
+TEST_F(TrialTest, NoActionEndsTheTrialBeforeAnyAction) {
+  HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
+  const FakePlanner none(Primitive::kSuction, {});
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), {&none, &none, &none}, TrialConfig{}, 1);
+  EXPECT_EQ(t.end, TrialEnd::kNoAction);
+  EXPECT_EQ(t.num_actions(), 0);
+}
+
+TEST_F(TrialTest, MoreThanThreeConsecutivePushesEndTheTrial) {
+  // three objects: 2N = 6 actions would allow more than the three pushes
+  HeapSim sim = Scene({testing::BoxObject("target", {0.06, 0.06, 0.04}), testing::BoxObject("b", {0.05, 0.05, 0.03}),
+                       testing::BoxObject("c", {0.05, 0.05, 0.03})},
+                      {{0.0, 0.0, 0.021}, {-0.15, 0.0, 0.016}, {-0.15, -0.12, 0.016}}, 0);
+  // a push through empty floor far from the boxes
+  Action proto;
+  proto.position = Eigen::Vector3d(0.2, 0.12, 0.012);
+  proto.end = Eigen::Vector3d(0.25, 0.12, 0.012);
+  proto.direction = Eigen::Vector3d::UnitX();
+  const FakePlanner none(Primitive::kSuction, {});
+  const FakePlanner push(Primitive::kPush, {{1, 1.0}}, proto);
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first-push"), {&none, &none, &push}, TrialConfig{}, 1);
+  EXPECT_EQ(t.end, TrialEnd::kPushLimit) << t.reason;
+  ASSERT_EQ(t.num_actions(), 3);
+  for (const ActionRecord& a : t.actions) EXPECT_TRUE(a.success) << a.reason;  // executed
+}
+
+TEST_F(TrialTest, TwoNActionsWithoutExtractionHitTheStepLimit) {
+  HeapSim sim = Scene({testing::BoxObject("target", {0.06, 0.06, 0.04}), testing::BoxObject("other", {0.05, 0.05, 0.03})},
+                      {{0.0, 0.0, 0.021}, {0.12, 0.0, 0.016}}, 0);
+  // a high-quality suction grasp that lands on bare floor: it fails physically every time
+  Action proto;
+  proto.position = Eigen::Vector3d(-0.15, -0.1, 0.0);
+  proto.direction = Eigen::Vector3d(0, 0, -1);
+  const FakePlanner floor(Primitive::kSuction, {{1, 0.9}}, proto);
+  const FakePlanner none(Primitive::kParallelJaw, {});
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), {&floor, &none, &none}, TrialConfig{}, 1);
+  EXPECT_EQ(t.end, TrialEnd::kStepLimit) << t.reason;
+  EXPECT_EQ(t.num_actions(), 4);  // 2N with N = 2
+  for (const ActionRecord& a : t.actions) EXPECT_FALSE(a.success);
+}
+
+TEST_F(TrialTest, TheTargetLeavingWithAnotherObjectEndsTheTrial) {
+  // the target rides on top of a wide box; the suction grasp on the wide box carries it out
+  HeapSim sim = Scene({testing::BoxObject("base", {0.14, 0.10, 0.04}, 150), testing::BoxObject("target", {0.04, 0.04, 0.02}, 200)},
+                      {{0.0, 0.0, 0.0201}, {0.04, 0.0, 0.0502}}, 1);
+  Action proto;
+  proto.position = Eigen::Vector3d(-0.02, 0.0, 0.04);
+  proto.direction = Eigen::Vector3d(0, 0, -1);
+  const FakePlanner base(Primitive::kSuction, {{1, 0.9}}, proto);
+  const FakePlanner none(Primitive::kParallelJaw, {});
+  // the target (label 2) gets no grasp, so the policy grasps the base
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("preempted-random"), {&base, &none, &none}, TrialConfig{}, 1);
+  EXPECT_EQ(t.end, TrialEnd::kTargetRemoved) << t.reason << " first action: " << (t.actions.empty() ? "" : t.actions[0].reason);
+  ASSERT_EQ(t.num_actions(), 1);
+  EXPECT_TRUE(t.actions[0].success) << t.actions[0].reason;
+  EXPECT_EQ(t.actions[0].removed, (std::vector<int>{0, 1}));
+  EXPECT_EQ(t.actions[0].removal, (std::vector<std::string>{"grasped", "dragged"}));
+}
+
+TEST_F(TrialTest, ATargetAlreadyOutOfTheBinEndsTheTrialAtOnce) {
+  HeapSim sim = Scene({testing::BoxObject("in", {0.06, 0.06, 0.04}), testing::BoxObject("target", {0.05, 0.05, 0.03})},
+                      {{0.0, 0.0, 0.021}, {0.12, 0.0, 0.016}}, 1);
+  sim.Park(1);  // taken out of play, as an object that left the bin is
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
+  EXPECT_EQ(t.end, TrialEnd::kTargetRemoved);
+  EXPECT_EQ(t.num_actions(), 0);
+}
+
+// the batch study on small heaps
+class BenchTest : public testing::MujocoTest {
+ protected:
+  static BenchConfig Small() {
+    BenchConfig c;
+    c.policies = {"largest-first", "random"};
+    c.sizes = {4, 5};
+    c.heaps = 2;
+    c.seed = 3;
+    return c;
+  }
+  // the trials of a folder without their wall-clock figures, keyed by (N, heap, policy)
+  static std::map<std::string, nlohmann::json> Trials(const std::filesystem::path& dir) {
+    std::map<std::string, nlohmann::json> out;
+    for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {
+      nlohmann::json j = TrialToJson(t);
+      j.erase("wall_s");
+      j.erase("heap_s");
+      for (auto& a : j["actions"]) a.erase("plan_ms"), a.erase("render_ms"), a.erase("execute_ms");
+      const std::string key = std::to_string(t.num_objects) + "/" + std::to_string(t.heap_index) + "/" + t.policy;
+      EXPECT_EQ(out.count(key), 0u) << "trial repeated: " << key;
+      out[key] = j;
+    }
+    return out;
+  }
+};
+
+TEST_F(BenchTest, ResultsAreIdenticalForOneAndTwoWorkersAndResumeLosesAndRepeatsNothing) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  BenchConfig c = Small();
+  const auto one = testing::TempDir("bench_one"), two = testing::TempDir("bench_two");
+  c.workers = 1;
+  const BenchResult r1 = RunBench(set, c, one, false);
+  EXPECT_EQ(r1.trials_total, 8);
+  EXPECT_EQ(r1.trials_run, 8);
+  c.workers = 2;
+  RunBench(set, c, two, false);
+  const auto reference = Trials(one);
+  ASSERT_EQ(reference.size(), 8u);
+  EXPECT_EQ(Trials(two), reference);
+
+  // a killed run: three whole lines and a torn fourth
+  const auto killed = testing::TempDir("bench_killed");
+  const std::string lines = ReadFile(one / "trials.jsonl");
+  size_t cut = 0;
+  for (int i = 0; i < 3; ++i) cut = lines.find('\n', cut) + 1;
+  WriteFileAtomic(killed / "trials.jsonl", lines.substr(0, cut + 40));
+  std::filesystem::copy_file(one / "run.json", killed / "run.json");
+  // without --resume the folder is refused, with nothing lost
+  EXPECT_THROW(RunBench(set, c, killed, false), std::runtime_error);
+  const BenchResult resumed = RunBench(set, c, killed, true);
+  EXPECT_EQ(resumed.trials_skipped, 3);
+  EXPECT_EQ(resumed.trials_run, 5);
+  EXPECT_EQ(Trials(killed), reference);
+  // a second resume has nothing left to do
+  EXPECT_EQ(RunBench(set, c, killed, true).trials_run, 0);
+}
+
+TEST_F(BenchTest, ShardsMergeIntoTheSameTrialsAsOneRun) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  BenchConfig c = Small();
+  c.policies = {"largest-first"};
+  const auto whole = testing::TempDir("bench_whole");
+  RunBench(set, c, whole, false);
+  std::vector<std::filesystem::path> shards;
+  int total = 0;
+  for (int i = 0; i < 3; ++i) {
+    c.shard_index = i;
+    c.shard_count = 3;
+    shards.push_back(testing::TempDir("bench_shard" + std::to_string(i)));
+    total += RunBench(set, c, shards.back(), false).trials_total;
+  }
+  EXPECT_EQ(total, 4);
+  const auto merged = testing::TempDir("bench_merged");
+  const MergeResult m = MergeRuns(shards, merged);
+  EXPECT_EQ(m.trials, 4);
+  EXPECT_EQ(m.missing, 0);
+  EXPECT_EQ(Trials(merged), Trials(whole));
+  // a shard of another study is refused
+  BenchConfig other = Small();
+  other.policies = {"largest-first"};
+  other.seed = 4;
+  const auto stranger = testing::TempDir("bench_stranger");
+  RunBench(set, other, stranger, false);
+  EXPECT_THROW(MergeRuns({shards[0], stranger}, testing::TempDir("bench_bad_merge")), std::invalid_argument);
+}
+
+TEST_F(BenchTest, BadConfigurationsGiveAClearError) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  BenchConfig c = Small();
+  c.shard_index = 3;
+  c.shard_count = 3;
+  EXPECT_THROW(BenchManifest(c, set), std::invalid_argument);
+  c = Small();
+  c.policies = {"nope"};
+  EXPECT_THROW(BenchManifest(c, set), std::invalid_argument);
+  c = Small();
+  c.sizes = {0};
+  EXPECT_THROW(BenchManifest(c, set), std::invalid_argument);
+  // resuming with other flags is refused, naming what differs
+  c = Small();
+  c.policies = {"largest-first"};
+  c.sizes = {4};
+  c.heaps = 1;
+  const auto dir = testing::TempDir("bench_flags");
+  RunBench(set, c, dir, false);
+  c.heaps = 2;
+  try {
+    RunBench(set, c, dir, true);
+    FAIL() << "resumed another study";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("heaps"), std::string::npos) << e.what();
+  }
+  // a malformed line names the file and line
+  std::ofstream(dir / "trials.jsonl", std::ios::app) << "{not json}\n";
+  try {
+    ReadTrials(dir / "trials.jsonl");
+    FAIL() << "no error for a malformed line";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("trials.jsonl:2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace mechsearch
