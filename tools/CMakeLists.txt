@@ -22,3 +22,7 @@ target_include_directories(mechsearch PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/genera
 target_link_libraries(mechsearch PRIVATE mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
                       CLI11::CLI11 nlohmann_json::nlohmann_json mechsearch_warnings)
 install(TARGETS mechsearch)
+
+if(MECHSEARCH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
