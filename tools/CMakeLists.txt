@@ -10,6 +10,7 @@ add_executable(mechsearch
   mechsearch/perception_cmd.cc
   mechsearch/bench_cmd.cc
   mechsearch/profile_cmd.cc
+  mechsearch/physics_sweep_cmd.cc
 )
 # the commit the binary was built from, refreshed at every build (bench records it)
 add_custom_target(mechsearch_version

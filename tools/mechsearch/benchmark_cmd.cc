@@ -1,8 +1,10 @@
 // mechsearch benchmark: heap generation cost by phase and render frame rate
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <map>
 #include <numeric>
 
 #include <nlohmann/json.hpp>
@@ -10,7 +12,9 @@
 #include "commands.h"
 #include "mechsearch/models/statistics.h"
 #include "mechsearch/models/io.h"
+#include "mechsearch/policies/plot.h"
 #include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/image_io.h"
 
 namespace mechsearch::cli {
 namespace {
@@ -27,7 +31,7 @@ void RegisterBenchmarkCommand(CLI::App& app) {
     int frames = 200;
     uint64_t seed = 1000;
     std::string objects;
-    std::string json;
+    std::string json, plot;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -38,9 +42,14 @@ void RegisterBenchmarkCommand(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "First heap seed")->capture_default_str();
   cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
+  cmd->add_option("--plot", a->plot, "Write the scaling plots to FILE_heap_size.png and FILE_hulls.png");
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
     Renderer renderer;
+    // scaling: per size the median phases; per heap its hulls per object and step cost
+    PlotSeries total_series{"total", {}, {}, {}, true, false}, settle_series{"drop + settle", {}, {}, {}, true, false},
+        compile_series{"compile", {}, {}, {}, true, false}, render_series{"render (masks)", {}, {}, {}, true, false};
+    std::vector<std::pair<double, double>> hulls_vs_step;  // (hulls per object, ms per step)
     std::printf("renderer: %s (%s)\n", renderer.context().renderer().c_str(), renderer.context().platform().c_str());
     nlohmann::json out = {{"renderer", renderer.context().renderer()}, {"heaps_per_size", a->heaps}, {"sizes", nlohmann::json::array()}};
     std::printf("%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps", "total_ms", "p95_ms", "build_ms", "compile", "settle",
@@ -62,6 +71,11 @@ void RegisterBenchmarkCommand(CLI::App& app) {
         render.push_back(1e3 * t.render);
         steps.push_back(t.steps);
         retried += scene.heap.attempt > 0;
+        if (t.steps > 0 && !scene.models.empty()) {
+          double hulls = 0;
+          for (const ObjectModel& m : scene.models) hulls += static_cast<double>(m.hulls.size());
+          hulls_vs_step.emplace_back(hulls / static_cast<double>(scene.models.size()), 1e3 * t.settle / t.steps);
+        }
         last = std::move(scene);
       }
       std::printf("%5d %6d %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %7.0f\n", n, a->heaps, Median(total), Quantile(total, 0.95),
@@ -73,6 +87,11 @@ void RegisterBenchmarkCommand(CLI::App& app) {
       }
       const double fps = a->frames / std::chrono::duration<double>(Clock::now() - t0).count();
       std::printf("      depth+mask render %dx%d: %.0f frames/s\n", config.camera.width, config.camera.height, fps);
+      for (auto* series : {&total_series, &settle_series, &compile_series, &render_series}) series->x.push_back(n);
+      total_series.y.push_back(Median(total));
+      settle_series.y.push_back(Median(settle));
+      compile_series.y.push_back(Median(compile));
+      render_series.y.push_back(Median(render));
       out["sizes"].push_back({{"num_objects", n},
                               {"median_total_ms", Median(total)},
                               {"p95_total_ms", Quantile(total, 0.95)},
@@ -83,6 +102,32 @@ void RegisterBenchmarkCommand(CLI::App& app) {
                               {"median_steps", Median(steps)},
                               {"heaps_retried", retried},
                               {"depth_mask_fps", fps}});
+    }
+    // step cost against hulls per object, in bins of one hull
+    std::map<int, std::vector<double>> by_hulls;
+    for (const auto& [hulls, ms] : hulls_vs_step) by_hulls[static_cast<int>(std::floor(hulls))].push_back(ms);
+    PlotSeries hull_series{"median ms per step (heaps of all sizes)", {}, {}, {}, true, false};
+    out["step_ms_by_hulls_per_object"] = nlohmann::json::array();
+    std::printf("hulls per object  heaps  ms/step (median)\n");
+    for (const auto& [h, ms] : by_hulls) {
+      std::printf("  %d-%d %13zu %10.3f\n", h, h + 1, ms.size(), Median(ms));
+      out["step_ms_by_hulls_per_object"].push_back({{"hulls_from", h}, {"hulls_to", h + 1}, {"heaps", ms.size()}, {"median_step_ms", Median(ms)}});
+      hull_series.x.push_back(h + 0.5);
+      hull_series.y.push_back(Median(ms));
+    }
+    if (!a->plot.empty()) {
+      PlotSpec spec;
+      spec.title = "Heap generation cost by heap size (median over " + std::to_string(a->heaps) + " heaps, one core)";
+      spec.x_label = "heap size N (objects)";
+      spec.y_label = "wall time per heap (ms)";
+      spec.x_ticks.assign(a->sizes.begin(), a->sizes.end());
+      std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
+      WritePng(a->plot + "_heap_size.png", DrawLinePlot(spec, {total_series, settle_series, compile_series, render_series}));
+      PlotSpec hs;
+      hs.title = "Physics step cost by hulls per object (drop and settle)";
+      hs.x_label = "mean convex hulls per object in the heap";
+      hs.y_label = "ms per step";
+      WritePng(a->plot + "_hulls.png", DrawLinePlot(hs, {hull_series}));
     }
     if (!a->json.empty()) WriteFileAtomic(a->json, out.dump(2) + "\n");
   });

@@ -20,6 +20,7 @@ void RegisterBenchCommands(CLI::App& app);
 void RegisterRolloutCommand(CLI::App& app);
 void RegisterProfileCommand(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);
+void RegisterPhysicsSweepCommand(CLI::App& app);
 
 // the flags of the policy study shared by bench and reproduce
 struct StudyArgs {

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterRolloutCommand(app);
   mechsearch::cli::RegisterProfileCommand(app);
   mechsearch::cli::RegisterReportCommands(app);
+  mechsearch::cli::RegisterPhysicsSweepCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Error& e) {
