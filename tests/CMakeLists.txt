@@ -32,3 +32,9 @@ mechsearch_test(policies_test
   policies/search_test.cc
   policies/report_test.cc)
 target_link_libraries(policies_test PRIVATE mechsearch_policies)
+
+# the Bullet peer baseline, only when Bullet was found
+if(TARGET mechsearch_peer_bullet)
+  mechsearch_test(peer_test peer/bullet_heap_test.cc)
+  target_link_libraries(peer_test PRIVATE mechsearch_peer_bullet)
+endif()

@@ -23,6 +23,12 @@ target_include_directories(mechsearch PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/genera
 target_link_libraries(mechsearch PRIVATE mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
                       CLI11::CLI11 nlohmann_json::nlohmann_json mechsearch_warnings)
 install(TARGETS mechsearch)
+# the Bullet peer baseline (mechsearch peer), only when Bullet was found
+if(TARGET mechsearch_peer_bullet)
+  target_sources(mechsearch PRIVATE mechsearch/peer_cmd.cc)
+  target_link_libraries(mechsearch PRIVATE mechsearch_peer_bullet)
+  target_compile_definitions(mechsearch PRIVATE MECHSEARCH_HAVE_BULLET)
+endif()
 
 if(MECHSEARCH_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -16,6 +16,8 @@ packages=(
   libopencv-dev
   # CLI, JSON, tests, benchmarks
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # optional peer baseline: Bullet 3.24 (mechsearch peer, issue 7)
+  libbullet-dev
 )
 
 missing=()

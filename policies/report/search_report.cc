@@ -44,7 +44,7 @@ void FitLine(const std::vector<double>& x, const std::vector<double>& y, double&
   r2 = sxx > 0 && syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
 }
 
-const char* kEnds[] = {"no_action", "push_limit", "target_removed", "step_limit", "sim_error"};
+const char* kEnds[] = {"no_action", "push_limit", "target_removed", "step_limit", "sim_error", "wrong_target"};
 
 void CheckFindings(StudyReport& r) {
   auto stats = [&](const std::string& p, int n) { return r.Find(p, n); };
@@ -167,6 +167,7 @@ StudyReport SummarizeStudy(const fs::path& dir) {
   try {
     r.manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
     r.policies = r.manifest.at("policies").get<std::vector<std::string>>();
+    r.perception = r.manifest.value("perception", "oracle");
     r.sizes = r.manifest.at("sizes").get<std::vector<int>>();
     r.trials_expected = static_cast<int>(r.policies.size() * r.sizes.size()) * r.manifest.at("heaps").get<int>() /
                         r.manifest.at("shard").at("count").get<int>();
@@ -199,6 +200,10 @@ StudyReport SummarizeStudy(const fs::path& dir) {
     ++s.ends[TrialEndName(t.end)];
     r.sim_errors += t.end == TrialEnd::kSimError;
     r.spin_limited += t.spin_limited;
+    r.views_target_visible += t.views_target_visible;
+    r.views_target_recognised += t.views_target_recognised;
+    r.views_wrong_target += t.views_wrong_target;
+    r.views_target_missed += t.views_target_missed;
     if (t.success) {
       ++s.successes;
       s.success_actions.push_back(t.num_actions());
@@ -251,19 +256,20 @@ std::string FormatTableI(const StudyReport& r) {
   std::string out;
   char line[256];
   std::snprintf(line, sizeof(line), "%-28s %4s %7s %9s %16s  %s\n", "policy", "N", "trials", "success", "mean actions",
-                "failures (no action / push limit / target removed / step limit / sim error)");
+                "failures (no action / push limit / target removed / step limit / sim error / wrong target)");
   out += line;
   for (const PolicyStats& s : r.stats) {
     auto end = [&](const char* e) { return s.ends.count(e) ? s.ends.at(e) : 0; };
-    std::snprintf(line, sizeof(line), "%-28s %4d %7d %8.1f%% %9.2f +- %4.2f  %d / %d / %d / %d / %d\n", s.title.c_str(),
+    std::snprintf(line, sizeof(line), "%-28s %4d %7d %8.1f%% %9.2f +- %4.2f  %d / %d / %d / %d / %d / %d\n", s.title.c_str(),
                   s.num_objects, s.trials, 100 * s.success_rate, s.mean_actions, s.se_actions, end("no_action"),
-                  end("push_limit"), end("target_removed"), end("step_limit"), end("sim_error"));
+                  end("push_limit"), end("target_removed"), end("step_limit"), end("sim_error"), end("wrong_target"));
     out += line;
   }
   return out;
 }
 
-void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::vector<std::string>& provenance) {
+void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::vector<std::string>& provenance,
+                      const StudyReport* compare) {
   fs::create_directories(out_dir);
   const int heaps = r.manifest.at("heaps").get<int>();
   // Fig. 4A: mean actions against heap size
@@ -368,7 +374,7 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
   for (const SeedRow& row : SeedSimulationTables()) {
     md += std::string(row.title) + " " + std::to_string(row.suction) + " / " + std::to_string(row.jaw) + " / " + std::to_string(row.push) + "; ";
   }
-  md += "(suction / parallel jaw / push).\n\n## Failure modes\n\n| policy | N | trials | no action | push limit | target removed | step limit | sim error |\n|---|---|---|---|---|---|---|---|\n";
+  md += "(suction / parallel jaw / push).\n\n## Failure modes\n\n| policy | N | trials | no action | push limit | target removed | step limit | sim error | wrong target |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const PolicyStats& s : r.stats) {
     md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |";
     for (const char* e : kEnds) {
@@ -381,6 +387,29 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
   md += "\nThe seed's modes: (1) no action above threshold (85-90% of its failures; its \"more than three consecutive "
         "pushes\" is listed here apart as push limit), (2) the target removed by another action, (3) the 2N step limit "
         "(never reached in the seed). A sim error is a trial ended by an unstable physics step.\n\n";
+  if (compare) {
+    md += "## Table I, " + r.perception + " and " + compare->perception + " perception side by side (the same heaps)\n\n";
+    md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " + r.perception + " mean actions | " +
+          compare->perception + " trials | " + compare->perception + " success | " + compare->perception + " mean actions |\n|---|---|---|---|---|---|---|---|\n";
+    for (const PolicyStats& s : r.stats) {
+      const PolicyStats* c = compare->Find(s.policy, s.num_objects);
+      md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |" +
+            Fmt(" %.1f%% |", 100 * s.success_rate) + Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
+      md += c && c->trials ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
+                                 Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
+                           : std::string(" 0 | - | - |\n");
+    }
+    const StudyReport& p = compare->perception == "rgbd" ? *compare : r;
+    md += "\nPerception's own failure causes (" + p.perception + " run, over every observation a policy acted on): the target was visible in " +
+          std::to_string(p.views_target_visible) + " observations; a mask was taken for the target in " +
+          std::to_string(p.views_target_recognised) + " (no mask matched: " +
+          std::to_string(p.views_target_missed) +
+          " observations with the target visible but not recognised), and that mask was another object in " +
+          std::to_string(p.views_wrong_target) + " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
+    int wrong = 0;
+    for (const PolicyStats& s : p.stats) wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
+    md += std::to_string(wrong) + ".\n\n";
+  }
   md += "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative successful extractions](" + fig4b + ")\n\n";
   md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
   for (const Finding& f : r.findings) md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence + " |\n";

@@ -19,6 +19,7 @@
 #include <tuple>
 
 #include "mechsearch/models/io.h"
+#include "mechsearch/perception/target_views.h"
 
 namespace mechsearch {
 namespace {
@@ -113,6 +114,7 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects) {
   const ExecutionConfig& e = c.trial.execution;
   const PhysicsOptions& ph = c.heap.physics;
   return {{"format", "mechsearch-bench-1"},
+          {"perception", PerceptionModeName(c.trial.perception)},
           {"policies", c.policies},
           {"sizes", c.sizes},
           {"heaps", c.heaps},
@@ -285,13 +287,21 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
           continue;
         }
         const SimSnapshot settled = sim->Save();
+        // RGB-D perception recognises the target from k images of it alone, made once per heap
+        std::optional<TargetRecognizer> recognizer;
+        if (config.trial.perception == PerceptionMode::kRgbd && sim->scene().heap.target >= 0) {
+          TargetViewParams vp;
+          vp.seed = DeriveSeed(heap_seed, 55);
+          recognizer.emplace(RenderTargetViews(sim->scene().models[static_cast<size_t>(sim->scene().heap.target)], vp, renderer));
+        }
         for (const std::string& p : u.policies) {
           // every policy starts from the same settled heap
           sim->Restore(settled);
           const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(p);
           TrialRecord t;
           try {
-            t = RunTrial(*sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, p));
+            t = RunTrial(*sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, p), {},
+                         recognizer ? &*recognizer : nullptr);
           } catch (const std::runtime_error& e) {
             t.end = TrialEnd::kSimError;
             t.reason = e.what();

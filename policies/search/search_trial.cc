@@ -5,6 +5,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "mechsearch/perception/recognition.h"
 #include "mechsearch/policies/oracle.h"
 
 namespace mechsearch {
@@ -15,7 +16,58 @@ using Clock = std::chrono::steady_clock;
 double MillisecondsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 constexpr TrialEnd kAllEnds[] = {TrialEnd::kSuccess,        TrialEnd::kNoAction,  TrialEnd::kPushLimit, TrialEnd::kTargetRemoved,
-                                 TrialEnd::kStepLimit,      TrialEnd::kSimError,  TrialEnd::kHeapFailed};
+                                 TrialEnd::kStepLimit,      TrialEnd::kSimError,  TrialEnd::kHeapFailed, TrialEnd::kWrongTarget};
+
+// what the policy sees, and which object of the heap each of its labels is
+struct View {
+  Observation obs;
+  std::vector<int> object_of_label;  // index = label; -1: no object (or not a label)
+  bool target_visible = false;       // ground truth
+  double render_ms = 0, perceive_ms = 0;
+};
+
+View Observe(HeapSim& sim, Renderer& renderer, PerceptionMode mode, const TargetRecognizer* recognizer) {
+  View v;
+  const int target = sim.scene().heap.target;
+  const auto t0 = Clock::now();
+  if (mode == PerceptionMode::kOracle) {
+    v.obs = OracleObservation(sim, renderer);
+    v.render_ms = MillisecondsSince(t0);
+    v.object_of_label.assign(static_cast<size_t>(sim.num_objects()) + 1, -1);
+    for (int l : v.obs.Labels()) v.object_of_label[static_cast<size_t>(l)] = l - 1;
+    v.target_visible = v.obs.target_label > 0;
+    return v;
+  }
+  if (!recognizer) throw std::invalid_argument("RGB-D perception needs a target recogniser");
+  const Camera& cam = sim.scene().spec.camera;
+  const Frame f = renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
+  v.render_ms = MillisecondsSince(t0);
+  const auto t1 = Clock::now();
+  const Perception p = Perceive(f.depth, f.rgb, cam, sim.bin(), *recognizer);
+  v.perceive_ms = MillisecondsSince(t1);
+  cv::Mat labels;
+  p.segmentation.labels.convertTo(labels, CV_16UC1);
+  v.obs = MakeObservation(f.depth, f.rgb, labels, cam, sim.bin(), p.recognition.target);
+  // each segment is the object it mostly covers
+  const int objects = sim.num_objects();
+  std::vector<int> votes(static_cast<size_t>((p.segmentation.count + 1) * (objects + 1)), 0);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* seg = p.segmentation.labels.ptr<int>(r);
+    const uint16_t* gt = f.modal.ptr<uint16_t>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (seg[c] > 0 && seg[c] <= p.segmentation.count && gt[c] <= objects) ++votes[static_cast<size_t>(seg[c] * (objects + 1) + gt[c])];
+    }
+  }
+  v.object_of_label.assign(static_cast<size_t>(p.segmentation.count) + 1, -1);
+  for (int k = 1; k <= p.segmentation.count; ++k) {
+    int best = 0;
+    for (int o = 1; o <= objects; ++o) {
+      if (votes[static_cast<size_t>(k * (objects + 1) + o)] > best) best = votes[static_cast<size_t>(k * (objects + 1) + o)], v.object_of_label[static_cast<size_t>(k)] = o - 1;
+    }
+  }
+  v.target_visible = target >= 0 && cv::countNonZero(f.modal == target + 1) > 0;
+  return v;
+}
 
 // a field of a trial line, with the field named when it is missing or mistyped
 template <typename T>
@@ -31,6 +83,14 @@ T Field(const nlohmann::json& j, const char* name) {
 
 }  // namespace
 
+const char* PerceptionModeName(PerceptionMode mode) { return mode == PerceptionMode::kOracle ? "oracle" : "rgbd"; }
+
+PerceptionMode ParsePerceptionMode(const std::string& name) {
+  if (name == "oracle") return PerceptionMode::kOracle;
+  if (name == "rgbd") return PerceptionMode::kRgbd;
+  throw std::invalid_argument("unknown perception '" + name + "' (oracle, rgbd)");
+}
+
 const char* TrialEndName(TrialEnd end) {
   switch (end) {
     case TrialEnd::kSuccess: return "success";
@@ -40,6 +100,7 @@ const char* TrialEndName(TrialEnd end) {
     case TrialEnd::kStepLimit: return "step_limit";
     case TrialEnd::kSimError: return "sim_error";
     case TrialEnd::kHeapFailed: return "heap_failed";
+    case TrialEnd::kWrongTarget: return "wrong_target";
   }
   return "?";
 }
@@ -59,7 +120,11 @@ uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
 }
 
 TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
-                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer) {
+                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer,
+                     const TargetRecognizer* recognizer) {
+  if (config.perception == PerceptionMode::kRgbd && !recognizer) {
+    throw std::invalid_argument("RGB-D perception needs a target recogniser");
+  }
   const auto start = Clock::now();
   TrialRecord t;
   t.target = sim.scene().heap.target;
@@ -82,10 +147,15 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
       end(TrialEnd::kStepLimit, std::to_string(max_actions) + " actions without extracting the target");
       break;
     }
-    // observe (oracle masks and identity), rank, select
-    const auto render_start = Clock::now();
-    const Observation obs = OracleObservation(sim, renderer);
-    const double render_ms = MillisecondsSince(render_start);
+    // observe (oracle or RGB-D perception), rank, select
+    const View view = Observe(sim, renderer, config.perception, recognizer);
+    const Observation& obs = view.obs;
+    t.views_target_visible += view.target_visible;
+    t.views_target_missed += view.target_visible && obs.target_label == 0;
+    if (obs.target_label > 0) {
+      ++t.views_target_recognised;
+      t.views_wrong_target += view.object_of_label[static_cast<size_t>(obs.target_label)] != t.target;
+    }
     const std::vector<int> priority = policy.Prioritize(obs, rng);
     const Decision decision =
         SelectAction(policy, config.search, obs, priority, planners, consecutive_pushes, DeriveSeed(seed, 100 + static_cast<uint64_t>(step)));
@@ -94,7 +164,8 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
       break;
     }
     // execute physically
-    const int goal = decision.label - 1;
+    const int goal = view.object_of_label[static_cast<size_t>(decision.label)];
+    const bool believed_target = decision.label == obs.target_label;
     const ActionOutcome outcome = Execute(sim, decision.action, goal, config.execution);
     ActionRecord a;
     a.primitive = decision.action.primitive;
@@ -108,7 +179,8 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
     a.sim_steps = outcome.steps;
     a.settle_steps = outcome.settle_steps;
     a.plan_ms = decision.plan_ms;
-    a.render_ms = render_ms;
+    a.render_ms = view.render_ms;
+    a.perceive_ms = view.perceive_ms;
     a.execute_ms = outcome.wall_seconds * 1000.0;
     t.sim_steps += outcome.steps;
     t.actions.push_back(a);
@@ -120,6 +192,11 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
     }
     if (a.on_target && a.primitive != Primitive::kPush && outcome.success) {
       end(TrialEnd::kSuccess, "");
+      break;
+    }
+    // RGB-D: the policy lifted out what it took for the target, and it was not
+    if (believed_target && a.primitive != Primitive::kPush && outcome.success) {
+      end(TrialEnd::kWrongTarget, "lifted object " + std::to_string(goal) + ", taken for the target");
       break;
     }
     if (std::find(a.removed.begin(), a.removed.end(), t.target) != a.removed.end()) {
@@ -148,12 +225,15 @@ nlohmann::json TrialToJson(const TrialRecord& t) {
                        {"settle_steps", a.settle_steps},
                        {"plan_ms", a.plan_ms},
                        {"render_ms", a.render_ms},
-                       {"execute_ms", a.execute_ms}});
+                       {"execute_ms", a.execute_ms},
+                       {"perceive_ms", a.perceive_ms}});
   }
   return {{"policy", t.policy},       {"num_objects", t.num_objects}, {"heap_index", t.heap_index},
           {"heap_seed", t.heap_seed}, {"target", t.target},           {"success", t.success},
           {"end", TrialEndName(t.end)}, {"reason", t.reason},         {"num_actions", t.num_actions()},
           {"actions", actions},       {"sim_steps", t.sim_steps},     {"spin_limited", t.spin_limited}, {"wall_s", t.wall_s},
+          {"views_target_visible", t.views_target_visible}, {"views_target_recognised", t.views_target_recognised},
+          {"views_wrong_target", t.views_wrong_target}, {"views_target_missed", t.views_target_missed},
           {"heap_s", t.heap_s}};
 }
 
@@ -170,6 +250,10 @@ TrialRecord TrialFromJson(const nlohmann::json& j) {
   t.reason = Field<std::string>(j, "reason");
   t.sim_steps = Field<int>(j, "sim_steps");
   t.spin_limited = Field<long>(j, "spin_limited");
+  t.views_target_visible = j.value("views_target_visible", 0);
+  t.views_target_recognised = j.value("views_target_recognised", 0);
+  t.views_wrong_target = j.value("views_wrong_target", 0);
+  t.views_target_missed = j.value("views_target_missed", 0);
   t.wall_s = Field<double>(j, "wall_s");
   t.heap_s = Field<double>(j, "heap_s");
   for (const nlohmann::json& aj : Field<nlohmann::json>(j, "actions")) {
@@ -187,6 +271,7 @@ TrialRecord TrialFromJson(const nlohmann::json& j) {
     a.plan_ms = Field<double>(aj, "plan_ms");
     a.render_ms = Field<double>(aj, "render_ms");
     a.execute_ms = Field<double>(aj, "execute_ms");
+    a.perceive_ms = aj.value("perceive_ms", 0.0);
     t.actions.push_back(std::move(a));
   }
   return t;

@@ -82,6 +82,41 @@ void ChooseTarget(Heap& heap, const cv::Mat& modal, const std::vector<cv::Mat>& 
   }
 }
 
+HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, uint64_t seed, int attempt) {
+  const HeapConfig& cfg = config;
+  if (cfg.num_objects <= 0 || static_cast<size_t>(cfg.num_objects) > objects.size()) {
+    throw std::invalid_argument("num-objects must be between 1 and the set size (" +
+                                std::to_string(objects.size()) + ")");
+  }
+  HeapDropPlan plan;
+  plan.seed = seed;
+  plan.attempt = attempt;
+  Rng rng(attempt == 0 ? seed : DeriveSeed(seed, 1000 + static_cast<uint64_t>(attempt)));
+  // sample N distinct objects (partial Fisher-Yates) and their drop poses
+  std::vector<int> order(objects.size());
+  std::iota(order.begin(), order.end(), 0);
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    size_t j = static_cast<size_t>(k) + rng.Index(order.size() - static_cast<size_t>(k));
+    std::swap(order[static_cast<size_t>(k)], order[j]);
+  }
+  const Eigen::Vector2d centre(rng.Uniform(-cfg.center_range, cfg.center_range),
+                               rng.Uniform(-cfg.center_range, cfg.center_range));
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    HeapDrop drop;
+    drop.xy = centre + Eigen::Vector2d(rng.Uniform(-cfg.offset_range, cfg.offset_range),
+                                       rng.Uniform(-cfg.offset_range, cfg.offset_range));
+    drop.orientation = RandomRotation(rng);
+    drop.set_index = order[static_cast<size_t>(k)];
+    drop.name = objects.summaries()[static_cast<size_t>(drop.set_index)].name;
+    plan.drops.push_back(std::move(drop));
+  }
+  return plan;
+}
+
+double DropHeight(const HeapConfig& config, double heap_top, double radius) {
+  return std::max(config.drop_height, heap_top + radius + 0.01);
+}
+
 HeapGenerator::HeapGenerator(const ObjectSet& objects, HeapConfig config)
     : objects_(objects), config_(std::move(config)) {
   if (config_.num_objects <= 0 || static_cast<size_t>(config_.num_objects) > objects_.size()) {
@@ -133,28 +168,19 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   Heap& heap = out.heap;
   heap.seed = seed;
   heap.attempt = attempt;
-  Rng rng(attempt == 0 ? seed : DeriveSeed(seed, 1000 + static_cast<uint64_t>(attempt)));
   auto t0 = Clock::now();
 
-  // sample N distinct objects (partial Fisher-Yates) and their drop poses
-  std::vector<int> order(objects_.size());
-  std::iota(order.begin(), order.end(), 0);
-  for (int k = 0; k < cfg.num_objects; ++k) {
-    size_t j = static_cast<size_t>(k) + rng.Index(order.size() - static_cast<size_t>(k));
-    std::swap(order[static_cast<size_t>(k)], order[j]);
-  }
-  const Eigen::Vector2d centre(rng.Uniform(-cfg.center_range, cfg.center_range),
-                               rng.Uniform(-cfg.center_range, cfg.center_range));
+  // the sampled objects and drop poses (PlanHeapDrop: the same for every engine)
+  const HeapDropPlan plan = PlanHeapDrop(objects_, cfg, seed, attempt);
   std::vector<Eigen::Vector2d> offsets;
   std::vector<Eigen::Quaterniond> rotations;
   out.models.reserve(static_cast<size_t>(cfg.num_objects));
-  for (int k = 0; k < cfg.num_objects; ++k) {
-    offsets.emplace_back(centre + Eigen::Vector2d(rng.Uniform(-cfg.offset_range, cfg.offset_range),
-                                                  rng.Uniform(-cfg.offset_range, cfg.offset_range)));
-    rotations.push_back(RandomRotation(rng));
-    out.models.push_back(Model(order[static_cast<size_t>(k)]));
+  for (const HeapDrop& drop : plan.drops) {
+    offsets.push_back(drop.xy);
+    rotations.push_back(drop.orientation);
+    out.models.push_back(Model(drop.set_index));
     HeapObject o;
-    o.set_index = order[static_cast<size_t>(k)];
+    o.set_index = drop.set_index;
     o.name = out.models.back().name;
     heap.objects.push_back(o);
   }
@@ -236,8 +262,7 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   // drop one by one: each waits until the heap is at rest or its time is up
   bool ok = true;
   for (int k = 0; k < cfg.num_objects && ok; ++k) {
-    const double radius = out.models[static_cast<size_t>(k)].BoundingRadius();
-    const double z = std::max(cfg.drop_height, heap_top(k) + radius + 0.01);
+    const double z = DropHeight(cfg, heap_top(k), out.models[static_cast<size_t>(k)].BoundingRadius());
     SetPose(m, d, k, {offsets[static_cast<size_t>(k)].x(), offsets[static_cast<size_t>(k)].y(), z},
             rotations[static_cast<size_t>(k)]);
     mj_forward(m, d);

@@ -9,6 +9,7 @@
 #include "../support/mujoco_test.h"
 #include "../support/test_objects.h"
 #include "mechsearch/models/io.h"
+#include "mechsearch/perception/target_views.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/policies/search_bench.h"
 #include "mechsearch/policies/search_policy.h"
@@ -285,6 +286,28 @@ TEST_F(TrialTest, ATargetAlreadyOutOfTheBinEndsTheTrialAtOnce) {
   const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kTargetRemoved);
   EXPECT_EQ(t.num_actions(), 0);
+}
+
+TEST_F(TrialTest, RgbdPerceptionSegmentsRecognisesAndExtractsALoneTarget) {
+  const ObjectModel target = testing::BoxObject("target", {0.10, 0.07, 0.04});
+  HeapSim sim = Scene({target, testing::BoxObject("other", {0.05, 0.05, 0.03})}, {{0.0, 0.0, 0.021}, {0.15, 0.08, 0.016}}, 0);
+  sim.world().model()->geom_rgba[4 * (sim.model()->ngeom - 1)] = 0.1f;  // tell the two apart by colour
+  TargetViewParams params;
+  params.k = 4;
+  const TargetRecognizer recognizer(RenderTargetViews(target, params, renderer_));
+  TrialConfig config;
+  config.perception = PerceptionMode::kRgbd;
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), config, 1, {}, &recognizer);
+  EXPECT_EQ(t.end, TrialEnd::kSuccess) << t.reason;
+  EXPECT_GE(t.views_target_recognised, 1);
+  EXPECT_EQ(t.views_wrong_target, 0);
+  ASSERT_GE(t.num_actions(), 1);
+  EXPECT_TRUE(t.actions.back().on_target);
+  EXPECT_GT(t.actions.back().perceive_ms, 0.0);
+  // without a recogniser RGB-D perception is refused
+  EXPECT_THROW(RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), config, 1), std::invalid_argument);
+  EXPECT_EQ(ParsePerceptionMode(PerceptionModeName(PerceptionMode::kRgbd)), PerceptionMode::kRgbd);
+  EXPECT_THROW(ParsePerceptionMode("lidar"), std::invalid_argument);
 }
 
 // the batch study on small heaps

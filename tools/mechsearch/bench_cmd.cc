@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -53,6 +54,11 @@ void AddStudyOptions(CLI::App* cmd, StudyArgs& a) {
   cmd->add_option("--t-high", a.t_high, "Grasp threshold on other objects, policies that push")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--perception", a.perception,
+                  "oracle: ground-truth masks and target identity (the seed's simulation); rgbd: depth-only segmentation "
+                  "and RGB recognition of the target from 8 images of it")
+      ->check(CLI::IsMember({"oracle", "rgbd"}))
+      ->capture_default_str();
 }
 
 std::string PolicyNameList() {
@@ -71,6 +77,7 @@ BenchConfig StudyConfig(const StudyArgs& a) {
   c.trial.search.t_thresh = a.t_thresh;
   c.trial.search.t_high = a.t_high;
   c.code_version = MECHSEARCH_GIT_COMMIT;
+  c.trial.perception = ParsePerceptionMode(a.perception);
   return c;
 }
 
@@ -217,13 +224,16 @@ std::string MachineDescription() {
   return std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " + model;
 }
 
-void Report(const std::string& run_dir, const std::string& out, const std::string& command) {
+void Report(const std::string& run_dir, const std::string& out, const std::string& command, const std::string& compare = "") {
   const StudyReport r = SummarizeStudy(run_dir);
+  std::optional<StudyReport> other;
+  if (!compare.empty()) other = SummarizeStudy(compare);
   std::printf("%s", FormatTableI(r).c_str());
   for (const Finding& f : r.findings) std::printf("  [%s] %s\n", f.holds ? "holds" : "does not hold", f.claim.c_str());
   std::vector<std::string> provenance = {"machine: " + MachineDescription(), "run folder: `" + run_dir + "`"};
   if (!command.empty()) provenance.insert(provenance.begin(), "command: `" + command + "`");
-  WriteStudyReport(r, out, provenance);
+  if (other) provenance.push_back("compared with: `" + compare + "` (" + other->perception + " perception)");
+  WriteStudyReport(r, out, provenance, other ? &*other : nullptr);
   std::printf("report: %d of %d trials, %.0f s wall -> %s/report.md\n", r.trials_present, r.trials_expected, r.wall_s,
               out.c_str());
 }
@@ -233,7 +243,7 @@ void Report(const std::string& run_dir, const std::string& out, const std::strin
 void RegisterReportCommands(CLI::App& app) {
   {
     struct Args {
-      std::string run, out, command;
+      std::string run, out, command, compare;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
@@ -241,7 +251,9 @@ void RegisterReportCommands(CLI::App& app) {
     cmd->add_option("run", a->run, "Bench run folder")->required()->check(CLI::ExistingDirectory);
     cmd->add_option("--out", a->out, "Report folder (report.md, report.json, PNG plots)")->required();
     cmd->add_option("--command", a->command, "The command line that made the run, for the page's provenance");
-    cmd->callback([a] { Report(a->run, a->out, a->command); });
+    cmd->add_option("--compare", a->compare, "A second run folder of the same heaps (e.g. --perception rgbd): Table I side by side")
+        ->check(CLI::ExistingDirectory);
+    cmd->callback([a] { Report(a->run, a->out, a->command, a->compare); });
   }
   {
     struct Args {

@@ -20,6 +20,8 @@ void RegisterBenchCommands(CLI::App& app);
 void RegisterRolloutCommand(CLI::App& app);
 void RegisterProfileCommand(CLI::App& app);
 void RegisterReportCommands(CLI::App& app);
+// mechsearch peer: only built with Bullet (MECHSEARCH_HAVE_BULLET)
+void RegisterPeerCommand(CLI::App& app);
 void RegisterPhysicsSweepCommand(CLI::App& app);
 
 // the flags of the policy study shared by bench and reproduce
@@ -31,6 +33,7 @@ struct StudyArgs {
   int jobs = 0;
   std::string objects;
   double t_thresh = 0.15, t_high = 0.3;
+  std::string perception = "oracle";
 };
 void AddStudyOptions(CLI::App* cmd, StudyArgs& args);
 std::string PolicyNameList();

@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterRolloutCommand(app);
   mechsearch::cli::RegisterProfileCommand(app);
   mechsearch::cli::RegisterReportCommands(app);
+#ifdef MECHSEARCH_HAVE_BULLET
+  mechsearch::cli::RegisterPeerCommand(app);
+#endif
   mechsearch::cli::RegisterPhysicsSweepCommand(app);
   try {
     app.parse(argc, argv);

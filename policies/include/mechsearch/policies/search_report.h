@@ -50,6 +50,10 @@ struct StudyReport {
   std::vector<PolicyStats> stats;     // per policy and size
   int trials_present = 0, trials_expected = 0, heaps_failed = 0, sim_errors = 0;
   long spin_limited = 0;              // object-steps slowed by the angular-speed cap
+  std::string perception = "oracle";  // the run's perception mode
+  // RGB-D perception over all observations: target visible (ground truth), a mask taken for
+  // the target, and that mask really another object
+  long views_target_visible = 0, views_target_recognised = 0, views_wrong_target = 0, views_target_missed = 0;
   double wall_s = 0;                  // all invocations together
   int sessions = 0;
   std::vector<std::string> code_versions;
@@ -68,7 +72,9 @@ std::string FormatTableI(const StudyReport& report);
 
 // writes out_dir/report.md, report.json, fig4a_mean_actions.png and fig4b_cumulative_nN.png.
 // `provenance` lines (command, machine) go at the top of the page.
+// `compare`, when given, is a second run of the same heaps (e.g. RGB-D perception against the
+// oracle): its Table I goes beside this one's, with its perception failure causes.
 void WriteStudyReport(const StudyReport& report, const std::filesystem::path& out_dir,
-                      const std::vector<std::string>& provenance);
+                      const std::vector<std::string>& provenance, const StudyReport* compare = nullptr);
 
 }  // namespace mechsearch

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mechsearch/perception/recognition.h"
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/sim/executor.h"
 #include "mechsearch/sim/heap_sim.h"
@@ -18,13 +19,24 @@ namespace mechsearch {
 
 // how a trial ended. The seed's failure modes: (1) no action, (2) target removed,
 // (3) step limit; push limit is its "more than three consecutive pushes"; a simulation
-// error (an unstable step) or a heap that could not be generated are ours.
-enum class TrialEnd { kSuccess, kNoAction, kPushLimit, kTargetRemoved, kStepLimit, kSimError, kHeapFailed };
+// error (an unstable step) or a heap that could not be generated are ours, and so is
+// wrong target: with RGB-D perception, the policy lifted out an object it took for the target.
+enum class TrialEnd { kSuccess, kNoAction, kPushLimit, kTargetRemoved, kStepLimit, kSimError, kHeapFailed, kWrongTarget };
 const char* TrialEndName(TrialEnd end);
 // throws std::invalid_argument for an unknown name
 TrialEnd ParseTrialEnd(const std::string& name);
 
+// where masks and the target's identity come from
+enum class PerceptionMode {
+  kOracle,  // the renderer's ground truth (the seed's simulation)
+  kRgbd,    // depth-only segmentation and RGB target recognition (perception/)
+};
+const char* PerceptionModeName(PerceptionMode mode);
+// "oracle" or "rgbd"; throws std::invalid_argument otherwise
+PerceptionMode ParsePerceptionMode(const std::string& name);
+
 struct TrialConfig {
+  PerceptionMode perception = PerceptionMode::kOracle;
   SearchConfig search;
   PlannerConfig planner;
   ExecutionConfig execution;
@@ -43,6 +55,7 @@ struct ActionRecord {
   int sim_steps = 0;
   int settle_steps = 0;     // of sim_steps, settling after the action
   double plan_ms = 0, render_ms = 0, execute_ms = 0;
+  double perceive_ms = 0;   // RGB-D: segmentation and recognition
 };
 
 // a whole trial. Value type.
@@ -58,6 +71,10 @@ struct TrialRecord {
   std::vector<ActionRecord> actions;
   int sim_steps = 0;
   long spin_limited = 0;    // object-steps slowed by HeapSim's angular-speed cap
+  // RGB-D perception, over the observations of the trial: the target was visible (ground
+  // truth), a mask was taken for the target, and that mask was really another object
+  int views_target_visible = 0, views_target_recognised = 0, views_wrong_target = 0;
+  int views_target_missed = 0;  // visible, yet no mask taken for the target (no mask matched)
   double wall_s = 0;
   double heap_s = 0;        // wall time of generating the heap (shared by its trials)
 
@@ -70,8 +87,10 @@ using ActionObserver = std::function<void(const Observation&, const Decision&, c
 // the policy acts on the heap from its current state until the trial ends; renders with
 // the oracle (ground-truth masks and target identity, planning on rendered depth).
 // A pure function of the heap state, policy, config and seed.
+// With PerceptionMode::kRgbd a recogniser built from the target's images is required.
 TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
-                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer = {});
+                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer = {},
+                     const TargetRecognizer* recognizer = nullptr);
 
 // the trial seed of a policy on a heap: independent streams per policy
 uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy);

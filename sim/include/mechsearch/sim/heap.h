@@ -67,6 +67,31 @@ struct Heap {
   HeapTimings timings;
 };
 
+// one object of a drop plan: which object, where over the bin and how turned.
+struct HeapDrop {
+  int set_index = -1;
+  std::string name;
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();  // planar drop position, m (bin frame)
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+};
+
+// the sampled inputs of one heap attempt, in drop order; the drop height follows the heap
+// as it grows (DropHeight), so it is not part of the plan.
+struct HeapDropPlan {
+  uint64_t seed = 0;
+  int attempt = 0;
+  std::vector<HeapDrop> drops;
+};
+
+// the sampling of HeapGenerator, a pure function of its arguments: N distinct objects, a
+// heap centre, offsets and uniform orientations; attempt > 0 draws from a derived seed.
+// Other engines drop the same plan (issue 7). Throws std::invalid_argument on a bad N.
+HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, uint64_t seed, int attempt);
+
+// spawn height of an object of bounding radius `radius` over a heap whose highest point
+// is `heap_top` (m above the floor): the drop height, raised to clear the heap
+double DropHeight(const HeapConfig& config, double heap_top, double radius);
+
 // a heap with its live simulation, ready to render or act on. Move-only.
 struct HeapScene {
   Heap heap;

@@ -1,0 +1,84 @@
+// The Bullet peer baseline: a dropped box rests on the floor, and both engines get one plan.
+#include <gtest/gtest.h>
+
+#include "../support/mujoco_test.h"
+#include "../support/test_objects.h"
+#include "mechsearch/peer/bullet_heap.h"
+#include "mechsearch/sim/heap.h"
+
+namespace mechsearch {
+namespace {
+
+class BulletHeapTest : public testing::MujocoTest {};
+
+TEST(BulletHeap, DroppedBoxRestsOnTheFloorAtItsHalfHeight) {
+  const ObjectModel box = testing::BoxObject("box", {0.06, 0.04, 0.03});
+  HeapConfig config;
+  config.num_objects = 1;
+  HeapDropPlan plan;
+  HeapDrop drop;
+  drop.name = box.name;
+  drop.set_index = 0;
+  drop.xy = {0.02, -0.01};
+  // yawed only: it lands flat, on its 6 x 4 cm face
+  drop.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
+  plan.drops.push_back(drop);
+  const BulletHeap heap = SimulateBulletHeap(plan, {&box}, config);
+  ASSERT_FALSE(heap.blew_up) << (heap.notes.empty() ? "" : heap.notes.back());
+  EXPECT_FALSE(heap.settle_capped);
+  ASSERT_EQ(heap.objects.size(), 1u);
+  const HeapObject& o = heap.objects[0];
+  EXPECT_TRUE(o.in_bin);
+  EXPECT_NEAR(o.position.z(), 0.015, 0.002);
+  // near where it fell (Bullet's one-point-per-step manifold lets it skid about 1 cm)
+  EXPECT_NEAR(o.position.x(), 0.02, 0.02);
+  EXPECT_NEAR(o.position.y(), -0.01, 0.02);
+  // still flat: its z axis points up
+  EXPECT_GT((o.orientation * Eigen::Vector3d::UnitZ()).z(), 0.999);
+  EXPECT_LT(heap.max_penetration, 0.002);
+  EXPECT_GT(heap.simulated_time, 0.0);
+}
+
+TEST_F(BulletHeapTest, PlanIsPureAndIsTheOneTheMujocoGeneratorDrops) {
+  HeapConfig config;
+  config.num_objects = 6;
+  const ObjectSet& set = testing::SmallObjectSet();
+  const HeapDropPlan a = PlanHeapDrop(set, config, 21, 0);
+  const HeapDropPlan b = PlanHeapDrop(set, config, 21, 0);
+  ASSERT_EQ(a.drops.size(), 6u);
+  ASSERT_EQ(b.drops.size(), a.drops.size());
+  for (size_t k = 0; k < a.drops.size(); ++k) {
+    EXPECT_EQ(a.drops[k].set_index, b.drops[k].set_index);
+    EXPECT_EQ(a.drops[k].name, b.drops[k].name);
+    EXPECT_EQ(a.drops[k].xy, b.drops[k].xy);
+    EXPECT_EQ(a.drops[k].orientation.coeffs(), b.drops[k].orientation.coeffs());
+  }
+  // another attempt draws another plan
+  EXPECT_NE(PlanHeapDrop(set, config, 21, 1).drops[0].xy, a.drops[0].xy);
+  // the MuJoCo generator drops the objects of the plan of the attempt it kept, in order
+  HeapGenerator generator(set, config);
+  Renderer renderer;
+  const HeapScene scene = generator.Generate(21, renderer);
+  const HeapDropPlan used = PlanHeapDrop(set, config, 21, scene.heap.attempt);
+  ASSERT_EQ(scene.heap.objects.size(), used.drops.size());
+  for (size_t k = 0; k < used.drops.size(); ++k) {
+    EXPECT_EQ(scene.heap.objects[k].name, used.drops[k].name);
+    EXPECT_EQ(scene.heap.objects[k].set_index, used.drops[k].set_index);
+  }
+}
+
+TEST_F(BulletHeapTest, BulletSettlesASmallHeapInsideTheBin) {
+  HeapConfig config;
+  config.num_objects = 6;
+  BulletHeapGenerator generator(testing::SmallObjectSet(), config);
+  const BulletHeap heap = generator.Generate(3);
+  ASSERT_FALSE(heap.blew_up) << heap.notes.back();
+  ASSERT_EQ(heap.objects.size(), 6u);
+  int kept = 0;
+  for (const HeapObject& o : heap.objects) kept += o.in_bin;
+  EXPECT_GE(kept, 5);
+  EXPECT_LT(heap.max_penetration, config.max_penetration);
+}
+
+}  // namespace
+}  // namespace mechsearch
