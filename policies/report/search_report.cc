@@ -162,7 +162,9 @@ const PolicyStats* StudyReport::Find(const std::string& policy, int n) const {
   return nullptr;
 }
 
-StudyReport SummarizeStudy(const fs::path& dir) {
+std::set<std::pair<int, int>> HeapsOf(const StudyReport& report) { return report.heaps; }
+
+StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, int>>* only_heaps) {
   StudyReport r;
   try {
     r.manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
@@ -187,7 +189,9 @@ StudyReport SummarizeStudy(const fs::path& dir) {
     }
   }
   for (const TrialRecord& t : trials) {
+    if (only_heaps && !only_heaps->count({t.num_objects, t.heap_index})) continue;
     ++r.trials_present;
+    r.heaps.insert({t.num_objects, t.heap_index});
     auto it = std::find_if(r.stats.begin(), r.stats.end(),
                            [&](const PolicyStats& s) { return s.policy == t.policy && s.num_objects == t.num_objects; });
     if (it == r.stats.end()) continue;
@@ -269,7 +273,7 @@ std::string FormatTableI(const StudyReport& r) {
 }
 
 void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::vector<std::string>& provenance,
-                      const StudyReport* compare) {
+                      const StudyReport* compare, const StudyReport* same_heaps) {
   fs::create_directories(out_dir);
   const int heaps = r.manifest.at("heaps").get<int>();
   // Fig. 4A: mean actions against heap size
@@ -391,7 +395,8 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
     md += "## Table I, " + r.perception + " and " + compare->perception + " perception side by side (the same heaps)\n\n";
     md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " + r.perception + " mean actions | " +
           compare->perception + " trials | " + compare->perception + " success | " + compare->perception + " mean actions |\n|---|---|---|---|---|---|---|---|\n";
-    for (const PolicyStats& s : r.stats) {
+    const StudyReport& left = same_heaps ? *same_heaps : r;
+    for (const PolicyStats& s : left.stats) {
       const PolicyStats* c = compare->Find(s.policy, s.num_objects);
       md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |" +
             Fmt(" %.1f%% |", 100 * s.success_rate) + Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
@@ -399,7 +404,7 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
                                  Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
                            : std::string(" 0 | - | - |\n");
     }
-    const StudyReport& p = compare->perception == "rgbd" ? *compare : r;
+    const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
     md += "\nPerception's own failure causes (" + p.perception + " run, over every observation a policy acted on): the target was visible in " +
           std::to_string(p.views_target_visible) + " observations; a mask was taken for the target in " +
           std::to_string(p.views_target_recognised) + " (no mask matched: " +

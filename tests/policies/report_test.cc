@@ -102,6 +102,18 @@ TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
   EXPECT_EQ(ReadPng(out / "fig4b_cumulative_n15.png").rows, 620);
 }
 
+TEST(StudyReport, ARestrictionToSomeHeapsCountsOnlyTheirTrials) {
+  const std::vector<TrialRecord> trials = {Trial("random", 10, 0, true, 2), Trial("random", 10, 1, true, 8),
+                                           Trial("random", 15, 0, true, 5)};
+  const auto dir = RunFolder("report_filter", trials, 2);
+  const std::set<std::pair<int, int>> only = {{10, 1}};
+  const StudyReport r = SummarizeStudy(dir, &only);
+  EXPECT_EQ(r.trials_present, 1);
+  EXPECT_DOUBLE_EQ(r.Find("random", 10)->mean_actions, 8.0);
+  EXPECT_EQ(r.Find("random", 15)->trials, 0);
+  EXPECT_EQ(HeapsOf(SummarizeStudy(dir)).size(), 3u);
+}
+
 TEST(StudyReport, AFolderThatIsNotARunIsRefusedByName) {
   const auto dir = testing::TempDir("report_not_a_run");
   try {

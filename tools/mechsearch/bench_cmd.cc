@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -225,15 +226,23 @@ std::string MachineDescription() {
 }
 
 void Report(const std::string& run_dir, const std::string& out, const std::string& command, const std::string& compare = "") {
-  const StudyReport r = SummarizeStudy(run_dir);
-  std::optional<StudyReport> other;
-  if (!compare.empty()) other = SummarizeStudy(compare);
+  StudyReport r = SummarizeStudy(run_dir);
+  std::optional<StudyReport> other, same_heaps;
+  if (!compare.empty()) {
+    other = SummarizeStudy(compare);
+    // like for like: this run restricted to the heaps the other one has
+    const std::set<std::pair<int, int>> heaps = HeapsOf(*other);
+    same_heaps = SummarizeStudy(run_dir, &heaps);
+  }
   std::printf("%s", FormatTableI(r).c_str());
   for (const Finding& f : r.findings) std::printf("  [%s] %s\n", f.holds ? "holds" : "does not hold", f.claim.c_str());
   std::vector<std::string> provenance = {"machine: " + MachineDescription(), "run folder: `" + run_dir + "`"};
   if (!command.empty()) provenance.insert(provenance.begin(), "command: `" + command + "`");
-  if (other) provenance.push_back("compared with: `" + compare + "` (" + other->perception + " perception)");
-  WriteStudyReport(r, out, provenance, other ? &*other : nullptr);
+  if (other) {
+    provenance.push_back("compared with: `" + compare + "` (" + other->perception + " perception, " +
+                         std::to_string(other->heaps.size()) + " heaps; the side-by-side table uses only those heaps of this run)");
+  }
+  WriteStudyReport(r, out, provenance, other ? &*other : nullptr, same_heaps ? &*same_heaps : nullptr);
   std::printf("report: %d of %d trials, %.0f s wall -> %s/report.md\n", r.trials_present, r.trials_expected, r.wall_s,
               out.c_str());
 }

@@ -49,7 +49,7 @@ void RegisterBenchmarkCommand(CLI::App& app) {
     // scaling: per size the median phases; per heap its hulls per object and step cost
     PlotSeries total_series{"total", {}, {}, {}, true, false}, settle_series{"drop + settle", {}, {}, {}, true, false},
         compile_series{"compile", {}, {}, {}, true, false}, render_series{"render (masks)", {}, {}, {}, true, false};
-    std::vector<std::pair<double, double>> hulls_vs_step;  // (hulls per object, ms per step)
+    std::map<int, std::vector<std::pair<double, double>>> hulls_vs_step;  // per size: (hulls per object, ms per step)
     std::printf("renderer: %s (%s)\n", renderer.context().renderer().c_str(), renderer.context().platform().c_str());
     nlohmann::json out = {{"renderer", renderer.context().renderer()}, {"heaps_per_size", a->heaps}, {"sizes", nlohmann::json::array()}};
     std::printf("%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps", "total_ms", "p95_ms", "build_ms", "compile", "settle",
@@ -74,7 +74,7 @@ void RegisterBenchmarkCommand(CLI::App& app) {
         if (t.steps > 0 && !scene.models.empty()) {
           double hulls = 0;
           for (const ObjectModel& m : scene.models) hulls += static_cast<double>(m.hulls.size());
-          hulls_vs_step.emplace_back(hulls / static_cast<double>(scene.models.size()), 1e3 * t.settle / t.steps);
+          hulls_vs_step[n].emplace_back(hulls / static_cast<double>(scene.models.size()), 1e3 * t.settle / t.steps);
         }
         last = std::move(scene);
       }
@@ -103,17 +103,24 @@ void RegisterBenchmarkCommand(CLI::App& app) {
                               {"heaps_retried", retried},
                               {"depth_mask_fps", fps}});
     }
-    // step cost against hulls per object, in bins of one hull
-    std::map<int, std::vector<double>> by_hulls;
-    for (const auto& [hulls, ms] : hulls_vs_step) by_hulls[static_cast<int>(std::floor(hulls))].push_back(ms);
-    PlotSeries hull_series{"median ms per step (heaps of all sizes)", {}, {}, {}, true, false};
+    // step cost against hulls per object, per heap size (sizes confound it), in bins of one
+    // hull with at least 3 heaps
+    std::vector<PlotSeries> hull_series;
     out["step_ms_by_hulls_per_object"] = nlohmann::json::array();
-    std::printf("hulls per object  heaps  ms/step (median)\n");
-    for (const auto& [h, ms] : by_hulls) {
-      std::printf("  %d-%d %13zu %10.3f\n", h, h + 1, ms.size(), Median(ms));
-      out["step_ms_by_hulls_per_object"].push_back({{"hulls_from", h}, {"hulls_to", h + 1}, {"heaps", ms.size()}, {"median_step_ms", Median(ms)}});
-      hull_series.x.push_back(h + 0.5);
-      hull_series.y.push_back(Median(ms));
+    std::printf("    N  hulls per object  heaps  ms/step (median)\n");
+    for (const auto& [n, samples] : hulls_vs_step) {
+      std::map<int, std::vector<double>> by_hulls;
+      for (const auto& [hulls, ms] : samples) by_hulls[static_cast<int>(std::floor(hulls))].push_back(ms);
+      PlotSeries series{"N = " + std::to_string(n), {}, {}, {}, true, false};
+      for (const auto& [h, ms] : by_hulls) {
+        std::printf("%5d  %d-%d %15zu %10.3f\n", n, h, h + 1, ms.size(), Median(ms));
+        out["step_ms_by_hulls_per_object"].push_back(
+            {{"num_objects", n}, {"hulls_from", h}, {"hulls_to", h + 1}, {"heaps", ms.size()}, {"median_step_ms", Median(ms)}});
+        if (ms.size() < 3) continue;
+        series.x.push_back(h + 0.5);
+        series.y.push_back(Median(ms));
+      }
+      hull_series.push_back(series);
     }
     if (!a->plot.empty()) {
       PlotSpec spec;
@@ -124,10 +131,10 @@ void RegisterBenchmarkCommand(CLI::App& app) {
       std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
       WritePng(a->plot + "_heap_size.png", DrawLinePlot(spec, {total_series, settle_series, compile_series, render_series}));
       PlotSpec hs;
-      hs.title = "Physics step cost by hulls per object (drop and settle)";
+      hs.title = "Physics step cost by hulls per object (drop and settle; bins of >= 3 heaps)";
       hs.x_label = "mean convex hulls per object in the heap";
       hs.y_label = "ms per step";
-      WritePng(a->plot + "_hulls.png", DrawLinePlot(hs, {hull_series}));
+      WritePng(a->plot + "_hulls.png", DrawLinePlot(hs, hull_series));
     }
     if (!a->json.empty()) WriteFileAtomic(a->json, out.dump(2) + "\n");
   });

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <map>
+#include <set>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -59,13 +61,18 @@ struct StudyReport {
   std::vector<std::string> code_versions;
   std::vector<int> workers;
   std::vector<Finding> findings;
+  std::set<std::pair<int, int>> heaps;  // (N, heap index) of the trials counted
 
   const PolicyStats* Find(const std::string& policy, int n) const;
 };
 
 // reads DIR (run.json, trials.jsonl, sessions.jsonl) and computes everything; throws
 // std::invalid_argument naming the file for a folder that is not a bench run
-StudyReport SummarizeStudy(const std::filesystem::path& run_dir);
+// only_heaps: when given, only trials on these (N, heap index) count (a like-for-like
+// comparison with another run over fewer heaps)
+StudyReport SummarizeStudy(const std::filesystem::path& run_dir, const std::set<std::pair<int, int>>* only_heaps = nullptr);
+// the (N, heap index) pairs with at least one trial in a run
+std::set<std::pair<int, int>> HeapsOf(const StudyReport& report);
 
 // Table I as text (the terminal's summary)
 std::string FormatTableI(const StudyReport& report);
@@ -74,7 +81,9 @@ std::string FormatTableI(const StudyReport& report);
 // `provenance` lines (command, machine) go at the top of the page.
 // `compare`, when given, is a second run of the same heaps (e.g. RGB-D perception against the
 // oracle): its Table I goes beside this one's, with its perception failure causes.
+// `same_heaps` is this run restricted to the heaps of `compare` (the side-by-side table's left half).
 void WriteStudyReport(const StudyReport& report, const std::filesystem::path& out_dir,
-                      const std::vector<std::string>& provenance, const StudyReport* compare = nullptr);
+                      const std::vector<std::string>& provenance, const StudyReport* compare = nullptr,
+                      const StudyReport* same_heaps = nullptr);
 
 }  // namespace mechsearch
