@@ -249,6 +249,17 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
         // a torn line of a killed invocation carries no figures
       }
     }
+    // an invocation still running (or killed and not yet resumed) counts up to its last heartbeat
+    if (fs::exists(dir / "session.json", ec)) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "session.json"));
+        r.wall_s += j.at("wall_s").get<double>();
+        ++r.sessions;
+        versions.insert(j.value("code_version", ""));
+        workers.insert(j.at("workers").get<int>());
+      } catch (const std::exception&) {
+      }
+    }
     r.code_versions.assign(versions.begin(), versions.end());
     r.workers.assign(workers.begin(), workers.end());
   }

@@ -237,6 +237,17 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   for (const HeapUnit& u : units) to_run += static_cast<int>(u.policies.size());
 
   LineAppender appender(trials_file);
+  // a killed invocation left its last heartbeat: file it as an interrupted session
+  const fs::path session_file = out_dir / "session.json";
+  LineAppender sessions(out_dir / "sessions.jsonl");
+  if (fs::exists(session_file, ec)) {
+    try {
+      sessions.Append(nlohmann::json::parse(ReadFile(session_file)).dump());
+    } catch (const std::exception&) {
+      // a heartbeat cut short carries no figures
+    }
+    fs::remove(session_file, ec);
+  }
   std::atomic<size_t> next{0};
   std::atomic<int> finished{0}, heaps_failed{0};
   std::atomic<bool> stop{false};
@@ -322,11 +333,29 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
       stop = true;
     }
   };
+  // this invocation's line of sessions.jsonl; kept current in session.json while running so
+  // a killed invocation's wall time is not lost (the next one files it)
+  auto session_line = [&](bool finished_run) {
+    return nlohmann::json{{finished_run ? "finished_utc" : "last_seen_utc", UtcNow()},
+                          {"wall_s", std::chrono::duration<double>(Clock::now() - start).count()},
+                          {"trials_run", finished.load()},
+                          {"trials_skipped", result.trials_skipped},
+                          {"workers", config.workers},
+                          {"code_version", config.code_version},
+                          {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
+                          {"hardware_threads", std::thread::hardware_concurrency()},
+                          {"interrupted", !finished_run}};
+  };
   std::vector<std::thread> threads;
   for (int w = 0; w < std::max(1, config.workers); ++w) threads.emplace_back(work);
+  auto last_beat = Clock::now();
   while (finished.load() < to_run && !stop) {
     if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    if (Clock::now() - last_beat > std::chrono::seconds(10)) {
+      WriteFileAtomic(session_file, session_line(false).dump() + "\n");
+      last_beat = Clock::now();
+    }
   }
   for (std::thread& t : threads) t.join();
   if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
@@ -335,16 +364,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
 
   // one line per invocation: what the report's wall time and throughput add up
-  LineAppender sessions(out_dir / "sessions.jsonl");
-  sessions.Append(nlohmann::json{{"finished_utc", UtcNow()},
-                                 {"wall_s", result.wall_s},
-                                 {"trials_run", result.trials_run},
-                                 {"trials_skipped", result.trials_skipped},
-                                 {"workers", config.workers},
-                                 {"code_version", config.code_version},
-                                 {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
-                                 {"hardware_threads", std::thread::hardware_concurrency()}}
-                      .dump());
+  sessions.Append(session_line(true).dump());
+  fs::remove(session_file, ec);
   if (!fatal.empty()) throw std::runtime_error("bench stopped: " + fatal);
   return result;
 }

@@ -358,9 +358,16 @@ TEST_F(BenchTest, ResultsAreIdenticalForOneAndTwoWorkersAndResumeLosesAndRepeats
   for (int i = 0; i < 3; ++i) cut = lines.find('\n', cut) + 1;
   WriteFileAtomic(killed / "trials.jsonl", lines.substr(0, cut + 40));
   std::filesystem::copy_file(one / "run.json", killed / "run.json");
+  // the killed invocation's last heartbeat
+  WriteFileAtomic(killed / "session.json", R"({"wall_s": 5.0, "workers": 1, "interrupted": true})");
   // without --resume the folder is refused, with nothing lost
   EXPECT_THROW(RunBench(set, c, killed, false), std::runtime_error);
   const BenchResult resumed = RunBench(set, c, killed, true);
+  // its wall time is filed with the resumed invocation's
+  const std::string sessions = ReadFile(killed / "sessions.jsonl");
+  EXPECT_EQ(std::count(sessions.begin(), sessions.end(), '\n'), 2) << sessions;
+  EXPECT_NE(sessions.find("\"wall_s\":5.0"), std::string::npos) << sessions;
+  EXPECT_FALSE(std::filesystem::exists(killed / "session.json"));
   EXPECT_EQ(resumed.trials_skipped, 3);
   EXPECT_EQ(resumed.trials_run, 5);
   EXPECT_EQ(Trials(killed), reference);
