@@ -2,6 +2,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -36,12 +37,14 @@ constexpr std::pair<int, const char*> kMujocoTimers[] = {
 
 // the per-step figure of each MuJoCo timer accumulated in d since `before`
 void AddMujocoTimers(const mjData* d, const std::vector<mjTimerStat>& before, const char* scope,
-                     std::map<std::string, PhaseCost>& phases) {
+                     std::map<std::string, PhaseCost>& phases, std::vector<std::string>& order) {
   const int steps = d->timer[mjTIMER_STEP].number - before[mjTIMER_STEP].number;
   if (steps <= 0) return;
   for (const auto& [id, name] : kMujocoTimers) {
     const double us = d->timer[id].duration - before[static_cast<size_t>(id)].duration;
-    PhaseCost& p = phases[std::string(scope) + name];
+    const std::string key = std::string(scope) + name;
+    if (!phases.count(key)) order.push_back(key);
+    PhaseCost& p = phases[key];
     p.name = std::string(scope) + ": " + name;
     p.group = "mujoco";
     p.ms.push_back(us / 1000.0 / steps);  // per step
@@ -59,7 +62,9 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
   mjcb_time = MicrosecondsNow;
   ProfileResult r;
   std::map<std::string, PhaseCost> phases;
+  std::vector<std::string> order;  // first appearance, the table's order
   auto add = [&](const std::string& name, const char* group, double ms) {
+    if (!phases.count(name)) order.push_back(name);
     PhaseCost& p = phases[name];
     p.name = name;
     p.group = group;
@@ -84,7 +89,7 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
     add("heap: render masks (target choice)", "heap", 1e3 * t.render);
     r.steps_heap += t.steps;
     HeapSim sim(std::move(scene));
-    AddMujocoTimers(sim.data(), std::vector<mjTimerStat>(mjNTIMER, mjTimerStat{0, 0}), "heap", phases);
+    AddMujocoTimers(sim.data(), std::vector<mjTimerStat>(mjNTIMER, mjTimerStat{0, 0}), "heap", phases, order);
     sim.Restore(sim.Save());
     const std::vector<mjTimerStat> before = Timers(sim.data());
     // the rollout, with each stage of an action timed again on the same observation
@@ -109,15 +114,18 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
           ++r.actions;
         });
     r.steps_rollout += trial.sim_steps;
-    AddMujocoTimers(sim.data(), before, "rollout", phases);
+    AddMujocoTimers(sim.data(), before, "rollout", phases, order);
     ++r.heaps;
     if (progress) progress(h + 1, cfg.heaps);
   }
   mjcb_time = previous_timer;
   // table order: heap phases, rollout phases, MuJoCo timers
   for (const char* group : {"heap", "rollout", "detail", "mujoco"}) {
+    for (const std::string& name : order) {
+      if (phases[name].group == group) r.phases.push_back(phases[name]);
+    }
     for (auto& [name, p] : phases) {
-      if (p.group == group) r.phases.push_back(p);
+      if (p.group == group && std::find(order.begin(), order.end(), name) == order.end()) r.phases.push_back(p);
     }
   }
   rusage usage{};
@@ -147,7 +155,7 @@ std::string ProfileTable(const ProfileResult& r) {
   for (const PhaseCost& p : r.phases) {
     // shares: heap and rollout phases of the wall time; MuJoCo timers of mj_step
     if (p.group == "mujoco") {
-      if (p.name.find("mj_step") != std::string::npos) group_total[p.name.substr(0, p.name.find(':'))] = p.total_ms;
+      if (p.name.find("mj_step") != std::string::npos) group_total["mujoco " + p.name.substr(0, p.name.find(':'))] = p.total_ms;
     } else if (p.group != "detail") {
       group_total[p.group] += p.total_ms;
     }
@@ -158,7 +166,7 @@ std::string ProfileTable(const ProfileResult& r) {
   out += line;
   for (const PhaseCost& p : r.phases) {
     // details are shares of the rollout they are part of
-    const std::string key = p.group == "mujoco" ? p.name.substr(0, p.name.find(':')) : p.group == "detail" ? "rollout" : p.group;
+    const std::string key = p.group == "mujoco" ? "mujoco " + p.name.substr(0, p.name.find(':')) : p.group == "detail" ? "rollout" : p.group;
     const double total = group_total[key];
     std::snprintf(line, sizeof(line), "%-52s %7zu %10.3f %10.3f %9.2f %6.1f%%\n", p.name.c_str(), p.ms.size(), Median(p.ms),
                   Quantile(p.ms, 0.95), p.total_ms / 1000.0, total > 0 ? 100.0 * p.total_ms / total : 0.0);

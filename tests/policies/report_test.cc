@@ -1,9 +1,12 @@
 // The study report: statistics from trial lines, the seed's findings, and the plots.
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
 #include "mechsearch/models/io.h"
 #include "mechsearch/policies/plot.h"
+#include "mechsearch/policies/profile.h"
 #include "mechsearch/policies/search_report.h"
 #include "mechsearch/sim/image_io.h"
 
@@ -142,6 +145,41 @@ TEST(LinePlot, DrawsSeriesAndRejectsMismatchedSizes) {
   cv::split(img, channels);
   EXPECT_GT(cv::countNonZero(channels[0] != channels[2]), 100);
   EXPECT_THROW(DrawLinePlot(spec, {{"bad", {1, 2}, {1}, {}, true, false}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mechsearch
+
+namespace mechsearch {
+namespace {
+
+class ProfileTest : public testing::MujocoTest {};
+
+TEST_F(ProfileTest, EveryPhaseIsTimedAndMujocoTimersSplitTheStep) {
+  ProfileConfig config;
+  config.num_objects = 4;
+  config.heaps = 1;
+  const ProfileResult r = RunProfile(testing::SmallObjectSet(), config);
+  EXPECT_EQ(r.heaps, 1);
+  EXPECT_GT(r.steps_heap, 0);
+  EXPECT_GT(r.peak_rss_kb, 0);
+  std::set<std::string> names;
+  double step = 0, parts = 0;
+  for (const PhaseCost& p : r.phases) {
+    names.insert(p.name);
+    EXPECT_FALSE(p.ms.empty()) << p.name;
+    if (p.name == "heap: mj_step (all)") step = p.total_ms;
+    if (p.group == "mujoco" && p.name.rfind("heap:  ", 0) == 0) parts += p.total_ms;
+  }
+  for (const char* n : {"heap: model compile", "heap: drop + settle steps", "heap:   collision (broad + narrow)",
+                        "heap:   constraint solve"}) {
+    EXPECT_TRUE(names.count(n)) << n;
+  }
+  // MuJoCo's sub-timers add up to no more than the step (their sum is most of it)
+  EXPECT_GT(step, 0);
+  EXPECT_LE(parts, step * 1.01);
+  EXPECT_GT(parts, step * 0.5);
+  EXPECT_NE(ProfileTable(r).find("share"), std::string::npos);
 }
 
 }  // namespace
