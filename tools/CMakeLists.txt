@@ -21,7 +21,7 @@ add_custom_target(mechsearch_version
 add_dependencies(mechsearch mechsearch_version)
 target_include_directories(mechsearch PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(mechsearch PRIVATE mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
-                      CLI11::CLI11 nlohmann_json::nlohmann_json mechsearch_warnings)
+                      CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc opencv_videoio mechsearch_warnings)
 install(TARGETS mechsearch)
 # the Bullet peer baseline (mechsearch peer), only when Bullet was found
 if(TARGET mechsearch_peer_bullet)

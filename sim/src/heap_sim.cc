@@ -81,6 +81,7 @@ void HeapSim::Step() {
       ++spin_limited_steps_;
     }
   }
+  if (step_observer_) step_observer_();
 }
 
 int HeapSim::Settle(double max_time, double rest_linear, double rest_angular) {

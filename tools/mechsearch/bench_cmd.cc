@@ -8,6 +8,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
 #include "commands.h"
 #include "mechsearch_version.h"
 #include "mechsearch/models/io.h"
@@ -111,7 +114,7 @@ void RegisterBenchCommands(CLI::App& app) {
     AddStudyOptions(cmd, a->study);
     cmd->add_option("--out", a->out, "Run folder (run.json, trials.jsonl, sessions.jsonl)")->required();
     cmd->add_flag("--resume", a->resume, "Continue a killed or partial run in --out: only missing trials run");
-    cmd->add_option("--shard", a->shard, "Run the deterministic slice i of n (heaps i, i+n, ...); join with merge")
+    cmd->add_option("--shard", a->shard, "Run the deterministic slice i of n (every n-th heap of the study from the i-th); join with merge")
         ->capture_default_str();
     cmd->callback([a] {
       BenchConfig c = StudyConfig(a->study);
@@ -149,7 +152,8 @@ void RegisterRolloutCommand(CLI::App& app) {
     int num_objects = 15;
     int heap = 0;
     uint64_t seed = 0;
-    std::string objects, out;
+    std::string objects, out, video;
+    int video_every = 5;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -160,6 +164,10 @@ void RegisterRolloutCommand(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "Base seed of the study")->capture_default_str();
   cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
   cmd->add_option("--out", a->out, "Folder for action_NN.png and trial.json")->required();
+  cmd->add_option("--video", a->video, "Also write the executed motion, seen by the overhead camera, to this .avi (MJPEG)");
+  cmd->add_option("--video-every", a->video_every, "Simulated steps per video frame (5 = 50 frames/s of simulated time)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   cmd->callback([a] {
     const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(a->policy);
     const ObjectSet set = OpenObjectSet(a->objects);
@@ -173,6 +181,23 @@ void RegisterRolloutCommand(CLI::App& app) {
     sim.Restore(sim.Save());
     std::filesystem::create_directories(a->out);
     const OwnedPlanners planners;
+    // the motion on video: a colour frame every few simulated steps
+    cv::VideoWriter video;
+    long video_steps = 0;
+    const Camera& cam = sim.scene().spec.camera;
+    if (!a->video.empty()) {
+      const double fps = 1.0 / (a->video_every * sim.model()->opt.timestep);
+      if (!video.open(a->video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(cam.width, cam.height))) {
+        throw std::runtime_error(a->video + ": cannot open a video writer (MJPEG AVI)");
+      }
+      sim.set_step_observer([&, every = a->video_every] {
+        if (++video_steps % every != 0) return;
+        const Frame f = renderer.Render(sim.model(), sim.data(), cam, kRenderRgb);
+        cv::Mat bgr;
+        cv::cvtColor(f.rgb, bgr, cv::COLOR_RGB2BGR);
+        video.write(bgr);
+      });
+    }
     int step = 0;
     std::printf("%4s %-8s %6s %7s %8s %6s  %s\n", "act", "prim", "object", "quality", "outcome", "steps", "removed / reason");
     TrialRecord t = RunTrial(sim, renderer, *policy, planners.view(), TrialConfig{}, TrialSeed(heap_seed, a->policy),
@@ -192,6 +217,8 @@ void RegisterRolloutCommand(CLI::App& app) {
                                std::snprintf(name, sizeof(name), "action_%02d.png", step);
                                WritePng(std::filesystem::path(a->out) / name, DrawAction(obs, obs.Mask(d.label), d.action, caption));
                              });
+    sim.set_step_observer({});
+    if (video.isOpened()) video.release();
     t.policy = a->policy;
     t.num_objects = a->num_objects;
     t.heap_index = a->heap;

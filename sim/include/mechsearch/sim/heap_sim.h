@@ -2,6 +2,7 @@
 // out-of-play objects and idle tools still, snapshots, and bin membership.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -57,6 +58,8 @@ class HeapSim {
   void set_max_angular_speed(double w) { max_angular_speed_ = w; }
   // object-steps in which the cap slowed an object, since construction
   long spin_limited_steps() const { return spin_limited_steps_; }
+  // called after every Step (e.g. to record a video); must not change the state
+  void set_step_observer(std::function<void()> observer) { step_observer_ = std::move(observer); }
   // steps until every object in play is at rest or max_time has passed; returns steps
   int Settle(double max_time, double rest_linear = 0.005, double rest_angular = 0.1);
 
@@ -91,6 +94,7 @@ class HeapSim {
   std::vector<Eigen::Quaterniond> park_rotation_;
   double max_angular_speed_ = 50.0;
   long spin_limited_steps_ = 0;
+  std::function<void()> step_observer_;
 };
 
 }  // namespace mechsearch
