@@ -210,6 +210,17 @@ class TrialTest : public testing::MujocoTest {
   OwnedPlanners real_;
 };
 
+TEST_F(TrialTest, TheStepObserverSeesEveryStepAndChangesNothing) {
+  HeapSim a = Scene({testing::BoxObject("box", {0.06, 0.06, 0.04})}, {{0.0, 0.0, 0.05}}, 0);
+  HeapSim b = Scene({testing::BoxObject("box", {0.06, 0.06, 0.04})}, {{0.0, 0.0, 0.05}}, 0);
+  int seen = 0;
+  a.set_step_observer([&] { ++seen; });
+  for (int i = 0; i < 30; ++i) a.Step(), b.Step();
+  EXPECT_EQ(seen, 30);
+  EXPECT_EQ(std::vector<mjtNum>(a.data()->qpos, a.data()->qpos + a.model()->nq),
+            std::vector<mjtNum>(b.data()->qpos, b.data()->qpos + b.model()->nq));
+}
+
 TEST_F(TrialTest, GraspingTheTargetEndsInSuccess) {
   HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
   const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
