@@ -294,7 +294,7 @@ void RegisterReportCommands(CLI::App& app) {
   {
     struct Args {
       StudyArgs study;
-      std::string out = "runs/reproduce", report;
+      std::string out = "out/reproduce", report;
       bool resume = false;
     };
     auto a = std::make_shared<Args>();
