@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cstdio>
 
 #include "mechsearch/models/statistics.h"
+#include "mechsearch/perception/recognition.h"
+#include "mechsearch/perception/target_views.h"
 #include "mechsearch/policies/oracle.h"
 
 namespace mechsearch {
@@ -90,6 +93,15 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
     r.steps_heap += t.steps;
     HeapSim sim(std::move(scene));
     AddMujocoTimers(sim.data(), std::vector<mjTimerStat>(mjNTIMER, mjTimerStat{0, 0}), "heap", phases, order);
+    // the target's images for recognition (perception details, and the policy under rgbd)
+    std::optional<TargetRecognizer> recognizer;
+    if (sim.scene().heap.target >= 0) {
+      const auto v0 = Clock::now();
+      TargetViewParams vp;
+      vp.seed = DeriveSeed(seed, 55);
+      recognizer.emplace(RenderTargetViews(sim.scene().models[static_cast<size_t>(sim.scene().heap.target)], vp, renderer));
+      add("heap: target images (k = 8, for recognition)", "heap", Ms(v0, Clock::now()));
+    }
     sim.Restore(sim.Save());
     const std::vector<mjTimerStat> before = Timers(sim.data());
     // the rollout, with each stage of an action timed again on the same observation
@@ -103,16 +115,33 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
           const Observation again = MakeObservation(obs.depth, obs.rgb, obs.labels, obs.camera, obs.bin, obs.target_label);
           auto t2 = Clock::now();
           add("  detail: deproject + normals", "detail", Ms(t1, t2));
+          // the render again, split into its stages
+          const Frame f = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera, kRenderDepth | kRenderModal);
+          add("  detail: render: scene update", "detail", f.timings.scene);
+          add("  detail: render: draw (depth + ids)", "detail", f.timings.draw);
+          add("  detail: render: readback", "detail", f.timings.readback);
+          add("  detail: render: decode depth + ids", "detail", f.timings.decode);
+          // perception on a colour render of the same state
+          if (recognizer) {
+            const Frame c = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera, kRenderDepth | kRenderRgb);
+            const Perception p = Perceive(c.depth, c.rgb, sim.scene().spec.camera, sim.bin(), *recognizer);
+            add("  detail: perception: segment depth", "detail", p.segment_ms);
+            add("  detail: perception: recognise target", "detail", p.recognize_ms);
+          }
           for (const ActionPlanner* p : {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
             auto p0 = Clock::now();
             (void)p->Plan(again, mask, 7);
             add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)", "detail", Ms(p0, Clock::now()));
           }
-          add("rollout: observe (render depth + masks, deproject)", "rollout", a.render_ms);
+          add(cfg.trial.perception == PerceptionMode::kRgbd ? "rollout: observe (render depth + colour + ids, deproject)"
+                                                             : "rollout: observe (render depth + masks, deproject)",
+              "rollout", a.render_ms);
+          if (cfg.trial.perception == PerceptionMode::kRgbd) add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
           add("rollout: select (all planner calls)", "rollout", d.plan_ms);
           add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)", "rollout", a.execute_ms);
           ++r.actions;
-        });
+        },
+        recognizer ? &*recognizer : nullptr);
     r.steps_rollout += trial.sim_steps;
     AddMujocoTimers(sim.data(), before, "rollout", phases, order);
     ++r.heaps;

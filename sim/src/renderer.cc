@@ -1,5 +1,6 @@
 #include "mechsearch/sim/renderer.h"
 
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -124,6 +125,10 @@ Frame Renderer::Render(const mjModel* m, mjData* d, const Camera& cam, unsigned 
   const mjrRect viewport = {0, 0, w, h};
   s.rgb_buffer.resize(static_cast<size_t>(w) * h * 3);
   s.depth_buffer.resize(static_cast<size_t>(w) * h);
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  Frame frame;
+  auto t0 = Clock::now();
   mjvCamera free_cam;
   mjv_defaultCamera(&free_cam);
   mjv_updateScene(m, d, &s.option, nullptr, &free_cam, mjCAT_ALL, &s.scene);
@@ -131,15 +136,20 @@ Frame Renderer::Render(const mjModel* m, mjData* d, const Camera& cam, unsigned 
   s.scene.flags[mjRND_SHADOW] = 0;
   s.scene.flags[mjRND_REFLECTION] = 0;
   s.scene.flags[mjRND_SKYBOX] = 0;
-  Frame frame;
+  frame.timings.scene = ms(t0, Clock::now());
 
   // pass 1: segmentation colours encode scene-geom ids; its depth buffer is the scene's
   if (what & (kRenderDepth | kRenderModal)) {
     s.scene.flags[mjRND_SEGMENT] = 1;
     s.scene.flags[mjRND_IDCOLOR] = 1;
+    t0 = Clock::now();
     mjr_render(viewport, &s.scene, &s.context);
+    auto t1 = Clock::now();
     mjr_readPixels((what & kRenderModal) ? s.rgb_buffer.data() : nullptr,
                    (what & kRenderDepth) ? s.depth_buffer.data() : nullptr, viewport, &s.context);
+    auto t2 = Clock::now();
+    frame.timings.draw += ms(t0, t1);
+    frame.timings.readback += ms(t1, t2);
     if (what & kRenderDepth) {
       const auto [near, far] = ClipPlanes(m);
       frame.depth.create(h, w, CV_32FC1);
@@ -168,19 +178,26 @@ Frame Renderer::Render(const mjModel* m, mjData* d, const Camera& cam, unsigned 
         }
       }
     }
+    frame.timings.decode += ms(t2, Clock::now());
   }
 
   // pass 2: shaded colour
   if (what & kRenderRgb) {
     s.scene.flags[mjRND_SEGMENT] = 0;
     s.scene.flags[mjRND_IDCOLOR] = 0;
+    t0 = Clock::now();
     mjr_render(viewport, &s.scene, &s.context);
+    auto t1 = Clock::now();
     mjr_readPixels(s.rgb_buffer.data(), nullptr, viewport, &s.context);
+    auto t2 = Clock::now();
     frame.rgb.create(h, w, CV_8UC3);
     for (int r = 0; r < h; ++r) {
       std::memcpy(frame.rgb.ptr<unsigned char>(r), s.rgb_buffer.data() + static_cast<size_t>(h - 1 - r) * w * 3,
                   static_cast<size_t>(w) * 3);
     }
+    frame.timings.draw += ms(t0, t1);
+    frame.timings.readback += ms(t1, t2);
+    frame.timings.decode += ms(t2, Clock::now());
   }
   return frame;
 }

@@ -12,7 +12,7 @@ namespace mechsearch::cli {
 void RegisterProfileCommand(CLI::App& app) {
   struct Args {
     ProfileConfig config;
-    std::string objects, json;
+    std::string objects, json, perception = "oracle";
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -21,10 +21,14 @@ void RegisterProfileCommand(CLI::App& app) {
   cmd->add_option("--heaps", a->config.heaps, "Heaps")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--seed", a->config.seed, "Base seed")->capture_default_str();
   cmd->add_option("--policy", a->config.policy, "Policy for the rollouts: " + PolicyNameList())->capture_default_str();
+  cmd->add_option("--perception", a->perception, "What the policy sees: oracle masks, or rgbd (segmentation + recognition)")
+      ->check(CLI::IsMember({"oracle", "rgbd"}))
+      ->capture_default_str();
   cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->callback([a] {
     FindSearchPolicy(a->config.policy);
+    a->config.trial.perception = ParsePerceptionMode(a->perception);
     const ObjectSet set = OpenObjectSet(a->objects);
     const auto start = std::chrono::steady_clock::now();
     const ProfileResult r = RunProfile(set, a->config, [&](int done, int total) {

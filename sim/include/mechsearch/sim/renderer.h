@@ -19,10 +19,16 @@ enum RenderWhat : unsigned {
   kRenderRgb = 1u << 2,    // uint8 RGB
 };
 
+// where the time of one Render went, ms (readback waits for the GPU to finish drawing)
+struct RenderTimings {
+  double scene = 0, draw = 0, readback = 0, decode = 0;
+};
+
 struct Frame {
   cv::Mat depth;  // CV_32FC1
   cv::Mat modal;  // CV_16UC1
   cv::Mat rgb;    // CV_8UC3, RGB channel order
+  RenderTimings timings;
 };
 
 // maps each geom of a compiled heap to its object index (-1 for the bin and tools).
