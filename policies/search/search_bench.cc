@@ -194,6 +194,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(manifest_file.string() + ": not valid JSON (" + e.what() + ")");
     }
+    // runs from before the perception option were oracle runs
+    if (!old.contains("perception")) old["perception"] = "oracle";
     if (old != manifest) {
       std::string diff;
       for (const auto& [key, value] : manifest.items()) {

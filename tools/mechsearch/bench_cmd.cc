@@ -91,8 +91,12 @@ BenchResult RunStudy(const ObjectSet& set, const BenchConfig& c, const std::stri
   std::printf("} x %d heaps, shard %d/%d, %d workers -> %s\n", c.heaps, c.shard_index, c.shard_count, c.workers, out.c_str());
   std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
+  // rate and ETA over this invocation's trials (a resumed run starts with some done)
+  int already = -1;
   BenchResult r = RunBench(set, c, out, resume, [&](int done, int total) {
-    PrintProgress("trials", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (already < 0) already = done;
+    PrintProgress(already > 0 ? "trials (" + std::to_string(already) + " done before)" : std::string("trials"), done - already,
+                  total - already, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   });
   std::printf("bench: %d trials run, %d already done, %d of %d in this shard; %d heaps failed; %.1f s wall, %.2f trials/s\n",
               r.trials_run, r.trials_skipped, r.trials_run + r.trials_skipped, r.trials_total, r.heaps_failed, r.wall_s,
