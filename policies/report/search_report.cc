@@ -232,11 +232,11 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
   }
   // the invocations: wall time, workers, code versions
   std::error_code ec;
+  std::set<std::string> versions;
+  std::set<int> workers;
   if (fs::exists(dir / "sessions.jsonl", ec)) {
     std::istringstream lines(ReadFile(dir / "sessions.jsonl"));
     std::string line;
-    std::set<std::string> versions;
-    std::set<int> workers;
     while (std::getline(lines, line)) {
       if (line.empty()) continue;
       try {
@@ -249,6 +249,8 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
         // a torn line of a killed invocation carries no figures
       }
     }
+  }
+  {
     // an invocation still running (or killed and not yet resumed) counts up to its last heartbeat
     if (fs::exists(dir / "session.json", ec)) {
       try {

@@ -115,6 +115,12 @@ TEST(StudyReport, ARestrictionToSomeHeapsCountsOnlyTheirTrials) {
   EXPECT_DOUBLE_EQ(r.Find("random", 10)->mean_actions, 8.0);
   EXPECT_EQ(r.Find("random", 15)->trials, 0);
   EXPECT_EQ(HeapsOf(SummarizeStudy(dir)).size(), 3u);
+  // a killed invocation's heartbeat counts, with or without finished sessions
+  std::filesystem::remove(dir / "sessions.jsonl");
+  WriteFileAtomic(dir / "session.json", R"({"wall_s": 7.5, "workers": 2, "code_version": "k"})");
+  const StudyReport killed = SummarizeStudy(dir);
+  EXPECT_DOUBLE_EQ(killed.wall_s, 7.5);
+  EXPECT_EQ(killed.code_versions, std::vector<std::string>{"k"});
 }
 
 TEST(StudyReport, AFolderThatIsNotARunIsRefusedByName) {
