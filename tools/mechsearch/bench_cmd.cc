@@ -114,7 +114,7 @@ void RegisterBenchCommands(CLI::App& app) {
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
         "bench",
-        "Run search policies on the same heaps (oracle perception), one JSON line per finished trial in DIR/trials.jsonl");
+        "Run search policies on the same heaps (oracle or --perception rgbd), one JSON line per finished trial in DIR/trials.jsonl");
     AddStudyOptions(cmd, a->study);
     cmd->add_option("--out", a->out, "Run folder (run.json, trials.jsonl, sessions.jsonl)")->required();
     cmd->add_flag("--resume", a->resume, "Continue a killed or partial run in --out: only missing trials run");
