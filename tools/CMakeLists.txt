@@ -9,6 +9,8 @@ add_executable(mechsearch
   mechsearch/dataset_cmd.cc
   mechsearch/perception_cmd.cc
   mechsearch/bench_cmd.cc
+  mechsearch/rollout_cmd.cc
+  mechsearch/report_cmd.cc
   mechsearch/profile_cmd.cc
   mechsearch/physics_sweep_cmd.cc
 )

@@ -162,8 +162,6 @@ const PolicyStats* StudyReport::Find(const std::string& policy, int n) const {
   return nullptr;
 }
 
-std::set<std::pair<int, int>> HeapsOf(const StudyReport& report) { return report.heaps; }
-
 StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, int>>* only_heaps) {
   StudyReport r;
   try {

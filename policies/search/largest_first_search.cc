@@ -1,7 +1,6 @@
 // Largest-First Search (seed V-3): the target first when it is visible, then the other
 // objects by visible area, largest first (ties to the lower label); with or without pushing.
 #include <algorithm>
-#include <map>
 
 #include "search_policies.h"
 
@@ -13,17 +12,14 @@ class LargestFirstSearch final : public SearchPolicy {
   explicit LargestFirstSearch(bool pushing) : pushing_(pushing) {}
   bool pushes() const override { return pushing_; }
   std::vector<int> Prioritize(const Observation& obs, Rng& /*rng*/) const override {
-    // visible area of every label in one pass
-    std::map<int, int> area;
-    for (int r = 0; r < obs.labels.rows; ++r) {
-      const uint16_t* row = obs.labels.ptr<uint16_t>(r);
-      for (int c = 0; c < obs.labels.cols; ++c) {
-        if (row[c]) ++area[row[c]];
-      }
-    }
+    // visible labels by area, largest first (ties to the lower label)
+    const std::vector<int> area = obs.LabelAreas();
     std::vector<int> labels;
-    for (const auto& [label, pixels] : area) labels.push_back(label);
-    std::stable_sort(labels.begin(), labels.end(), [&](int a, int b) { return area[a] > area[b]; });
+    for (size_t l = 1; l < area.size(); ++l) {
+      if (area[l]) labels.push_back(static_cast<int>(l));
+    }
+    std::stable_sort(labels.begin(), labels.end(),
+                     [&](int a, int b) { return area[static_cast<size_t>(a)] > area[static_cast<size_t>(b)]; });
     TargetFirst(labels, obs.target_label);
     return labels;
   }

@@ -376,7 +376,7 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
   if (inputs.empty()) throw std::invalid_argument("merge: no run folders given");
   MergeResult r;
   nlohmann::json identity, first;
-  std::map<TrialKey, nlohmann::json> trials;
+  std::map<TrialKey, TrialRecord> trials;
   std::string sessions;
   for (const fs::path& dir : inputs) {
     nlohmann::json m;
@@ -392,20 +392,13 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
       throw std::invalid_argument(dir.string() + ": a different study from " + inputs[0].string() +
                                   " (flags other than --shard differ)");
     }
-    int torn = 0;
-    for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl", &torn)) {
-      nlohmann::json j = TrialToJson(t);
-      const auto [it, inserted] = trials.emplace(KeyOf(t), j);
+    // a torn last line (a killed shard) is left out and counted among the missing
+    for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {
+      const auto [it, inserted] = trials.emplace(KeyOf(t), t);
       if (inserted) continue;
       ++r.duplicates;
       // equal up to wall-clock figures: the same trial run twice
-      auto strip = [](nlohmann::json x) {
-        x.erase("wall_s");
-        x.erase("heap_s");
-        for (auto& a : x["actions"]) a.erase("plan_ms"), a.erase("render_ms"), a.erase("execute_ms");
-        return x;
-      };
-      if (strip(it->second) != strip(j)) {
+      if (TrialOutcomeJson(it->second) != TrialOutcomeJson(t)) {
         throw std::invalid_argument(dir.string() + ": trial " + t.policy + " N=" + std::to_string(t.num_objects) + " heap " +
                                     std::to_string(t.heap_index) + " differs from the same trial in another folder");
       }
@@ -422,7 +415,7 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
   r.trials = static_cast<int>(trials.size());
   r.missing = expected - r.trials;
   std::vector<TrialRecord> sorted;
-  for (const auto& [key, j] : trials) sorted.push_back(TrialFromJson(j));
+  for (const auto& [key, t] : trials) sorted.push_back(t);
   SortTrials(sorted, identity.at("policies").get<std::vector<std::string>>());
   std::string lines;
   for (const TrialRecord& t : sorted) lines += TrialToJson(t).dump() + "\n";

@@ -237,6 +237,16 @@ nlohmann::json TrialToJson(const TrialRecord& t) {
           {"heap_s", t.heap_s}};
 }
 
+nlohmann::json TrialOutcomeJson(const TrialRecord& t) {
+  nlohmann::json j = TrialToJson(t);
+  j.erase("wall_s");
+  j.erase("heap_s");
+  for (auto& a : j["actions"]) {
+    for (const char* k : {"plan_ms", "render_ms", "execute_ms", "perceive_ms"}) a.erase(k);
+  }
+  return j;
+}
+
 TrialRecord TrialFromJson(const nlohmann::json& j) {
   if (!j.is_object()) throw std::invalid_argument("trial record is not a JSON object");
   TrialRecord t;

@@ -1,20 +1,33 @@
 #include "mechsearch/policies/observation.h"
 
-#include <set>
+#include <algorithm>
 
 #include "mechsearch/perception/depth.h"
 
 namespace mechsearch {
 
-std::vector<int> Observation::Labels() const {
-  std::set<int> seen;
+std::vector<int> Observation::LabelAreas() const {
+  // one pass with a histogram over the 16-bit ids
+  std::vector<int> area(65536, 0);
+  int top = 0;
   for (int r = 0; r < labels.rows; ++r) {
     const uint16_t* row = labels.ptr<uint16_t>(r);
     for (int c = 0; c < labels.cols; ++c) {
-      if (row[c]) seen.insert(row[c]);
+      ++area[row[c]];
+      top = std::max(top, static_cast<int>(row[c]));
     }
   }
-  return {seen.begin(), seen.end()};
+  area.resize(static_cast<size_t>(top) + 1);
+  return area;
+}
+
+std::vector<int> Observation::Labels() const {
+  const std::vector<int> area = LabelAreas();
+  std::vector<int> out;
+  for (size_t l = 1; l < area.size(); ++l) {
+    if (area[l]) out.push_back(static_cast<int>(l));
+  }
+  return out;
 }
 
 Observation MakeObservation(cv::Mat depth, cv::Mat rgb, cv::Mat labels, const Camera& camera, const BinSpec& bin,

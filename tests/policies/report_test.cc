@@ -114,7 +114,7 @@ TEST(StudyReport, ARestrictionToSomeHeapsCountsOnlyTheirTrials) {
   EXPECT_EQ(r.trials_present, 1);
   EXPECT_DOUBLE_EQ(r.Find("random", 10)->mean_actions, 8.0);
   EXPECT_EQ(r.Find("random", 15)->trials, 0);
-  EXPECT_EQ(HeapsOf(SummarizeStudy(dir)).size(), 3u);
+  EXPECT_EQ(SummarizeStudy(dir).heaps.size(), 3u);
   // a killed invocation's heartbeat counts, with or without finished sessions
   std::filesystem::remove(dir / "sessions.jsonl");
   WriteFileAtomic(dir / "session.json", R"({"wall_s": 7.5, "workers": 2, "code_version": "k"})");

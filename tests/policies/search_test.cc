@@ -336,10 +336,7 @@ class BenchTest : public testing::MujocoTest {
   static std::map<std::string, nlohmann::json> Trials(const std::filesystem::path& dir) {
     std::map<std::string, nlohmann::json> out;
     for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {
-      nlohmann::json j = TrialToJson(t);
-      j.erase("wall_s");
-      j.erase("heap_s");
-      for (auto& a : j["actions"]) a.erase("plan_ms"), a.erase("render_ms"), a.erase("execute_ms");
+      const nlohmann::json j = TrialOutcomeJson(t);
       const std::string key = std::to_string(t.num_objects) + "/" + std::to_string(t.heap_index) + "/" + t.policy;
       EXPECT_EQ(out.count(key), 0u) << "trial repeated: " << key;
       out[key] = j;

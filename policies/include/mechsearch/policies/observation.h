@@ -27,6 +27,8 @@ struct Observation {
   cv::Mat Mask(int label) const { return labels == label; }
   // the labels present, ascending
   std::vector<int> Labels() const;
+  // pixels of each label, indexed by label (size: largest label + 1; index 0 is background)
+  std::vector<int> LabelAreas() const;
 };
 
 // fills points and normals from depth and camera

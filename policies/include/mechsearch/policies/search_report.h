@@ -71,8 +71,6 @@ struct StudyReport {
 // only_heaps: when given, only trials on these (N, heap index) count (a like-for-like
 // comparison with another run over fewer heaps)
 StudyReport SummarizeStudy(const std::filesystem::path& run_dir, const std::set<std::pair<int, int>>* only_heaps = nullptr);
-// the (N, heap index) pairs with at least one trial in a run
-std::set<std::pair<int, int>> HeapsOf(const StudyReport& report);
 
 // Table I as text (the terminal's summary)
 std::string FormatTableI(const StudyReport& report);

@@ -99,5 +99,7 @@ uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy);
 // std::invalid_argument naming the field for a malformed record
 nlohmann::json TrialToJson(const TrialRecord& trial);
 TrialRecord TrialFromJson(const nlohmann::json& json);
+// the JSON of a trial without its wall-clock figures: equal for two runs of the same trial
+nlohmann::json TrialOutcomeJson(const TrialRecord& trial);
 
 }  // namespace mechsearch
