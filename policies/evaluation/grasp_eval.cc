@@ -55,6 +55,7 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
       t.heap_seed = heap_seed;
       t.heap_index = heap_index;
       t.object = object;
+      t.object_name = sim.scene().spec.objects[static_cast<size_t>(object)].model->name;
       t.primitive = p;
       const cv::Mat mask = obs.Mask(object + 1);
       const auto t0 = Clock::now();
@@ -203,6 +204,7 @@ nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& 
     trials.push_back({{"heap", t.heap_index},
                       {"heap_seed", t.heap_seed},
                       {"object", t.object},
+                      {"object_name", t.object_name},
                       {"primitive", PrimitiveName(t.primitive)},
                       {"planned", t.planned},
                       {"quality", t.quality},

@@ -213,18 +213,39 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   out.executed = true;
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = 5.0;
   out.steps += MoveTool(sim, t.palm_mocap, start, a.position, q, cfg.approach_speed, [] { return true; });
+  // a finger that landed on something stops the palm short of the grasp height
+  const int palm_body = m->geom_bodyid[t.palm_geom];
+  const double short_by = d->xpos[3 * palm_body + 2] - a.position.z();
   // squeeze
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = -cfg.grip_force;
   const int close_steps = static_cast<int>(std::ceil(cfg.close_time / m->opt.timestep));
   for (int i = 0; i < close_steps; ++i) sim.Step();
   out.steps += close_steps;
+  // which fingers hold the goal once closed
+  int holding = 0;
+  for (int s = 0; s < 2; ++s) {
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      const int other = con.geom1 == t.finger_geom[s] ? con.geom2 : con.geom2 == t.finger_geom[s] ? con.geom1 : -1;
+      if (BodyIsGoal(sim, other, goal)) {
+        ++holding;
+        break;
+      }
+    }
+  }
   const Eigen::Vector3d top(a.position.x(), a.position.y(), sim.bin().height + cfg.lift_clearance + 0.12);
   // lift until the object is out of the bin with the clearance, or the palm is at the top
   out.steps += MoveTool(sim, t.palm_mocap, a.position, top, q, cfg.speed,
                         [&] { return sim.ObjectPosition(goal).z() < sim.bin().height + cfg.lift_clearance; });
   const Eigen::Vector3d p = sim.ObjectPosition(goal);
   const bool lifted = p.z() > sim.bin().height + 0.02 && (p.head<2>() - top.head<2>()).norm() < 0.12;
-  if (!lifted) out.reason = "jaw: the object slipped or was not held";
+  // why it failed, from what the physics did
+  if (!lifted) {
+    if (short_by > 0.005) out.reason = "jaw: a finger landed on something on the way down";
+    else if (holding == 0) out.reason = "jaw: the jaws closed on nothing";
+    else if (holding == 1) out.reason = "jaw: only one finger reached the object";
+    else out.reason = "jaw: the object slipped out during the lift";
+  }
   out.success = lifted;
   return lifted;
 }

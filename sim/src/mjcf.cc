@@ -161,9 +161,12 @@ std::string BuildMjcf(const SceneSpec& scene) {
       const double sign = side == 0 ? -1.0 : 1.0;
       x << "      <body name=\"finger_body_" << side << "\">\n";
       x << "        <joint name=\"" << kFingerJoints[side] << "\" type=\"slide\" axis=\"" << Num(sign)
-        << " 0 0\" range=\"0 " << Num(half_open) << "\" limited=\"true\" damping=\"20\" armature=\"0.01\"/>\n";
+        << " 0 0\" range=\"0 " << Num(half_open) << "\" limited=\"true\" damping=\"" << Num(t.finger_damping)
+        << "\" armature=\"" << Num(t.finger_armature) << "\" solreflimit=\"0.008 1\" solimplimit=\"0.95 0.99 0.001\"/>\n";
+      // stiff finger contacts (their solref/solimp win the mix with an object's defaults)
       x << "        <geom name=\"finger_" << side << "\" type=\"box\" size=\"" << Num(ft) << " " << Num(t.finger_width / 2)
-        << " " << Num(fl) << "\" pos=\"" << Num(sign * ft) << " 0 " << Num(fl) << "\" mass=\"0.05\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+        << " " << Num(fl) << "\" pos=\"" << Num(sign * ft) << " 0 " << Num(fl)
+        << "\" mass=\"0.05\" solref=\"0.008 1\" solimp=\"0.95 0.99 0.001\" solmix=\"100\" rgba=\"0.3 0.3 0.35 1\"/>\n";
       x << "      </body>\n";
     }
     x << "    </body>\n";

@@ -57,6 +57,32 @@ TEST_F(ActionTest, ParallelJawOnALoneLyingCylinderSucceeds) {
   EXPECT_TRUE(out.success) << out.reason;
 }
 
+TEST_F(ActionTest, SqueezedFingersStopAtTheObjectsSides) {
+  // a 3 cm wide box squeezed with the full grip force: the fingers rest on its sides
+  // (light fingers with soft contacts sank 8 mm and more into objects and through thin ones)
+  HeapSim sim = Scene({Box("box", {0.03, 0.08, 0.04})}, {{0.0, 0.0, 0.0205}});
+  const ToolIndex& t = sim.tools();
+  sim.PlaceGripper({0.0, 0.0, 0.015}, Eigen::Quaterniond::Identity());
+  mjData* d = sim.data();
+  for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = -ExecutionConfig{}.grip_force;
+  for (int i = 0; i < 150; ++i) sim.Step();
+  for (int s = 0; s < 2; ++s) EXPECT_NEAR(d->qpos[t.finger_qpos[s]], 0.015, 0.001) << "finger " << s;
+}
+
+TEST_F(ActionTest, ParallelJawOpenFingersClearNeighbours) {
+  // a narrow box between two tall ones 12 mm from its sides: the open fingers (2.5 cm
+  // from the centre) would come down on the neighbours
+  HeapSim sim = Scene({Box("goal", {0.016, 0.10, 0.04}), Box("left", {0.02, 0.10, 0.08}), Box("right", {0.02, 0.10, 0.08})},
+                      {{0.0, 0.0, 0.0205}, {-0.030, 0.0, 0.0405}, {0.030, 0.0, 0.0405}});
+  Observation obs = OracleObservation(sim, renderer_);
+  Action a = MakeParallelJawPlanner()->Plan(obs, obs.Mask(1), 3);
+  if (a.valid) {
+    ActionOutcome out = Execute(sim, a, 0);
+    EXPECT_NE(out.reason, "jaw: a finger landed on something on the way down") << a.reason;
+    EXPECT_NE(out.reason, "jaw: start pose in collision") << a.reason;
+  }
+}
+
 TEST_F(ActionTest, BuriedObjectScoresLowOrFailsPhysically) {
   // a small box pinned under a steel plate that leaves only a strip of it visible
   HeapSim sim = Scene({Box("small", {0.08, 0.06, 0.03}), Box("plate", {0.16, 0.14, 0.015}, 7800)},

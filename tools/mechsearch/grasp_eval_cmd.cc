@@ -15,7 +15,7 @@ void RegisterGraspEvalCommand(CLI::App& app) {
     int heaps = 200;
     uint64_t seed = 0;
     std::vector<std::string> primitives = {"suction", "jaw", "push"};
-    int objects_per_heap = 3;
+    int objects_per_heap = 8;
     int jobs = 0;
     std::string objects, json, show;
     int show_limit = 60;

@@ -24,7 +24,7 @@ struct GraspEvalConfig {
   int heaps = 200;
   uint64_t seed = 0;
   std::vector<Primitive> primitives = {Primitive::kSuction, Primitive::kParallelJaw, Primitive::kPush};
-  int objects_per_heap = 3;         // random visible objects planned on per heap
+  int objects_per_heap = 8;         // random visible objects planned on per heap (8: ~250 jaw trials per 200 heaps)
   int min_visible_pixels = 150;
   int workers = 1;
   PlannerConfig planner;
@@ -38,6 +38,7 @@ struct GraspTrial {
   uint64_t heap_seed = 0;
   int heap_index = 0;
   int object = -1;
+  std::string object_name;      // the object model's name in the set
   Primitive primitive = Primitive::kSuction;
   bool planned = false;
   double quality = 0;

@@ -18,6 +18,7 @@ struct PlannerConfig {
   double jaw_opening = 0.05;         // m
   double finger_thickness = 0.008;   // m
   double finger_width = 0.02;        // m
+  double finger_length = 0.06;       // m, fingertip to palm
   double friction = 0.8;
   double pusher_size = 0.02;         // m
   double push_height = 0.012;        // pusher bottom above the floor, m

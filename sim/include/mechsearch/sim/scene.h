@@ -48,6 +48,11 @@ struct ToolSpec {
   double finger_length = 0.06;    // m
   double finger_thickness = 0.008;
   double finger_width = 0.02;     // m, across the grasp axis
+  // the finger drive: a geared motor's reflected inertia and damping. Light, fast fingers
+  // (0.06 kg, 1.25 m/s) passed through objects: MuJoCo's soft contacts scale with the
+  // effective mass, so a squeezed object sank 8 mm and more into them (jaw grasps held 36%)
+  double finger_armature = 0.5;   // kg
+  double finger_damping = 150.0;  // N s/m: closes at about 0.17 m/s under 25 N
   double pusher_size = 0.02;      // closed gripper as a square pusher, m
 };
 
