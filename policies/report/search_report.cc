@@ -139,6 +139,10 @@ void CheckFindings(StudyReport& r) {
     r.findings.push_back(f);
     if (pushers) r.findings.push_back(g);
   }
+  // evidence lists end without their last separator
+  for (Finding& f : r.findings) {
+    while (!f.evidence.empty() && (f.evidence.back() == ' ' || f.evidence.back() == ';')) f.evidence.pop_back();
+  }
 }
 
 }  // namespace
