@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(mechsearch VERSION 0.1.0 LANGUAGES C CXX)
+project(mechsearch VERSION 0.2.0 LANGUAGES C CXX)
 
 # release by default: researchers run thousands of heaps
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -12,11 +12,15 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(MECHSEARCH_BUILD_TESTS "Build the GoogleTest suites" ON)
-option(MECHSEARCH_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ON)
+option(MECHSEARCH_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks (when Google Benchmark is found)" ON)
 option(MECHSEARCH_WERROR "Treat warnings as errors" OFF)
 
-# warnings on for our own targets only
+include(GNUInstallDirs)
+include(cmake/mechsearch_library.cmake)
+
+# warnings on for our own targets only (exported: static libraries name it as a link-only dependency)
 add_library(mechsearch_warnings INTERFACE)
+install(TARGETS mechsearch_warnings EXPORT mechsearchTargets)
 target_compile_options(mechsearch_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused
                        -Woverloaded-virtual -Wdouble-promotion)
@@ -40,6 +44,8 @@ if(PKG_CONFIG_FOUND)
   pkg_check_modules(BULLET QUIET IMPORTED_TARGET bullet>=3.24)
 endif()
 
+# the core libraries, bottom up: base -> models -> sim -> perception -> policies
+add_subdirectory(base)
 add_subdirectory(models)
 add_subdirectory(sim)
 add_subdirectory(perception)
@@ -49,7 +55,11 @@ if(BULLET_FOUND)
 else()
   message(STATUS "Bullet not found: the peer baseline (mechsearch peer) is not built")
 endif()
+# the applications built on the core (study, report, evaluation, profile, dataset) and the CLI
 add_subdirectory(tools)
+
+# the installable package: libraries, public headers and mechsearchConfig.cmake
+include(cmake/mechsearch_package.cmake)
 
 if(MECHSEARCH_BUILD_TESTS)
   enable_testing()

@@ -1,7 +1,7 @@
-# sim: MJCF compilation, the MuJoCo world, heap generation, headless EGL rendering.
-add_library(mechsearch_sim
+# sim: MJCF compilation, the MuJoCo world, heap generation, headless EGL rendering, the
+# tools and action execution, image and heap files.
+mechsearch_add_library(sim
   src/camera.cc
-  src/dataset.cc
   src/egl_context.cc
   src/action.cc
   src/executor.cc
@@ -13,8 +13,6 @@ add_library(mechsearch_sim
   src/renderer.cc
   src/world.cc
 )
-target_include_directories(mechsearch_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mechsearch_sim
   PUBLIC mechsearch_models mujoco::mujoco opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE opencv_imgcodecs opencv_imgproc nlohmann_json::nlohmann_json
-  PRIVATE mechsearch_warnings OpenGL::EGL OpenGL::OpenGL)
+  PRIVATE opencv_imgcodecs opencv_imgproc OpenGL::EGL OpenGL::OpenGL)

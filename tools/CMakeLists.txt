@@ -1,37 +1,45 @@
-# tools: the mechsearch command line (thin: the work is done in the libraries).
+# tools: the applications built on the core libraries, each its own library, and the
+# mechsearch command line over them (thin: the work is done in the libraries).
+add_subdirectory(study)
+add_subdirectory(report)
+add_subdirectory(evaluation)
+add_subdirectory(profile)
+add_subdirectory(dataset)
+
+# the CLI: one file per command group in cli/; the binary is build/tools/mechsearch
 add_executable(mechsearch
-  mechsearch/main.cc
-  mechsearch/common.cc
-  mechsearch/objects_cmd.cc
-  mechsearch/heap_cmd.cc
-  mechsearch/benchmark_cmd.cc
-  mechsearch/grasp_eval_cmd.cc
-  mechsearch/dataset_cmd.cc
-  mechsearch/perception_cmd.cc
-  mechsearch/bench_cmd.cc
-  mechsearch/rollout_cmd.cc
-  mechsearch/report_cmd.cc
-  mechsearch/profile_cmd.cc
-  mechsearch/physics_sweep_cmd.cc
+  cli/main.cc
+  cli/common.cc
+  cli/objects_cmd.cc
+  cli/heap_cmd.cc
+  cli/benchmark_cmd.cc
+  cli/grasp_eval_cmd.cc
+  cli/dataset_cmd.cc
+  cli/perception_cmd.cc
+  cli/bench_cmd.cc
+  cli/rollout_cmd.cc
+  cli/report_cmd.cc
+  cli/profile_cmd.cc
+  cli/physics_sweep_cmd.cc
 )
-# the commit the binary was built from, refreshed at every build (bench records it)
-add_custom_target(mechsearch_version
-  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/mechsearch_version.h
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
-  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/mechsearch_version.h
-  COMMENT "git commit into mechsearch_version.h")
-add_dependencies(mechsearch mechsearch_version)
-target_include_directories(mechsearch PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(mechsearch PRIVATE mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
-                      CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc opencv_videoio mechsearch_warnings)
+target_link_libraries(mechsearch PRIVATE mechsearch_study mechsearch_report mechsearch_evaluation mechsearch_profile
+                      mechsearch_dataset mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
+                      mechsearch_base CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc opencv_videoio
+                      mechsearch_warnings)
 install(TARGETS mechsearch)
 # the Bullet peer baseline (mechsearch peer), only when Bullet was found
 if(TARGET mechsearch_peer_bullet)
-  target_sources(mechsearch PRIVATE mechsearch/peer_cmd.cc)
+  target_sources(mechsearch PRIVATE cli/peer_cmd.cc)
   target_link_libraries(mechsearch PRIVATE mechsearch_peer_bullet)
   target_compile_definitions(mechsearch PRIVATE MECHSEARCH_HAVE_BULLET)
 endif()
 
+# microbenchmarks (Google Benchmark), only when it is installed
 if(MECHSEARCH_BUILD_BENCHMARKS)
-  add_subdirectory(benchmarks)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(benchmarks)
+  else()
+    message(STATUS "Google Benchmark not found: tools/benchmarks is not built")
+  endif()
 endif()

@@ -12,7 +12,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
-#include "mechsearch/models/random.h"
+#include "mechsearch/base/random.h"
 
 namespace mechsearch {
 

@@ -24,7 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mechsearch/models/decompose.h"
-#include "mechsearch/models/io.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/models/mesh.h"
 #include "mechsearch/models/object_set.h"
 

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "mechsearch/models/io.h"
+#include "mechsearch/base/io.h"
 
 namespace mechsearch {
 namespace {

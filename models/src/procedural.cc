@@ -12,7 +12,7 @@
 #include <unistd.h>
 
 #include "mechsearch/models/object_set.h"
-#include "mechsearch/models/random.h"
+#include "mechsearch/base/random.h"
 
 namespace mechsearch {
 namespace {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "mechsearch/models/random.h"
+#include "mechsearch/base/random.h"
 
 namespace mechsearch {
 

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "mechsearch/models/io.h"
-#include "mechsearch/models/random.h"
+#include "mechsearch/base/io.h"
+#include "mechsearch/base/random.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/image_io.h"
 #include "mechsearch/sim/world.h"

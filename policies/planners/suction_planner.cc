@@ -9,7 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "../src/planner_common.h"
-#include "mechsearch/models/random.h"
+#include "mechsearch/base/random.h"
 #include "mechsearch/policies/planner.h"
 
 namespace mechsearch {

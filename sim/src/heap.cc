@@ -13,7 +13,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "mechsearch/models/random.h"
+#include "mechsearch/base/random.h"
 
 namespace mechsearch {
 namespace {

@@ -2,7 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "mechsearch/models/io.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/sim/image_io.h"
 
 namespace mechsearch {

@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "mechsearch/models/io.h"
+#include "mechsearch/base/io.h"
 
 namespace mechsearch {
 

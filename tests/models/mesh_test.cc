@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
-#include "mechsearch/models/io.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/models/mesh.h"
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/models/procedural.h"

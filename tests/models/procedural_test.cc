@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
-#include "mechsearch/models/io.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/models/procedural.h"
 
 namespace mechsearch {

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "../support/mujoco_test.h"
-#include "mechsearch/perception/evaluation.h"
+#include "mechsearch/evaluation/perception_eval.h"
 #include "mechsearch/perception/recognition.h"
 #include "mechsearch/perception/segmentation.h"
 #include "mechsearch/perception/sensor_noise.h"

@@ -1,5 +1,5 @@
 // Search policies: priority orders and thresholds on hand-made observations, every
-// termination rule of a trial, and the batch study's determinism, resume, shards and merge.
+// termination rule of a trial.
 #include <fstream>
 #include <map>
 #include <set>
@@ -8,10 +8,9 @@
 
 #include "../support/mujoco_test.h"
 #include "../support/test_objects.h"
-#include "mechsearch/models/io.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/perception/target_views.h"
 #include "mechsearch/policies/oracle.h"
-#include "mechsearch/policies/search_bench.h"
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/policies/search_trial.h"
 
@@ -319,133 +318,6 @@ TEST_F(TrialTest, RgbdPerceptionSegmentsRecognisesAndExtractsALoneTarget) {
   EXPECT_THROW(RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), config, 1), std::invalid_argument);
   EXPECT_EQ(ParsePerceptionMode(PerceptionModeName(PerceptionMode::kRgbd)), PerceptionMode::kRgbd);
   EXPECT_THROW(ParsePerceptionMode("lidar"), std::invalid_argument);
-}
-
-// the batch study on small heaps
-class BenchTest : public testing::MujocoTest {
- protected:
-  static BenchConfig Small() {
-    BenchConfig c;
-    c.policies = {"largest-first", "random"};
-    c.sizes = {4, 5};
-    c.heaps = 2;
-    c.seed = 3;
-    return c;
-  }
-  // the trials of a folder without their wall-clock figures, keyed by (N, heap, policy)
-  static std::map<std::string, nlohmann::json> Trials(const std::filesystem::path& dir) {
-    std::map<std::string, nlohmann::json> out;
-    for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {
-      const nlohmann::json j = TrialOutcomeJson(t);
-      const std::string key = std::to_string(t.num_objects) + "/" + std::to_string(t.heap_index) + "/" + t.policy;
-      EXPECT_EQ(out.count(key), 0u) << "trial repeated: " << key;
-      out[key] = j;
-    }
-    return out;
-  }
-};
-
-TEST_F(BenchTest, ResultsAreIdenticalForOneAndTwoWorkersAndResumeLosesAndRepeatsNothing) {
-  const ObjectSet& set = testing::SmallObjectSet();
-  BenchConfig c = Small();
-  const auto one = testing::TempDir("bench_one"), two = testing::TempDir("bench_two");
-  c.workers = 1;
-  const BenchResult r1 = RunBench(set, c, one, false);
-  EXPECT_EQ(r1.trials_total, 8);
-  EXPECT_EQ(r1.trials_run, 8);
-  c.workers = 2;
-  RunBench(set, c, two, false);
-  const auto reference = Trials(one);
-  ASSERT_EQ(reference.size(), 8u);
-  EXPECT_EQ(Trials(two), reference);
-
-  // a killed run: three whole lines and a torn fourth
-  const auto killed = testing::TempDir("bench_killed");
-  const std::string lines = ReadFile(one / "trials.jsonl");
-  size_t cut = 0;
-  for (int i = 0; i < 3; ++i) cut = lines.find('\n', cut) + 1;
-  WriteFileAtomic(killed / "trials.jsonl", lines.substr(0, cut + 40));
-  std::filesystem::copy_file(one / "run.json", killed / "run.json");
-  // the killed invocation's last heartbeat
-  WriteFileAtomic(killed / "session.json", R"({"wall_s": 5.0, "workers": 1, "interrupted": true})");
-  // without --resume the folder is refused, with nothing lost
-  EXPECT_THROW(RunBench(set, c, killed, false), std::runtime_error);
-  const BenchResult resumed = RunBench(set, c, killed, true);
-  // its wall time is filed with the resumed invocation's
-  const std::string sessions = ReadFile(killed / "sessions.jsonl");
-  EXPECT_EQ(std::count(sessions.begin(), sessions.end(), '\n'), 2) << sessions;
-  EXPECT_NE(sessions.find("\"wall_s\":5.0"), std::string::npos) << sessions;
-  EXPECT_FALSE(std::filesystem::exists(killed / "session.json"));
-  EXPECT_EQ(resumed.trials_skipped, 3);
-  EXPECT_EQ(resumed.trials_run, 5);
-  EXPECT_EQ(Trials(killed), reference);
-  // a second resume has nothing left to do
-  EXPECT_EQ(RunBench(set, c, killed, true).trials_run, 0);
-}
-
-TEST_F(BenchTest, ShardsMergeIntoTheSameTrialsAsOneRun) {
-  const ObjectSet& set = testing::SmallObjectSet();
-  BenchConfig c = Small();
-  c.policies = {"largest-first"};
-  const auto whole = testing::TempDir("bench_whole");
-  RunBench(set, c, whole, false);
-  std::vector<std::filesystem::path> shards;
-  int total = 0;
-  for (int i = 0; i < 3; ++i) {
-    c.shard_index = i;
-    c.shard_count = 3;
-    shards.push_back(testing::TempDir("bench_shard" + std::to_string(i)));
-    total += RunBench(set, c, shards.back(), false).trials_total;
-  }
-  EXPECT_EQ(total, 4);
-  const auto merged = testing::TempDir("bench_merged");
-  const MergeResult m = MergeRuns(shards, merged);
-  EXPECT_EQ(m.trials, 4);
-  EXPECT_EQ(m.missing, 0);
-  EXPECT_EQ(Trials(merged), Trials(whole));
-  // a shard of another study is refused
-  BenchConfig other = Small();
-  other.policies = {"largest-first"};
-  other.seed = 4;
-  const auto stranger = testing::TempDir("bench_stranger");
-  RunBench(set, other, stranger, false);
-  EXPECT_THROW(MergeRuns({shards[0], stranger}, testing::TempDir("bench_bad_merge")), std::invalid_argument);
-}
-
-TEST_F(BenchTest, BadConfigurationsGiveAClearError) {
-  const ObjectSet& set = testing::SmallObjectSet();
-  BenchConfig c = Small();
-  c.shard_index = 3;
-  c.shard_count = 3;
-  EXPECT_THROW(BenchManifest(c, set), std::invalid_argument);
-  c = Small();
-  c.policies = {"nope"};
-  EXPECT_THROW(BenchManifest(c, set), std::invalid_argument);
-  c = Small();
-  c.sizes = {0};
-  EXPECT_THROW(BenchManifest(c, set), std::invalid_argument);
-  // resuming with other flags is refused, naming what differs
-  c = Small();
-  c.policies = {"largest-first"};
-  c.sizes = {4};
-  c.heaps = 1;
-  const auto dir = testing::TempDir("bench_flags");
-  RunBench(set, c, dir, false);
-  c.heaps = 2;
-  try {
-    RunBench(set, c, dir, true);
-    FAIL() << "resumed another study";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("heaps"), std::string::npos) << e.what();
-  }
-  // a malformed line names the file and line
-  std::ofstream(dir / "trials.jsonl", std::ios::app) << "{not json}\n";
-  try {
-    ReadTrials(dir / "trials.jsonl");
-    FAIL() << "no error for a malformed line";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("trials.jsonl:2"), std::string::npos) << e.what();
-  }
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mechsearch/models/random.h"
+#include "mechsearch/base/random.h"
 #include "mechsearch/policies/observation.h"
 #include "mechsearch/policies/planner.h"
 

@@ -1,0 +1,16 @@
+# base: the small utilities every module shares (seeded random streams, atomic file
+# writes, statistics, the code version). Depends on nothing of ours.
+mechsearch_add_library(base
+  src/io.cc
+  src/statistics.cc
+  src/version.cc
+)
+# the commit the library was built from, refreshed at every build (run manifests record it)
+add_custom_target(mechsearch_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/mechsearch_version.h -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/mechsearch_version.h
+  COMMENT "git commit into mechsearch_version.h")
+add_dependencies(mechsearch_base mechsearch_version)
+target_include_directories(mechsearch_base PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(mechsearch_base PUBLIC nlohmann_json::nlohmann_json)

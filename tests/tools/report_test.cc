@@ -1,0 +1,192 @@
+// The study report: statistics from trial lines, the seed's findings, and the plots.
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "../support/mujoco_test.h"
+#include "mechsearch/base/io.h"
+#include "mechsearch/report/plot.h"
+#include "mechsearch/profile/profile.h"
+#include "mechsearch/report/report.h"
+#include "mechsearch/sim/image_io.h"
+
+namespace mechsearch {
+namespace {
+
+TrialRecord Trial(const std::string& policy, int n, int heap, bool success, int actions, TrialEnd end = TrialEnd::kSuccess) {
+  TrialRecord t;
+  t.policy = policy;
+  t.num_objects = n;
+  t.heap_index = heap;
+  t.success = success;
+  t.end = success ? TrialEnd::kSuccess : end;
+  for (int i = 0; i < actions; ++i) {
+    ActionRecord a;
+    a.primitive = i % 3 == 2 ? Primitive::kParallelJaw : Primitive::kSuction;
+    t.actions.push_back(a);
+  }
+  return t;
+}
+
+// a run folder with the given trials
+std::filesystem::path RunFolder(const std::string& name, const std::vector<TrialRecord>& trials, int heaps) {
+  const auto dir = testing::TempDir(name);
+  const nlohmann::json manifest = {{"policies", {"random", "largest-first"}},
+                                   {"sizes", {10, 15, 20}},
+                                   {"heaps", heaps},
+                                   {"shard", {{"index", 0}, {"count", 1}}},
+                                   {"search", {{"t_thresh", 0.15}, {"t_high", 0.3}, {"max_consecutive_pushes", 3}, {"actions_per_object", 2}}}};
+  WriteFileAtomic(dir / "run.json", manifest.dump());
+  std::string lines;
+  for (const TrialRecord& t : trials) lines += TrialToJson(t).dump() + "\n";
+  WriteFileAtomic(dir / "trials.jsonl", lines);
+  WriteFileAtomic(dir / "sessions.jsonl", R"({"wall_s": 10.0, "workers": 2, "code_version": "abc"})" "\n");
+  return dir;
+}
+
+TEST(StudyReport, SuccessRateAndMeanActionsWithStandardErrorOverSuccesses) {
+  std::vector<TrialRecord> trials;
+  // random at N=10: successes after 2, 4 and 6 actions, one failure after 9 (ignored by the mean)
+  trials.push_back(Trial("random", 10, 0, true, 2));
+  trials.push_back(Trial("random", 10, 1, true, 4));
+  trials.push_back(Trial("random", 10, 2, true, 6));
+  trials.push_back(Trial("random", 10, 3, false, 9, TrialEnd::kNoAction));
+  trials.push_back(Trial("largest-first", 10, 0, false, 0, TrialEnd::kHeapFailed));
+  const StudyReport r = SummarizeStudy(RunFolder("report_stats", trials, 4));
+  const PolicyStats* s = r.Find("random", 10);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->trials, 4);
+  EXPECT_EQ(s->successes, 3);
+  EXPECT_DOUBLE_EQ(s->success_rate, 0.75);
+  EXPECT_DOUBLE_EQ(s->mean_actions, 4.0);
+  EXPECT_NEAR(s->se_actions, 2.0 / std::sqrt(3.0), 1e-12);  // sample sd 2 over sqrt(3)
+  EXPECT_EQ(s->ends.at("no_action"), 1);
+  EXPECT_EQ(s->suction + s->jaw, 21);
+  EXPECT_EQ(s->jaw, 0 + 1 + 2 + 3);
+  // the failed heap is counted, not a trial
+  EXPECT_EQ(r.heaps_failed, 1);
+  EXPECT_EQ(r.Find("largest-first", 10)->trials, 0);
+  EXPECT_EQ(r.trials_present, 5);
+  EXPECT_EQ(r.trials_expected, 2 * 3 * 4);
+  EXPECT_DOUBLE_EQ(r.wall_s, 10.0);
+  EXPECT_EQ(r.code_versions, std::vector<std::string>{"abc"});
+}
+
+TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
+  std::vector<TrialRecord> trials;
+  // random needs more actions than largest-first, both grow linearly with N
+  for (int n : {10, 15, 20}) {
+    for (int h = 0; h < 10; ++h) {
+      trials.push_back(Trial("random", n, h, true, n / 2 + h % 2));
+      trials.push_back(Trial("largest-first", n, h, true, n / 5 + h % 2));
+    }
+  }
+  const StudyReport r = SummarizeStudy(RunFolder("report_findings", trials, 10));
+  bool saw_linear = false, saw_success = false;
+  for (const Finding& f : r.findings) {
+    if (f.claim.find("linearly") != std::string::npos) {
+      saw_linear = true;
+      EXPECT_TRUE(f.holds) << f.evidence;
+    }
+    if (f.claim.find("85%") != std::string::npos) {
+      saw_success = true;
+      EXPECT_FALSE(f.holds) << "100% success is outside 85-97%: " << f.evidence;
+    }
+  }
+  EXPECT_TRUE(saw_linear);
+  EXPECT_TRUE(saw_success);
+  // the page and its plots are written
+  const auto out = testing::TempDir("report_page");
+  WriteStudyReport(r, out, {"command: test"});
+  const std::string md = ReadFile(out / "report.md");
+  EXPECT_NE(md.find("Table I"), std::string::npos);
+  EXPECT_NE(md.find("11.26"), std::string::npos);  // the seed's Random figure beside ours
+  EXPECT_EQ(ReadPng(out / "fig4a_mean_actions.png").cols, 960);
+  EXPECT_EQ(ReadPng(out / "fig4b_cumulative_n15.png").rows, 620);
+}
+
+TEST(StudyReport, ARestrictionToSomeHeapsCountsOnlyTheirTrials) {
+  const std::vector<TrialRecord> trials = {Trial("random", 10, 0, true, 2), Trial("random", 10, 1, true, 8),
+                                           Trial("random", 15, 0, true, 5)};
+  const auto dir = RunFolder("report_filter", trials, 2);
+  const std::set<std::pair<int, int>> only = {{10, 1}};
+  const StudyReport r = SummarizeStudy(dir, &only);
+  EXPECT_EQ(r.trials_present, 1);
+  EXPECT_DOUBLE_EQ(r.Find("random", 10)->mean_actions, 8.0);
+  EXPECT_EQ(r.Find("random", 15)->trials, 0);
+  EXPECT_EQ(SummarizeStudy(dir).heaps.size(), 3u);
+  // a killed invocation's heartbeat counts, with or without finished sessions
+  std::filesystem::remove(dir / "sessions.jsonl");
+  WriteFileAtomic(dir / "session.json", R"({"wall_s": 7.5, "workers": 2, "code_version": "k"})");
+  const StudyReport killed = SummarizeStudy(dir);
+  EXPECT_DOUBLE_EQ(killed.wall_s, 7.5);
+  EXPECT_EQ(killed.code_versions, std::vector<std::string>{"k"});
+}
+
+TEST(StudyReport, AFolderThatIsNotARunIsRefusedByName) {
+  const auto dir = testing::TempDir("report_not_a_run");
+  try {
+    SummarizeStudy(dir);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("run.json"), std::string::npos);
+  }
+}
+
+TEST(LinePlot, TicksAreRoundAndCoverTheRange) {
+  EXPECT_EQ(NiceTicks(0, 10, 5), (std::vector<double>{0, 2, 4, 6, 8, 10}));
+  const std::vector<double> t = NiceTicks(0.13, 0.91, 4);
+  EXPECT_LE(t.front(), 0.2 + 1e-12);
+  EXPECT_GE(t.back(), 0.8 - 1e-12);
+  for (size_t i = 1; i < t.size(); ++i) EXPECT_NEAR(t[i] - t[i - 1], 0.2, 1e-12);
+}
+
+TEST(LinePlot, DrawsSeriesAndRejectsMismatchedSizes) {
+  PlotSpec spec;
+  spec.title = "t";
+  const cv::Mat img = DrawLinePlot(spec, {{"a", {1, 2, 3}, {1, 4, 9}, {}, true, false}, {"b", {1, 2, 3}, {2, 3, 4}, {}, true, false}});
+  EXPECT_EQ(img.size(), cv::Size(960, 620));
+  // something other than white, grey and black was drawn: the second series' colour
+  cv::Mat channels[3];
+  cv::split(img, channels);
+  EXPECT_GT(cv::countNonZero(channels[0] != channels[2]), 100);
+  EXPECT_THROW(DrawLinePlot(spec, {{"bad", {1, 2}, {1}, {}, true, false}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mechsearch
+
+namespace mechsearch {
+namespace {
+
+class ProfileTest : public testing::MujocoTest {};
+
+TEST_F(ProfileTest, EveryPhaseIsTimedAndMujocoTimersSplitTheStep) {
+  ProfileConfig config;
+  config.num_objects = 4;
+  config.heaps = 1;
+  const ProfileResult r = RunProfile(testing::SmallObjectSet(), config);
+  EXPECT_EQ(r.heaps, 1);
+  EXPECT_GT(r.steps_heap, 0);
+  EXPECT_GT(r.peak_rss_kb, 0);
+  std::set<std::string> names;
+  double step = 0, parts = 0;
+  for (const PhaseCost& p : r.phases) {
+    names.insert(p.name);
+    EXPECT_FALSE(p.ms.empty()) << p.name;
+    if (p.name == "heap: mj_step (all)") step = p.total_ms;
+    if (p.group == "mujoco" && p.name.rfind("heap:  ", 0) == 0) parts += p.total_ms;
+  }
+  for (const char* n : {"heap: model compile", "heap: drop + settle steps", "heap:   collision (broad + narrow)",
+                        "heap:   constraint solve"}) {
+    EXPECT_TRUE(names.count(n)) << n;
+  }
+  // MuJoCo's sub-timers add up to no more than the step (their sum is most of it)
+  EXPECT_GT(step, 0);
+  EXPECT_LE(parts, step * 1.01);
+  EXPECT_GT(parts, step * 0.5);
+  EXPECT_NE(ProfileTable(r).find("share"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mechsearch

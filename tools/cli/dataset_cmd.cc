@@ -1,0 +1,183 @@
+// mechsearch dataset: render a synthetic RGB-D dataset; dataset verify | merge
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "mechsearch/base/io.h"
+#include "mechsearch/dataset/dataset.h"
+
+namespace mechsearch::cli {
+namespace {
+
+// "8-12" or "10" to a range
+void ParseRange(const std::string& text, int& lo, int& hi) {
+  int a = 0, b = 0;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d-%d%c", &a, &b, &extra) == 2) {
+    lo = a, hi = b;
+  } else if (std::sscanf(text.c_str(), "%d%c", &a, &extra) == 1) {
+    lo = hi = a;
+  } else {
+    throw CLI::ValidationError("--num-objects", "expected MIN-MAX or N, got '" + text + "'");
+  }
+  if (lo < 1 || hi < lo || hi > 60) throw CLI::ValidationError("--num-objects", "need 1 <= MIN <= MAX <= 60, got '" + text + "'");
+}
+
+// "i/n" to a shard
+void ParseShard(const std::string& text, int& index, int& count) {
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &index, &count, &extra) != 2 || count < 1 || index < 0 || index >= count) {
+    throw CLI::ValidationError("--shard", "expected i/n with 0 <= i < n, got '" + text + "'");
+  }
+}
+
+void PrintAssembly(const AssembleResult& a, const std::string& dir) {
+  if (a.written) {
+    std::printf("global files written: %d scenes (%d failed heaps), %d images, %d annotations -> %s\n", a.scenes, a.failed,
+                a.images, a.annotations, dir.c_str());
+  } else {
+    std::printf("%d of %d scenes not complete yet: global files not written (run the other shards, then "
+                "`mechsearch dataset merge %s`)\n", a.missing, a.scenes, dir.c_str());
+  }
+}
+
+}  // namespace
+
+void RegisterDatasetCommand(CLI::App& app) {
+  struct Args {
+    int heaps = 10;
+    int views = 5;
+    std::string num_objects = "8-12";
+    uint64_t seed = 0;
+    std::string out;
+    std::string objects;
+    int jobs = 1;
+    std::string shard = "0/1";
+    bool resume = false;
+    int test_every = 10;
+    std::string json;
+    std::string verify_dir;
+    int verify_jobs = 1;
+    int max_lines = 200;
+    std::vector<std::string> merge_dirs;
+    std::string merge_out;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "dataset", "Render a synthetic RGB-D dataset of heaps (BOP-style scenes, COCO annotations); see docs/dataset_format.md");
+  cmd->add_option("--heaps", a->heaps, "Heaps (scenes)")->check(CLI::Range(0, 10000000))->capture_default_str();
+  cmd->add_option("--views", a->views, "Random camera views (images) per heap")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--out", a->out, "Dataset folder");
+  cmd->add_option("--num-objects", a->num_objects, "Objects per heap, MIN-MAX (uniform) or N")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Dataset seed (same seed and settings, same bytes)")->capture_default_str();
+  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  cmd->add_option("--jobs", a->jobs, "Worker threads (0: every core); the bytes do not depend on it")->capture_default_str();
+  cmd->add_option("--shard", a->shard, "Render only heaps i with i % n == this i, as i/n")->capture_default_str();
+  cmd->add_flag("--resume", a->resume, "Keep scenes completed by an earlier run; redo torn ones");
+  cmd->add_option("--test-every", a->test_every, "Heap i is a test heap when i % K == K-1 (0: no test split)")
+      ->check(CLI::Range(0, 1000000))->capture_default_str();
+  cmd->add_option("--json", a->json, "Write the figures to this JSON file");
+
+  CLI::App* verify = cmd->add_subcommand("verify", "Check a dataset: files, masks against COCO RLE, depth units, poses against masks");
+  verify->add_option("dir", a->verify_dir, "Dataset folder")->required();
+  verify->add_option("--jobs", a->verify_jobs, "Worker threads (0: every core)")->capture_default_str();
+  verify->add_option("--max-lines", a->max_lines, "Print at most this many problems")->capture_default_str();
+  verify->callback([a] {
+    const VerifyReport r = VerifyDataset(a->verify_dir, ResolveJobs(a->verify_jobs));
+    for (size_t i = 0; i < r.problems.size() && static_cast<int>(i) < a->max_lines; ++i) std::printf("%s\n", r.problems[i].c_str());
+    if (static_cast<int>(r.problems.size()) > a->max_lines) {
+      std::printf("... and %zu more\n", r.problems.size() - static_cast<size_t>(a->max_lines));
+    }
+    std::printf("verify %s: %d scenes, %d images, %d annotations checked: %s\n", a->verify_dir.c_str(), r.scenes, r.images,
+                r.annotations, r.ok() ? "OK" : (std::to_string(r.problems.size()) + " problems").c_str());
+    if (!r.ok()) throw CLI::RuntimeError(1);
+  });
+
+  CLI::App* merge = cmd->add_subcommand(
+      "merge", "Merge dataset folders (shards) and rebuild the global files; with one folder, just rebuild them");
+  merge->add_option("dirs", a->merge_dirs, "Dataset folders")->required();
+  merge->add_option("--out", a->merge_out, "Merged folder (default: the first folder)");
+  merge->callback([a] {
+    const std::string out = a->merge_out.empty() ? a->merge_dirs.front() : a->merge_out;
+    std::vector<std::filesystem::path> sources(a->merge_dirs.begin(), a->merge_dirs.end());
+    PrintAssembly(MergeDatasets(sources, out), out);
+  });
+
+  cmd->callback([a, cmd, verify, merge] {
+    if (cmd->got_subcommand(verify) || cmd->got_subcommand(merge)) return;
+    if (a->out.empty()) throw CLI::RequiredError("--out");
+    DatasetConfig config;
+    config.heaps = a->heaps;
+    config.views = a->views;
+    config.seed = a->seed;
+    config.test_every = a->test_every;
+    ParseRange(a->num_objects, config.min_objects, config.max_objects);
+    DatasetRunOptions options;
+    ParseShard(a->shard, options.shard_index, options.shard_count);
+    options.jobs = ResolveJobs(a->jobs);
+    options.resume = a->resume;
+    // the bar, at most twice a second
+    auto last = std::make_shared<double>(-1.0);
+    auto printed = std::make_shared<bool>(false);
+    options.progress = [a, last, printed](const DatasetProgress& p) {
+      const int total = p.heaps_total * a->views;
+      if (p.elapsed_s - *last < 0.5 && p.images_done < total) return;
+      *last = p.elapsed_s;
+      *printed = true;
+      PrintProgress("dataset", p.images_done, total, p.elapsed_s);
+    };
+    ObjectSet set = OpenObjectSet(a->objects);
+    DatasetRunStats s;
+    try {
+      s = RenderDataset(set, config, a->out, options);
+    } catch (...) {
+      if (*printed) std::fprintf(stderr, "\n");  // end the bar before the error line
+      throw;
+    }
+    if (!s.renderer.empty()) std::fprintf(stderr, "renderer: %s\n", s.renderer.c_str());
+    for (const std::string& note : s.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+    const double rate = s.wall_s > 0 ? s.images / s.wall_s : 0.0;
+    std::printf("dataset shard %d/%d: %d heaps (%d rendered, %d skipped, %d failed), %d images, %d annotations in %.1f s: "
+                "%.2f images/s on %d workers; generate %.1f s, render %.1f s, write %.1f s (summed over workers); "
+                "peak RSS %.0f MB\n",
+                options.shard_index, options.shard_count, s.heaps_in_shard, s.heaps_rendered, s.heaps_skipped, s.heaps_failed,
+                s.images, s.annotations, s.wall_s, rate, options.jobs, s.generate_s, s.render_s, s.write_s,
+                s.peak_rss_kb / 1024.0);
+    AssembleResult assembled;
+    assembled.written = s.assembled;
+    assembled.missing = s.scenes_missing;
+    assembled.scenes = config.heaps;
+    if (s.assembled) {
+      std::printf("global files written -> %s\n", a->out.c_str());
+    } else {
+      PrintAssembly(assembled, a->out);
+    }
+    if (!a->json.empty()) {
+      nlohmann::json j = {{"heaps", config.heaps},
+                          {"views", config.views},
+                          {"shard", a->shard},
+                          {"jobs", options.jobs},
+                          {"heaps_in_shard", s.heaps_in_shard},
+                          {"heaps_rendered", s.heaps_rendered},
+                          {"heaps_skipped", s.heaps_skipped},
+                          {"heaps_failed", s.heaps_failed},
+                          {"images", s.images},
+                          {"annotations", s.annotations},
+                          {"wall_s", s.wall_s},
+                          {"images_per_s", rate},
+                          {"generate_s", s.generate_s},
+                          {"render_s", s.render_s},
+                          {"write_s", s.write_s},
+                          {"peak_rss_kb", s.peak_rss_kb},
+                          {"global_files_written", s.assembled},
+                          {"scenes_missing", s.scenes_missing},
+                          {"notes", s.notes}};
+      WriteFileAtomic(a->json, j.dump(2) + "\n");
+    }
+  });
+}
+
+}  // namespace mechsearch::cli

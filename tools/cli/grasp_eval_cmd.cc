@@ -1,0 +1,78 @@
+// mechsearch grasp-eval: how well each planner's quality predicts physical success
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "mechsearch/base/io.h"
+#include "mechsearch/evaluation/grasp_eval.h"
+
+namespace mechsearch::cli {
+
+void RegisterGraspEvalCommand(CLI::App& app) {
+  struct Args {
+    int num_objects = 15;
+    int heaps = 200;
+    uint64_t seed = 0;
+    std::vector<std::string> primitives = {"suction", "jaw", "push"};
+    int objects_per_heap = 8;
+    int jobs = 0;
+    std::string objects, json, show;
+    int show_limit = 60;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("grasp-eval",
+                                     "Plan actions on random objects of random heaps, execute each physically from the same "
+                                     "saved heap, and report success by quality decile and ROC AUC per primitive");
+  cmd->add_option("--num-objects", a->num_objects, "Objects per heap")->check(CLI::Range(1, 60))->capture_default_str();
+  cmd->add_option("--heaps", a->heaps, "Heaps")->check(CLI::Range(1, 1000000))->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Base seed of the heaps")->capture_default_str();
+  cmd->add_option("--primitive", a->primitives, "Primitives to evaluate (suction, jaw, push)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"suction", "jaw", "parallel-jaw", "push"}))
+      ->capture_default_str();
+  cmd->add_option("--objects-per-heap", a->objects_per_heap, "Random visible objects per heap")->check(CLI::Range(1, 60))->capture_default_str();
+  cmd->add_option("--jobs", a->jobs, "Worker threads (0 = all cores); results do not depend on it")->capture_default_str();
+  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  cmd->add_option("--json", a->json, "Write the figures to this JSON file");
+  cmd->add_option("--show", a->show, "Write a picture of each planned action into this folder");
+  cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")->capture_default_str();
+  cmd->callback([a] {
+    ObjectSet set = OpenObjectSet(a->objects);
+    GraspEvalConfig cfg;
+    cfg.heap.num_objects = a->num_objects;
+    cfg.heaps = a->heaps;
+    cfg.seed = a->seed;
+    cfg.primitives.clear();
+    for (const std::string& p : a->primitives) cfg.primitives.push_back(ParsePrimitive(p));
+    cfg.objects_per_heap = a->objects_per_heap;
+    cfg.workers = ResolveJobs(a->jobs);
+    cfg.show_dir = a->show;
+    cfg.show_limit = a->show_limit;
+    const auto start = std::chrono::steady_clock::now();
+    GraspEvalResult r = RunGraspEval(set, cfg, [&](int done, int total) {
+      PrintProgress("heaps", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    });
+    std::printf("grasp-eval: %d heaps of %d objects, %d objects per heap, %.1f s wall (%d heaps failed)\n", cfg.heaps,
+                cfg.heap.num_objects, cfg.objects_per_heap, r.wall_seconds, r.heaps_failed);
+    std::printf("%-8s %7s %9s %8s %8s %7s %10s %10s %9s\n", "prim", "planned", "no_action", "success", "rate", "AUC",
+                "plan_ms", "plan_p95", "exec_s");
+    for (const PrimitiveSummary& s : r.summaries) {
+      std::printf("%-8s %7d %9d %8d %8.3f %7.3f %10.2f %10.2f %9.3f\n", PrimitiveName(s.primitive), s.planned, s.no_action,
+                  s.succeeded, s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0, s.auc, s.plan_ms_median,
+                  s.plan_ms_p95, s.execute_s_median);
+    }
+    std::printf("success rate by quality decile (trials in brackets):\n");
+    for (const PrimitiveSummary& s : r.summaries) {
+      std::printf("  %-8s", PrimitiveName(s.primitive));
+      for (int d = 0; d < 10; ++d) {
+        const int n = s.decile_trials[static_cast<size_t>(d)];
+        if (n) std::printf(" %.1f:%.2f(%d)", d / 10.0, static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n, n);
+      }
+      std::printf("\n");
+    }
+    if (!a->json.empty()) WriteFileAtomic(a->json, GraspEvalToJson(r, cfg).dump(2) + "\n");
+  });
+}
+
+}  // namespace mechsearch::cli

@@ -1,0 +1,44 @@
+// mechsearch: a MuJoCo simulator for mechanical search (finding a target in a heap).
+#include <cstdio>
+#include <exception>
+
+#include <mujoco/mujoco.h>
+
+#include "commands.h"
+#include "mechsearch/base/version.h"
+
+namespace {
+// MuJoCo's own warnings and errors reach the user on stderr
+void MujocoWarning(const char* msg) { std::fprintf(stderr, "MuJoCo warning: %s\n", msg); }
+}  // namespace
+
+int main(int argc, char** argv) {
+  mju_user_warning = MujocoWarning;
+  CLI::App app{"mechsearch: simulate robotic mechanical search (MuJoCo + EGL + OpenCV)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("mechsearch ") + ProjectVersion() + " (commit " + GitCommit() +
+                                        ", MuJoCo " + mj_versionString() + ")");
+  mechsearch::cli::RegisterObjectsCommand(app);
+  mechsearch::cli::RegisterHeapCommand(app);
+  mechsearch::cli::RegisterBenchmarkCommand(app);
+  mechsearch::cli::RegisterGraspEvalCommand(app);
+  mechsearch::cli::RegisterDatasetCommand(app);
+  mechsearch::cli::RegisterPerceptionCommands(app);
+  mechsearch::cli::RegisterBenchCommands(app);
+  mechsearch::cli::RegisterRolloutCommand(app);
+  mechsearch::cli::RegisterProfileCommand(app);
+  mechsearch::cli::RegisterReportCommands(app);
+#ifdef MECHSEARCH_HAVE_BULLET
+  mechsearch::cli::RegisterPeerCommand(app);
+#endif
+  mechsearch::cli::RegisterPhysicsSweepCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Error& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mechsearch: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,216 @@
+// mechsearch target-images / perception-eval: the target image set and the perception figures
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "mechsearch/base/statistics.h"
+#include "mechsearch/base/io.h"
+#include "mechsearch/evaluation/perception_eval.h"
+#include "mechsearch/perception/target_views.h"
+
+namespace mechsearch::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+
+nlohmann::json ApJson(const ApSummary& s) {
+  return {{"ap", s.ap}, {"ap50", s.ap50}, {"ap75", s.ap75}, {"ar", s.ar}, {"images", s.images}, {"gt", s.gt},
+          {"detections", s.detections}};
+}
+
+nlohmann::json RecJson(const RecognitionSummary& s) {
+  return {{"heaps", s.heaps}, {"target_visible", s.target_visible}, {"chosen", s.chosen}, {"correct", s.correct},
+          {"precision", s.precision}, {"recall", s.recall}, {"roc_auc", s.auc},
+          {"half_visible", s.half_visible}, {"recall_half_visible", s.recall_half_visible}};
+}
+
+// target confidence (-1: no mask is the target) and the best other confidence
+std::pair<double, double> TargetAndRest(const std::vector<double>& conf, const std::vector<char>& is_target) {
+  double target = -1, rest = 0;
+  for (size_t i = 0; i < conf.size(); ++i) {
+    double& slot = is_target[i] ? target : rest;
+    slot = std::max(slot, conf[i]);
+  }
+  return {target, rest};
+}
+
+nlohmann::json HeapJson(const HeapPerception& h) {
+  nlohmann::json j = {{"seed", h.seed}, {"num_objects", h.num_objects}};
+  if (!h.error.empty()) {
+    j["error"] = h.error;
+    return j;
+  }
+  const auto [gt_t, gt_r] = TargetAndRest(h.gt_conf, h.gt_is_target);
+  const auto [pr_t, pr_r] = TargetAndRest(h.pred_conf, h.pred_is_target);
+  j.update({{"target_visible_fraction", h.target_visible}, {"masks", h.pred_conf.size()},
+            {"gt_masks", {{"target_conf", gt_t}, {"best_other_conf", gt_r}}},
+            {"our_masks", {{"target_conf", pr_t}, {"best_other_conf", pr_r}}},
+            {"segment_ms", h.segment_ms}, {"recognize_ms", h.recognize_ms}, {"cluster_ms", h.cluster_ms}});
+  return j;
+}
+
+nlohmann::json TimeJson(const std::vector<double>& v) {
+  return {{"median_ms", Quantile(v, 0.5)}, {"p95_ms", Quantile(v, 0.95)}, {"frames", v.size()}};
+}
+
+void RegisterTargetImages(CLI::App& app) {
+  struct Args {
+    std::string object;
+    int k = 8;
+    uint64_t seed = 0;
+    std::string out;
+    std::string objects;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "target-images", "Render k views of one object alone (stable resting poses, several yaws), cropped RGB + mask + depth");
+  cmd->add_option("--object", a->object, "Object name (as in `objects list`)")->required();
+  cmd->add_option("--k", a->k, "Views")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the drop orientations and yaws")->capture_default_str();
+  cmd->add_option("--out", a->out, "Output folder")->required();
+  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  cmd->callback([a] {
+    ObjectSet set = OpenObjectSet(a->objects);
+    const auto& s = set.summaries();
+    const auto it = std::find_if(s.begin(), s.end(), [&](const ObjectSummary& o) { return o.name == a->object; });
+    if (it == s.end()) throw std::runtime_error("no object named '" + a->object + "' in " + set.dir().string());
+    const ObjectModel model = set.Load(static_cast<size_t>(it - s.begin()));
+    Renderer renderer;
+    TargetViewParams p;
+    p.k = a->k;
+    p.seed = a->seed;
+    const auto t0 = Clock::now();
+    const std::vector<TargetView> views = RenderTargetViews(model, p, renderer);
+    WriteTargetViews(a->out, model.name, views);
+    std::printf("%s: %d views in %.2f s -> %s\n", model.name.c_str(), static_cast<int>(views.size()),
+                std::chrono::duration<double>(Clock::now() - t0).count(), a->out.c_str());
+  });
+}
+
+void RegisterPerceptionEval(CLI::App& app) {
+  struct Args {
+    PerceptionEvalConfig config;
+    int jobs = 0;
+    std::string objects;
+    std::string json;
+  };
+  auto a = std::make_shared<Args>();
+  PerceptionEvalConfig& c = a->config;
+  CLI::App* cmd = app.add_subcommand(
+      "perception-eval",
+      "Segment rendered heaps from depth (ours vs Euclidean clustering) and recognise the target; COCO mask AP/AR, "
+      "recognition precision/recall/ROC AUC and per-frame times against the renderer's ground truth");
+  cmd->add_option("--heaps", c.heaps, "Heaps in all, sizes assigned round-robin")->check(CLI::Range(1, 1000000))->capture_default_str();
+  cmd->add_option("--num-objects", c.sizes, "Heap sizes")->delimiter(',')->check(CLI::Range(1, 60))->capture_default_str();
+  cmd->add_option("--seed", c.first_seed, "First heap seed (heap i has seed + i)")->capture_default_str();
+  cmd->add_option("--jobs", a->jobs, "Worker threads (0: every core)")->capture_default_str();
+  cmd->add_option("--k", c.k_views, "Target images per heap")->check(CLI::Range(1, 100))->capture_default_str();
+  cmd->add_option("--threshold", c.recognition.threshold, "Recognition threshold t_r")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--noise", c.noise_sigma, "Depth noise sigma, m (> 0 also drops returns at steep angles and edges)")
+      ->check(CLI::Range(0.0, 0.05))->capture_default_str();
+  cmd->add_option("--noise-sweep", c.noise_sweep, "Extra noise sigmas (m) for AP vs noise, e.g. 0.0005,0.001,0.002")
+      ->delimiter(',')->check(CLI::Range(0.0, 0.05));
+  cmd->add_option("--min-area", c.min_gt_area, "Ground-truth masks under this many pixels are ignored")->capture_default_str();
+  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  cmd->add_option("--json", a->json, "Write the figures to this JSON file");
+  cmd->callback([a] {
+    ObjectSet set = OpenObjectSet(a->objects);
+    PerceptionEvalConfig config = a->config;
+    config.jobs = ResolveJobs(a->jobs);
+    const auto t0 = Clock::now();
+    const std::vector<HeapPerception> results = EvaluatePerception(set, config, [&](int done, int total) {
+      PrintProgress("perception-eval", done, total, std::chrono::duration<double>(Clock::now() - t0).count());
+    });
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::vector<double> levels = {config.noise_sigma};
+    levels.insert(levels.end(), config.noise_sweep.begin(), config.noise_sweep.end());
+
+    // heaps by size (0 = all); failed heaps are counted and left out
+    int failed = 0;
+    for (const HeapPerception& h : results) {
+      if (!h.error.empty()) {
+        ++failed;
+        std::fprintf(stderr, "note: heap seed %llu: %s\n", static_cast<unsigned long long>(h.seed), h.error.c_str());
+      }
+    }
+    std::vector<int> groups = config.sizes;
+    groups.push_back(0);
+    nlohmann::json out = {{"heaps", config.heaps}, {"failed", failed}, {"jobs", config.jobs}, {"first_seed", config.first_seed},
+                          {"k_views", config.k_views}, {"threshold", config.recognition.threshold},
+                          {"min_gt_area", config.min_gt_area}, {"noise_sigma_m", config.noise_sigma},
+                          {"wall_s", wall}, {"groups", nlohmann::json::array()}, {"noise_sweep", nlohmann::json::array()}};
+    std::printf("\nmask AP/AR (COCO, IoU .50:.05:.95; ground truth under %d px ignored), noise sigma %.4f m\n",
+                config.min_gt_area, config.noise_sigma);
+    std::printf("%6s %6s | %-28s | %-28s\n", "N", "heaps", "ours: AP  AP50  AP75   AR", "clustering: AP AP50 AP75 AR");
+    for (int g : groups) {
+      std::vector<const HeapPerception*> hs;
+      std::vector<const ImageMatches*> ours, base;
+      for (const HeapPerception& h : results) {
+        if (!h.error.empty() || (g != 0 && h.num_objects != g)) continue;
+        hs.push_back(&h);
+        ours.push_back(&h.ours[0]);
+        base.push_back(&h.baseline[0]);
+      }
+      const ApSummary so = CocoMaskAp(ours), sb = CocoMaskAp(base);
+      const RecognitionSummary rg = SummarizeRecognition(hs, true, config.recognition.threshold);
+      const RecognitionSummary rp = SummarizeRecognition(hs, false, config.recognition.threshold);
+      std::printf("%6s %6zu | %5.1f %5.1f %5.1f %5.1f       | %5.1f %5.1f %5.1f %5.1f\n",
+                  g == 0 ? "all" : std::to_string(g).c_str(), hs.size(), so.ap, so.ap50, so.ap75, so.ar, sb.ap, sb.ap50,
+                  sb.ap75, sb.ar);
+      std::printf("       recognition, ground-truth masks: P %.3f R %.3f AUC %.3f (R on >= half visible %.3f, %d heaps)\n",
+                  rg.precision, rg.recall, rg.auc, rg.recall_half_visible, rg.half_visible);
+      std::printf("       recognition, our masks:          P %.3f R %.3f AUC %.3f (R on >= half visible %.3f, %d heaps)\n",
+                  rp.precision, rp.recall, rp.auc, rp.recall_half_visible, rp.half_visible);
+      out["groups"].push_back({{"num_objects", g == 0 ? "all" : std::to_string(g)}, {"heaps", hs.size()},
+                               {"ours", ApJson(so)}, {"clustering", ApJson(sb)},
+                               {"recognition_gt_masks", RecJson(rg)}, {"recognition_our_masks", RecJson(rp)}});
+    }
+    // AP against the noise level
+    if (levels.size() > 1) {
+      std::printf("\nAP vs depth noise (all sizes)\n%10s %8s %8s %8s %8s\n", "sigma_m", "ours_AP", "ours_AR", "clus_AP", "clus_AR");
+      for (size_t l = 0; l < levels.size(); ++l) {
+        std::vector<const ImageMatches*> ours, base;
+        for (const HeapPerception& h : results) {
+          if (!h.error.empty()) continue;
+          ours.push_back(&h.ours[l]);
+          base.push_back(&h.baseline[l]);
+        }
+        const ApSummary so = CocoMaskAp(ours), sb = CocoMaskAp(base);
+        std::printf("%10.4f %8.1f %8.1f %8.1f %8.1f\n", levels[l], so.ap, so.ar, sb.ap, sb.ar);
+        out["noise_sweep"].push_back({{"sigma_m", levels[l]}, {"ours", ApJson(so)}, {"clustering", ApJson(sb)}});
+      }
+    }
+    // per-frame times (each measured on one worker thread)
+    std::vector<double> seg, clus, rec, both;
+    for (const HeapPerception& h : results) {
+      if (!h.error.empty()) continue;
+      seg.push_back(h.segment_ms), clus.push_back(h.cluster_ms), rec.push_back(h.recognize_ms);
+      both.push_back(h.segment_ms + h.recognize_ms);
+    }
+    std::printf("\nper %dx%d frame, one thread each (%d workers): median / p95 ms\n", 512, 384, config.jobs);
+    std::printf("  segmentation (ours)      %7.2f / %7.2f\n", Quantile(seg, 0.5), Quantile(seg, 0.95));
+    std::printf("  recognition (our masks)  %7.2f / %7.2f\n", Quantile(rec, 0.5), Quantile(rec, 0.95));
+    std::printf("  segmentation+recognition %7.2f / %7.2f\n", Quantile(both, 0.5), Quantile(both, 0.95));
+    std::printf("  clustering baseline      %7.2f / %7.2f\n", Quantile(clus, 0.5), Quantile(clus, 0.95));
+    std::printf("%d heaps (%d failed) in %.1f s\n", config.heaps, failed, wall);
+    out["timing"] = {{"segmentation", TimeJson(seg)}, {"recognition", TimeJson(rec)},
+                     {"segmentation_plus_recognition", TimeJson(both)}, {"clustering", TimeJson(clus)}};
+    out["per_heap"] = nlohmann::json::array();
+    for (const HeapPerception& h : results) out["per_heap"].push_back(HeapJson(h));
+    if (!a->json.empty()) WriteFileAtomic(a->json, out.dump(2) + "\n");
+  });
+}
+
+}  // namespace
+
+void RegisterPerceptionCommands(CLI::App& app) {
+  RegisterTargetImages(app);
+  RegisterPerceptionEval(app);
+}
+
+}  // namespace mechsearch::cli

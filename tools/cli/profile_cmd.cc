@@ -1,0 +1,48 @@
+// mechsearch profile: what every phase of heap generation and of a rollout costs
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "mechsearch/base/io.h"
+#include "mechsearch/profile/profile.h"
+
+namespace mechsearch::cli {
+
+void RegisterProfileCommand(CLI::App& app) {
+  struct Args {
+    ProfileConfig config;
+    std::string objects, json, perception = "oracle";
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "profile", "Per-phase cost table of heap generation and a policy rollout (one worker), with MuJoCo's step timers");
+  cmd->add_option("--num-objects", a->config.num_objects, "Objects per heap")->check(CLI::Range(1, 60))->capture_default_str();
+  cmd->add_option("--heaps", a->config.heaps, "Heaps")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--seed", a->config.seed, "Base seed")->capture_default_str();
+  cmd->add_option("--policy", a->config.policy, "Policy for the rollouts: " + PolicyNameList())->capture_default_str();
+  cmd->add_option("--perception", a->perception, "What the policy sees: oracle masks, or rgbd (segmentation + recognition)")
+      ->check(CLI::IsMember({"oracle", "rgbd"}))
+      ->capture_default_str();
+  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  cmd->add_option("--json", a->json, "Write the figures to this JSON file");
+  cmd->callback([a] {
+    FindSearchPolicy(a->config.policy);
+    a->config.trial.perception = ParsePerceptionMode(a->perception);
+    const ObjectSet set = OpenObjectSet(a->objects);
+    const auto start = std::chrono::steady_clock::now();
+    const ProfileResult r = RunProfile(set, a->config, [&](int done, int total) {
+      PrintProgress("heaps", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    });
+    std::printf("profile: %d heaps of %d objects, policy %s: %d actions, %ld steps generating, %ld steps acting, %.1f s wall, "
+                "peak RSS %.0f MB (one worker)\n",
+                r.heaps, a->config.num_objects, a->config.policy.c_str(), r.actions, r.steps_heap, r.steps_rollout, r.wall_s,
+                r.peak_rss_kb / 1024.0);
+    std::printf("%s", ProfileTable(r).c_str());
+    std::printf("(heap and rollout phases: ms per heap / per action; details re-time parts of an action on the same "
+                "observation; MuJoCo timers: ms per step, shares of mj_step)\n");
+    if (!a->json.empty()) WriteFileAtomic(a->json, ProfileToJson(r, a->config).dump(2) + "\n");
+  });
+}
+
+}  // namespace mechsearch::cli

@@ -1,0 +1,6 @@
+# dataset: synthetic RGB-D datasets (COCO and BOP layouts) rendered from generated heaps,
+# with shards, resume, verify and merge.
+mechsearch_add_library(dataset src/dataset.cc)
+target_link_libraries(mechsearch_dataset
+  PUBLIC mechsearch_sim mechsearch_models nlohmann_json::nlohmann_json
+  PRIVATE opencv_imgcodecs opencv_imgproc Threads::Threads)

@@ -1,0 +1,107 @@
+// Perception evaluation against the renderer's ground truth: COCO-style mask AP/AR for the
+// segmenters, precision/recall/ROC AUC for target recognition, and per-frame timings.
+#pragma once
+
+#include "mechsearch/base/statistics.h"  // RocAuc, Quantile
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "mechsearch/models/object_set.h"
+#include "mechsearch/perception/recognition.h"
+#include "mechsearch/perception/segmentation.h"
+#include "mechsearch/perception/sensor_noise.h"
+
+namespace mechsearch {
+
+// IoU thresholds 0.50:0.05:0.95, as COCO
+constexpr int kIouThresholds = 10;
+inline double IouThreshold(int t) { return 0.5 + 0.05 * t; }
+
+// the outcome of matching one image's detections to its ground truth, per IoU threshold
+struct ImageMatches {
+  int num_gt = 0;                    // ground-truth instances not ignored
+  std::vector<double> scores;        // per detection
+  std::vector<std::vector<signed char>> status;  // [threshold][detection]: 1 TP, 0 FP, -1 ignored
+};
+
+// IoU of every prediction with every ground-truth instance: iou[p][g] (p, g 0-based)
+std::vector<std::vector<double>> MaskIous(const cv::Mat& pred_labels, int pred_count, const cv::Mat& gt_labels,
+                                          int gt_count, std::vector<int>* gt_areas = nullptr);
+
+// COCO's per-image greedy matching (detections by descending score, each to the unmatched
+// ground truth of highest IoU). Ground-truth instances smaller than min_gt_area pixels are
+// "ignored" (COCO's area-range rule): a detection matched to one counts neither way.
+// gt_labels: CV_16UC1 or CV_32SC1 ids 1..gt_count (the renderer's modal image).
+ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, int gt_count, int min_gt_area);
+
+struct ApSummary {
+  double ap = 0, ap50 = 0, ap75 = 0;  // percent; -1 when there is no ground truth
+  double ar = 0;                      // percent, at most max_dets detections per image
+  int images = 0, gt = 0, detections = 0;
+};
+// COCO AP (101-point interpolated precision) and AR averaged over the IoU thresholds
+ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_dets = 100);
+
+// area under the ROC curve of scores for positives vs negatives (ties count half); -1 if
+
+// segmenter parameters adapted to depth noise of standard deviation sigma (m)
+SegmentationParams SegmentationParamsForNoise(double sigma);
+ClusteringParams ClusteringParamsForNoise(double sigma);
+
+struct PerceptionEvalConfig {
+  std::vector<int> sizes = {10, 15, 20};  // heap sizes, assigned round-robin
+  int heaps = 500;                         // in all
+  uint64_t first_seed = 0;
+  int jobs = 1;
+  int k_views = 8;                         // target images per heap
+  double noise_sigma = 0.0;                // m; > 0 also turns on dropout at steep angles and edges
+  std::vector<double> noise_sweep;         // m; extra noise levels for AP vs noise
+  DepthNoiseParams noise;                  // shape of the noise (sigma is taken from the levels)
+  RecognitionParams recognition;
+  int min_gt_area = 100;                   // px: smaller ground-truth masks are ignored
+  double target_share = 0.5;               // a predicted mask "is" the target when this share of it lies on it
+};
+
+// everything measured on one heap
+struct HeapPerception {
+  uint64_t seed = 0;
+  int num_objects = 0;
+  std::string error;  // non-empty: the heap failed and is left out
+  // per noise level (0: the main level, then the sweep)
+  std::vector<ImageMatches> ours, baseline;
+  // recognition on ground-truth masks (objects of at least min_gt_area pixels)
+  std::vector<double> gt_conf;
+  std::vector<char> gt_is_target;
+  // recognition on our predicted masks (main noise level); a mask is the target when most
+  // of its pixels lie on the target's modal mask
+  std::vector<double> pred_conf;
+  std::vector<char> pred_is_target;
+  double target_visible = 0;  // modal / amodal of the target
+  // timings on this frame, ms (one worker thread)
+  double segment_ms = 0, cluster_ms = 0, recognize_ms = 0;
+};
+
+// generates, renders and evaluates config.heaps heaps on config.jobs threads (one renderer
+// each); the result is in heap order and identical for any number of jobs (timings aside).
+std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const PerceptionEvalConfig& config,
+                                               const std::function<void(int, int)>& progress = {});
+
+// the recogniser's decision figures at threshold t: the best mask is chosen when above t
+struct RecognitionSummary {
+  int heaps = 0;
+  int target_visible = 0;  // heaps whose target has a (ground-truth or matched) mask
+  int chosen = 0, correct = 0;
+  double precision = 0, recall = 0;  // correct / chosen, correct / target_visible
+  double auc = 0;                    // masks: target vs the rest
+  double recall_half_visible = 0;    // recall on heaps whose target is at least half visible
+  int half_visible = 0;
+};
+RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps, bool ground_truth_masks,
+                                        double threshold);
+
+}  // namespace mechsearch

@@ -1,0 +1,265 @@
+#include "mechsearch/evaluation/grasp_eval.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+
+#include "mechsearch/base/random.h"
+#include "mechsearch/base/statistics.h"
+#include "mechsearch/policies/oracle.h"
+#include "mechsearch/sim/heap_sim.h"
+#include "mechsearch/sim/image_io.h"
+
+namespace mechsearch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+
+// distance from object k to the nearest other object in the bin (centres, xy)
+double NearestNeighbour(const HeapSim& sim, int k) {
+  double best = 1e9;
+  for (int j = 0; j < sim.num_objects(); ++j) {
+    if (j == k || sim.parked(j)) continue;
+    best = std::min(best, (sim.ObjectPosition(j) - sim.ObjectPosition(k)).head<2>().norm());
+  }
+  return best;
+}
+
+// every trial of one heap
+std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& renderer, const GraspEvalConfig& cfg,
+                                     int heap_index, int& picture_budget, std::mutex& picture_mutex) {
+  const uint64_t heap_seed = DeriveSeed(cfg.seed, static_cast<uint64_t>(heap_index));
+  HeapSim sim(generator.Generate(heap_seed, renderer));
+  const SimSnapshot start = sim.Save();
+  const Observation obs = OracleObservation(sim, renderer, kRenderRgb);
+  // random visible objects
+  std::vector<int> visible;
+  for (int label : obs.Labels()) {
+    if (cv::countNonZero(obs.labels == label) >= cfg.min_visible_pixels) visible.push_back(label - 1);
+  }
+  Rng rng(DeriveSeed(heap_seed, 77));
+  for (size_t i = 0; i + 1 < visible.size(); ++i) std::swap(visible[i], visible[i + rng.Index(visible.size() - i)]);
+  visible.resize(std::min(visible.size(), static_cast<size_t>(cfg.objects_per_heap)));
+
+  std::vector<GraspTrial> trials;
+  for (Primitive p : cfg.primitives) {
+    std::unique_ptr<ActionPlanner> planner = MakePlanner(p, cfg.planner);
+    for (int object : visible) {
+      GraspTrial t;
+      t.heap_seed = heap_seed;
+      t.heap_index = heap_index;
+      t.object = object;
+      t.object_name = sim.scene().spec.objects[static_cast<size_t>(object)].model->name;
+      t.primitive = p;
+      const cv::Mat mask = obs.Mask(object + 1);
+      const auto t0 = Clock::now();
+      const Action action = planner->Plan(obs, mask, DeriveSeed(heap_seed, 1000 + 10 * static_cast<uint64_t>(object) + static_cast<uint64_t>(p)));
+      t.plan_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      t.planned = action.valid;
+      t.quality = action.valid ? action.quality : 0.0;
+      if (!action.valid) {
+        t.reason = action.reason;
+        trials.push_back(t);
+        continue;
+      }
+      // every action starts from the same saved heap
+      sim.Restore(start);
+      const double before = NearestNeighbour(sim, object);
+      const ActionOutcome outcome = Execute(sim, action, object, cfg.execution);
+      t.steps = outcome.steps;
+      t.execute_s = outcome.wall_seconds;
+      t.reason = outcome.reason.empty() ? action.reason : outcome.reason + " | " + action.reason;
+      if (p == Primitive::kPush) {
+        const bool stayed = !sim.parked(object);
+        t.push_gain = stayed ? NearestNeighbour(sim, object) - before : 0.0;
+        t.success = outcome.executed && stayed && t.push_gain > 0.005;
+      } else {
+        t.success = outcome.success;
+      }
+      // a picture of the plan and its outcome
+      if (!cfg.show_dir.empty()) {
+        std::lock_guard<std::mutex> lock(picture_mutex);
+        if (picture_budget > 0) {
+          --picture_budget;
+          char caption[256];
+          std::snprintf(caption, sizeof(caption), "heap %d obj %d %s q=%.2f: %s", heap_index, object + 1, PrimitiveName(p),
+                        t.quality, t.success ? "SUCCESS" : (t.reason.empty() ? "failed" : t.reason.c_str()));
+          char name[96];
+          std::snprintf(name, sizeof(name), "heap%04d_obj%02d_%s.png", heap_index, object + 1, PrimitiveName(p));
+          WritePng(cfg.show_dir / name, DrawAction(obs, mask, action, caption));
+        }
+      }
+      trials.push_back(t);
+    }
+  }
+  return trials;
+}
+
+}  // namespace
+
+
+GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cfg,
+                             const std::function<void(int, int)>& progress) {
+  const auto start = Clock::now();
+  if (!cfg.show_dir.empty()) std::filesystem::create_directories(cfg.show_dir);
+  std::vector<std::vector<GraspTrial>> per_heap(static_cast<size_t>(cfg.heaps));
+  std::vector<char> failed(static_cast<size_t>(cfg.heaps), 0);
+  std::atomic<int> next{0}, done{0};
+  std::mutex picture_mutex;
+  int picture_budget = cfg.show_limit;
+  // each worker owns its generator and renderer (one GL context per thread)
+  auto work = [&] {
+    HeapGenerator generator(objects, cfg.heap);
+    Renderer renderer;
+    for (int h = next++; h < cfg.heaps; h = next++) {
+      try {
+        per_heap[static_cast<size_t>(h)] = EvaluateHeap(generator, renderer, cfg, h, picture_budget, picture_mutex);
+      } catch (const std::runtime_error&) {
+        failed[static_cast<size_t>(h)] = 1;
+      }
+      ++done;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 0; w < std::max(1, cfg.workers); ++w) threads.emplace_back(work);
+  while (done.load() < cfg.heaps) {
+    if (progress) progress(done.load(), cfg.heaps);
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  for (std::thread& t : threads) t.join();
+  if (progress) progress(cfg.heaps, cfg.heaps);
+
+  GraspEvalResult result;
+  for (size_t h = 0; h < per_heap.size(); ++h) {
+    result.heaps_failed += failed[h];
+    result.trials.insert(result.trials.end(), per_heap[h].begin(), per_heap[h].end());
+  }
+  // per primitive: AUC over executed trials, success by quality decile, costs
+  for (Primitive p : cfg.primitives) {
+    PrimitiveSummary s;
+    s.primitive = p;
+    std::vector<double> scores, plan_ms, steps, exec_s;
+    std::vector<char> labels;
+    for (const GraspTrial& t : result.trials) {
+      if (t.primitive != p) continue;
+      plan_ms.push_back(t.plan_ms);
+      if (!t.planned) {
+        ++s.no_action;
+        continue;
+      }
+      ++s.planned;
+      ++s.executed;
+      s.succeeded += t.success;
+      scores.push_back(t.quality);
+      labels.push_back(t.success);
+      const int decile = std::clamp(static_cast<int>(t.quality * 10), 0, 9);
+      ++s.decile_trials[static_cast<size_t>(decile)];
+      s.decile_successes[static_cast<size_t>(decile)] += t.success;
+      steps.push_back(t.steps);
+      exec_s.push_back(t.execute_s);
+    }
+    s.auc = RocAuc(scores, labels);
+    s.plan_ms_median = Median(plan_ms);
+    s.plan_ms_p95 = Quantile(plan_ms, 0.95);
+    s.steps_median = Median(steps);
+    s.execute_s_median = Median(exec_s);
+    result.summaries.push_back(s);
+  }
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
+}
+
+nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& cfg) {
+  nlohmann::json prims = nlohmann::json::array();
+  for (const PrimitiveSummary& s : r.summaries) {
+    nlohmann::json deciles = nlohmann::json::array();
+    for (int d = 0; d < 10; ++d) {
+      const int n = s.decile_trials[static_cast<size_t>(d)];
+      deciles.push_back({{"quality_from", d / 10.0},
+                         {"quality_to", (d + 1) / 10.0},
+                         {"trials", n},
+                         {"success_rate", n ? nlohmann::json(static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n)
+                                            : nlohmann::json()}});
+    }
+    prims.push_back({{"primitive", PrimitiveName(s.primitive)},
+                     {"planned", s.planned},
+                     {"no_action", s.no_action},
+                     {"succeeded", s.succeeded},
+                     {"success_rate", s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0},
+                     {"roc_auc", s.auc},
+                     {"deciles", deciles},
+                     {"plan_ms_median", s.plan_ms_median},
+                     {"plan_ms_p95", s.plan_ms_p95},
+                     {"execution_steps_median", s.steps_median},
+                     {"execution_seconds_median", s.execute_s_median}});
+  }
+  nlohmann::json trials = nlohmann::json::array();
+  for (const GraspTrial& t : r.trials) {
+    trials.push_back({{"heap", t.heap_index},
+                      {"heap_seed", t.heap_seed},
+                      {"object", t.object},
+                      {"object_name", t.object_name},
+                      {"primitive", PrimitiveName(t.primitive)},
+                      {"planned", t.planned},
+                      {"quality", t.quality},
+                      {"success", t.success},
+                      {"reason", t.reason},
+                      {"plan_ms", t.plan_ms},
+                      {"steps", t.steps},
+                      {"push_gain_m", t.push_gain}});
+  }
+  return {{"heaps", cfg.heaps},
+          {"num_objects", cfg.heap.num_objects},
+          {"seed", cfg.seed},
+          {"objects_per_heap", cfg.objects_per_heap},
+          {"heaps_failed", r.heaps_failed},
+          {"wall_seconds", r.wall_seconds},
+          {"primitives", prims},
+          {"trials", trials}};
+}
+
+cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Action& a, const std::string& caption) {
+  cv::Mat img = ColorizeDepth(obs.depth);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(goal_mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::drawContours(img, contours, -1, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
+  auto px = [&](const Eigen::Vector3d& w) {
+    const Eigen::Vector2d uv = obs.camera.Project(obs.camera.world_from_camera.inverse() * w);
+    return cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+  };
+  const cv::Scalar ink(255, 0, 255);
+  if (a.valid) {
+    switch (a.primitive) {
+      case Primitive::kSuction: {
+        const int r = std::max(2, static_cast<int>(0.0075 * obs.camera.fx / std::max(0.3, obs.camera.world_from_camera.translation().z() - a.position.z())));
+        cv::circle(img, px(a.position), r, ink, 2, cv::LINE_AA);
+        cv::arrowedLine(img, px(a.position - 0.05 * a.direction), px(a.position), ink, 1, cv::LINE_AA);
+        break;
+      }
+      case Primitive::kParallelJaw: {
+        const Eigen::Vector3d half = 0.5 * (a.width + 0.01) * a.direction;
+        const Eigen::Vector3d across(-a.direction.y(), a.direction.x(), 0);
+        cv::line(img, px(a.position - half), px(a.position + half), ink, 2, cv::LINE_AA);
+        for (int s : {-1, 1}) {
+          const Eigen::Vector3d f = a.position + s * half;
+          cv::line(img, px(f - 0.01 * across), px(f + 0.01 * across), ink, 3, cv::LINE_AA);
+        }
+        break;
+      }
+      case Primitive::kPush:
+        cv::arrowedLine(img, px(a.position), px(a.end), ink, 2, cv::LINE_AA, 0, 0.15);
+        break;
+    }
+  }
+  cv::rectangle(img, {0, 0, img.cols, 22}, cv::Scalar(0, 0, 0), cv::FILLED);
+  cv::putText(img, caption, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  return img;
+}
+
+}  // namespace mechsearch

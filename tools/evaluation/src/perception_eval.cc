@@ -1,0 +1,353 @@
+#include "mechsearch/evaluation/perception_eval.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <numeric>
+#include <thread>
+
+#include "mechsearch/base/random.h"
+#include "mechsearch/perception/target_views.h"
+#include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/renderer.h"
+
+namespace mechsearch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+// a ground-truth id image as CV_32SC1
+cv::Mat ToLabels32(const cv::Mat& gt) {
+  if (gt.type() == CV_32SC1) return gt;
+  CV_Assert(gt.type() == CV_16UC1);
+  cv::Mat out;
+  gt.convertTo(out, CV_32SC1);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::vector<double>> MaskIous(const cv::Mat& pred_labels, int pred_count, const cv::Mat& gt_labels,
+                                          int gt_count, std::vector<int>* gt_areas) {
+  const cv::Mat gt = ToLabels32(gt_labels);
+  CV_Assert(pred_labels.type() == CV_32SC1 && pred_labels.size() == gt.size());
+  // joint histogram of (prediction, ground truth) labels
+  const size_t np = static_cast<size_t>(pred_count) + 1, ng = static_cast<size_t>(gt_count) + 1;
+  std::vector<int> joint(np * ng, 0);
+  for (int r = 0; r < gt.rows; ++r) {
+    const int* p = pred_labels.ptr<int>(r);
+    const int* g = gt.ptr<int>(r);
+    for (int c = 0; c < gt.cols; ++c) {
+      const size_t pi = p[c] >= 0 && p[c] <= pred_count ? static_cast<size_t>(p[c]) : 0;
+      const size_t gi = g[c] >= 0 && g[c] <= gt_count ? static_cast<size_t>(g[c]) : 0;
+      ++joint[pi * ng + gi];
+    }
+  }
+  std::vector<int> parea(np, 0), garea(ng, 0);
+  for (size_t pi = 0; pi < np; ++pi) {
+    for (size_t gi = 0; gi < ng; ++gi) parea[pi] += joint[pi * ng + gi], garea[gi] += joint[pi * ng + gi];
+  }
+  std::vector<std::vector<double>> iou(static_cast<size_t>(pred_count), std::vector<double>(static_cast<size_t>(gt_count), 0.0));
+  for (size_t pi = 1; pi < np; ++pi) {
+    for (size_t gi = 1; gi < ng; ++gi) {
+      const int inter = joint[pi * ng + gi];
+      if (inter > 0) iou[pi - 1][gi - 1] = static_cast<double>(inter) / (parea[pi] + garea[gi] - inter);
+    }
+  }
+  if (gt_areas) gt_areas->assign(garea.begin() + 1, garea.end());
+  return iou;
+}
+
+ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, int gt_count, int min_gt_area) {
+  std::vector<int> gt_area;
+  const std::vector<std::vector<double>> iou = MaskIous(pred.labels, pred.count, gt_labels, gt_count, &gt_area);
+  ImageMatches out;
+  // ground truth: visible instances, the small ones ignored; absent ones do not exist
+  std::vector<int> gts;
+  std::vector<char> ignored;
+  for (int g = 0; g < gt_count; ++g) {
+    if (gt_area[static_cast<size_t>(g)] == 0) continue;
+    const bool ig = gt_area[static_cast<size_t>(g)] < min_gt_area;
+    gts.push_back(g);
+    ignored.push_back(ig);
+    out.num_gt += !ig;
+  }
+  // non-ignored ground truth first, as COCO sorts them
+  std::vector<size_t> gorder(gts.size());
+  std::iota(gorder.begin(), gorder.end(), 0);
+  std::stable_sort(gorder.begin(), gorder.end(), [&](size_t a, size_t b) { return ignored[a] < ignored[b]; });
+  // detections by descending score (stable)
+  std::vector<int> dorder(static_cast<size_t>(pred.count));
+  std::iota(dorder.begin(), dorder.end(), 0);
+  std::stable_sort(dorder.begin(), dorder.end(), [&](int a, int b) {
+    return pred.scores[static_cast<size_t>(a)] > pred.scores[static_cast<size_t>(b)];
+  });
+  out.scores.resize(static_cast<size_t>(pred.count));
+  for (int d = 0; d < pred.count; ++d) out.scores[static_cast<size_t>(d)] = pred.scores[static_cast<size_t>(d)];
+  out.status.assign(kIouThresholds, std::vector<signed char>(static_cast<size_t>(pred.count), 0));
+  for (int t = 0; t < kIouThresholds; ++t) {
+    std::vector<char> taken(gts.size(), 0);
+    for (int d : dorder) {
+      double best = std::min(IouThreshold(t), 1.0 - 1e-10);
+      int m = -1;
+      for (size_t oi = 0; oi < gorder.size(); ++oi) {
+        const size_t gi = gorder[oi];
+        if (taken[gi]) continue;
+        // once matched to a real instance, do not fall back to an ignored one
+        if (m >= 0 && !ignored[static_cast<size_t>(m)] && ignored[gi]) break;
+        const double v = iou[static_cast<size_t>(d)][static_cast<size_t>(gts[gi])];
+        if (v < best) continue;
+        best = v;
+        m = static_cast<int>(gi);
+      }
+      signed char& s = out.status[static_cast<size_t>(t)][static_cast<size_t>(d)];
+      if (m < 0) {
+        s = 0;
+      } else {
+        taken[static_cast<size_t>(m)] = 1;
+        s = ignored[static_cast<size_t>(m)] ? -1 : 1;
+      }
+    }
+  }
+  return out;
+}
+
+ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_dets) {
+  ApSummary out;
+  out.images = static_cast<int>(images.size());
+  for (const ImageMatches* im : images) out.gt += im->num_gt, out.detections += static_cast<int>(im->scores.size());
+  if (out.gt == 0) {
+    out.ap = out.ap50 = out.ap75 = out.ar = -1;
+    return out;
+  }
+  double ap_sum = 0, ar_sum = 0;
+  for (int t = 0; t < kIouThresholds; ++t) {
+    // every image's top max_dets detections, by descending score (ties: image, then rank order)
+    struct Det {
+      double score;
+      int image, index;
+      signed char status;
+    };
+    std::vector<Det> dets;
+    for (size_t i = 0; i < images.size(); ++i) {
+      const ImageMatches& im = *images[i];
+      std::vector<int> order(im.scores.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return im.scores[static_cast<size_t>(a)] > im.scores[static_cast<size_t>(b)];
+      });
+      for (size_t r = 0; r < order.size() && static_cast<int>(r) < max_dets; ++r) {
+        const int d = order[r];
+        dets.push_back({im.scores[static_cast<size_t>(d)], static_cast<int>(i), static_cast<int>(r),
+                        im.status[static_cast<size_t>(t)][static_cast<size_t>(d)]});
+      }
+    }
+    std::stable_sort(dets.begin(), dets.end(), [](const Det& a, const Det& b) {
+      if (a.score != b.score) return a.score > b.score;
+      return a.image != b.image ? a.image < b.image : a.index < b.index;
+    });
+    std::vector<double> precision, recall;
+    double tp = 0, fp = 0;
+    for (const Det& d : dets) {
+      if (d.status < 0) continue;
+      (d.status ? tp : fp) += 1;
+      precision.push_back(tp / (tp + fp));
+      recall.push_back(tp / out.gt);
+    }
+    // precision envelope, then 101 recall points
+    for (size_t i = precision.size(); i-- > 1;) precision[i - 1] = std::max(precision[i - 1], precision[i]);
+    double ap = 0;
+    for (int k = 0; k <= 100; ++k) {
+      const double r = k / 100.0;
+      const auto it = std::lower_bound(recall.begin(), recall.end(), r);
+      if (it != recall.end()) ap += precision[static_cast<size_t>(it - recall.begin())];
+    }
+    ap /= 101.0;
+    const double ar = recall.empty() ? 0.0 : recall.back();
+    ap_sum += ap, ar_sum += ar;
+    if (t == 0) out.ap50 = 100 * ap;
+    if (t == 5) out.ap75 = 100 * ap;
+  }
+  out.ap = 100 * ap_sum / kIouThresholds;
+  out.ar = 100 * ar_sum / kIouThresholds;
+  return out;
+}
+
+
+SegmentationParams SegmentationParamsForNoise(double sigma) {
+  SegmentationParams p;
+  if (sigma <= 0) return p;
+  // a median filter first; thresholds above what the filtered noise reaches
+  p.smooth = 5;
+  p.jump = std::max(p.jump, 6.0 * sigma);
+  p.crease = std::max(p.crease, 4.0 * sigma);
+  p.crease_step = 3;
+  p.foreground.floor_margin = std::max(p.foreground.floor_margin, 4.0 * sigma);
+  return p;
+}
+
+ClusteringParams ClusteringParamsForNoise(double sigma) {
+  ClusteringParams p;
+  if (sigma <= 0) return p;
+  p.tolerance = std::max(p.tolerance, 4.0 * sigma);
+  p.foreground.floor_margin = std::max(p.foreground.floor_margin, 4.0 * sigma);
+  return p;
+}
+
+std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const PerceptionEvalConfig& config,
+                                               const std::function<void(int, int)>& progress) {
+  const int total = std::max(0, config.heaps);
+  std::vector<HeapPerception> results(static_cast<size_t>(total));
+  std::vector<double> levels = {config.noise_sigma};
+  levels.insert(levels.end(), config.noise_sweep.begin(), config.noise_sweep.end());
+  std::atomic<int> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::mutex error_mutex;
+  std::exception_ptr setup_error;
+
+  // one heap: generate, render, segment both ways at every noise level, recognise
+  auto evaluate = [&](int i, std::map<int, HeapGenerator>& generators, Renderer& renderer) {
+    HeapPerception& out = results[static_cast<size_t>(i)];
+    out.seed = config.first_seed + static_cast<uint64_t>(i);
+    out.num_objects = config.sizes[static_cast<size_t>(i) % config.sizes.size()];
+    auto it = generators.find(out.num_objects);
+    if (it == generators.end()) {
+      HeapConfig hc;
+      hc.num_objects = out.num_objects;
+      it = generators.try_emplace(out.num_objects, objects, hc).first;
+    }
+    HeapGenerator& gen = it->second;
+    HeapScene scene = gen.Generate(out.seed, renderer);
+    const Camera& cam = gen.config().camera;
+    const BinSpec& bin = gen.config().bin;
+    Frame f = renderer.Render(scene.world->model(), scene.world->data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
+    const int gt_count = static_cast<int>(scene.heap.objects.size());
+    const int target = scene.heap.target;
+    if (target < 0) throw std::runtime_error("heap without a target");
+    out.target_visible = scene.heap.objects[static_cast<size_t>(target)].visible_fraction;
+
+    // the target's image set (a function of the object alone)
+    TargetViewParams vp;
+    vp.k = config.k_views;
+    vp.seed = static_cast<uint64_t>(scene.heap.objects[static_cast<size_t>(target)].set_index);
+    vp.bin = bin;
+    vp.camera = cam;
+    const TargetRecognizer recognizer(RenderTargetViews(scene.models[static_cast<size_t>(target)], vp, renderer),
+                                      config.recognition);
+
+    cv::Mat depth0;
+    for (size_t l = 0; l < levels.size(); ++l) {
+      cv::Mat depth = f.depth;
+      if (levels[l] > 0) {
+        DepthNoiseParams np = config.noise;
+        np.sigma = levels[l];
+        depth = ApplyDepthNoise(f.depth, cam, np, DeriveSeed(out.seed, 77 + l));
+      }
+      const auto t0 = Clock::now();
+      Segmentation ours = SegmentDepth(depth, cam, bin, SegmentationParamsForNoise(levels[l]));
+      const auto t1 = Clock::now();
+      Segmentation base = ClusterEuclidean(depth, cam, bin, ClusteringParamsForNoise(levels[l]));
+      const auto t2 = Clock::now();
+      out.ours.push_back(MatchInstances(ours, f.modal, gt_count, config.min_gt_area));
+      out.baseline.push_back(MatchInstances(base, f.modal, gt_count, config.min_gt_area));
+      if (l != 0) continue;
+      depth0 = depth;
+      out.segment_ms = Ms(t0, t1);
+      out.cluster_ms = Ms(t1, t2);
+      // recognition on our masks: a mask "is" the target when most of it lies on the target
+      // (a target cut in two by an occluder gives two such masks; either is a right choice)
+      const auto t3 = Clock::now();
+      const Recognition rec = RecognizeTarget(recognizer, f.rgb, depth, cam, ours.labels, ours.count);
+      out.recognize_ms = Ms(t3, Clock::now());
+      std::vector<int> gt_area;
+      const std::vector<std::vector<double>> iou = MaskIous(ours.labels, ours.count, f.modal, gt_count, &gt_area);
+      out.pred_conf = rec.confidences;
+      out.pred_is_target.assign(static_cast<size_t>(ours.count), 0);
+      for (int p = 0; p < ours.count; ++p) {
+        const double v = iou[static_cast<size_t>(p)][static_cast<size_t>(target)];
+        const double area = ours.areas[static_cast<size_t>(p)];
+        const double inter = v * (area + gt_area[static_cast<size_t>(target)]) / (1.0 + v);
+        out.pred_is_target[static_cast<size_t>(p)] = inter >= config.target_share * area;
+      }
+    }
+    // recognition on the ground-truth masks of at least min_gt_area pixels
+    const cv::Mat gt = ToLabels32(f.modal);
+    const std::vector<MaskDescriptor> desc = recognizer.Describe(f.rgb, depth0, cam.fx, gt, gt_count);
+    for (int g = 0; g < gt_count; ++g) {
+      if (desc[static_cast<size_t>(g)].pixels < config.min_gt_area) continue;
+      out.gt_conf.push_back(recognizer.Confidence(desc[static_cast<size_t>(g)]));
+      out.gt_is_target.push_back(g == target);
+    }
+  };
+
+  auto work = [&] {
+    try {
+      std::map<int, HeapGenerator> generators;
+      Renderer renderer;
+      for (int i = next++; i < total; i = next++) {
+        try {
+          evaluate(i, generators, renderer);
+        } catch (const std::runtime_error& e) {
+          HeapPerception& out = results[static_cast<size_t>(i)];
+          out.error = e.what();
+          out.ours.clear(), out.baseline.clear(), out.gt_conf.clear(), out.gt_is_target.clear();
+          out.pred_conf.clear(), out.pred_is_target.clear();
+        }
+        ++done;
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!setup_error) setup_error = std::current_exception();
+      next = total;
+      failed = true;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 0; w < std::max(1, config.jobs); ++w) threads.emplace_back(work);
+  while (done.load() < total && !failed) {
+    if (progress) progress(done.load(), total);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (std::thread& t : threads) t.join();
+  if (setup_error) std::rethrow_exception(setup_error);
+  if (progress) progress(total, total);
+  return results;
+}
+
+RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps, bool ground_truth_masks,
+                                        double threshold) {
+  RecognitionSummary s;
+  std::vector<double> all_scores;
+  std::vector<char> all_pos;
+  int half_correct = 0;
+  for (const HeapPerception* h : heaps) {
+    const std::vector<double>& conf = ground_truth_masks ? h->gt_conf : h->pred_conf;
+    const std::vector<char>& pos = ground_truth_masks ? h->gt_is_target : h->pred_is_target;
+    ++s.heaps;
+    all_scores.insert(all_scores.end(), conf.begin(), conf.end());
+    all_pos.insert(all_pos.end(), pos.begin(), pos.end());
+    const bool visible = std::find(pos.begin(), pos.end(), 1) != pos.end();
+    s.target_visible += visible;
+    const bool half = visible && h->target_visible >= 0.5;
+    s.half_visible += half;
+    if (conf.empty()) continue;
+    const size_t best = static_cast<size_t>(std::max_element(conf.begin(), conf.end()) - conf.begin());
+    if (conf[best] <= threshold) continue;
+    ++s.chosen;
+    if (pos[best]) {
+      ++s.correct;
+      half_correct += half;
+    }
+  }
+  s.precision = s.chosen ? static_cast<double>(s.correct) / s.chosen : 0.0;
+  s.recall = s.target_visible ? static_cast<double>(s.correct) / s.target_visible : 0.0;
+  s.recall_half_visible = s.half_visible ? static_cast<double>(half_correct) / s.half_visible : 0.0;
+  s.auc = RocAuc(all_scores, all_pos);
+  return s;
+}
+
+}  // namespace mechsearch

@@ -1,0 +1,207 @@
+#include "mechsearch/profile/profile.h"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <optional>
+#include <cstdio>
+
+#include "mechsearch/base/statistics.h"
+#include "mechsearch/perception/recognition.h"
+#include "mechsearch/perception/target_views.h"
+#include "mechsearch/policies/oracle.h"
+
+namespace mechsearch {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+// MuJoCo's timers in microseconds of the steady clock
+mjtNum MicrosecondsNow() {
+  return static_cast<mjtNum>(std::chrono::duration<double, std::micro>(Clock::now().time_since_epoch()).count());
+}
+
+// MuJoCo's step timers (their sum is the step's time; collision holds broad and narrow
+// phase together: MuJoCo 2.2 times them as one)
+constexpr std::pair<int, const char*> kMujocoTimers[] = {
+    {mjTIMER_STEP, "mj_step (all)"},
+    {mjTIMER_POS_KINEMATICS, "  kinematics"},
+    {mjTIMER_POS_INERTIA, "  inertia"},
+    {mjTIMER_POS_COLLISION, "  collision (broad + narrow)"},
+    {mjTIMER_POS_MAKE, "  make constraints"},
+    {mjTIMER_POS_PROJECT, "  project constraints"},
+    {mjTIMER_VELOCITY, "  velocity"},
+    {mjTIMER_ACTUATION, "  actuation"},
+    {mjTIMER_CONSTRAINT, "  constraint solve"},
+};
+
+// the per-step figure of each MuJoCo timer accumulated in d since `before`
+void AddMujocoTimers(const mjData* d, const std::vector<mjTimerStat>& before, const char* scope,
+                     std::map<std::string, PhaseCost>& phases, std::vector<std::string>& order) {
+  const int steps = d->timer[mjTIMER_STEP].number - before[mjTIMER_STEP].number;
+  if (steps <= 0) return;
+  for (const auto& [id, name] : kMujocoTimers) {
+    const double us = d->timer[id].duration - before[static_cast<size_t>(id)].duration;
+    const std::string key = std::string(scope) + name;
+    if (!phases.count(key)) order.push_back(key);
+    PhaseCost& p = phases[key];
+    p.name = std::string(scope) + ": " + name;
+    p.group = "mujoco";
+    p.ms.push_back(us / 1000.0 / steps);  // per step
+    p.total_ms += us / 1000.0;
+  }
+}
+
+std::vector<mjTimerStat> Timers(const mjData* d) { return {d->timer, d->timer + mjNTIMER}; }
+
+}  // namespace
+
+ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, const std::function<void(int, int)>& progress) {
+  const auto start = Clock::now();
+  const mjfTime previous_timer = mjcb_time;
+  mjcb_time = MicrosecondsNow;
+  ProfileResult r;
+  std::map<std::string, PhaseCost> phases;
+  std::vector<std::string> order;  // first appearance, the table's order
+  auto add = [&](const std::string& name, const char* group, double ms) {
+    if (!phases.count(name)) order.push_back(name);
+    PhaseCost& p = phases[name];
+    p.name = name;
+    p.group = group;
+    p.ms.push_back(ms);
+    p.total_ms += ms;
+  };
+  HeapConfig hc;
+  hc.num_objects = cfg.num_objects;
+  HeapGenerator generator(objects, hc);
+  Renderer renderer;
+  const OwnedPlanners planners(cfg.trial.planner);
+  const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(cfg.policy);
+  for (int h = 0; h < cfg.heaps; ++h) {
+    const uint64_t seed = DeriveSeed(cfg.seed, static_cast<uint64_t>(h));
+    // heap generation: its own phase timers, and MuJoCo's during the drop and settle
+    HeapScene scene = generator.Generate(seed, renderer);
+    const HeapTimings& t = scene.heap.timings;
+    add("heap: load objects", "heap", 1e3 * t.load);
+    add("heap: MJCF build", "heap", 1e3 * t.build);
+    add("heap: model compile", "heap", 1e3 * t.compile);
+    add("heap: drop + settle steps", "heap", 1e3 * t.settle);
+    add("heap: render masks (target choice)", "heap", 1e3 * t.render);
+    r.steps_heap += t.steps;
+    HeapSim sim(std::move(scene));
+    AddMujocoTimers(sim.data(), std::vector<mjTimerStat>(mjNTIMER, mjTimerStat{0, 0}), "heap", phases, order);
+    // the target's images for recognition (perception details, and the policy under rgbd)
+    std::optional<TargetRecognizer> recognizer;
+    if (sim.scene().heap.target >= 0) {
+      const auto v0 = Clock::now();
+      TargetViewParams vp;
+      vp.seed = DeriveSeed(seed, 55);
+      recognizer.emplace(RenderTargetViews(sim.scene().models[static_cast<size_t>(sim.scene().heap.target)], vp, renderer));
+      add("heap: target images (k = 8, for recognition)", "heap", Ms(v0, Clock::now()));
+    }
+    sim.Restore(sim.Save());
+    const std::vector<mjTimerStat> before = Timers(sim.data());
+    // the rollout, with each stage of an action timed again on the same observation
+    const TrialRecord trial = RunTrial(
+        sim, renderer, *policy, planners.view(), cfg.trial, TrialSeed(seed, cfg.policy),
+        [&](const Observation& obs, const Decision& d, const ActionRecord& a) {
+          auto t0 = Clock::now();
+          const cv::Mat mask = obs.Mask(d.label);
+          auto t1 = Clock::now();
+          add("  detail: mask extraction (one label)", "detail", Ms(t0, t1));
+          const Observation again = MakeObservation(obs.depth, obs.rgb, obs.labels, obs.camera, obs.bin, obs.target_label);
+          auto t2 = Clock::now();
+          add("  detail: deproject + normals", "detail", Ms(t1, t2));
+          // the render again, split into its stages
+          const Frame f = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera, kRenderDepth | kRenderModal);
+          add("  detail: render: scene update", "detail", f.timings.scene);
+          add("  detail: render: draw (depth + ids)", "detail", f.timings.draw);
+          add("  detail: render: readback", "detail", f.timings.readback);
+          add("  detail: render: decode depth + ids", "detail", f.timings.decode);
+          // perception on a colour render of the same state
+          if (recognizer) {
+            const Frame c = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera, kRenderDepth | kRenderRgb);
+            const Perception p = Perceive(c.depth, c.rgb, sim.scene().spec.camera, sim.bin(), *recognizer);
+            add("  detail: perception: segment depth", "detail", p.segment_ms);
+            add("  detail: perception: recognise target", "detail", p.recognize_ms);
+          }
+          for (const ActionPlanner* p : {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
+            auto p0 = Clock::now();
+            (void)p->Plan(again, mask, 7);
+            add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)", "detail", Ms(p0, Clock::now()));
+          }
+          add(cfg.trial.perception == PerceptionMode::kRgbd ? "rollout: observe (render depth + colour + ids, deproject)"
+                                                             : "rollout: observe (render depth + masks, deproject)",
+              "rollout", a.render_ms);
+          if (cfg.trial.perception == PerceptionMode::kRgbd) add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
+          add("rollout: select (all planner calls)", "rollout", d.plan_ms);
+          add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)", "rollout", a.execute_ms);
+          ++r.actions;
+        },
+        recognizer ? &*recognizer : nullptr);
+    r.steps_rollout += trial.sim_steps;
+    AddMujocoTimers(sim.data(), before, "rollout", phases, order);
+    ++r.heaps;
+    if (progress) progress(h + 1, cfg.heaps);
+  }
+  mjcb_time = previous_timer;
+  // table order: heap phases, rollout phases, MuJoCo timers
+  for (const char* group : {"heap", "rollout", "detail", "mujoco"}) {
+    for (const std::string& name : order) {
+      if (phases[name].group == group) r.phases.push_back(phases[name]);
+    }
+    for (auto& [name, p] : phases) {
+      if (p.group == group && std::find(order.begin(), order.end(), name) == order.end()) r.phases.push_back(p);
+    }
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  r.peak_rss_kb = usage.ru_maxrss;
+  r.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+  return r;
+}
+
+nlohmann::json ProfileToJson(const ProfileResult& r, const ProfileConfig& cfg) {
+  nlohmann::json phases = nlohmann::json::array();
+  for (const PhaseCost& p : r.phases) {
+    phases.push_back({{"phase", p.name},
+                      {"group", p.group},
+                      {"samples", p.ms.size()},
+                      {"median_ms", Median(p.ms)},
+                      {"p95_ms", Quantile(p.ms, 0.95)},
+                      {"total_ms", p.total_ms}});
+  }
+  return {{"num_objects", cfg.num_objects}, {"heaps", r.heaps},          {"policy", cfg.policy},
+          {"actions", r.actions},           {"steps_heap", r.steps_heap}, {"steps_rollout", r.steps_rollout},
+          {"wall_s", r.wall_s},             {"peak_rss_kb", r.peak_rss_kb}, {"phases", phases}};
+}
+
+std::string ProfileTable(const ProfileResult& r) {
+  std::map<std::string, double> group_total;
+  for (const PhaseCost& p : r.phases) {
+    // shares: heap and rollout phases of the wall time; MuJoCo timers of mj_step
+    if (p.group == "mujoco") {
+      if (p.name.find("mj_step") != std::string::npos) group_total["mujoco " + p.name.substr(0, p.name.find(':'))] = p.total_ms;
+    } else if (p.group != "detail") {
+      group_total[p.group] += p.total_ms;
+    }
+  }
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-52s %7s %10s %10s %9s %7s\n", "phase", "calls", "median_ms", "p95_ms", "total_s", "share");
+  out += line;
+  for (const PhaseCost& p : r.phases) {
+    // details are shares of the rollout they are part of
+    const std::string key = p.group == "mujoco" ? "mujoco " + p.name.substr(0, p.name.find(':')) : p.group == "detail" ? "rollout" : p.group;
+    const double total = group_total[key];
+    std::snprintf(line, sizeof(line), "%-52s %7zu %10.3f %10.3f %9.2f %6.1f%%\n", p.name.c_str(), p.ms.size(), Median(p.ms),
+                  Quantile(p.ms, 0.95), p.total_ms / 1000.0, total > 0 ? 100.0 * p.total_ms / total : 0.0);
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace mechsearch

@@ -1,0 +1,463 @@
+#include "mechsearch/report/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "mechsearch/base/io.h"
+#include "mechsearch/report/plot.h"
+#include "mechsearch/study/study.h"
+#include "mechsearch/policies/search_policy.h"
+#include "mechsearch/sim/image_io.h"
+
+namespace mechsearch {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
+  char buf[128];
+  std::snprintf(buf, sizeof(buf), format, a, b, c);
+  return buf;
+}
+
+std::string TitleOf(const std::string& name) {
+  for (const SearchPolicyEntry& e : SearchPolicies()) {
+    if (name == e.name) return e.title;
+  }
+  return name;
+}
+
+// least-squares line y = a + b x and its R^2
+void FitLine(const std::vector<double>& x, const std::vector<double>& y, double& slope, double& r2) {
+  const double n = static_cast<double>(x.size());
+  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n, my = std::accumulate(y.begin(), y.end(), 0.0) / n;
+  double sxx = 0, sxy = 0, syy = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    sxx += (x[i] - mx) * (x[i] - mx), sxy += (x[i] - mx) * (y[i] - my), syy += (y[i] - my) * (y[i] - my);
+  }
+  slope = sxx > 0 ? sxy / sxx : 0;
+  r2 = sxx > 0 && syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
+}
+
+const char* kEnds[] = {"no_action", "push_limit", "target_removed", "step_limit", "sim_error", "wrong_target"};
+
+void CheckFindings(StudyReport& r) {
+  auto stats = [&](const std::string& p, int n) { return r.Find(p, n); };
+  auto has = [&](const std::string& p) { return std::find(r.policies.begin(), r.policies.end(), p) != r.policies.end(); };
+  // 1: mean actions Random > Preempted Random > Largest-First
+  if (has("random") && has("preempted-random") && has("largest-first")) {
+    Finding f{"Mean actions are ordered Random > Preempted Random > Largest-First", true, ""};
+    for (int n : r.sizes) {
+      const PolicyStats *a = stats("random", n), *b = stats("preempted-random", n), *c = stats("largest-first", n);
+      if (!a || !b || !c || !a->successes || !b->successes || !c->successes) continue;
+      const bool ok = a->mean_actions > b->mean_actions && b->mean_actions > c->mean_actions;
+      f.holds = f.holds && ok;
+      f.evidence += Fmt("N=%.0f: %.2f", n, a->mean_actions) + Fmt(" > %.2f > %.2f", b->mean_actions, c->mean_actions) +
+                    (ok ? " (holds); " : " (does not hold); ");
+    }
+    r.findings.push_back(f);
+  }
+  // 2: success between 85% and 97% for every policy
+  {
+    Finding f{"Success is between about 85% and 97% for every policy", true, ""};
+    double lo = 1, hi = 0;
+    std::string outside;
+    for (const PolicyStats& s : r.stats) {
+      if (!s.trials) continue;
+      lo = std::min(lo, s.success_rate), hi = std::max(hi, s.success_rate);
+      if (s.success_rate < 0.85 || s.success_rate > 0.97) {
+        f.holds = false;
+        outside += s.title + Fmt(" N=%.0f: %.1f%%; ", s.num_objects, 100 * s.success_rate);
+      }
+    }
+    f.evidence = Fmt("range %.1f%% to %.1f%%", 100 * lo, 100 * hi) + (outside.empty() ? "" : "; outside: " + outside);
+    r.findings.push_back(f);
+  }
+  // 3: pushing raises success
+  {
+    Finding f{"Pushing raises success (each policy + Pushing against the same policy without)", true, ""};
+    int compared = 0;
+    for (const auto& [base, pushing] : {std::pair{"preempted-random", "preempted-random-push"}, std::pair{"largest-first", "largest-first-push"}}) {
+      if (!has(base) || !has(pushing)) continue;
+      for (int n : r.sizes) {
+        const PolicyStats *a = stats(base, n), *b = stats(pushing, n);
+        if (!a || !b || !a->trials || !b->trials) continue;
+        ++compared;
+        const bool ok = b->success_rate > a->success_rate;
+        f.holds = f.holds && ok;
+        f.evidence += TitleOf(pushing) + Fmt(" N=%.0f: %.1f%% vs %.1f%%", n, 100 * b->success_rate, 100 * a->success_rate) +
+                      (ok ? "; " : " (not higher); ");
+      }
+    }
+    if (compared) r.findings.push_back(f);
+  }
+  // 4: mean actions grow about linearly with heap size
+  if (r.sizes.size() >= 3) {
+    Finding f{"Mean actions grow about linearly with heap size (line fit R^2 >= 0.95, positive slope)", true, ""};
+    for (const std::string& p : r.policies) {
+      std::vector<double> x, y;
+      for (int n : r.sizes) {
+        const PolicyStats* s = stats(p, n);
+        if (s && s->successes) x.push_back(n), y.push_back(s->mean_actions);
+      }
+      if (x.size() < 3) continue;
+      double slope = 0, r2 = 0;
+      FitLine(x, y, slope, r2);
+      const bool ok = slope > 0 && r2 >= 0.95;
+      f.holds = f.holds && ok;
+      f.evidence += TitleOf(p) + Fmt(": %.3f actions per object, R^2 %.3f; ", slope, r2);
+    }
+    r.findings.push_back(f);
+  }
+  // 5: suction chosen more often than parallel jaw; pushes a few percent
+  {
+    Finding f{"Suction is chosen more often than parallel-jaw grasps", true, ""};
+    Finding g{"Pushes are a few percent (1-10%) of the actions of the policies that push", true, ""};
+    int pushers = 0;
+    for (const PolicyStats& s : r.stats) {
+      const int all = s.suction + s.jaw + s.push;
+      if (!all) continue;
+      if (s.suction <= s.jaw) {
+        f.holds = false;
+        f.evidence += s.title + Fmt(" N=%.0f: %.0f suction vs %.0f jaw; ", s.num_objects, s.suction, s.jaw);
+      }
+      if (s.policy.find("push") != std::string::npos) {
+        ++pushers;
+        const double share = static_cast<double>(s.push) / all;
+        if (share < 0.01 || share > 0.10) g.holds = false;
+        g.evidence += s.title + Fmt(" N=%.0f: %.1f%%; ", s.num_objects, 100 * share);
+      }
+    }
+    double suction = 0, jaw = 0, all = 0;
+    for (const PolicyStats& s : r.stats) suction += s.suction, jaw += s.jaw, all += s.suction + s.jaw + s.push;
+    if (all > 0) f.evidence = Fmt("over all trials %.1f%% suction, %.1f%% parallel jaw; ", 100 * suction / all, 100 * jaw / all) + f.evidence;
+    r.findings.push_back(f);
+    if (pushers) r.findings.push_back(g);
+  }
+  // evidence lists end without their last separator
+  for (Finding& f : r.findings) {
+    while (!f.evidence.empty() && (f.evidence.back() == ' ' || f.evidence.back() == ';')) f.evidence.pop_back();
+  }
+}
+
+}  // namespace
+
+const std::vector<SeedRow>& SeedSimulationTables() {
+  // Danielczuk et al., Mechanical Search, appendix Tables I and II (simulation, N = 15)
+  static const std::vector<SeedRow> kRows = {
+      {"Random", 0.888, 11.26, 0.15, 7015, 4467, 0},
+      {"Preempted Random", 0.897, 8.55, 0.16, 6168, 2870, 0},
+      {"Preempted Random + Pushing", 0.943, 8.87, 0.15, 6180, 2825, 274},
+      {"Largest-First", 0.903, 6.35, 0.14, 5266, 1718, 0},
+      {"Largest-First + Pushing", 0.933, 6.51, 0.14, 5116, 1706, 259},
+  };
+  return kRows;
+}
+
+const PolicyStats* StudyReport::Find(const std::string& policy, int n) const {
+  for (const PolicyStats& s : stats) {
+    if (s.policy == policy && s.num_objects == n) return &s;
+  }
+  return nullptr;
+}
+
+StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, int>>* only_heaps) {
+  StudyReport r;
+  try {
+    r.manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
+    r.policies = r.manifest.at("policies").get<std::vector<std::string>>();
+    r.perception = r.manifest.value("perception", "oracle");
+    r.sizes = r.manifest.at("sizes").get<std::vector<int>>();
+    r.trials_expected = static_cast<int>(r.policies.size() * r.sizes.size()) * r.manifest.at("heaps").get<int>() /
+                        r.manifest.at("shard").at("count").get<int>();
+  } catch (const std::exception& e) {
+    throw std::invalid_argument((dir / "run.json").string() + ": not a bench run (" + e.what() + ")");
+  }
+  std::vector<TrialRecord> trials = ReadTrials(dir / "trials.jsonl");
+  SortTrials(trials, r.policies);
+  std::set<std::tuple<int, int>> failed_heaps;
+  for (const std::string& p : r.policies) {
+    for (int n : r.sizes) {
+      PolicyStats s;
+      s.policy = p;
+      s.title = TitleOf(p);
+      s.num_objects = n;
+      r.stats.push_back(s);
+    }
+  }
+  for (const TrialRecord& t : trials) {
+    if (only_heaps && !only_heaps->count({t.num_objects, t.heap_index})) continue;
+    ++r.trials_present;
+    r.heaps.insert({t.num_objects, t.heap_index});
+    auto it = std::find_if(r.stats.begin(), r.stats.end(),
+                           [&](const PolicyStats& s) { return s.policy == t.policy && s.num_objects == t.num_objects; });
+    if (it == r.stats.end()) continue;
+    if (t.end == TrialEnd::kHeapFailed) {
+      failed_heaps.insert({t.num_objects, t.heap_index});
+      continue;
+    }
+    PolicyStats& s = *it;
+    ++s.trials;
+    ++s.ends[TrialEndName(t.end)];
+    r.sim_errors += t.end == TrialEnd::kSimError;
+    r.spin_limited += t.spin_limited;
+    r.views_target_visible += t.views_target_visible;
+    r.views_target_recognised += t.views_target_recognised;
+    r.views_wrong_target += t.views_wrong_target;
+    r.views_target_missed += t.views_target_missed;
+    if (t.success) {
+      ++s.successes;
+      s.success_actions.push_back(t.num_actions());
+    }
+    for (const ActionRecord& a : t.actions) {
+      s.suction += a.primitive == Primitive::kSuction;
+      s.jaw += a.primitive == Primitive::kParallelJaw;
+      s.push += a.primitive == Primitive::kPush;
+    }
+  }
+  r.heaps_failed = static_cast<int>(failed_heaps.size());
+  for (PolicyStats& s : r.stats) {
+    std::sort(s.success_actions.begin(), s.success_actions.end());
+    s.success_rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0.0;
+    const double k = static_cast<double>(s.success_actions.size());
+    if (k > 0) s.mean_actions = std::accumulate(s.success_actions.begin(), s.success_actions.end(), 0.0) / k;
+    if (k > 1) {
+      double ss = 0;
+      for (int a : s.success_actions) ss += (a - s.mean_actions) * (a - s.mean_actions);
+      s.se_actions = std::sqrt(ss / (k - 1)) / std::sqrt(k);
+    }
+  }
+  // the invocations: wall time, workers, code versions
+  std::error_code ec;
+  std::set<std::string> versions;
+  std::set<int> workers;
+  if (fs::exists(dir / "sessions.jsonl", ec)) {
+    std::istringstream lines(ReadFile(dir / "sessions.jsonl"));
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (line.empty()) continue;
+      try {
+        const nlohmann::json j = nlohmann::json::parse(line);
+        r.wall_s += j.at("wall_s").get<double>();
+        ++r.sessions;
+        if (j.contains("code_version")) versions.insert(j["code_version"].get<std::string>());
+        workers.insert(j.at("workers").get<int>());
+      } catch (const std::exception&) {
+        // a torn line of a killed invocation carries no figures
+      }
+    }
+  }
+  {
+    // an invocation still running (or killed and not yet resumed) counts up to its last heartbeat
+    if (fs::exists(dir / "session.json", ec)) {
+      try {
+        const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "session.json"));
+        r.wall_s += j.at("wall_s").get<double>();
+        ++r.sessions;
+        versions.insert(j.value("code_version", ""));
+        workers.insert(j.at("workers").get<int>());
+      } catch (const std::exception&) {
+      }
+    }
+    r.code_versions.assign(versions.begin(), versions.end());
+    r.workers.assign(workers.begin(), workers.end());
+  }
+  CheckFindings(r);
+  return r;
+}
+
+std::string FormatTableI(const StudyReport& r) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-28s %4s %7s %9s %16s  %s\n", "policy", "N", "trials", "success", "mean actions",
+                "failures (no action / push limit / target removed / step limit / sim error / wrong target)");
+  out += line;
+  for (const PolicyStats& s : r.stats) {
+    auto end = [&](const char* e) { return s.ends.count(e) ? s.ends.at(e) : 0; };
+    std::snprintf(line, sizeof(line), "%-28s %4d %7d %8.1f%% %9.2f +- %4.2f  %d / %d / %d / %d / %d / %d\n", s.title.c_str(),
+                  s.num_objects, s.trials, 100 * s.success_rate, s.mean_actions, s.se_actions, end("no_action"),
+                  end("push_limit"), end("target_removed"), end("step_limit"), end("sim_error"), end("wrong_target"));
+    out += line;
+  }
+  return out;
+}
+
+void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::vector<std::string>& provenance,
+                      const StudyReport* compare, const StudyReport* same_heaps) {
+  fs::create_directories(out_dir);
+  const int heaps = r.manifest.at("heaps").get<int>();
+  // Fig. 4A: mean actions against heap size
+  {
+    std::vector<PlotSeries> series;
+    for (const std::string& p : r.policies) {
+      PlotSeries s;
+      s.label = TitleOf(p);
+      for (int n : r.sizes) {
+        const PolicyStats* st = r.Find(p, n);
+        if (!st || !st->successes) continue;
+        s.x.push_back(n), s.y.push_back(st->mean_actions), s.error.push_back(st->se_actions);
+      }
+      series.push_back(s);
+    }
+    PlotSpec spec;
+    spec.title = "Mean actions to extract the target (successful trials, +- standard error)";
+    spec.x_label = "heap size N (objects)";
+    spec.y_label = "mean actions";
+    spec.x_ticks.assign(r.sizes.begin(), r.sizes.end());
+    std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
+    WritePng(out_dir / "fig4a_mean_actions.png", DrawLinePlot(spec, series));
+  }
+  // Fig. 4B: cumulative successful extractions against actions, for the middle size
+  const int n_mid = std::find(r.sizes.begin(), r.sizes.end(), 15) != r.sizes.end() ? 15 : r.sizes[r.sizes.size() / 2];
+  const std::string fig4b = "fig4b_cumulative_n" + std::to_string(n_mid) + ".png";
+  {
+    std::vector<PlotSeries> series;
+    for (const std::string& p : r.policies) {
+      const PolicyStats* st = r.Find(p, n_mid);
+      PlotSeries s;
+      s.label = TitleOf(p);
+      s.markers = false;
+      s.steps = true;
+      int count = 0;
+      size_t i = 0;
+      for (int k = 0; k <= 2 * n_mid; ++k) {
+        while (st && i < st->success_actions.size() && st->success_actions[i] <= k) ++count, ++i;
+        s.x.push_back(k), s.y.push_back(count);
+      }
+      series.push_back(s);
+    }
+    PlotSpec spec;
+    const PolicyStats* any = r.Find(r.policies.front(), n_mid);
+    spec.title = "Cumulative successful extractions, N = " + std::to_string(n_mid) + " (" + std::to_string(any ? any->trials : 0) +
+                 " heaps per policy)";
+    spec.x_label = "number of actions";
+    spec.y_label = "successful extractions";
+    spec.legend_bottom_right = true;
+    WritePng(out_dir / fig4b, DrawLinePlot(spec, series));
+  }
+  // the page
+  std::string md;
+  md += "# Mechanical search: the five policies in simulation\n\n";
+  for (const std::string& line : provenance) md += "- " + line + "\n";
+  md += "- run: " + std::to_string(r.trials_present) + " of " + std::to_string(r.trials_expected) + " trials present (" +
+        std::to_string(heaps) + " heaps per size and policy asked), " + std::to_string(r.heaps_failed) +
+        " heaps failed to generate, " + std::to_string(r.sim_errors) + " trials ended by an unstable simulation step\n";
+  if (r.trials_present < r.trials_expected) {
+    md += "- **partial**: the figures below are over the trials present; `mechsearch bench --resume` on the same folder "
+          "completes the study\n";
+  }
+  md += Fmt("- wall time %.0f s over ", r.wall_s) + std::to_string(r.sessions) + " invocation(s), workers ";
+  for (size_t i = 0; i < r.workers.size(); ++i) md += (i ? ", " : "") + std::to_string(r.workers[i]);
+  md += Fmt("; throughput %.2f trials/s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0) + "\n";
+  md += "- code: ";
+  for (size_t i = 0; i < r.code_versions.size(); ++i) md += (i ? ", " : "") + std::string("`") + r.code_versions[i] + "`";
+  md += "\n- seed parameters: t_thresh = " + Fmt("%.2f", r.manifest["search"]["t_thresh"].get<double>()) +
+        ", t_high = " + Fmt("%.2f", r.manifest["search"]["t_high"].get<double>()) + ", at most " +
+        std::to_string(r.manifest["search"]["max_consecutive_pushes"].get<int>()) + " consecutive pushes, " +
+        std::to_string(r.manifest["search"]["actions_per_object"].get<int>()) + "N actions; oracle masks and target identity, planning on rendered depth\n\n";
+
+  md += "## Table I: success rate and mean actions (over successes, +- standard error)\n\n";
+  md += "| policy |";
+  for (int n : r.sizes) md += " N=" + std::to_string(n) + " success | N=" + std::to_string(n) + " mean actions |";
+  md += " seed N=15 success | seed N=15 mean actions |\n|---|";
+  for (size_t i = 0; i < r.sizes.size(); ++i) md += "---|---|";
+  md += "---|---|\n";
+  for (const std::string& p : r.policies) {
+    md += "| " + TitleOf(p) + " |";
+    for (int n : r.sizes) {
+      const PolicyStats* s = r.Find(p, n);
+      md += s && s->trials ? Fmt(" %.1f%% |", 100 * s->success_rate) + Fmt(" %.2f +- %.2f |", s->mean_actions, s->se_actions)
+                           : std::string(" - | - |");
+    }
+    bool found = false;
+    for (const SeedRow& row : SeedSimulationTables()) {
+      if (TitleOf(p) == row.title) {
+        md += Fmt(" %.1f%% |", 100 * row.success_rate) + Fmt(" %.2f +- %.2f |", row.mean_actions, row.se_actions);
+        found = true;
+      }
+    }
+    md += found ? "\n" : " - | - |\n";
+  }
+  md += "\n## Table II: actions by primitive (all trials)\n\n| policy | N | suction | parallel jaw | push | push share |\n|---|---|---|---|---|---|\n";
+  for (const PolicyStats& s : r.stats) {
+    const int all = s.suction + s.jaw + s.push;
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.suction) + " | " + std::to_string(s.jaw) +
+          " | " + std::to_string(s.push) + " | " + Fmt("%.1f%%", all ? 100.0 * s.push / all : 0.0) + " |\n";
+  }
+  md += "\nThe seed's Table II (N = 15, 1000 trials each): ";
+  for (const SeedRow& row : SeedSimulationTables()) {
+    md += std::string(row.title) + " " + std::to_string(row.suction) + " / " + std::to_string(row.jaw) + " / " + std::to_string(row.push) + "; ";
+  }
+  md += "(suction / parallel jaw / push).\n\n## Failure modes\n\n| policy | N | trials | no action | push limit | target removed | step limit | sim error | wrong target |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (const PolicyStats& s : r.stats) {
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |";
+    for (const char* e : kEnds) {
+      md += ' ';
+      md += std::to_string(s.ends.count(e) ? s.ends.at(e) : 0);
+      md += " |";
+    }
+    md += "\n";
+  }
+  md += "\nThe seed's modes: (1) no action above threshold (85-90% of its failures; its \"more than three consecutive "
+        "pushes\" is listed here apart as push limit), (2) the target removed by another action, (3) the 2N step limit "
+        "(never reached in the seed). A sim error is a trial ended by an unstable physics step.\n\n";
+  if (compare) {
+    md += "## Table I, " + r.perception + " and " + compare->perception + " perception side by side (the same heaps)\n\n";
+    md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " + r.perception + " mean actions | " +
+          compare->perception + " trials | " + compare->perception + " success | " + compare->perception + " mean actions |\n|---|---|---|---|---|---|---|---|\n";
+    const StudyReport& left = same_heaps ? *same_heaps : r;
+    for (const PolicyStats& s : left.stats) {
+      const PolicyStats* c = compare->Find(s.policy, s.num_objects);
+      md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |" +
+            Fmt(" %.1f%% |", 100 * s.success_rate) + Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
+      md += c && c->trials ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
+                                 Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
+                           : std::string(" 0 | - | - |\n");
+    }
+    const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
+    md += "\nPerception's own failure causes (" + p.perception + " run, over every observation a policy acted on): the target was visible in " +
+          std::to_string(p.views_target_visible) + " observations; a mask was taken for the target in " +
+          std::to_string(p.views_target_recognised) + " (no mask matched: " +
+          std::to_string(p.views_target_missed) +
+          " observations with the target visible but not recognised), and that mask was another object in " +
+          std::to_string(p.views_wrong_target) + " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
+    int wrong = 0;
+    for (const PolicyStats& s : p.stats) wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
+    md += std::to_string(wrong) + ".\n\n";
+  }
+  md += "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative successful extractions](" + fig4b + ")\n\n";
+  md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
+  for (const Finding& f : r.findings) md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence + " |\n";
+  md += "\n";
+
+  // the same figures for scripts
+  nlohmann::json stats = nlohmann::json::array();
+  for (const PolicyStats& s : r.stats) {
+    stats.push_back({{"policy", s.policy},         {"title", s.title},           {"num_objects", s.num_objects},
+                     {"trials", s.trials},         {"successes", s.successes},   {"success_rate", s.success_rate},
+                     {"mean_actions", s.mean_actions}, {"se_actions", s.se_actions}, {"ends", s.ends},
+                     {"suction", s.suction},       {"jaw", s.jaw},               {"push", s.push}});
+  }
+  nlohmann::json findings = nlohmann::json::array();
+  for (const Finding& f : r.findings) findings.push_back({{"claim", f.claim}, {"holds", f.holds}, {"evidence", f.evidence}});
+  const nlohmann::json j = {{"manifest", r.manifest},
+                            {"trials_present", r.trials_present},
+                            {"trials_expected", r.trials_expected},
+                            {"heaps_failed", r.heaps_failed},
+                            {"sim_errors", r.sim_errors},
+                            {"spin_limited_object_steps", r.spin_limited},
+                            {"wall_s", r.wall_s},
+                            {"trials_per_s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0},
+                            {"code_versions", r.code_versions},
+                            {"stats", stats},
+                            {"findings", findings}};
+  WriteFileAtomic(out_dir / "report.json", j.dump(2) + "\n");
+  WriteFileAtomic(out_dir / "report.md", md);
+}
+
+}  // namespace mechsearch

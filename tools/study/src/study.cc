@@ -1,0 +1,429 @@
+// The batch study runner: heaps shared by every policy, workers, resume, shards, merge.
+#include "mechsearch/study/study.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <tuple>
+
+#include "mechsearch/base/io.h"
+#include "mechsearch/perception/target_views.h"
+
+namespace mechsearch {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using TrialKey = std::tuple<int, int, std::string>;  // size, heap index, policy
+
+TrialKey KeyOf(const TrialRecord& t) { return {t.num_objects, t.heap_index, t.policy}; }
+
+// one heap of the study and the policies still to run on it
+struct HeapUnit {
+  int size = 0, index = 0;
+  std::vector<std::string> policies;
+};
+
+// appends whole lines to a file, each with one write and a data sync (a kill loses at
+// most the line being written, which resume then drops)
+class LineAppender {
+ public:
+  explicit LineAppender(const fs::path& file) : file_(file) {
+    fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(file.string() + ": cannot open for appending: " + std::strerror(errno));
+  }
+  ~LineAppender() { ::close(fd_); }
+  LineAppender(const LineAppender&) = delete;
+  LineAppender& operator=(const LineAppender&) = delete;
+
+  void Append(const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const std::string bytes = line + "\n";
+    size_t done = 0;
+    while (done < bytes.size()) {
+      const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw std::runtime_error(file_.string() + ": write failed: " + std::strerror(errno));
+      done += static_cast<size_t>(n);
+    }
+    ::fdatasync(fd_);
+  }
+
+ private:
+  fs::path file_;
+  int fd_ = -1;
+  std::mutex mutex_;
+};
+
+// the manifest without what may differ between the shards or invocations of one study
+nlohmann::json StudyIdentity(nlohmann::json manifest) {
+  manifest.erase("shard");
+  return manifest;
+}
+
+// cuts a torn last line (no newline) off a trials file so appends start on a fresh line
+void DropTornTail(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return;
+  const std::string bytes = ReadFile(file);
+  if (bytes.empty() || bytes.back() == '\n') return;
+  const size_t keep = bytes.rfind('\n') == std::string::npos ? 0 : bytes.rfind('\n') + 1;
+  fs::resize_file(file, keep);
+}
+
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+uint64_t BenchHeapSeed(uint64_t seed, int n, int index) {
+  return DeriveSeed(DeriveSeed(seed, static_cast<uint64_t>(n)), static_cast<uint64_t>(index));
+}
+
+nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects) {
+  if (c.policies.empty()) throw std::invalid_argument("no policies given");
+  for (const std::string& p : c.policies) FindSearchPolicy(p);
+  if (c.sizes.empty()) throw std::invalid_argument("no heap sizes given");
+  for (int n : c.sizes) {
+    if (n < 1 || n > 60) throw std::invalid_argument("heap size " + std::to_string(n) + " is outside 1-60 objects");
+  }
+  if (c.heaps < 1) throw std::invalid_argument("--heaps must be at least 1");
+  if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) {
+    throw std::invalid_argument("shard " + std::to_string(c.shard_index) + "/" + std::to_string(c.shard_count) +
+                                " is not i/n with 0 <= i < n");
+  }
+  const SearchConfig& s = c.trial.search;
+  const ExecutionConfig& e = c.trial.execution;
+  const PhysicsOptions& ph = c.heap.physics;
+  return {{"format", "mechsearch-bench-1"},
+          {"perception", PerceptionModeName(c.trial.perception)},
+          {"policies", c.policies},
+          {"sizes", c.sizes},
+          {"heaps", c.heaps},
+          {"seed", c.seed},
+          {"shard", {{"index", c.shard_index}, {"count", c.shard_count}}},
+          {"objects", {{"dir", objects.dir().string()}, {"count", objects.size()},
+                       {"index_hash", ContentHash(ReadFile(objects.dir() / "objects.json"))}}},
+          {"search", {{"t_thresh", s.t_thresh}, {"t_high", s.t_high}, {"max_consecutive_pushes", s.max_consecutive_pushes},
+                      {"actions_per_object", s.actions_per_object}}},
+          {"planner", {{"samples", c.trial.planner.samples}, {"jaw_opening", c.trial.planner.jaw_opening},
+                       {"cup_radius", c.trial.planner.cup_radius}, {"friction", c.trial.planner.friction}}},
+          {"execution", {{"speed", e.speed}, {"approach_speed", e.approach_speed}, {"suction_force", e.suction_force},
+                         {"grip_force", e.grip_force}, {"push_speed", e.push_speed}, {"settle_time", e.settle_time},
+                         {"settle_linear", e.settle_linear}, {"settle_angular", e.settle_angular}}},
+          {"physics", {{"timestep", ph.timestep}, {"iterations", ph.iterations}, {"cone", ph.cone},
+                       {"friction", ph.friction}, {"impratio", ph.impratio}, {"condim", ph.condim}}},
+          {"heap", {{"drop_height", c.heap.drop_height}, {"max_settle_time", c.heap.max_settle_time},
+                    {"rest_linear", c.heap.rest_linear}, {"rest_angular", c.heap.rest_angular}}}};
+}
+
+std::vector<TrialRecord> ReadTrials(const fs::path& file, int* torn) {
+  if (torn) *torn = 0;
+  std::vector<TrialRecord> out;
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return out;
+  const std::string bytes = ReadFile(file);
+  size_t pos = 0;
+  int line_number = 0;
+  while (pos < bytes.size()) {
+    const size_t nl = bytes.find('\n', pos);
+    ++line_number;
+    if (nl == std::string::npos) {
+      // the last line of a killed writer
+      if (torn) ++*torn;
+      break;
+    }
+    const std::string line = bytes.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (line.empty()) continue;
+    try {
+      out.push_back(TrialFromJson(nlohmann::json::parse(line)));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(file.string() + ":" + std::to_string(line_number) + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+void SortTrials(std::vector<TrialRecord>& trials, const std::vector<std::string>& policy_order) {
+  auto rank = [&](const std::string& p) {
+    const auto it = std::find(policy_order.begin(), policy_order.end(), p);
+    return it == policy_order.end() ? policy_order.size() : static_cast<size_t>(it - policy_order.begin());
+  };
+  std::stable_sort(trials.begin(), trials.end(), [&](const TrialRecord& a, const TrialRecord& b) {
+    return std::make_tuple(a.num_objects, a.heap_index, rank(a.policy)) <
+           std::make_tuple(b.num_objects, b.heap_index, rank(b.policy));
+  });
+}
+
+BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const fs::path& out_dir, bool resume,
+                     const std::function<void(int, int)>& progress) {
+  const auto start = Clock::now();
+  const nlohmann::json manifest = BenchManifest(config, objects);
+  fs::create_directories(out_dir);
+  const fs::path manifest_file = out_dir / "run.json", trials_file = out_dir / "trials.jsonl";
+
+  // a folder with trials continues only with --resume and the same study
+  std::error_code ec;
+  const bool has_trials = fs::exists(trials_file, ec) && fs::file_size(trials_file, ec) > 0;
+  if (has_trials && !resume) {
+    throw std::runtime_error(out_dir.string() + " already holds trials: pass --resume to continue that run, or choose another --out");
+  }
+  if (resume && fs::exists(manifest_file, ec)) {
+    nlohmann::json old;
+    try {
+      old = nlohmann::json::parse(ReadFile(manifest_file));
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(manifest_file.string() + ": not valid JSON (" + e.what() + ")");
+    }
+    // runs from before the perception option were oracle runs
+    if (!old.contains("perception")) old["perception"] = "oracle";
+    if (old != manifest) {
+      std::string diff;
+      for (const auto& [key, value] : manifest.items()) {
+        if (!old.contains(key) || old[key] != value) diff += (diff.empty() ? "" : ", ") + key;
+      }
+      throw std::runtime_error(manifest_file.string() + " describes another study (differs in: " + diff +
+                               "): resume with the same flags, or choose another --out");
+    }
+  } else if (has_trials) {
+    throw std::runtime_error(out_dir.string() + " has trials but no run.json: it is not a bench folder");
+  }
+  WriteFileAtomic(manifest_file, manifest.dump(2) + "\n");
+
+  // what is already done
+  DropTornTail(trials_file);
+  std::set<TrialKey> done;
+  for (const TrialRecord& t : ReadTrials(trials_file)) done.insert(KeyOf(t));
+
+  // this shard's heaps and their missing trials
+  BenchResult result;
+  std::vector<HeapUnit> units;
+  // heap-major order, so a partial run covers every size and policy evenly
+  int unit_number = 0;
+  for (int h = 0; h < config.heaps; ++h) {
+    for (int n : config.sizes) {
+      ++unit_number;
+      if ((unit_number - 1) % config.shard_count != config.shard_index) continue;
+      HeapUnit u{n, h, {}};
+      for (const std::string& p : config.policies) {
+        ++result.trials_total;
+        if (done.count({n, h, p})) {
+          ++result.trials_skipped;
+        } else {
+          u.policies.push_back(p);
+        }
+      }
+      if (!u.policies.empty()) units.push_back(std::move(u));
+    }
+  }
+  int to_run = 0;
+  for (const HeapUnit& u : units) to_run += static_cast<int>(u.policies.size());
+
+  LineAppender appender(trials_file);
+  // a killed invocation left its last heartbeat: file it as an interrupted session
+  const fs::path session_file = out_dir / "session.json";
+  LineAppender sessions(out_dir / "sessions.jsonl");
+  if (fs::exists(session_file, ec)) {
+    try {
+      sessions.Append(nlohmann::json::parse(ReadFile(session_file)).dump());
+    } catch (const std::exception&) {
+      // a heartbeat cut short carries no figures
+    }
+    fs::remove(session_file, ec);
+  }
+  std::atomic<size_t> next{0};
+  std::atomic<int> finished{0}, heaps_failed{0};
+  std::atomic<bool> stop{false};
+  std::string fatal;
+  std::mutex fatal_mutex;
+  // each worker: its own generators (one per size), renderer (GL context) and planners
+  auto work = [&] {
+    try {
+      std::map<int, HeapGenerator> generators;
+      Renderer renderer;
+      const OwnedPlanners planners(config.trial.planner);
+      for (size_t i = next++; i < units.size() && !stop; i = next++) {
+        const HeapUnit& u = units[i];
+        const uint64_t heap_seed = BenchHeapSeed(config.seed, u.size, u.index);
+        auto gen = generators.find(u.size);
+        if (gen == generators.end()) {
+          HeapConfig hc = config.heap;
+          hc.num_objects = u.size;
+          gen = generators.emplace(u.size, HeapGenerator(objects, hc)).first;
+        }
+        auto trial_base = [&](const std::string& policy) {
+          TrialRecord t;
+          t.policy = policy;
+          t.num_objects = u.size;
+          t.heap_index = u.index;
+          t.heap_seed = heap_seed;
+          return t;
+        };
+        const auto heap_start = Clock::now();
+        std::optional<HeapSim> sim;
+        std::string heap_error;
+        try {
+          sim.emplace(gen->second.Generate(heap_seed, renderer));
+        } catch (const std::runtime_error& e) {
+          heap_error = e.what();
+        }
+        const double heap_s = std::chrono::duration<double>(Clock::now() - heap_start).count();
+        if (!sim) {
+          ++heaps_failed;
+          for (const std::string& p : u.policies) {
+            TrialRecord t = trial_base(p);
+            t.end = TrialEnd::kHeapFailed;
+            t.reason = heap_error;
+            t.heap_s = heap_s;
+            appender.Append(TrialToJson(t).dump());
+            ++finished;
+          }
+          continue;
+        }
+        const SimSnapshot settled = sim->Save();
+        // RGB-D perception recognises the target from k images of it alone, made once per heap
+        std::optional<TargetRecognizer> recognizer;
+        if (config.trial.perception == PerceptionMode::kRgbd && sim->scene().heap.target >= 0) {
+          TargetViewParams vp;
+          vp.seed = DeriveSeed(heap_seed, 55);
+          recognizer.emplace(RenderTargetViews(sim->scene().models[static_cast<size_t>(sim->scene().heap.target)], vp, renderer));
+        }
+        for (const std::string& p : u.policies) {
+          // every policy starts from the same settled heap
+          sim->Restore(settled);
+          const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(p);
+          TrialRecord t;
+          try {
+            t = RunTrial(*sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, p), {},
+                         recognizer ? &*recognizer : nullptr);
+          } catch (const std::runtime_error& e) {
+            t.end = TrialEnd::kSimError;
+            t.reason = e.what();
+          }
+          const TrialRecord base = trial_base(p);
+          t.policy = base.policy;
+          t.heap_index = base.heap_index;
+          t.heap_seed = base.heap_seed;
+          t.num_objects = u.size;  // the study's N, even if an object fell out while settling
+          t.heap_s = heap_s;
+          appender.Append(TrialToJson(t).dump());
+          ++finished;
+        }
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(fatal_mutex);
+      if (fatal.empty()) fatal = e.what();
+      stop = true;
+    }
+  };
+  // this invocation's line of sessions.jsonl; kept current in session.json while running so
+  // a killed invocation's wall time is not lost (the next one files it)
+  auto session_line = [&](bool finished_run) {
+    return nlohmann::json{{finished_run ? "finished_utc" : "last_seen_utc", UtcNow()},
+                          {"wall_s", std::chrono::duration<double>(Clock::now() - start).count()},
+                          {"trials_run", finished.load()},
+                          {"trials_skipped", result.trials_skipped},
+                          {"workers", config.workers},
+                          {"code_version", config.code_version},
+                          {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
+                          {"hardware_threads", std::thread::hardware_concurrency()},
+                          {"interrupted", !finished_run}};
+  };
+  std::vector<std::thread> threads;
+  for (int w = 0; w < std::max(1, config.workers); ++w) threads.emplace_back(work);
+  auto last_beat = Clock::now();
+  while (finished.load() < to_run && !stop) {
+    if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    if (Clock::now() - last_beat > std::chrono::seconds(10)) {
+      WriteFileAtomic(session_file, session_line(false).dump() + "\n");
+      last_beat = Clock::now();
+    }
+  }
+  for (std::thread& t : threads) t.join();
+  if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
+  result.trials_run = finished.load();
+  result.heaps_failed = heaps_failed.load();
+  result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+
+  // one line per invocation: what the report's wall time and throughput add up
+  sessions.Append(session_line(true).dump());
+  fs::remove(session_file, ec);
+  if (!fatal.empty()) throw std::runtime_error("bench stopped: " + fatal);
+  return result;
+}
+
+MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_dir) {
+  if (inputs.empty()) throw std::invalid_argument("merge: no run folders given");
+  MergeResult r;
+  nlohmann::json identity, first;
+  std::map<TrialKey, TrialRecord> trials;
+  std::string sessions;
+  for (const fs::path& dir : inputs) {
+    nlohmann::json m;
+    try {
+      m = nlohmann::json::parse(ReadFile(dir / "run.json"));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(dir.string() + ": not a bench folder (" + e.what() + ")");
+    }
+    if (identity.is_null()) {
+      identity = StudyIdentity(m);
+      first = m;
+    } else if (StudyIdentity(m) != identity) {
+      throw std::invalid_argument(dir.string() + ": a different study from " + inputs[0].string() +
+                                  " (flags other than --shard differ)");
+    }
+    // a torn last line (a killed shard) is left out and counted among the missing
+    for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {
+      const auto [it, inserted] = trials.emplace(KeyOf(t), t);
+      if (inserted) continue;
+      ++r.duplicates;
+      // equal up to wall-clock figures: the same trial run twice
+      if (TrialOutcomeJson(it->second) != TrialOutcomeJson(t)) {
+        throw std::invalid_argument(dir.string() + ": trial " + t.policy + " N=" + std::to_string(t.num_objects) + " heap " +
+                                    std::to_string(t.heap_index) + " differs from the same trial in another folder");
+      }
+    }
+    std::error_code ec;
+    if (fs::exists(dir / "sessions.jsonl", ec)) sessions += ReadFile(dir / "sessions.jsonl");
+    ++r.runs;
+  }
+  // the merged run is shard 0 of 1
+  nlohmann::json merged = first;
+  merged["shard"] = {{"index", 0}, {"count", 1}};
+  const int expected = static_cast<int>(identity.at("policies").size() * identity.at("sizes").size()) *
+                       identity.at("heaps").get<int>();
+  r.trials = static_cast<int>(trials.size());
+  r.missing = expected - r.trials;
+  std::vector<TrialRecord> sorted;
+  for (const auto& [key, t] : trials) sorted.push_back(t);
+  SortTrials(sorted, identity.at("policies").get<std::vector<std::string>>());
+  std::string lines;
+  for (const TrialRecord& t : sorted) lines += TrialToJson(t).dump() + "\n";
+  fs::create_directories(out_dir);
+  WriteFileAtomic(out_dir / "trials.jsonl", lines);
+  WriteFileAtomic(out_dir / "sessions.jsonl", sessions);
+  WriteFileAtomic(out_dir / "run.json", merged.dump(2) + "\n");
+  return r;
+}
+
+}  // namespace mechsearch
