@@ -2,6 +2,7 @@
 # writes, statistics, the code version). Depends on nothing of ours.
 mechsearch_add_library(base
   src/io.cc
+  src/json_fields.cc
   src/statistics.cc
   src/version.cc
 )

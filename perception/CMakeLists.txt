@@ -1,5 +1,6 @@
 # perception: depth utilities, depth-only segmentation, target recognition, sensor noise.
 mechsearch_add_library(perception
+  src/config_json.cc
   src/depth.cc
   src/segmentation.cc
   src/recognition.cc

@@ -1,6 +1,7 @@
 # policies: the observation a policy sees, the three action planners (each in planners/),
 # the search policies that choose among them and the trial they run (search/).
 mechsearch_add_library(policies
+  src/config_json.cc
   src/observation.cc
   src/oracle.cc
   src/planner_common.cc

@@ -2,6 +2,7 @@
 # tools and action execution, image and heap files.
 mechsearch_add_library(sim
   src/camera.cc
+  src/config_json.cc
   src/egl_context.cc
   src/action.cc
   src/executor.cc

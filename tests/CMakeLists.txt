@@ -17,7 +17,7 @@ function(mechsearch_test name)
 endfunction()
 
 # the core libraries
-mechsearch_test(base_test base/statistics_test.cc LIBS mechsearch_base)
+mechsearch_test(base_test base/statistics_test.cc base/json_fields_test.cc LIBS mechsearch_base)
 mechsearch_test(models_test
   models/procedural_test.cc
   models/mesh_test.cc
@@ -28,11 +28,12 @@ mechsearch_test(sim_test
   sim/mjcf_test.cc
   sim/render_test.cc
   sim/heap_test.cc
-  LIBS mechsearch_sim)
+  LIBS mechsearch_sim mechsearch_perception)
 mechsearch_test(perception_test perception/perception_test.cc
   LIBS mechsearch_evaluation mechsearch_perception)
 mechsearch_test(policies_test
   policies/action_test.cc
+  policies/config_test.cc
   policies/search_test.cc
   LIBS mechsearch_policies mechsearch_perception)
 
@@ -47,3 +48,9 @@ mechsearch_test(tools_test
 if(TARGET mechsearch_peer_bullet)
   mechsearch_test(peer_test peer/bullet_heap_test.cc LIBS mechsearch_peer_bullet)
 endif()
+
+# the tree is clang-formatted (.clang-format at the root)
+find_program(MECHSEARCH_CLANG_FORMAT NAMES clang-format clang-format-14)
+add_test(NAME format_check COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${MECHSEARCH_CLANG_FORMAT} -DSRC=${PROJECT_SOURCE_DIR}
+                                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+set_tests_properties(format_check PROPERTIES TIMEOUT 300)

@@ -10,16 +10,16 @@ add_subdirectory(dataset)
 add_executable(mechsearch
   cli/main.cc
   cli/common.cc
+  cli/config_cmd.cc
   cli/objects_cmd.cc
   cli/heap_cmd.cc
-  cli/benchmark_cmd.cc
-  cli/grasp_eval_cmd.cc
-  cli/dataset_cmd.cc
-  cli/perception_cmd.cc
-  cli/bench_cmd.cc
+  cli/study_cmd.cc
   cli/rollout_cmd.cc
-  cli/report_cmd.cc
+  cli/grasp_eval_cmd.cc
+  cli/perception_cmd.cc
+  cli/dataset_cmd.cc
   cli/profile_cmd.cc
+  cli/scaling_cmd.cc
   cli/physics_sweep_cmd.cc
 )
 target_link_libraries(mechsearch PRIVATE mechsearch_study mechsearch_report mechsearch_evaluation mechsearch_profile

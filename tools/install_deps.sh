@@ -14,8 +14,8 @@ packages=(
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   # perception and images
   libopencv-dev
-  # CLI, JSON, tests, benchmarks
-  libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # CLI, JSON, tests, benchmarks, the formatter the tests check the tree with
+  libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # optional peer baseline: Bullet 3.24 (mechsearch peer, issue 7)
   libbullet-dev
 )

@@ -162,6 +162,15 @@ ObjectSet ObjectSet::Open(const std::filesystem::path& dir) {
   return set;
 }
 
+std::string ObjectSet::ContentHash() const {
+  // the index, then each object's file hash in index order
+  std::string digest = mechsearch::ContentHash(ReadFile(dir_ / "objects.json"));
+  for (const ObjectSummary& s : summaries_) {
+    digest += mechsearch::ContentHash(ReadFile(dir_ / "objects" / (s.name + ".msgpack")));
+  }
+  return mechsearch::ContentHash(digest);
+}
+
 ObjectModel ObjectSet::Load(size_t index) const {
   if (index >= summaries_.size()) throw std::out_of_range("object index out of range");
   return LoadObjectFile(dir_ / "objects" / (summaries_[index].name + ".msgpack"));

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "mechsearch/perception/recognition.h"
+#include "mechsearch/perception/target_views.h"
 #include "mechsearch/policies/oracle.h"
 
 namespace mechsearch {
@@ -26,11 +27,11 @@ struct View {
   double render_ms = 0, perceive_ms = 0;
 };
 
-View Observe(HeapSim& sim, Renderer& renderer, PerceptionMode mode, const TargetRecognizer* recognizer) {
+View Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config, const TargetRecognizer* recognizer) {
   View v;
   const int target = sim.scene().heap.target;
   const auto t0 = Clock::now();
-  if (mode == PerceptionMode::kOracle) {
+  if (config.mode == PerceptionMode::kOracle) {
     v.obs = OracleObservation(sim, renderer);
     v.render_ms = MillisecondsSince(t0);
     v.object_of_label.assign(static_cast<size_t>(sim.num_objects()) + 1, -1);
@@ -43,7 +44,7 @@ View Observe(HeapSim& sim, Renderer& renderer, PerceptionMode mode, const Target
   const Frame f = renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
   v.render_ms = MillisecondsSince(t0);
   const auto t1 = Clock::now();
-  const Perception p = Perceive(f.depth, f.rgb, cam, sim.bin(), *recognizer);
+  const Perception p = Perceive(f.depth, f.rgb, cam, sim.bin(), *recognizer, config.segmentation);
   v.perceive_ms = MillisecondsSince(t1);
   cv::Mat labels;
   p.segmentation.labels.convertTo(labels, CV_16UC1);
@@ -112,6 +113,19 @@ TrialEnd ParseTrialEnd(const std::string& name) {
   throw std::invalid_argument("unknown trial end '" + name + "'");
 }
 
+TargetRecognizer MakeTargetRecognizer(const ObjectModel& target, const PerceptionConfig& config,
+                                      const HeapConfig& heap, uint64_t seed, Renderer& renderer) {
+  TargetViewParams vp;
+  vp.k = config.target_views;
+  vp.seed = seed;
+  vp.bin = heap.bin;
+  vp.camera = heap.camera;
+  vp.physics = heap.physics;
+  vp.max_settle_time = config.target_view_settle_time;
+  vp.margin = config.target_view_margin;
+  return TargetRecognizer(RenderTargetViews(target, vp, renderer), config.recognition);
+}
+
 uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
   // FNV-1a of the name: a policy's stream does not depend on which others run
   uint64_t h = 1469598103934665603ull;
@@ -122,7 +136,7 @@ uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
 TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
                      const TrialConfig& config, uint64_t seed, const ActionObserver& observer,
                      const TargetRecognizer* recognizer) {
-  if (config.perception == PerceptionMode::kRgbd && !recognizer) {
+  if (config.perception.mode == PerceptionMode::kRgbd && !recognizer) {
     throw std::invalid_argument("RGB-D perception needs a target recogniser");
   }
   const auto start = Clock::now();

@@ -191,6 +191,7 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   out.spec.bin = cfg.bin;
   out.spec.camera = cfg.camera;
   out.spec.physics = cfg.physics;
+  out.spec.tools = cfg.tools;
   // contact buffers sized from the collision parts, grown when a heap overflows them
   int hulls = 0;
   for (const ObjectModel& model : out.models) hulls += static_cast<int>(model.hulls.size());
@@ -347,6 +348,7 @@ HeapScene SceneFromPoses(std::vector<ObjectModel> models, const std::vector<Eige
   out.spec.bin = config.bin;
   out.spec.camera = config.camera;
   out.spec.physics = config.physics;
+  out.spec.tools = config.tools;
   for (size_t k = 0; k < out.models.size(); ++k) {
     out.spec.objects.push_back({&out.models[k], positions[k], orientations[k]});
     HeapObject o;

@@ -76,7 +76,7 @@ TEST(IsClosedSolidTest, AcceptsSolidsAndRejectsOthers) {
   EXPECT_FALSE(IsClosedSolid(TriMesh{}));
 }
 
-TEST(AlphaWrapTest, ClosesAnOpenMeshQuickly) {
+TEST(AlphaWrapTest, ClosesAnOpenMesh) {
   TriMesh ring = Torus(0.04, 0.01, 50, 50);  // 5000 triangles
   // punch a hole smaller than alpha: drop two quads
   TriMesh open = ring;
@@ -118,7 +118,7 @@ TEST(DecomposeConvexTest, LShapeIsSeveralHulls) {
   EXPECT_NEAR(d.ratio, 1.0, 0.15);
 }
 
-TEST(DecomposeConvexTest, RingIsSeveralHullsAndFast) {
+TEST(DecomposeConvexTest, RingIsSeveralHulls) {
   TriMesh ring = Torus(0.04, 0.01, 40, 25);  // 2000 triangles
   DecomposeOptions options;
   Decomposed d = Decompose(ring, options, "ring");

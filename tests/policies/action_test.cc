@@ -90,11 +90,16 @@ TEST_F(ActionTest, BuriedObjectScoresLowOrFailsPhysically) {
   Observation obs = OracleObservation(sim, renderer_);
   ASSERT_GT(cv::countNonZero(obs.Mask(1)), 100);
   const SimSnapshot start = sim.Save();
+  // each grasp either scores low or, executed, fails
   for (Primitive p : {Primitive::kSuction, Primitive::kParallelJaw}) {
-    Action a = MakePlanner(p)->Plan(obs, obs.Mask(1), 5);
-    if (!a.valid || a.quality < 0.3) continue;  // scored low: the contract holds
-    sim.Restore(start);
-    EXPECT_FALSE(Execute(sim, a, 0).success) << PrimitiveName(p) << " q=" << a.quality;
+    const Action a = MakePlanner(p)->Plan(obs, obs.Mask(1), 5);
+    const bool scored_low = !a.valid || a.quality < 0.3;
+    bool failed = false;
+    if (!scored_low) {
+      sim.Restore(start);
+      failed = !Execute(sim, a, 0).success;
+    }
+    EXPECT_TRUE(scored_low || failed) << PrimitiveName(p) << " q=" << a.quality << " lifted the buried box";
   }
 }
 
@@ -138,10 +143,18 @@ TEST_F(ActionTest, ExecutionFromASavedStateIsDeterministic) {
   HeapSim sim(generator.Generate(21, renderer_));
   const SimSnapshot start = sim.Save();
   Observation obs = OracleObservation(sim, renderer_);
-  const int object = obs.Labels().front() - 1;
+  // each primitive on the first object it has a valid action for
+  int executed = 0;
   for (Primitive p : {Primitive::kSuction, Primitive::kPush}) {
-    Action a = MakePlanner(p)->Plan(obs, obs.Mask(object + 1), 9);
-    if (!a.valid) continue;
+    Action a;
+    int object = -1;
+    for (int label : obs.Labels()) {
+      a = MakePlanner(p)->Plan(obs, obs.Mask(label), 9);
+      object = label - 1;
+      if (a.valid) break;
+    }
+    ASSERT_TRUE(a.valid) << PrimitiveName(p) << ": no valid action on any object of the heap";
+    ++executed;
     std::vector<std::vector<mjtNum>> finals;
     for (int run = 0; run < 2; ++run) {
       sim.Restore(start);
@@ -150,6 +163,7 @@ TEST_F(ActionTest, ExecutionFromASavedStateIsDeterministic) {
     }
     EXPECT_EQ(finals[0], finals[1]) << PrimitiveName(p);
   }
+  EXPECT_EQ(executed, 2);
 }
 
 TEST_F(ActionTest, BadInputsGiveNoActionWithAReason) {

@@ -306,7 +306,7 @@ TEST_F(TrialTest, RgbdPerceptionSegmentsRecognisesAndExtractsALoneTarget) {
   params.k = 4;
   const TargetRecognizer recognizer(RenderTargetViews(target, params, renderer_));
   TrialConfig config;
-  config.perception = PerceptionMode::kRgbd;
+  config.perception.mode = PerceptionMode::kRgbd;
   const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), config, 1, {}, &recognizer);
   EXPECT_EQ(t.end, TrialEnd::kSuccess) << t.reason;
   EXPECT_GE(t.views_target_recognised, 1);

@@ -8,6 +8,8 @@
 #include "../support/mujoco_test.h"
 #include "../support/test_objects.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/version.h"
+#include "mechsearch/policies/config.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/study/study.h"
 
@@ -138,6 +140,58 @@ TEST_F(BenchTest, BadConfigurationsGiveAClearError) {
     FAIL() << "no error for a malformed line";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("trials.jsonl:2"), std::string::npos) << e.what();
+  }
+}
+
+// the first difference a refused resume names
+std::string RefusalOf(const ObjectSet& set, const BenchConfig& c, const std::filesystem::path& dir) {
+  try {
+    RunBench(set, c, dir, true);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "(resumed)";
+}
+
+TEST_F(BenchTest, ResumeAndMergeRefuseAnotherConfigurationOrCodeVersionNamingTheKey) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  BenchConfig c = Small();
+  c.policies = {"largest-first"};
+  c.sizes = {4};
+  c.heaps = 1;
+  const auto dir = testing::TempDir("bench_tools");
+  RunBench(set, c, dir, false);
+  // the manifest holds the whole configuration, the object set's content and the code version
+  const nlohmann::json manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
+  EXPECT_EQ(manifest.at("config"), nlohmann::json(SimulationConfig{c.heap, c.trial}));
+  EXPECT_EQ(manifest.at("objects").at("content_hash"), set.ContentHash());
+  EXPECT_EQ(manifest.at("code_version"), CodeVersion());
+  // one tool parameter changed: refused, naming it with both values
+  BenchConfig tools = c;
+  tools.heap.tools.finger_damping = 100;
+  const std::string refusal = RefusalOf(set, tools, dir);
+  EXPECT_NE(refusal.find("'config.heap.tools.finger_damping' (150.0 in the folder, 100.0 now)"), std::string::npos)
+      << refusal;
+  // a planner parameter and the code version likewise
+  BenchConfig planner = c;
+  planner.trial.planner.samples = 32;
+  EXPECT_NE(RefusalOf(set, planner, dir).find("'config.trial.planner.samples'"), std::string::npos);
+  BenchConfig code = c;
+  code.code_version = "0.0.0+other";
+  EXPECT_NE(RefusalOf(set, code, dir).find("'code_version'"), std::string::npos);
+  // nothing was appended by the refused runs, and the same configuration resumes
+  EXPECT_EQ(ReadTrials(dir / "trials.jsonl").size(), 1u);
+  const BenchResult again = RunBench(set, c, dir, true);
+  EXPECT_EQ(again.trials_run, 0);
+  EXPECT_EQ(again.trials_skipped, 1);
+  // merge refuses folders of two configurations, naming the key
+  const auto other = testing::TempDir("bench_tools_other");
+  RunBench(set, tools, other, false);
+  try {
+    MergeRuns({dir, other}, testing::TempDir("bench_tools_merge"));
+    FAIL() << "merged two configurations";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("config.heap.tools.finger_damping"), std::string::npos) << e.what();
   }
 }
 

@@ -6,34 +6,41 @@
 #include <CLI/CLI.hpp>
 
 #include "mechsearch/models/object_set.h"
+#include "mechsearch/policies/config.h"
 #include "mechsearch/study/study.h"
 
 namespace mechsearch::cli {
 
+void RegisterConfigCommand(CLI::App& app);
 void RegisterObjectsCommand(CLI::App& app);
 void RegisterHeapCommand(CLI::App& app);
-void RegisterBenchmarkCommand(CLI::App& app);
-void RegisterGraspEvalCommand(CLI::App& app);
-void RegisterDatasetCommand(CLI::App& app);
-void RegisterPerceptionCommands(CLI::App& app);
-void RegisterBenchCommands(CLI::App& app);
+// study run | merge | report | reproduce
+void RegisterStudyCommands(CLI::App& app);
 void RegisterRolloutCommand(CLI::App& app);
+// eval grasps | perception, and target-images
+void RegisterEvalCommands(CLI::App& app);
+// dataset generate | verify | merge
+void RegisterDatasetCommand(CLI::App& app);
 void RegisterProfileCommand(CLI::App& app);
-void RegisterReportCommands(CLI::App& app);
+void RegisterScalingCommand(CLI::App& app);
+void RegisterPhysicsSweepCommand(CLI::App& app);
 // mechsearch peer: only built with Bullet (MECHSEARCH_HAVE_BULLET)
 void RegisterPeerCommand(CLI::App& app);
-void RegisterPhysicsSweepCommand(CLI::App& app);
+// the names of 0.1 (bench, merge, report, reproduce, benchmark, grasp-eval, ...), hidden:
+// each says its new name and fails
+void RegisterRenamedCommands(CLI::App& app);
 
-// the flags of the policy study shared by bench and reproduce
+// the flags of the policy study shared by study run and study reproduce
 struct StudyArgs {
   std::vector<std::string> policies = {"all"};
-  std::vector<int> sizes = {10, 15, 20};
+  std::string sizes = "10,15,20";
   int heaps = 1000;
   uint64_t seed = 0;
   int jobs = 0;
-  std::string objects;
+  std::string objects, config;
   double t_thresh = 0.15, t_high = 0.3;
   std::string perception = "oracle";
+  CLI::App* cmd = nullptr;  // to tell flags given from defaults
 };
 void AddStudyOptions(CLI::App* cmd, StudyArgs& args);
 std::string PolicyNameList();
@@ -44,8 +51,27 @@ BenchResult RunStudy(const ObjectSet& set, const BenchConfig& config, const std:
 
 // the --objects folder, or the built-in set (generated once into the cache)
 ObjectSet OpenObjectSet(const std::string& dir);
-// the --jobs value, 0 meaning every core
+void AddObjectsOption(CLI::App* cmd, std::string& dir);
+
+// --jobs: worker threads, 0 (the default everywhere) meaning every core
+void AddJobsOption(CLI::App* cmd, int& jobs);
 int ResolveJobs(int jobs);
+
+// --num-objects: heap sizes as N, a list (10,15,20) or a range (10-20), each in 1..kMaxHeapObjects.
+// Commands that compare sizes run every size; commands that make one heap at a time draw
+// each heap's size from the set. `what` says which, for --help.
+CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string& what);
+// throws CLI::ValidationError naming --num-objects and the text
+std::vector<int> ParseSizes(const std::string& text);
+// the size of heap `seed` drawn uniformly from `sizes` (the one size when there is one)
+int DrawSize(const std::vector<int>& sizes, uint64_t seed);
+// the one size of a command that takes exactly one
+int SingleSize(const std::string& text, const std::string& command);
+
+// --config FILE: a partial configuration over the defaults (see `mechsearch config`)
+void AddConfigOption(CLI::App* cmd, std::string& file);
+// the defaults, overridden by FILE when one is given
+SimulationConfig LoadCommandConfig(const std::string& file);
 // a one-line progress bar on stderr: "label [#####.....] done/total rate/s ETA"
 void PrintProgress(const std::string& label, int done, int total, double elapsed_s);
 

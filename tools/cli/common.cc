@@ -1,9 +1,13 @@
+// Options and helpers shared by the commands: the object set, workers, sizes, the config.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <set>
 #include <thread>
 
 #include "commands.h"
+#include "mechsearch/base/random.h"
 #include "mechsearch/models/procedural.h"
 
 namespace mechsearch::cli {
@@ -13,8 +17,97 @@ ObjectSet OpenObjectSet(const std::string& dir) {
   return ObjectSet::Open(BuiltinObjectSetDir());
 }
 
+void AddObjectsOption(CLI::App* cmd, std::string& dir) {
+  cmd->add_option("--objects", dir, "Object set folder (default: the built-in set)");
+}
+
+void AddJobsOption(CLI::App* cmd, int& jobs) {
+  cmd->add_option("--jobs", jobs, "Worker threads (0 = every core); results do not depend on it")
+      ->check(CLI::Range(0, 4096))
+      ->capture_default_str();
+}
+
 int ResolveJobs(int jobs) {
   return jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+std::vector<int> ParseSizes(const std::string& text) {
+  auto bad = [&](const std::string& why) {
+    return CLI::ValidationError("--num-objects", "'" + text + "': " + why);
+  };
+  // one integer, whole
+  auto number = [&](const std::string& s) {
+    size_t used = 0;
+    int v = 0;
+    try {
+      v = std::stoi(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (s.empty() || used != s.size()) throw bad("expected N, a list N1,N2,... or a range MIN-MAX");
+    if (v < 1 || v > kMaxHeapObjects) throw bad("sizes must lie in 1-" + std::to_string(kMaxHeapObjects));
+    return v;
+  };
+  std::vector<int> sizes;
+  const size_t dash = text.find('-');
+  if (dash != std::string::npos && text.find(',') == std::string::npos) {
+    // a range MIN-MAX
+    const int lo = number(text.substr(0, dash)), hi = number(text.substr(dash + 1));
+    if (hi < lo) throw bad("a range needs MIN <= MAX");
+    for (int n = lo; n <= hi; ++n) sizes.push_back(n);
+    return sizes;
+  }
+  // a list, in the order given, without repeats
+  std::set<int> seen;
+  size_t start = 0;
+  while (true) {
+    const size_t comma = text.find(',', start);
+    const int n = number(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (!seen.insert(n).second) throw bad("size " + std::to_string(n) + " is listed twice");
+    sizes.push_back(n);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return sizes;
+}
+
+CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string& what) {
+  return cmd
+      ->add_option("--num-objects", text, "Heap sizes: N, a list N1,N2,... or a range MIN-MAX (1-" +
+                                              std::to_string(kMaxHeapObjects) + "); " + what)
+      ->check([](const std::string& s) {
+        try {
+          ParseSizes(s);
+        } catch (const CLI::ValidationError& e) {
+          return std::string(e.what());
+        }
+        return std::string();
+      })
+      ->capture_default_str();
+}
+
+int DrawSize(const std::vector<int>& sizes, uint64_t seed) {
+  if (sizes.size() == 1) return sizes[0];
+  Rng rng(DeriveSeed(seed, 0x5153));
+  return sizes[static_cast<size_t>(rng.Index(sizes.size()))];
+}
+
+int SingleSize(const std::string& text, const std::string& command) {
+  const std::vector<int> sizes = ParseSizes(text);
+  if (sizes.size() != 1) throw CLI::ValidationError("--num-objects", command + " takes one heap size, got '" + text + "'");
+  return sizes[0];
+}
+
+void AddConfigOption(CLI::App* cmd, std::string& file) {
+  cmd->add_option("--config", file,
+                  "Configuration file (JSON): any part of `mechsearch config`, overriding the defaults; an unknown key or a "
+                  "wrong type is an error")
+      ->check(CLI::ExistingFile);
+}
+
+SimulationConfig LoadCommandConfig(const std::string& file) {
+  if (file.empty()) return {};
+  return LoadConfig(file);
 }
 
 void PrintProgress(const std::string& label, int done, int total, double elapsed_s) {
@@ -35,6 +128,26 @@ void PrintProgress(const std::string& label, int done, int total, double elapsed
   std::fprintf(stderr, "%s%s [%s] %d/%d  %.1f/s  ETA %.0fs %s", tty ? "\r" : "", label.c_str(), bar.c_str(), done, total,
                rate, eta, tty && done < total ? "" : "\n");
   std::fflush(stderr);
+}
+
+}  // namespace mechsearch::cli
+
+namespace mechsearch::cli {
+
+void RegisterRenamedCommands(CLI::App& app) {
+  // the 0.1 names: each says where it went, and fails
+  const std::pair<const char*, const char*> renamed[] = {
+      {"bench", "study run"},          {"merge", "study merge"},           {"report", "study report"},
+      {"reproduce", "study reproduce"}, {"benchmark", "scaling"},          {"grasp-eval", "eval grasps"},
+      {"perception-eval", "eval perception"},
+  };
+  for (const auto& [old_name, new_name] : renamed) {
+    CLI::App* cmd = app.add_subcommand(old_name, "")->group("");  // hidden from --help
+    cmd->allow_extras();
+    const std::string message = std::string("'mechsearch ") + old_name + "' is now 'mechsearch " + new_name +
+                                "' (benchmark's --sizes is now --num-objects; see --help)";
+    cmd->callback([message] { throw CLI::ValidationError(message); });
+  }
 }
 
 }  // namespace mechsearch::cli

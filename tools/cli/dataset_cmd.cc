@@ -1,4 +1,4 @@
-// mechsearch dataset: render a synthetic RGB-D dataset; dataset verify | merge
+// mechsearch dataset generate | verify | merge: synthetic RGB-D datasets
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -11,20 +11,6 @@
 
 namespace mechsearch::cli {
 namespace {
-
-// "8-12" or "10" to a range
-void ParseRange(const std::string& text, int& lo, int& hi) {
-  int a = 0, b = 0;
-  char extra = 0;
-  if (std::sscanf(text.c_str(), "%d-%d%c", &a, &b, &extra) == 2) {
-    lo = a, hi = b;
-  } else if (std::sscanf(text.c_str(), "%d%c", &a, &extra) == 1) {
-    lo = hi = a;
-  } else {
-    throw CLI::ValidationError("--num-objects", "expected MIN-MAX or N, got '" + text + "'");
-  }
-  if (lo < 1 || hi < lo || hi > 60) throw CLI::ValidationError("--num-objects", "need 1 <= MIN <= MAX <= 60, got '" + text + "'");
-}
 
 // "i/n" to a shard
 void ParseShard(const std::string& text, int& index, int& count) {
@@ -53,37 +39,40 @@ void RegisterDatasetCommand(CLI::App& app) {
     std::string num_objects = "8-12";
     uint64_t seed = 0;
     std::string out;
-    std::string objects;
-    int jobs = 1;
+    std::string objects, config;
+    int jobs = 0;
     std::string shard = "0/1";
     bool resume = false;
     int test_every = 10;
     std::string json;
     std::string verify_dir;
-    int verify_jobs = 1;
+    int verify_jobs = 0;
     int max_lines = 200;
     std::vector<std::string> merge_dirs;
     std::string merge_out;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "dataset", "Render a synthetic RGB-D dataset of heaps (BOP-style scenes, COCO annotations); see docs/dataset_format.md");
+  CLI::App* dataset = app.add_subcommand(
+      "dataset", "Synthetic RGB-D datasets of heaps (BOP-style scenes, COCO annotations); see docs/dataset_format.md");
+  dataset->require_subcommand(1);
+  CLI::App* cmd = dataset->add_subcommand("generate", "Render a dataset (or a shard of one) into --out");
   cmd->add_option("--heaps", a->heaps, "Heaps (scenes)")->check(CLI::Range(0, 10000000))->capture_default_str();
   cmd->add_option("--views", a->views, "Random camera views (images) per heap")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--out", a->out, "Dataset folder");
-  cmd->add_option("--num-objects", a->num_objects, "Objects per heap, MIN-MAX (uniform) or N")->capture_default_str();
+  cmd->add_option("--out", a->out, "Dataset folder")->required();
+  AddSizesOption(cmd, a->num_objects, "each heap's size is drawn uniformly from a range MIN-MAX (or is N)");
   cmd->add_option("--seed", a->seed, "Dataset seed (same seed and settings, same bytes)")->capture_default_str();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
-  cmd->add_option("--jobs", a->jobs, "Worker threads (0: every core); the bytes do not depend on it")->capture_default_str();
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
+  AddJobsOption(cmd, a->jobs);
   cmd->add_option("--shard", a->shard, "Render only heaps i with i % n == this i, as i/n")->capture_default_str();
   cmd->add_flag("--resume", a->resume, "Keep scenes completed by an earlier run; redo torn ones");
   cmd->add_option("--test-every", a->test_every, "Heap i is a test heap when i % K == K-1 (0: no test split)")
       ->check(CLI::Range(0, 1000000))->capture_default_str();
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
 
-  CLI::App* verify = cmd->add_subcommand("verify", "Check a dataset: files, masks against COCO RLE, depth units, poses against masks");
+  CLI::App* verify = dataset->add_subcommand("verify", "Check a dataset: files, masks against COCO RLE, depth units, poses against masks");
   verify->add_option("dir", a->verify_dir, "Dataset folder")->required();
-  verify->add_option("--jobs", a->verify_jobs, "Worker threads (0: every core)")->capture_default_str();
+  AddJobsOption(verify, a->verify_jobs);
   verify->add_option("--max-lines", a->max_lines, "Print at most this many problems")->capture_default_str();
   verify->callback([a] {
     const VerifyReport r = VerifyDataset(a->verify_dir, ResolveJobs(a->verify_jobs));
@@ -96,7 +85,7 @@ void RegisterDatasetCommand(CLI::App& app) {
     if (!r.ok()) throw CLI::RuntimeError(1);
   });
 
-  CLI::App* merge = cmd->add_subcommand(
+  CLI::App* merge = dataset->add_subcommand(
       "merge", "Merge dataset folders (shards) and rebuild the global files; with one folder, just rebuild them");
   merge->add_option("dirs", a->merge_dirs, "Dataset folders")->required();
   merge->add_option("--out", a->merge_out, "Merged folder (default: the first folder)");
@@ -106,15 +95,23 @@ void RegisterDatasetCommand(CLI::App& app) {
     PrintAssembly(MergeDatasets(sources, out), out);
   });
 
-  cmd->callback([a, cmd, verify, merge] {
-    if (cmd->got_subcommand(verify) || cmd->got_subcommand(merge)) return;
-    if (a->out.empty()) throw CLI::RequiredError("--out");
+  cmd->callback([a] {
     DatasetConfig config;
+    config.heap = LoadCommandConfig(a->config).heap;
     config.heaps = a->heaps;
     config.views = a->views;
     config.seed = a->seed;
     config.test_every = a->test_every;
-    ParseRange(a->num_objects, config.min_objects, config.max_objects);
+    // a range: the sizes between the first and last, each drawn uniformly
+    const std::vector<int> sizes = ParseSizes(a->num_objects);
+    for (size_t i = 1; i < sizes.size(); ++i) {
+      if (sizes[i] != sizes[i - 1] + 1) {
+        throw CLI::ValidationError("--num-objects", "dataset draws each heap's size from a range: give MIN-MAX or N, got '" +
+                                                        a->num_objects + "'");
+      }
+    }
+    config.min_objects = sizes.front();
+    config.max_objects = sizes.back();
     DatasetRunOptions options;
     ParseShard(a->shard, options.shard_index, options.shard_count);
     options.jobs = ResolveJobs(a->jobs);

@@ -1,4 +1,4 @@
-// mechsearch grasp-eval: how well each planner's quality predicts physical success
+// mechsearch eval grasps: how well each planner's quality predicts physical success
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -9,38 +9,52 @@
 
 namespace mechsearch::cli {
 
-void RegisterGraspEvalCommand(CLI::App& app) {
+// eval perception and target-images, in perception_cmd.cc
+void RegisterPerceptionEvalCommands(CLI::App& app, CLI::App* eval);
+
+namespace {
+
+void RegisterGraspEval(CLI::App* eval) {
   struct Args {
-    int num_objects = 15;
+    std::string sizes = "15";
     int heaps = 200;
     uint64_t seed = 0;
     std::vector<std::string> primitives = {"suction", "jaw", "push"};
     int objects_per_heap = 8;
     int jobs = 0;
-    std::string objects, json, show;
+    std::string objects, json, show, config;
     int show_limit = 60;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("grasp-eval",
+  CLI::App* cmd = eval->add_subcommand("grasps",
                                      "Plan actions on random objects of random heaps, execute each physically from the same "
                                      "saved heap, and report success by quality decile and ROC AUC per primitive");
-  cmd->add_option("--num-objects", a->num_objects, "Objects per heap")->check(CLI::Range(1, 60))->capture_default_str();
-  cmd->add_option("--heaps", a->heaps, "Heaps")->check(CLI::Range(1, 1000000))->capture_default_str();
+  AddSizesOption(cmd, a->sizes, "each size is evaluated on --heaps heaps (JSON: one object, or a list of one per size)");
+  cmd->add_option("--heaps", a->heaps, "Heaps per size")->check(CLI::Range(1, 1000000))->capture_default_str();
   cmd->add_option("--seed", a->seed, "Base seed of the heaps")->capture_default_str();
   cmd->add_option("--primitive", a->primitives, "Primitives to evaluate (suction, jaw, push)")
       ->delimiter(',')
       ->check(CLI::IsMember({"suction", "jaw", "parallel-jaw", "push"}))
       ->capture_default_str();
-  cmd->add_option("--objects-per-heap", a->objects_per_heap, "Random visible objects per heap")->check(CLI::Range(1, 60))->capture_default_str();
-  cmd->add_option("--jobs", a->jobs, "Worker threads (0 = all cores); results do not depend on it")->capture_default_str();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  cmd->add_option("--objects-per-heap", a->objects_per_heap, "Random visible objects per heap")
+      ->check(CLI::Range(1, kMaxHeapObjects))
+      ->capture_default_str();
+  AddJobsOption(cmd, a->jobs);
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->add_option("--show", a->show, "Write a picture of each planned action into this folder");
   cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")->capture_default_str();
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
+    const SimulationConfig config = LoadCommandConfig(a->config);
+    nlohmann::json per_size = nlohmann::json::array();
+    for (const int n : ParseSizes(a->sizes)) {
     GraspEvalConfig cfg;
-    cfg.heap.num_objects = a->num_objects;
+    cfg.heap = config.heap;
+    cfg.planner = config.trial.planner;
+    cfg.execution = config.trial.execution;
+    cfg.heap.num_objects = n;
     cfg.heaps = a->heaps;
     cfg.seed = a->seed;
     cfg.primitives.clear();
@@ -53,7 +67,7 @@ void RegisterGraspEvalCommand(CLI::App& app) {
     GraspEvalResult r = RunGraspEval(set, cfg, [&](int done, int total) {
       PrintProgress("heaps", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     });
-    std::printf("grasp-eval: %d heaps of %d objects, %d objects per heap, %.1f s wall (%d heaps failed)\n", cfg.heaps,
+    std::printf("eval grasps: %d heaps of %d objects, %d objects per heap, %.1f s wall (%d heaps failed)\n", cfg.heaps,
                 cfg.heap.num_objects, cfg.objects_per_heap, r.wall_seconds, r.heaps_failed);
     std::printf("%-8s %7s %9s %8s %8s %7s %10s %10s %9s\n", "prim", "planned", "no_action", "success", "rate", "AUC",
                 "plan_ms", "plan_p95", "exec_s");
@@ -71,8 +85,22 @@ void RegisterGraspEvalCommand(CLI::App& app) {
       }
       std::printf("\n");
     }
-    if (!a->json.empty()) WriteFileAtomic(a->json, GraspEvalToJson(r, cfg).dump(2) + "\n");
+    per_size.push_back(GraspEvalToJson(r, cfg));
+    }
+    if (!a->json.empty()) {
+      const nlohmann::json out = per_size.size() == 1 ? per_size[0] : per_size;
+      WriteFileAtomic(a->json, out.dump(2) + "\n");
+    }
   });
+}
+
+}  // namespace
+
+void RegisterEvalCommands(CLI::App& app) {
+  CLI::App* eval = app.add_subcommand("eval", "Evaluations: grasp quality against physical success, perception against ground truth");
+  eval->require_subcommand(1);
+  RegisterGraspEval(eval);
+  RegisterPerceptionEvalCommands(app, eval);
 }
 
 }  // namespace mechsearch::cli

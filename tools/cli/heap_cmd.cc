@@ -10,23 +10,22 @@ namespace mechsearch::cli {
 
 void RegisterHeapCommand(CLI::App& app) {
   struct Args {
-    int num_objects = 15;
+    std::string sizes = "15";
     uint64_t seed = 0;
-    std::string out;
-    std::string objects;
-    std::string save_mjcf;
+    std::string out, objects, save_mjcf, config;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("heap", "Drop a heap into the bin, settle it, render it and write its files");
-  cmd->add_option("--num-objects", a->num_objects, "Objects in the heap")->check(CLI::Range(1, 60))->capture_default_str();
+  AddSizesOption(cmd, a->sizes, "with several, the seed draws the heap's size from them");
   cmd->add_option("--seed", a->seed, "Heap seed (same set and seed, same heap)")->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder")->required();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
   cmd->add_option("--save-mjcf", a->save_mjcf, "Also write the settled scene as MJCF to this file");
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
-    HeapConfig config;
-    config.num_objects = a->num_objects;
+    HeapConfig config = LoadCommandConfig(a->config).heap;
+    config.num_objects = DrawSize(ParseSizes(a->sizes), a->seed);
     HeapGenerator generator(set, config);
     Renderer renderer;
     std::fprintf(stderr, "renderer: %s (%s, %s)\n", renderer.context().renderer().c_str(),

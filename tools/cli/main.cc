@@ -16,22 +16,25 @@ int main(int argc, char** argv) {
   mju_user_warning = MujocoWarning;
   CLI::App app{"mechsearch: simulate robotic mechanical search (MuJoCo + EGL + OpenCV)"};
   app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Every command's options");
   app.set_version_flag("--version", std::string("mechsearch ") + ProjectVersion() + " (commit " + GitCommit() +
                                         ", MuJoCo " + mj_versionString() + ")");
+  // the commands, grouped as the data flows: configuration, objects, heaps, the study and
+  // its evaluations, datasets, measurements
+  mechsearch::cli::RegisterConfigCommand(app);
   mechsearch::cli::RegisterObjectsCommand(app);
   mechsearch::cli::RegisterHeapCommand(app);
-  mechsearch::cli::RegisterBenchmarkCommand(app);
-  mechsearch::cli::RegisterGraspEvalCommand(app);
-  mechsearch::cli::RegisterDatasetCommand(app);
-  mechsearch::cli::RegisterPerceptionCommands(app);
-  mechsearch::cli::RegisterBenchCommands(app);
+  mechsearch::cli::RegisterStudyCommands(app);
   mechsearch::cli::RegisterRolloutCommand(app);
+  mechsearch::cli::RegisterEvalCommands(app);
+  mechsearch::cli::RegisterDatasetCommand(app);
   mechsearch::cli::RegisterProfileCommand(app);
-  mechsearch::cli::RegisterReportCommands(app);
+  mechsearch::cli::RegisterScalingCommand(app);
+  mechsearch::cli::RegisterPhysicsSweepCommand(app);
 #ifdef MECHSEARCH_HAVE_BULLET
   mechsearch::cli::RegisterPeerCommand(app);
 #endif
-  mechsearch::cli::RegisterPhysicsSweepCommand(app);
+  mechsearch::cli::RegisterRenamedCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::Error& e) {

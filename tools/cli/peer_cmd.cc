@@ -80,20 +80,18 @@ bool HitSettleCap(const std::vector<std::string>& notes) {
 
 void RegisterPeerCommand(CLI::App& app) {
   struct Args {
-    int num_objects = 15;
+    std::string sizes = "15";
     int heaps = 50;
     uint64_t seed = 1000;
     double margin = BulletOptions().margin;
-    std::string objects;
+    std::string objects, config;
     std::string json;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd =
       app.add_subcommand("peer", "Drop the same heaps with MuJoCo and Bullet " + BulletVersion() +
                                      " and compare heaps/s and settle quality, one core");
-  cmd->add_option("--num-objects", a->num_objects, "Objects per heap")
-      ->check(CLI::Range(1, 60))
-      ->capture_default_str();
+  AddSizesOption(cmd, a->sizes, "one size: every heap has it");
   cmd->add_option("--heaps", a->heaps, "Heaps (seeds seed, seed+1, ...)")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -101,12 +99,13 @@ void RegisterPeerCommand(CLI::App& app) {
   cmd->add_option("--bullet-margin", a->margin, "Bullet collision margin, m")
       ->check(CLI::Range(0.0, 0.04))
       ->capture_default_str();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
-    HeapConfig config;
-    config.num_objects = a->num_objects;
+    HeapConfig config = LoadCommandConfig(a->config).heap;
+    config.num_objects = SingleSize(a->sizes, "peer");
     HeapGenerator mujoco(set, config);
     BulletOptions options;
     options.margin = a->margin;
@@ -172,7 +171,7 @@ void RegisterPeerCommand(CLI::App& app) {
     }
 
     std::printf("heaps of %d objects, seeds %llu..%llu, one thread, both engines in this run\n",
-                a->num_objects, static_cast<unsigned long long>(a->seed),
+                config.num_objects, static_cast<unsigned long long>(a->seed),
                 static_cast<unsigned long long>(a->seed) + a->heaps - 1);
     std::printf(
         "timed: MuJoCo build+compile+drop+settle (no sampling/loading, no target render); "
@@ -196,7 +195,7 @@ void RegisterPeerCommand(CLI::App& app) {
     const double ratio = bt.HeapsPerSecond() > 0 ? mj.HeapsPerSecond() / bt.HeapsPerSecond() : 0.0;
     std::printf("mujoco/bullet heaps/s: %.2fx (target >= 1.5x)\n", ratio);
     if (!a->json.empty()) {
-      nlohmann::json out = {{"num_objects", a->num_objects},
+      nlohmann::json out = {{"num_objects", config.num_objects},
                             {"heaps", a->heaps},
                             {"first_seed", a->seed},
                             {"bullet_version", BulletVersion()},

@@ -64,7 +64,7 @@ void RegisterTargetImages(CLI::App& app) {
     int k = 8;
     uint64_t seed = 0;
     std::string out;
-    std::string objects;
+    std::string objects, config;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -73,17 +73,25 @@ void RegisterTargetImages(CLI::App& app) {
   cmd->add_option("--k", a->k, "Views")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed of the drop orientations and yaws")->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder")->required();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
   cmd->callback([a] {
+    const SimulationConfig config = LoadCommandConfig(a->config);
     ObjectSet set = OpenObjectSet(a->objects);
     const auto& s = set.summaries();
     const auto it = std::find_if(s.begin(), s.end(), [&](const ObjectSummary& o) { return o.name == a->object; });
     if (it == s.end()) throw std::runtime_error("no object named '" + a->object + "' in " + set.dir().string());
     const ObjectModel model = set.Load(static_cast<size_t>(it - s.begin()));
     Renderer renderer;
+    // the heap's bin, camera and physics; the settle time and margin of trial.perception
     TargetViewParams p;
     p.k = a->k;
     p.seed = a->seed;
+    p.bin = config.heap.bin;
+    p.camera = config.heap.camera;
+    p.physics = config.heap.physics;
+    p.max_settle_time = config.trial.perception.target_view_settle_time;
+    p.margin = config.trial.perception.target_view_margin;
     const auto t0 = Clock::now();
     const std::vector<TargetView> views = RenderTargetViews(model, p, renderer);
     WriteTargetViews(a->out, model.name, views);
@@ -92,39 +100,47 @@ void RegisterTargetImages(CLI::App& app) {
   });
 }
 
-void RegisterPerceptionEval(CLI::App& app) {
+void RegisterPerceptionEval(CLI::App* eval) {
   struct Args {
     PerceptionEvalConfig config;
     int jobs = 0;
-    std::string objects;
-    std::string json;
+    std::string sizes = "10,15,20";
+    std::string objects, json, config_file;
+    CLI::App* cmd = nullptr;
   };
   auto a = std::make_shared<Args>();
   PerceptionEvalConfig& c = a->config;
-  CLI::App* cmd = app.add_subcommand(
-      "perception-eval",
+  CLI::App* cmd = eval->add_subcommand(
+      "perception",
       "Segment rendered heaps from depth (ours vs Euclidean clustering) and recognise the target; COCO mask AP/AR, "
       "recognition precision/recall/ROC AUC and per-frame times against the renderer's ground truth");
   cmd->add_option("--heaps", c.heaps, "Heaps in all, sizes assigned round-robin")->check(CLI::Range(1, 1000000))->capture_default_str();
-  cmd->add_option("--num-objects", c.sizes, "Heap sizes")->delimiter(',')->check(CLI::Range(1, 60))->capture_default_str();
+  a->cmd = cmd;
+  AddSizesOption(cmd, a->sizes, "heaps take the sizes round-robin, and each size is reported");
   cmd->add_option("--seed", c.first_seed, "First heap seed (heap i has seed + i)")->capture_default_str();
-  cmd->add_option("--jobs", a->jobs, "Worker threads (0: every core)")->capture_default_str();
+  AddJobsOption(cmd, a->jobs);
   cmd->add_option("--k", c.k_views, "Target images per heap")->check(CLI::Range(1, 100))->capture_default_str();
-  cmd->add_option("--threshold", c.recognition.threshold, "Recognition threshold t_r")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--threshold", c.recognition.threshold, "Recognition threshold t_r (overrides trial.perception.recognition.threshold)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--noise", c.noise_sigma, "Depth noise sigma, m (> 0 also drops returns at steep angles and edges)")
       ->check(CLI::Range(0.0, 0.05))->capture_default_str();
   cmd->add_option("--noise-sweep", c.noise_sweep, "Extra noise sigmas (m) for AP vs noise, e.g. 0.0005,0.001,0.002")
       ->delimiter(',')->check(CLI::Range(0.0, 0.05));
   cmd->add_option("--min-area", c.min_gt_area, "Ground-truth masks under this many pixels are ignored")->capture_default_str();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config_file);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
     PerceptionEvalConfig config = a->config;
     config.jobs = ResolveJobs(a->jobs);
+    config.sizes = ParseSizes(a->sizes);
+    // the heap and the recogniser from the configuration, the flags given over it
+    const SimulationConfig file = LoadCommandConfig(a->config_file);
+    config.heap = file.heap;
+    if (a->cmd->count("--threshold") == 0) config.recognition = file.trial.perception.recognition;
     const auto t0 = Clock::now();
     const std::vector<HeapPerception> results = EvaluatePerception(set, config, [&](int done, int total) {
-      PrintProgress("perception-eval", done, total, std::chrono::duration<double>(Clock::now() - t0).count());
+      PrintProgress("eval perception", done, total, std::chrono::duration<double>(Clock::now() - t0).count());
     });
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
     std::vector<double> levels = {config.noise_sigma};
@@ -208,9 +224,9 @@ void RegisterPerceptionEval(CLI::App& app) {
 
 }  // namespace
 
-void RegisterPerceptionCommands(CLI::App& app) {
+void RegisterPerceptionEvalCommands(CLI::App& app, CLI::App* eval) {
   RegisterTargetImages(app);
-  RegisterPerceptionEval(app);
+  RegisterPerceptionEval(eval);
 }
 
 }  // namespace mechsearch::cli

@@ -1,5 +1,6 @@
 // mechsearch physics-sweep: the speed/stability trade-off of each physics setting, measured
 #include <chrono>
+#include <map>
 #include <cstdio>
 #include <functional>
 #include <memory>
@@ -43,41 +44,50 @@ std::vector<Setting> Settings() {
 
 void RegisterPhysicsSweepCommand(CLI::App& app) {
   struct Args {
-    int num_objects = 15;
+    std::string sizes = "15";
     int heaps = 100;
     uint64_t seed = 5000;
-    std::string objects, json, only;
+    std::string objects, json, only, config;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "physics-sweep",
       "Generate the same heaps under each physics setting (one core) and report heaps/s, resting penetration, blow-ups "
       "per 1000 heaps and settle-cap hits side by side");
-  cmd->add_option("--num-objects", a->num_objects, "Objects per heap")->check(CLI::Range(1, 60))->capture_default_str();
+  AddSizesOption(cmd, a->sizes, "with several, each heap's seed draws its size from them");
   cmd->add_option("--heaps", a->heaps, "Heaps per setting")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--seed", a->seed, "Base seed (the same heaps for every setting)")->capture_default_str();
   cmd->add_option("--only", a->only, "Run only the settings whose name contains this text");
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->callback([a] {
     const ObjectSet set = OpenObjectSet(a->objects);
+    const std::vector<int> sizes = ParseSizes(a->sizes);
+    const HeapConfig base = LoadCommandConfig(a->config).heap;
     Renderer renderer;
-    nlohmann::json out = {{"num_objects", a->num_objects}, {"heaps", a->heaps}, {"seed", a->seed}, {"settings", nlohmann::json::array()}};
+    nlohmann::json out = {{"num_objects", sizes.size() == 1 ? nlohmann::json(sizes[0]) : nlohmann::json(sizes)}, {"heaps", a->heaps}, {"seed", a->seed}, {"settings", nlohmann::json::array()}};
     std::printf("%-58s %8s %9s %9s %10s %10s %9s %9s\n", "setting", "heaps/s", "ms med", "steps", "pen med mm", "pen max mm",
                 "blowups/k", "cap hits");
     for (const Setting& s : Settings()) {
       if (!a->only.empty() && s.name.find(a->only) == std::string::npos) continue;
-      HeapConfig config;
-      config.num_objects = a->num_objects;
+      // each setting over the configuration given, one generator per size
+      HeapConfig config = base;
       s.apply(config);
-      HeapGenerator generator(set, config);
+      std::map<int, HeapGenerator> generators;
+      auto generator_of = [&](int n) -> HeapGenerator& {
+        HeapConfig c = config;
+        c.num_objects = n;
+        return generators.try_emplace(n, set, c).first->second;
+      };
       std::vector<double> ms, steps, penetration;
       int blowups = 0, failed = 0, capped = 0, removed = 0;
       const auto start = Clock::now();
       for (int h = 0; h < a->heaps; ++h) {
         const auto t0 = Clock::now();
         try {
-          HeapScene scene = generator.Generate(DeriveSeed(a->seed, static_cast<uint64_t>(h)), renderer);
+          const uint64_t heap_seed = DeriveSeed(a->seed, static_cast<uint64_t>(h));
+          HeapScene scene = generator_of(DrawSize(sizes, heap_seed)).Generate(heap_seed, renderer);
           ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
           steps.push_back(scene.heap.timings.steps);
           for (const std::string& note : scene.heap.notes) {

@@ -12,23 +12,32 @@ namespace mechsearch::cli {
 void RegisterProfileCommand(CLI::App& app) {
   struct Args {
     ProfileConfig config;
-    std::string objects, json, perception = "oracle";
+    std::string sizes = "15";
+    std::string objects, json, perception = "oracle", config_file;
+    CLI::App* cmd = nullptr;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "profile", "Per-phase cost table of heap generation and a policy rollout (one worker), with MuJoCo's step timers");
-  cmd->add_option("--num-objects", a->config.num_objects, "Objects per heap")->check(CLI::Range(1, 60))->capture_default_str();
+  a->cmd = cmd;
+  AddSizesOption(cmd, a->sizes, "one size: every heap has it");
   cmd->add_option("--heaps", a->config.heaps, "Heaps")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--seed", a->config.seed, "Base seed")->capture_default_str();
   cmd->add_option("--policy", a->config.policy, "Policy for the rollouts: " + PolicyNameList())->capture_default_str();
-  cmd->add_option("--perception", a->perception, "What the policy sees: oracle masks, or rgbd (segmentation + recognition)")
+  cmd->add_option("--perception", a->perception,
+                  "What the policy sees: oracle masks, or rgbd (segmentation + recognition); overrides trial.perception.mode")
       ->check(CLI::IsMember({"oracle", "rgbd"}))
       ->capture_default_str();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config_file);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->callback([a] {
     FindSearchPolicy(a->config.policy);
-    a->config.trial.perception = ParsePerceptionMode(a->perception);
+    const SimulationConfig config = LoadCommandConfig(a->config_file);
+    a->config.heap = config.heap;
+    a->config.trial = config.trial;
+    a->config.num_objects = SingleSize(a->sizes, "profile");
+    if (a->cmd->count("--perception") > 0) a->config.trial.perception.mode = ParsePerceptionMode(a->perception);
     const ObjectSet set = OpenObjectSet(a->objects);
     const auto start = std::chrono::steady_clock::now();
     const ProfileResult r = RunProfile(set, a->config, [&](int done, int total) {

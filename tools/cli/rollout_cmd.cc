@@ -17,20 +17,24 @@ namespace mechsearch::cli {
 void RegisterRolloutCommand(CLI::App& app) {
   struct Args {
     std::string policy = "largest-first";
-    int num_objects = 15;
+    std::string sizes = "15";
     int heap = 0;
     uint64_t seed = 0;
-    std::string objects, out, video;
+    std::string objects, out, video, config;
     int video_every = 5;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "rollout", "Run one policy on one heap of the study and write a picture of every action (what bench runs, shown)");
+      "rollout", "Run one policy on one heap of the study and write a picture of every action (what study run runs, shown; oracle "
+      "perception)");
   cmd->add_option("--policy", a->policy, "Policy: " + PolicyNameList())->capture_default_str();
-  cmd->add_option("--num-objects", a->num_objects, "Heap size N")->check(CLI::Range(1, 60))->capture_default_str();
-  cmd->add_option("--heap", a->heap, "Heap index within the study (bench's heap_index)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  AddSizesOption(cmd, a->sizes, "one size: the study's N of the trial");
+  cmd->add_option("--heap", a->heap, "Heap index within the study (a trial's heap_index)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Base seed of the study")->capture_default_str();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
   cmd->add_option("--out", a->out, "Folder for action_NN.png and trial.json")->required();
   cmd->add_option("--video", a->video, "Also write the executed motion, seen by the overhead camera, to this .avi (MJPEG)");
   cmd->add_option("--video-every", a->video_every, "Simulated steps per video frame (5 = 50 frames/s of simulated time)")
@@ -38,17 +42,22 @@ void RegisterRolloutCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->callback([a] {
     const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(a->policy);
+    const int num_objects = SingleSize(a->sizes, "rollout");
+    SimulationConfig config = LoadCommandConfig(a->config);
+    if (config.trial.perception.mode != PerceptionMode::kOracle) {
+      throw CLI::ValidationError("--config", "rollout shows oracle trials: set trial.perception.mode to oracle");
+    }
     const ObjectSet set = OpenObjectSet(a->objects);
-    HeapConfig hc;
-    hc.num_objects = a->num_objects;
+    HeapConfig hc = config.heap;
+    hc.num_objects = num_objects;
     HeapGenerator generator(set, hc);
     Renderer renderer;
-    const uint64_t heap_seed = BenchHeapSeed(a->seed, a->num_objects, a->heap);
+    const uint64_t heap_seed = BenchHeapSeed(a->seed, num_objects, a->heap);
     HeapSim sim(generator.Generate(heap_seed, renderer));
-    // the same start as bench: the settled heap restored
+    // the same start as the study: the settled heap restored
     sim.Restore(sim.Save());
     std::filesystem::create_directories(a->out);
-    const OwnedPlanners planners;
+    const OwnedPlanners planners(config.trial.planner);
     // the motion on video: a colour frame every few simulated steps
     cv::VideoWriter video;
     long video_steps = 0;
@@ -68,7 +77,7 @@ void RegisterRolloutCommand(CLI::App& app) {
     }
     int step = 0;
     std::printf("%4s %-8s %6s %7s %8s %6s  %s\n", "act", "prim", "object", "quality", "outcome", "steps", "removed / reason");
-    TrialRecord t = RunTrial(sim, renderer, *policy, planners.view(), TrialConfig{}, TrialSeed(heap_seed, a->policy),
+    TrialRecord t = RunTrial(sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, a->policy),
                              [&](const Observation& obs, const Decision& d, const ActionRecord& r) {
                                ++step;
                                std::string removed;
@@ -88,7 +97,7 @@ void RegisterRolloutCommand(CLI::App& app) {
     sim.set_step_observer({});
     if (video.isOpened()) video.release();
     t.policy = a->policy;
-    t.num_objects = a->num_objects;
+    t.num_objects = num_objects;
     t.heap_index = a->heap;
     t.heap_seed = heap_seed;
     WriteFileAtomic(std::filesystem::path(a->out) / "trial.json", TrialToJson(t).dump(2) + "\n");

@@ -216,7 +216,7 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
     out.num_objects = config.sizes[static_cast<size_t>(i) % config.sizes.size()];
     auto it = generators.find(out.num_objects);
     if (it == generators.end()) {
-      HeapConfig hc;
+      HeapConfig hc = config.heap;
       hc.num_objects = out.num_objects;
       it = generators.try_emplace(out.num_objects, objects, hc).first;
     }
@@ -236,6 +236,7 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
     vp.seed = static_cast<uint64_t>(scene.heap.objects[static_cast<size_t>(target)].set_index);
     vp.bin = bin;
     vp.camera = cam;
+    vp.physics = gen.config().physics;
     const TargetRecognizer recognizer(RenderTargetViews(scene.models[static_cast<size_t>(target)], vp, renderer),
                                       config.recognition);
 

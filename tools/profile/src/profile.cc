@@ -74,7 +74,7 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
     p.ms.push_back(ms);
     p.total_ms += ms;
   };
-  HeapConfig hc;
+  HeapConfig hc = cfg.heap;
   hc.num_objects = cfg.num_objects;
   HeapGenerator generator(objects, hc);
   Renderer renderer;
@@ -97,10 +97,10 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
     std::optional<TargetRecognizer> recognizer;
     if (sim.scene().heap.target >= 0) {
       const auto v0 = Clock::now();
-      TargetViewParams vp;
-      vp.seed = DeriveSeed(seed, 55);
-      recognizer.emplace(RenderTargetViews(sim.scene().models[static_cast<size_t>(sim.scene().heap.target)], vp, renderer));
-      add("heap: target images (k = 8, for recognition)", "heap", Ms(v0, Clock::now()));
+      recognizer.emplace(MakeTargetRecognizer(sim.scene().models[static_cast<size_t>(sim.scene().heap.target)],
+                                              cfg.trial.perception, cfg.heap, DeriveSeed(seed, 55), renderer));
+      add("heap: target images (k = " + std::to_string(cfg.trial.perception.target_views) + ", for recognition)", "heap",
+          Ms(v0, Clock::now()));
     }
     sim.Restore(sim.Save());
     const std::vector<mjTimerStat> before = Timers(sim.data());
@@ -133,10 +133,10 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
             (void)p->Plan(again, mask, 7);
             add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)", "detail", Ms(p0, Clock::now()));
           }
-          add(cfg.trial.perception == PerceptionMode::kRgbd ? "rollout: observe (render depth + colour + ids, deproject)"
+          add(cfg.trial.perception.mode == PerceptionMode::kRgbd ? "rollout: observe (render depth + colour + ids, deproject)"
                                                              : "rollout: observe (render depth + masks, deproject)",
               "rollout", a.render_ms);
-          if (cfg.trial.perception == PerceptionMode::kRgbd) add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
+          if (cfg.trial.perception.mode == PerceptionMode::kRgbd) add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
           add("rollout: select (all planner calls)", "rollout", d.plan_ms);
           add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)", "rollout", a.execute_ms);
           ++r.actions;

@@ -171,7 +171,9 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
   try {
     r.manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
     r.policies = r.manifest.at("policies").get<std::vector<std::string>>();
-    r.perception = r.manifest.value("perception", "oracle");
+    // run.json before mechsearch-study-2 kept the perception mode and search thresholds at the top
+    r.perception = r.manifest.contains("config") ? r.manifest["config"]["trial"]["perception"]["mode"].get<std::string>()
+                                                 : r.manifest.value("perception", "oracle");
     r.sizes = r.manifest.at("sizes").get<std::vector<int>>();
     r.trials_expected = static_cast<int>(r.policies.size() * r.sizes.size()) * r.manifest.at("heaps").get<int>() /
                         r.manifest.at("shard").at("count").get<int>();
@@ -356,10 +358,11 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
   md += Fmt("; throughput %.2f trials/s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0) + "\n";
   md += "- code: ";
   for (size_t i = 0; i < r.code_versions.size(); ++i) md += (i ? ", " : "") + std::string("`") + r.code_versions[i] + "`";
-  md += "\n- seed parameters: t_thresh = " + Fmt("%.2f", r.manifest["search"]["t_thresh"].get<double>()) +
-        ", t_high = " + Fmt("%.2f", r.manifest["search"]["t_high"].get<double>()) + ", at most " +
-        std::to_string(r.manifest["search"]["max_consecutive_pushes"].get<int>()) + " consecutive pushes, " +
-        std::to_string(r.manifest["search"]["actions_per_object"].get<int>()) + "N actions; oracle masks and target identity, planning on rendered depth\n\n";
+  const nlohmann::json& search = r.manifest.contains("config") ? r.manifest["config"]["trial"]["search"] : r.manifest["search"];
+  md += "\n- seed parameters: t_thresh = " + Fmt("%.2f", search["t_thresh"].get<double>()) +
+        ", t_high = " + Fmt("%.2f", search["t_high"].get<double>()) + ", at most " +
+        std::to_string(search["max_consecutive_pushes"].get<int>()) + " consecutive pushes, " +
+        std::to_string(search["actions_per_object"].get<int>()) + "N actions; oracle masks and target identity, planning on rendered depth\n\n";
 
   md += "## Table I: success rate and mean actions (over successes, +- standard error)\n\n";
   md += "| policy |";

@@ -19,6 +19,8 @@
 #include <tuple>
 
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/json_fields.h"
+#include "mechsearch/policies/config.h"
 #include "mechsearch/perception/target_views.h"
 
 namespace mechsearch {
@@ -110,29 +112,25 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects) {
     throw std::invalid_argument("shard " + std::to_string(c.shard_index) + "/" + std::to_string(c.shard_count) +
                                 " is not i/n with 0 <= i < n");
   }
-  const SearchConfig& s = c.trial.search;
-  const ExecutionConfig& e = c.trial.execution;
-  const PhysicsOptions& ph = c.heap.physics;
-  return {{"format", "mechsearch-bench-1"},
-          {"perception", PerceptionModeName(c.trial.perception)},
+  // the study's own parameters, then every parameter of the simulation, the object set's
+  // content and the code: equal manifests (shards aside) make the same trials
+  return {{"format", kStudyFormat},
           {"policies", c.policies},
           {"sizes", c.sizes},
           {"heaps", c.heaps},
           {"seed", c.seed},
           {"shard", {{"index", c.shard_index}, {"count", c.shard_count}}},
-          {"objects", {{"dir", objects.dir().string()}, {"count", objects.size()},
-                       {"index_hash", ContentHash(ReadFile(objects.dir() / "objects.json"))}}},
-          {"search", {{"t_thresh", s.t_thresh}, {"t_high", s.t_high}, {"max_consecutive_pushes", s.max_consecutive_pushes},
-                      {"actions_per_object", s.actions_per_object}}},
-          {"planner", {{"samples", c.trial.planner.samples}, {"jaw_opening", c.trial.planner.jaw_opening},
-                       {"cup_radius", c.trial.planner.cup_radius}, {"friction", c.trial.planner.friction}}},
-          {"execution", {{"speed", e.speed}, {"approach_speed", e.approach_speed}, {"suction_force", e.suction_force},
-                         {"grip_force", e.grip_force}, {"push_speed", e.push_speed}, {"settle_time", e.settle_time},
-                         {"settle_linear", e.settle_linear}, {"settle_angular", e.settle_angular}}},
-          {"physics", {{"timestep", ph.timestep}, {"iterations", ph.iterations}, {"cone", ph.cone},
-                       {"friction", ph.friction}, {"impratio", ph.impratio}, {"condim", ph.condim}}},
-          {"heap", {{"drop_height", c.heap.drop_height}, {"max_settle_time", c.heap.max_settle_time},
-                    {"rest_linear", c.heap.rest_linear}, {"rest_angular", c.heap.rest_angular}}}};
+          {"objects", {{"count", objects.size()}, {"content_hash", objects.ContentHash()}}},
+          {"config", SimulationConfig{c.heap, c.trial}},
+          {"code_version", c.code_version}};
+}
+
+std::string ManifestDifference(const nlohmann::json& folder, const nlohmann::json& now) {
+  nlohmann::json was, is;
+  const std::string path = FirstDifference(folder, now, &was, &is);
+  if (path.empty()) return "";
+  auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("absent") : v.dump(); };
+  return "'" + path + "' (" + show(was) + " in the folder, " + show(is) + " now)";
 }
 
 std::vector<TrialRecord> ReadTrials(const fs::path& file, int* torn) {
@@ -194,15 +192,11 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(manifest_file.string() + ": not valid JSON (" + e.what() + ")");
     }
-    // runs from before the perception option were oracle runs
-    if (!old.contains("perception")) old["perception"] = "oracle";
-    if (old != manifest) {
-      std::string diff;
-      for (const auto& [key, value] : manifest.items()) {
-        if (!old.contains(key) || old[key] != value) diff += (diff.empty() ? "" : ", ") + key;
-      }
-      throw std::runtime_error(manifest_file.string() + " describes another study (differs in: " + diff +
-                               "): resume with the same flags, or choose another --out");
+    // every parameter, the object set and the code version must match: no mixed runs
+    const std::string diff = ManifestDifference(old, manifest);
+    if (!diff.empty()) {
+      throw std::runtime_error(manifest_file.string() + " describes another run: the first difference is " + diff +
+                               "; resume with the same configuration, object set and code version, or choose another --out");
     }
   } else if (has_trials) {
     throw std::runtime_error(out_dir.string() + " has trials but no run.json: it is not a bench folder");
@@ -302,10 +296,9 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
         const SimSnapshot settled = sim->Save();
         // RGB-D perception recognises the target from k images of it alone, made once per heap
         std::optional<TargetRecognizer> recognizer;
-        if (config.trial.perception == PerceptionMode::kRgbd && sim->scene().heap.target >= 0) {
-          TargetViewParams vp;
-          vp.seed = DeriveSeed(heap_seed, 55);
-          recognizer.emplace(RenderTargetViews(sim->scene().models[static_cast<size_t>(sim->scene().heap.target)], vp, renderer));
+        if (config.trial.perception.mode == PerceptionMode::kRgbd && sim->scene().heap.target >= 0) {
+          recognizer.emplace(MakeTargetRecognizer(sim->scene().models[static_cast<size_t>(sim->scene().heap.target)],
+                                                  config.trial.perception, config.heap, DeriveSeed(heap_seed, 55), renderer));
         }
         for (const std::string& p : u.policies) {
           // every policy starts from the same settled heap
@@ -388,9 +381,9 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
     if (identity.is_null()) {
       identity = StudyIdentity(m);
       first = m;
-    } else if (StudyIdentity(m) != identity) {
-      throw std::invalid_argument(dir.string() + ": a different study from " + inputs[0].string() +
-                                  " (flags other than --shard differ)");
+    } else if (const std::string diff = ManifestDifference(identity, StudyIdentity(m)); !diff.empty()) {
+      throw std::invalid_argument(dir.string() + ": another run than " + inputs[0].string() +
+                                  " (only --shard may differ): the first difference is " + diff);
     }
     // a torn last line (a killed shard) is left out and counted among the missing
     for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {

@@ -34,6 +34,11 @@ class ObjectSet {
   // loads object i of the index (throws on a missing or corrupt file).
   ObjectModel Load(size_t index) const;
 
+  // a hash of the set's content (the index and every object file, not their paths): two
+  // sets with equal hashes hold the same objects. Reads every file (about 0.1 s per 1,000
+  // objects); throws naming a file that cannot be read.
+  std::string ContentHash() const;
+
  private:
   std::filesystem::path dir_;
   std::vector<ObjectSummary> summaries_;

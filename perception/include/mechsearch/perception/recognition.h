@@ -32,6 +32,7 @@ struct RecognitionParams {
   double colour_scale = 0.77;  // Bhattacharyya distance at which the colour cue falls to 1/e (0.9 at 0.25)
   double size_slack = 1.25;    // a mask may look this much bigger than the target's views (pose, height)
 };
+MECHSEARCH_DECLARE_JSON(RecognitionParams);
 
 // a mask's (or a view's) descriptor: colour histogram, metric area and extents
 struct MaskDescriptor {

@@ -29,6 +29,7 @@ struct ForegroundParams {
   double wall_margin = 0.003;   // m: points closer than this to an inner wall are wall
   double max_height = 0.45;     // m above the floor: higher points are not in the heap
 };
+MECHSEARCH_DECLARE_JSON(ForegroundParams);
 
 // parameters of the edge-and-grow segmenter (defaults for a 512x384 overhead view at ~0.8 m)
 struct SegmentationParams {
@@ -47,6 +48,7 @@ struct SegmentationParams {
   double cavity_open = 0.5;      // ... at most this share of its boundary is background ...
   double cavity_depth = 0.004;   // ... and it lies this much deeper there on average (m)
 };
+MECHSEARCH_DECLARE_JSON(SegmentationParams);
 
 // pixels of the depth image that may belong to objects (CV_8UC1, 255): valid depth whose
 // world point lies inside the bin's free volume, above the floor and away from the walls.

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mechsearch/base/json_fields.h"
 #include "mechsearch/base/random.h"
 #include "mechsearch/policies/observation.h"
 #include "mechsearch/policies/planner.h"
@@ -20,6 +21,7 @@ struct SearchConfig {
   int max_consecutive_pushes = 3;  // selecting one more push in a row ends the trial
   int actions_per_object = 2;      // at most this x N actions (the seed's 2N)
 };
+MECHSEARCH_DECLARE_JSON(SearchConfig);
 
 // a search policy: how it ranks the objects and whether it may push. Implementations are
 // stateless and thread-safe; randomness comes only from the rng passed in.

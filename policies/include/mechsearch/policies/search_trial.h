@@ -12,6 +12,7 @@
 #include "mechsearch/perception/recognition.h"
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/sim/executor.h"
+#include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/heap_sim.h"
 #include "mechsearch/sim/renderer.h"
 
@@ -35,12 +36,30 @@ const char* PerceptionModeName(PerceptionMode mode);
 // "oracle" or "rgbd"; throws std::invalid_argument otherwise
 PerceptionMode ParsePerceptionMode(const std::string& name);
 
+// JSON: the mode's name ("oracle" or "rgbd")
+void to_json(nlohmann::json& j, const PerceptionMode& mode);
+void from_json(const nlohmann::json& j, PerceptionMode& mode);
+
+// how the policy sees the heap. The RGB-D stack recognises the target from `target_views`
+// images of it alone, dropped onto the empty bin of the heap's bin, camera and physics.
+struct PerceptionConfig {
+  PerceptionMode mode = PerceptionMode::kOracle;
+  SegmentationParams segmentation;  // the depth-only segmenter (rgbd)
+  RecognitionParams recognition;    // the target comparator (rgbd)
+  int target_views = 8;             // images of the target per heap (rgbd)
+  double target_view_settle_time = 2.0;  // s simulated per target drop at most
+  int target_view_margin = 4;            // px around the target in its crops
+};
+MECHSEARCH_DECLARE_JSON(PerceptionConfig);
+
+// everything a trial depends on besides the heap, the policy and the seed
 struct TrialConfig {
-  PerceptionMode perception = PerceptionMode::kOracle;
+  PerceptionConfig perception;
   SearchConfig search;
   PlannerConfig planner;
   ExecutionConfig execution;
 };
+MECHSEARCH_DECLARE_JSON(TrialConfig);
 
 // one executed action. Value type.
 struct ActionRecord {
@@ -91,6 +110,11 @@ using ActionObserver = std::function<void(const Observation&, const Decision&, c
 TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
                      const TrialConfig& config, uint64_t seed, const ActionObserver& observer = {},
                      const TargetRecognizer* recognizer = nullptr);
+
+// the RGB-D recogniser of a heap's target: config.target_views images of it alone in the
+// empty bin (the heap's bin, camera and physics), drawn from `seed`
+TargetRecognizer MakeTargetRecognizer(const ObjectModel& target, const PerceptionConfig& config,
+                                      const HeapConfig& heap, uint64_t seed, Renderer& renderer);
 
 // the trial seed of a policy on a heap: independent streams per policy
 uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy);

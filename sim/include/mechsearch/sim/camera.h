@@ -4,6 +4,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "mechsearch/base/json_fields.h"
+
 namespace mechsearch {
 
 // intrinsics and pose of a pinhole camera. MuJoCo renders square pixels with the
@@ -31,6 +33,8 @@ struct Camera {
   // vertical field of view in degrees (MuJoCo's fovy)
   double FovyDegrees() const;
 };
+// JSON: the intrinsics and world_from_camera as a 4x4 row-major matrix
+MECHSEARCH_DECLARE_JSON(Camera);
 
 // the default overhead camera: 512x384, f = 552.5 px, `height` metres above the bin
 // floor centre, looking straight down, image x along world +x and image y along world -y.

@@ -2,6 +2,7 @@
 // simulation (contacts, friction, a force-limited suction seal), never by the planner.
 #pragma once
 
+#include "mechsearch/base/json_fields.h"
 #include "mechsearch/sim/action.h"
 #include "mechsearch/sim/heap_sim.h"
 
@@ -22,6 +23,7 @@ struct ExecutionConfig {
   double settle_linear = 0.01;     // m/s: at rest enough to look again (2x the heap's final test)
   double settle_angular = 0.2;     // rad/s
 };
+MECHSEARCH_DECLARE_JSON(ExecutionConfig);
 
 // runs `action` on object `goal` of the heap, then lets the heap settle. Objects that
 // left the bin are taken out of play and listed in the outcome. Deterministic: the same

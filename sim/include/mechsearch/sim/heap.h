@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "mechsearch/base/json_fields.h"
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/sim/renderer.h"
 #include "mechsearch/sim/scene.h"
@@ -18,12 +19,16 @@
 
 namespace mechsearch {
 
+// the most objects a heap may hold
+inline constexpr int kMaxHeapObjects = 60;
+
 // parameters of the drop protocol; defaults follow the authors' public heap generator.
 struct HeapConfig {
   int num_objects = 15;
   BinSpec bin;
   Camera camera = OverheadCamera();
   PhysicsOptions physics;
+  ToolSpec tools;                // the robot's tools, compiled into every heap's scene
   double drop_height = 0.2;      // m above the bin floor (raised to clear the heap)
   double center_range = 0.1;     // heap centre uniform within +-range of the bin centre, m
   double offset_range = 0.025;   // per-object planar offset within +-range, m
@@ -37,6 +42,7 @@ struct HeapConfig {
   double max_penetration = 0.01; // m: deeper resting contact is a blow-up
   int max_attempts = 4;          // a blown-up heap is retried with a derived seed
 };
+MECHSEARCH_DECLARE_JSON(HeapConfig);
 
 // one sampled object and where it ended up.
 struct HeapObject {

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "mechsearch/base/json_fields.h"
 #include "mechsearch/models/object_model.h"
 #include "mechsearch/sim/camera.h"
 
@@ -24,6 +25,7 @@ struct BinSpec {
   double InnerHalfX() const { return length / 2 - wall; }
   double InnerHalfY() const { return width / 2 - wall; }
 };
+MECHSEARCH_DECLARE_JSON(BinSpec);
 
 // physics settings (issue 7 measures the trade-offs behind these defaults).
 struct PhysicsOptions {
@@ -39,6 +41,7 @@ struct PhysicsOptions {
   int nconmax = 0;  // 0: sized from the scene
   int njmax = 0;    // 0: sized from the scene
 };
+MECHSEARCH_DECLARE_JSON(PhysicsOptions);
 
 // the robot's tools, driven kinematically (mocap bodies); parked far away when idle.
 struct ToolSpec {
@@ -55,6 +58,7 @@ struct ToolSpec {
   double finger_damping = 150.0;  // N s/m: closes at about 0.17 m/s under 25 N
   double pusher_size = 0.02;      // closed gripper as a square pusher, m
 };
+MECHSEARCH_DECLARE_JSON(ToolSpec);
 
 // where idle tools wait (far from the bin, apart from each other)
 Eigen::Vector3d ToolParkingSpot(int tool);

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "mechsearch/models/object_set.h"
+#include "mechsearch/sim/heap.h"
 #include "mechsearch/perception/recognition.h"
 #include "mechsearch/perception/segmentation.h"
 #include "mechsearch/perception/sensor_noise.h"
@@ -54,6 +55,7 @@ SegmentationParams SegmentationParamsForNoise(double sigma);
 ClusteringParams ClusteringParamsForNoise(double sigma);
 
 struct PerceptionEvalConfig {
+  HeapConfig heap;                         // drop protocol, bin, camera (num_objects from sizes)
   std::vector<int> sizes = {10, 15, 20};  // heap sizes, assigned round-robin
   int heaps = 500;                         // in all
   uint64_t first_seed = 0;

@@ -21,6 +21,7 @@ struct ProfileConfig {
   int heaps = 20;
   uint64_t seed = 0;
   std::string policy = "largest-first";
+  HeapConfig heap;  // num_objects above wins
   TrialConfig trial;
 };
 

@@ -2,6 +2,7 @@
 // restored for each policy), over worker threads, one JSON line per finished trial.
 // A run folder holds run.json (what the trials depend on), trials.jsonl (appended as
 // trials finish) and sessions.jsonl (one line per invocation: wall time, workers).
+// --resume and merge refuse a folder whose run.json differs, naming the first difference.
 #pragma once
 
 #include <cstdint>
@@ -12,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mechsearch/base/version.h"
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/sim/heap.h"
@@ -27,15 +29,24 @@ struct BenchConfig {
   int shard_index = 0, shard_count = 1;
   HeapConfig heap;                    // num_objects is set per size
   TrialConfig trial;
-  std::string code_version;           // recorded per invocation in sessions.jsonl (e.g. the git commit)
+  std::string code_version = CodeVersion();  // recorded in run.json: a run never mixes code versions
 };
+
+// the format of run.json this code writes
+inline constexpr const char* kStudyFormat = "mechsearch-study-2";
 
 // the seed of heap `index` of size n: the same heaps for every policy, shard and run
 uint64_t BenchHeapSeed(uint64_t seed, int n, int index);
 
-// what the trials of a run depend on (run.json); two runs with equal manifests (shards
-// aside) produce the same trials. Throws std::invalid_argument for a bad config.
+// what the trials of a run depend on (run.json): the study's policies, sizes, heaps and
+// seed, the shard, the whole simulation configuration (SimulationConfig), the object set's
+// content hash and the code version. Two runs with equal manifests (shards aside) produce
+// the same trials. Throws std::invalid_argument for a bad config.
 nlohmann::json BenchManifest(const BenchConfig& config, const ObjectSet& objects);
+
+// "" for equal manifests, else the first differing key with both values, e.g.
+// "'config.heap.tools.finger_damping' (150.0 in the folder, 100.0 now)"
+std::string ManifestDifference(const nlohmann::json& folder, const nlohmann::json& now);
 
 struct BenchResult {
   int trials_total = 0;    // trials of this shard

@@ -1,4 +1,4 @@
-// mechsearch benchmark: heap generation cost by phase and render frame rate
+// mechsearch scaling: heap generation cost by phase and render frame rate
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,27 +24,31 @@ using Clock = std::chrono::steady_clock;
 
 }  // namespace
 
-void RegisterBenchmarkCommand(CLI::App& app) {
+void RegisterScalingCommand(CLI::App& app) {
   struct Args {
-    std::vector<int> sizes = {10, 15, 20};
+    std::string sizes = "10,15,20";
     int heaps = 20;
     int frames = 200;
     uint64_t seed = 1000;
-    std::string objects;
+    std::string objects, config;
     std::string json, plot;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
-      "benchmark", "Time heap generation (compile, drop-and-settle, render) and depth+mask rendering, one core");
-  cmd->add_option("--sizes", a->sizes, "Heap sizes")->delimiter(',')->check(CLI::Range(1, 60))->capture_default_str();
+      "scaling",
+      "Cost by heap size and by hulls per object: heap generation (compile, drop-and-settle, render), depth+mask frames/s "
+      "and step cost, one core (docs/scaling.md)");
+  AddSizesOption(cmd, a->sizes, "each size is measured");
   cmd->add_option("--heaps", a->heaps, "Heaps per size")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--frames", a->frames, "Frames for the render rate")->check(CLI::Range(1, 1000000))->capture_default_str();
   cmd->add_option("--seed", a->seed, "First heap seed")->capture_default_str();
-  cmd->add_option("--objects", a->objects, "Object set folder (default: the built-in set)");
+  AddObjectsOption(cmd, a->objects);
+  AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->add_option("--plot", a->plot, "Write the scaling plots to FILE_heap_size.png and FILE_hulls.png");
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
+    const HeapConfig base = LoadCommandConfig(a->config).heap;
     Renderer renderer;
     // scaling: per size the median phases; per heap its hulls per object and step cost
     PlotSeries total_series{"total", {}, {}, {}, true, false}, settle_series{"drop + settle", {}, {}, {}, true, false},
@@ -54,8 +58,8 @@ void RegisterBenchmarkCommand(CLI::App& app) {
     nlohmann::json out = {{"renderer", renderer.context().renderer()}, {"heaps_per_size", a->heaps}, {"sizes", nlohmann::json::array()}};
     std::printf("%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps", "total_ms", "p95_ms", "build_ms", "compile", "settle",
                 "render", "steps");
-    for (int n : a->sizes) {
-      HeapConfig config;
+    for (int n : ParseSizes(a->sizes)) {
+      HeapConfig config = base;
       config.num_objects = n;
       HeapGenerator generator(set, config);
       std::vector<double> total, build, compile, settle, render, steps;
@@ -127,7 +131,8 @@ void RegisterBenchmarkCommand(CLI::App& app) {
       spec.title = "Heap generation cost by heap size (median over " + std::to_string(a->heaps) + " heaps, one core)";
       spec.x_label = "heap size N (objects)";
       spec.y_label = "wall time per heap (ms)";
-      spec.x_ticks.assign(a->sizes.begin(), a->sizes.end());
+      const std::vector<int> sizes = ParseSizes(a->sizes);
+      spec.x_ticks.assign(sizes.begin(), sizes.end());
       std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
       WritePng(a->plot + "_heap_size.png", DrawLinePlot(spec, {total_series, settle_series, compile_series, render_series}));
       PlotSpec hs;

@@ -1,0 +1,46 @@
+// The JSON form of perception's parameter structs: one field list each, for both directions.
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/base/json_fields.h"
+#include "mechsearch/perception/recognition.h"
+#include "mechsearch/perception/segmentation.h"
+
+namespace mechsearch {
+
+template <class V>
+void Fields(V& v, ForegroundParams& f) {
+  v("floor_margin", f.floor_margin);
+  v("wall_margin", f.wall_margin);
+  v("max_height", f.max_height);
+}
+MECHSEARCH_JSON_FIELDS(ForegroundParams)
+
+template <class V>
+void Fields(V& v, SegmentationParams& s) {
+  v("foreground", s.foreground);
+  v("smooth", s.smooth);
+  v("jump", s.jump);
+  v("jump_rel", s.jump_rel);
+  v("slope_ratio", s.slope_ratio);
+  v("crease_step", s.crease_step);
+  v("crease", s.crease);
+  v("min_seed", s.min_seed);
+  v("min_area", s.min_area);
+  v("hole_fill", s.hole_fill);
+  v("merge_cavities", s.merge_cavities);
+  v("cavity_enclosed", s.cavity_enclosed);
+  v("cavity_open", s.cavity_open);
+  v("cavity_depth", s.cavity_depth);
+}
+MECHSEARCH_JSON_FIELDS(SegmentationParams)
+
+template <class V>
+void Fields(V& v, RecognitionParams& r) {
+  v("threshold", r.threshold);
+  v("min_pixels", r.min_pixels);
+  v("colour_scale", r.colour_scale);
+  v("size_slack", r.size_slack);
+}
+MECHSEARCH_JSON_FIELDS(RecognitionParams)
+
+}  // namespace mechsearch

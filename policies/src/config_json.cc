@@ -1,0 +1,97 @@
+// The JSON form of the policies' configuration structs and of the whole configuration.
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/base/io.h"
+#include "mechsearch/base/json_fields.h"
+#include "mechsearch/policies/config.h"
+#include "mechsearch/policies/planner.h"
+#include "mechsearch/policies/search_policy.h"
+#include "mechsearch/policies/search_trial.h"
+
+namespace mechsearch {
+
+void to_json(nlohmann::json& j, const PerceptionMode& mode) { j = PerceptionModeName(mode); }
+
+void from_json(const nlohmann::json& j, PerceptionMode& mode) {
+  std::string name;
+  json_fields::ReadValue(j, name);
+  try {
+    mode = ParsePerceptionMode(name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError("", e.what());
+  }
+}
+
+template <class V>
+void Fields(V& v, PlannerConfig& p) {
+  v("max_approach_angle", p.max_approach_angle);
+  v("seal_tolerance", p.seal_tolerance);
+  v("friction", p.friction);
+  v("push_height", p.push_height);
+  v("push_length", p.push_length);
+  v("samples", p.samples);
+}
+MECHSEARCH_JSON_FIELDS(PlannerConfig)
+
+template <class V>
+void Fields(V& v, SearchConfig& s) {
+  v("t_thresh", s.t_thresh);
+  v("t_high", s.t_high);
+  v("max_consecutive_pushes", s.max_consecutive_pushes);
+  v("actions_per_object", s.actions_per_object);
+}
+MECHSEARCH_JSON_FIELDS(SearchConfig)
+
+template <class V>
+void Fields(V& v, PerceptionConfig& p) {
+  v("mode", p.mode);
+  v("segmentation", p.segmentation);
+  v("recognition", p.recognition);
+  v("target_views", p.target_views);
+  v("target_view_settle_time", p.target_view_settle_time);
+  v("target_view_margin", p.target_view_margin);
+}
+MECHSEARCH_JSON_FIELDS(PerceptionConfig)
+
+template <class V>
+void Fields(V& v, TrialConfig& t) {
+  v("perception", t.perception);
+  v("search", t.search);
+  v("planner", t.planner);
+  v("execution", t.execution);
+}
+MECHSEARCH_JSON_FIELDS(TrialConfig)
+
+template <class V>
+void Fields(V& v, SimulationConfig& c) {
+  v("heap", c.heap);
+  v("trial", c.trial);
+}
+MECHSEARCH_JSON_FIELDS(SimulationConfig)
+
+SimulationConfig ConfigFromJson(const nlohmann::json& overrides, SimulationConfig base) {
+  from_json(overrides, base);
+  return base;
+}
+
+SimulationConfig LoadConfig(const std::filesystem::path& file, SimulationConfig base) {
+  std::string text;
+  try {
+    text = ReadFile(file);
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(file.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  try {
+    return ConfigFromJson(j, std::move(base));
+  } catch (const ConfigError& e) {
+    throw std::invalid_argument(file.string() + ": " + e.what());
+  }
+}
+
+}  // namespace mechsearch

@@ -1,0 +1,152 @@
+// The JSON form of sim's configuration structs: one field list each, for both directions.
+#include <nlohmann/json.hpp>
+
+#include "mechsearch/base/json_fields.h"
+#include "mechsearch/sim/camera.h"
+#include "mechsearch/sim/executor.h"
+#include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/scene.h"
+
+namespace mechsearch {
+namespace {
+
+// an RGBA colour as a list of 4 numbers in [0, 1]
+struct RgbaField {
+  Eigen::Vector4f& rgba;
+};
+void to_json(nlohmann::json& j, const RgbaField& f) {
+  j = {f.rgba[0], f.rgba[1], f.rgba[2], f.rgba[3]};
+}
+void from_json(const nlohmann::json& j, RgbaField& f) {
+  std::vector<float> v;
+  json_fields::ReadValue(j, v);
+  if (v.size() != 4) throw ConfigError("", "expected 4 numbers (r, g, b, a), got " + std::to_string(v.size()));
+  for (int i = 0; i < 4; ++i) {
+    if (!(v[static_cast<size_t>(i)] >= 0 && v[static_cast<size_t>(i)] <= 1)) throw ConfigError("", "colour components must lie in [0, 1]");
+    f.rgba[i] = v[static_cast<size_t>(i)];
+  }
+}
+
+// a rigid transform as a 4x4 row-major matrix
+struct PoseField {
+  Eigen::Isometry3d& pose;
+};
+void to_json(nlohmann::json& j, const PoseField& f) {
+  j = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) j.push_back({f.pose(r, 0), f.pose(r, 1), f.pose(r, 2), f.pose(r, 3)});
+}
+void from_json(const nlohmann::json& j, PoseField& f) {
+  std::vector<std::vector<double>> m;
+  json_fields::ReadValue(j, m);
+  bool square = m.size() == 4;
+  for (const auto& row : m) square = square && row.size() == 4;
+  if (!square) throw ConfigError("", "expected a 4x4 matrix (a list of 4 rows of 4 numbers)");
+  Eigen::Matrix4d mat;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) mat(r, c) = m[static_cast<size_t>(r)][static_cast<size_t>(c)];
+  }
+  // a rotation and a translation, nothing else
+  const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
+  const bool rigid = (rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() < 1e-6 && rot.determinant() > 0 &&
+                     mat.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1));
+  if (!rigid) throw ConfigError("", "not a rigid transform (rotation and translation, last row 0 0 0 1)");
+  f.pose.matrix() = mat;
+}
+
+}  // namespace
+
+template <class V>
+void Fields(V& v, BinSpec& b) {
+  v("length", b.length);
+  v("width", b.width);
+  v("height", b.height);
+  v("wall", b.wall);
+  RgbaField rgba{b.rgba};
+  v("rgba", rgba);
+}
+MECHSEARCH_JSON_FIELDS(BinSpec)
+
+template <class V>
+void Fields(V& v, PhysicsOptions& p) {
+  v("timestep", p.timestep);
+  v("iterations", p.iterations);
+  v("cone", p.cone);
+  v("friction", p.friction);
+  v("impratio", p.impratio);
+  v("condim", p.condim);
+  v("floor_condim", p.floor_condim);
+  v("rolling_friction", p.rolling_friction);
+  v("multiccd", p.multiccd);
+  v("nconmax", p.nconmax);
+  v("njmax", p.njmax);
+}
+MECHSEARCH_JSON_FIELDS(PhysicsOptions)
+
+template <class V>
+void Fields(V& v, ToolSpec& t) {
+  v("include", t.include);
+  v("cup_radius", t.cup_radius);
+  v("jaw_opening", t.jaw_opening);
+  v("finger_length", t.finger_length);
+  v("finger_thickness", t.finger_thickness);
+  v("finger_width", t.finger_width);
+  v("finger_armature", t.finger_armature);
+  v("finger_damping", t.finger_damping);
+  v("pusher_size", t.pusher_size);
+}
+MECHSEARCH_JSON_FIELDS(ToolSpec)
+
+template <class V>
+void Fields(V& v, Camera& c) {
+  v("width", c.width);
+  v("height", c.height);
+  v("fx", c.fx);
+  v("fy", c.fy);
+  v("cx", c.cx);
+  v("cy", c.cy);
+  PoseField pose{c.world_from_camera};
+  v("world_from_camera", pose);
+}
+MECHSEARCH_JSON_FIELDS(Camera)
+
+template <class V>
+void Fields(V& v, HeapConfig& h) {
+  v("num_objects", h.num_objects);
+  v("bin", h.bin);
+  v("camera", h.camera);
+  v("physics", h.physics);
+  v("tools", h.tools);
+  v("drop_height", h.drop_height);
+  v("center_range", h.center_range);
+  v("offset_range", h.offset_range);
+  v("rest_linear", h.rest_linear);
+  v("rest_angular", h.rest_angular);
+  v("min_drop_time", h.min_drop_time);
+  v("max_drop_time", h.max_drop_time);
+  v("quiet_factor", h.quiet_factor);
+  v("max_settle_time", h.max_settle_time);
+  v("max_speed", h.max_speed);
+  v("max_penetration", h.max_penetration);
+  v("max_attempts", h.max_attempts);
+}
+MECHSEARCH_JSON_FIELDS(HeapConfig)
+
+template <class V>
+void Fields(V& v, ExecutionConfig& e) {
+  v("speed", e.speed);
+  v("approach_speed", e.approach_speed);
+  v("approach_distance", e.approach_distance);
+  v("lift_clearance", e.lift_clearance);
+  v("suction_force", e.suction_force);
+  v("seal_tolerance", e.seal_tolerance);
+  v("seal_break", e.seal_break);
+  v("grip_force", e.grip_force);
+  v("close_time", e.close_time);
+  v("push_speed", e.push_speed);
+  v("settle_time", e.settle_time);
+  v("settle_linear", e.settle_linear);
+  v("settle_angular", e.settle_angular);
+}
+MECHSEARCH_JSON_FIELDS(ExecutionConfig)
+
+}  // namespace mechsearch
