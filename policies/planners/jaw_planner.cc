@@ -351,7 +351,7 @@ std::string Note(const JawFactors& f, const GraspMeasures& g, double top) {
 
 class ParallelJawPlanner final : public ActionPlanner {
  public:
-  explicit ParallelJawPlanner(const PlannerConfig& c) : config_(c) {}
+  ParallelJawPlanner(const ToolSpec& tools, const PlannerConfig& c) : tools_(tools), config_(c) {}
   Primitive primitive() const override { return Primitive::kParallelJaw; }
 
   Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t seed) const override {
@@ -367,11 +367,11 @@ class ParallelJawPlanner final : public ActionPlanner {
     const CameraFromWorld camera_from_world =
         obs.camera.world_from_camera.inverse().matrix().topRows<3>();
     const double cone = std::atan(config_.friction);
-    const int max_walk = static_cast<int>(config_.jaw_opening * ppm * p.walk_reach) + p.walk_slack;
-    const double max_width = config_.jaw_opening - 2 * p.opening_margin;
-    const double half_w = config_.finger_width / 2;
+    const int max_walk = static_cast<int>(tools_.jaw_opening * ppm * p.walk_reach) + p.walk_slack;
+    const double max_width = tools_.jaw_opening - 2 * p.opening_margin;
+    const double half_w = tools_.finger_width / 2;
     const double half_w_px = half_w * ppm;
-    const double palm_half = config_.jaw_opening / 2 + config_.finger_thickness;
+    const double palm_half = tools_.jaw_opening / 2 + tools_.finger_thickness;
 
     Rng rng(seed);
     Action best = planning::NoAction(Primitive::kParallelJaw,
@@ -391,7 +391,7 @@ class ParallelJawPlanner final : public ActionPlanner {
       // surrounds it
       const double top = TopBetween(obs, g, p.top_samples);
       const double sweep =
-          std::max(0.0, config_.jaw_opening / 2 - g.width / 2) + config_.finger_thickness;
+          std::max(0.0, tools_.jaw_opening / 2 - g.width / 2) + tools_.finger_thickness;
       const FingerSweep fingers = SweepFingers(obs, camera_from_world, g, sweep, half_w, p);
       if (fingers.below > 1e8) continue;  // nothing seen where the fingertips land
       // fingertips stop floor_margin (8 mm) above what is beside the object: lower, they scrape
@@ -406,7 +406,7 @@ class ParallelJawPlanner final : public ActionPlanner {
       // the palm would hit what is under it
       const Eigen::Vector3d centre = 0.5 * (g.p[0] + g.p[1]);
       const double palm_top = PalmObstacle(obs, camera_from_world, g, centre, palm_half, half_w, p);
-      if (palm_top > grasp_z + config_.finger_length - p.palm_clearance) continue;
+      if (palm_top > grasp_z + tools_.finger_length - p.palm_clearance) continue;
 
       // the quality
       GraspMeasures m;
@@ -437,13 +437,14 @@ class ParallelJawPlanner final : public ActionPlanner {
   }
 
  private:
+  ToolSpec tools_;
   PlannerConfig config_;
 };
 
 }  // namespace
 
-std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const PlannerConfig& config) {
-  return std::make_unique<ParallelJawPlanner>(config);
+std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const ToolSpec& tools, const PlannerConfig& config) {
+  return std::make_unique<ParallelJawPlanner>(tools, config);
 }
 
 }  // namespace mechsearch

@@ -18,7 +18,7 @@ using planning::ObjectView;
 
 class PushPlanner final : public ActionPlanner {
  public:
-  explicit PushPlanner(const PlannerConfig& c) : config_(c) {}
+  PushPlanner(const ToolSpec& tools, const PlannerConfig& c) : tools_(tools), config_(c) {}
   Primitive primitive() const override { return Primitive::kPush; }
 
   Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t /*seed*/) const override {
@@ -26,7 +26,7 @@ class PushPlanner final : public ActionPlanner {
     std::optional<ObjectView> view = planning::ViewObject(obs, mask, reason);
     if (!view) return planning::NoAction(Primitive::kPush, reason);
     const BinSpec& bin = obs.bin;
-    const double margin = config_.pusher_size;
+    const double margin = tools_.pusher_size;
     // free floor: inside the walls (with a margin) and nothing higher than a few mm
     cv::Mat free_space(obs.depth.size(), CV_8UC1, cv::Scalar(0));
     for (int v = 0; v < free_space.rows; ++v) {
@@ -62,7 +62,7 @@ class PushPlanner final : public ActionPlanner {
       const Eigen::Vector2d d = Eigen::Rotation2Dd(delta) * toward;
       double behind = 0;
       for (const Eigen::Vector2d& q : xy) behind = std::max(behind, -(q - com.head<2>()).dot(d));
-      const Eigen::Vector2d start = com.head<2>() - d * (behind + config_.pusher_size / 2 + 0.01);
+      const Eigen::Vector2d start = com.head<2>() - d * (behind + tools_.pusher_size / 2 + 0.01);
       if (!StartIsFree(obs, start, d)) continue;
       const double reach = std::min(config_.push_length, (goal_point.head<2>() - com.head<2>()).norm());
       Eigen::Vector2d end = com.head<2>() + d * reach;
@@ -86,7 +86,7 @@ class PushPlanner final : public ActionPlanner {
  private:
   // the pusher's footprint at the start holds nothing above its bottom, inside the walls
   bool StartIsFree(const Observation& obs, const Eigen::Vector2d& start, const Eigen::Vector2d& d) const {
-    const double half = config_.pusher_size / 2 + 0.003;
+    const double half = tools_.pusher_size / 2 + 0.003;
     const Eigen::Vector2d side(-d.y(), d.x());
     if (std::abs(start.x()) > obs.bin.InnerHalfX() - half || std::abs(start.y()) > obs.bin.InnerHalfY() - half) return false;
     for (double a = -half; a <= half + 1e-9; a += 0.003) {
@@ -100,20 +100,21 @@ class PushPlanner final : public ActionPlanner {
     return true;
   }
 
+  ToolSpec tools_;
   PlannerConfig config_;
 };
 
 }  // namespace
 
-std::unique_ptr<ActionPlanner> MakePushPlanner(const PlannerConfig& config) {
-  return std::make_unique<PushPlanner>(config);
+std::unique_ptr<ActionPlanner> MakePushPlanner(const ToolSpec& tools, const PlannerConfig& config) {
+  return std::make_unique<PushPlanner>(tools, config);
 }
 
-std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const PlannerConfig& config) {
+std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const ToolSpec& tools, const PlannerConfig& config) {
   switch (p) {
-    case Primitive::kSuction: return MakeSuctionPlanner(config);
-    case Primitive::kParallelJaw: return MakeParallelJawPlanner(config);
-    case Primitive::kPush: return MakePushPlanner(config);
+    case Primitive::kSuction: return MakeSuctionPlanner(tools, config);
+    case Primitive::kParallelJaw: return MakeParallelJawPlanner(tools, config);
+    case Primitive::kPush: return MakePushPlanner(tools, config);
   }
   return nullptr;
 }

@@ -19,7 +19,7 @@ using planning::ObjectView;
 
 class SuctionPlanner final : public ActionPlanner {
  public:
-  explicit SuctionPlanner(const PlannerConfig& c) : config_(c) {}
+  SuctionPlanner(const ToolSpec& tools, const PlannerConfig& c) : tools_(tools), config_(c) {}
   Primitive primitive() const override { return Primitive::kSuction; }
 
   Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t seed) const override {
@@ -28,7 +28,7 @@ class SuctionPlanner final : public ActionPlanner {
     if (!view) return planning::NoAction(Primitive::kSuction, reason);
     // the cup's lip must lie on the object: keep pixels a cup radius inside the mask
     const double ppm = planning::PixelsPerMetre(obs, view->median_depth);
-    const int radius_px = std::max(1, static_cast<int>(std::ceil(config_.cup_radius * ppm)));
+    const int radius_px = std::max(1, static_cast<int>(std::ceil(tools_.cup_radius * ppm)));
     cv::Mat inner;
     cv::erode(view->mask, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius_px + 1, 2 * radius_px + 1}));
     std::vector<cv::Point> candidates;
@@ -85,13 +85,14 @@ class SuctionPlanner final : public ActionPlanner {
   }
 
  private:
+  ToolSpec tools_;
   PlannerConfig config_;
 };
 
 }  // namespace
 
-std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const PlannerConfig& config) {
-  return std::make_unique<SuctionPlanner>(config);
+std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const ToolSpec& tools, const PlannerConfig& config) {
+  return std::make_unique<SuctionPlanner>(tools, config);
 }
 
 }  // namespace mechsearch

@@ -25,8 +25,8 @@ void TargetFirst(std::vector<int>& labels, int target_label) {
 
 }  // namespace search
 
-OwnedPlanners::OwnedPlanners(const PlannerConfig& config)
-    : suction(MakeSuctionPlanner(config)), jaw(MakeParallelJawPlanner(config)), push(MakePushPlanner(config)) {}
+OwnedPlanners::OwnedPlanners(const ToolSpec& tools, const PlannerConfig& config)
+    : suction(MakeSuctionPlanner(tools, config)), jaw(MakeParallelJawPlanner(tools, config)), push(MakePushPlanner(tools, config)) {}
 
 double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs, int label) {
   if (label == obs.target_label && label > 0) return config.t_thresh;

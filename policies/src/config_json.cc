@@ -23,6 +23,42 @@ void from_json(const nlohmann::json& j, PerceptionMode& mode) {
 }
 
 template <class V>
+void Fields(V& v, JawQualityParams& j) {
+  v("normal_blur", j.normal_blur);
+  v("normal_sigma", j.normal_sigma);
+  v("axis_jitter", j.axis_jitter);
+  v("walk_reach", j.walk_reach);
+  v("walk_slack", j.walk_slack);
+  v("min_width", j.min_width);
+  v("opening_margin", j.opening_margin);
+  v("cavity_probe", j.cavity_probe);
+  v("top_samples", j.top_samples);
+  v("sweep_step", j.sweep_step);
+  v("sweep_step_across", j.sweep_step_across);
+  v("contact_half_width", j.contact_half_width);
+  v("contact_reach", j.contact_reach);
+  v("palm_step", j.palm_step);
+  v("palm_step_across", j.palm_step_across);
+  v("max_depth", j.max_depth);
+  v("floor_margin", j.floor_margin);
+  v("min_depth", j.min_depth);
+  v("finger_overlap", j.finger_overlap);
+  v("palm_clearance", j.palm_clearance);
+  v("occluder_probe", j.occluder_probe);
+  v("lever_scale", j.lever_scale);
+  v("depth_scale", j.depth_scale);
+  v("separation_scale", j.separation_scale);
+  v("spread_scale", j.spread_scale);
+  v("edge_penalty", j.edge_penalty);
+  v("edge_step_offset", j.edge_step_offset);
+  v("edge_step_range", j.edge_step_range);
+  v("clear_floor", j.clear_floor);
+  v("clear_scale", j.clear_scale);
+  v("cavity_factor", j.cavity_factor);
+}
+MECHSEARCH_JSON_FIELDS(JawQualityParams)
+
+template <class V>
 void Fields(V& v, PlannerConfig& p) {
   v("max_approach_angle", p.max_approach_angle);
   v("seal_tolerance", p.seal_tolerance);
@@ -30,6 +66,7 @@ void Fields(V& v, PlannerConfig& p) {
   v("push_height", p.push_height);
   v("push_length", p.push_length);
   v("samples", p.samples);
+  v("jaw", p.jaw);
 }
 MECHSEARCH_JSON_FIELDS(PlannerConfig)
 

@@ -57,6 +57,22 @@ TEST_F(ActionTest, ParallelJawOnALoneLyingCylinderSucceeds) {
   EXPECT_TRUE(out.success) << out.reason;
 }
 
+TEST_F(ActionTest, PlannersTakeTheToolSizesFromTheToolSpec) {
+  // a cylinder 3.6 cm across: the default 5 cm jaws fit around it, 3 cm jaws do not
+  HeapSim sim = Scene({LyingCylinder(0.018, 0.12)}, {{0.05, 0.02, 0.0185}});
+  Observation obs = OracleObservation(sim, renderer_);
+  ASSERT_TRUE(MakeParallelJawPlanner()->Plan(obs, obs.Mask(1), 3).valid);
+  ToolSpec narrow;
+  narrow.jaw_opening = 0.03;
+  const Action a = MakeParallelJawPlanner(narrow)->Plan(obs, obs.Mask(1), 3);
+  EXPECT_FALSE(a.valid) << "3 cm jaws around a 3.6 cm cylinder, q=" << a.quality;
+  // a cup wider than the cylinder's top strip finds no seal ring on it
+  ToolSpec wide_cup;
+  wide_cup.cup_radius = 0.03;
+  EXPECT_TRUE(MakeSuctionPlanner()->Plan(obs, obs.Mask(1), 1).valid);
+  EXPECT_FALSE(MakeSuctionPlanner(wide_cup)->Plan(obs, obs.Mask(1), 1).valid);
+}
+
 TEST_F(ActionTest, SqueezedFingersStopAtTheObjectsSides) {
   // a 3 cm wide box squeezed with the full grip force: the fingers rest on its sides
   // (light fingers with soft contacts sank 8 mm and more into objects and through thin ones)

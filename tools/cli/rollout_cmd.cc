@@ -57,7 +57,7 @@ void RegisterRolloutCommand(CLI::App& app) {
     // the same start as the study: the settled heap restored
     sim.Restore(sim.Save());
     std::filesystem::create_directories(a->out);
-    const OwnedPlanners planners(config.trial.planner);
+    const OwnedPlanners planners(config.heap.tools, config.trial.planner);
     // the motion on video: a colour frame every few simulated steps
     cv::VideoWriter video;
     long video_steps = 0;

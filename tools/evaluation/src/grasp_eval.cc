@@ -49,7 +49,7 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
 
   std::vector<GraspTrial> trials;
   for (Primitive p : cfg.primitives) {
-    std::unique_ptr<ActionPlanner> planner = MakePlanner(p, cfg.planner);
+    std::unique_ptr<ActionPlanner> planner = MakePlanner(p, cfg.heap.tools, cfg.planner);
     for (int object : visible) {
       GraspTrial t;
       t.heap_seed = heap_seed;

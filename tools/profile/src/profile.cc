@@ -78,7 +78,7 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
   hc.num_objects = cfg.num_objects;
   HeapGenerator generator(objects, hc);
   Renderer renderer;
-  const OwnedPlanners planners(cfg.trial.planner);
+  const OwnedPlanners planners(cfg.heap.tools, cfg.trial.planner);
   const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(cfg.policy);
   for (int h = 0; h < cfg.heaps; ++h) {
     const uint64_t seed = DeriveSeed(cfg.seed, static_cast<uint64_t>(h));

@@ -254,7 +254,7 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
     try {
       std::map<int, HeapGenerator> generators;
       Renderer renderer;
-      const OwnedPlanners planners(config.trial.planner);
+      const OwnedPlanners planners(config.heap.tools, config.trial.planner);
       for (size_t i = next++; i < units.size() && !stop; i = next++) {
         const HeapUnit& u = units[i];
         const uint64_t heap_seed = BenchHeapSeed(config.seed, u.size, u.index);

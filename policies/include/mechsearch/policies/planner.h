@@ -6,7 +6,9 @@
 #include <memory>
 
 #include "mechsearch/policies/observation.h"
+#include "mechsearch/base/json_fields.h"
 #include "mechsearch/sim/action.h"
+#include "mechsearch/sim/scene.h"
 
 namespace mechsearch {
 
@@ -50,23 +52,20 @@ struct JawQualityParams {
   double clear_scale = 0.01;        // m, finger clearance from which q_clear is 1
   double cavity_factor = 0.3;       // 1, q_cavity of a finger inside the object's cavity
 };
+MECHSEARCH_DECLARE_JSON(JawQualityParams);
 
-// analytic parameters shared with the executor's tools
+// the planners' own parameters; the tools' sizes come from ToolSpec (heap.tools), the
+// same values the simulated tools are built from
 struct PlannerConfig {
-  double cup_radius = 0.0075;        // m
   double max_approach_angle = 30.0;  // degrees from the camera axis
   double seal_tolerance = 0.003;     // m, ring points off the plane
-  double jaw_opening = 0.05;         // m
-  double finger_thickness = 0.008;   // m
-  double finger_width = 0.02;        // m
-  double finger_length = 0.06;       // m, fingertip to palm
   double friction = 0.8;
-  double pusher_size = 0.02;         // m
   double push_height = 0.012;        // pusher bottom above the floor, m
   double push_length = 0.12;         // m, at most
   int samples = 64;                  // candidates per call
   JawQualityParams jaw;              // the parallel-jaw planner's grasp model
 };
+MECHSEARCH_DECLARE_JSON(PlannerConfig);
 
 // plans one primitive. Implementations are stateless and thread-safe; Plan is a pure
 // function of (observation, mask, seed).
@@ -79,9 +78,9 @@ class ActionPlanner {
   virtual Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t seed) const = 0;
 };
 
-std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const PlannerConfig& config = {});
-std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const PlannerConfig& config = {});
-std::unique_ptr<ActionPlanner> MakePushPlanner(const PlannerConfig& config = {});
-std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const ToolSpec& tools = {}, const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const ToolSpec& tools = {}, const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakePushPlanner(const ToolSpec& tools = {}, const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const ToolSpec& tools = {}, const PlannerConfig& config = {});
 
 }  // namespace mechsearch

@@ -45,7 +45,7 @@ struct PlannerSet {
 // the planners of the seed, owned. Move-only.
 struct OwnedPlanners {
   std::unique_ptr<ActionPlanner> suction, jaw, push;
-  explicit OwnedPlanners(const PlannerConfig& config = {});
+  explicit OwnedPlanners(const ToolSpec& tools = {}, const PlannerConfig& config = {});
   PlannerSet view() const { return {suction.get(), jaw.get(), push.get()}; }
 };
 
