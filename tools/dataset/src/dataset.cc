@@ -628,11 +628,11 @@ AssembleResult Assemble(const fs::path& dir, AssemblyOutput& out, bool force) {
 }
 
 // first key whose value differs between two objects, for error messages
-std::string FirstDifference(const json& a, const json& b, const std::string& prefix = "") {
+std::string FirstConfigDifference(const json& a, const json& b, const std::string& prefix = "") {
   if (a.is_object() && b.is_object()) {
     for (const auto& [key, value] : a.items()) {
       if (!b.contains(key)) return prefix + key;
-      std::string d = FirstDifference(value, b.at(key), prefix + key + ".");
+      std::string d = FirstConfigDifference(value, b.at(key), prefix + key + ".");
       if (!d.empty()) return d;
     }
     for (const auto& [key, value] : b.items()) {
@@ -651,7 +651,7 @@ void PrepareDatasetDir(const fs::path& dir, const json& config) {
   if (fs::exists(file, ec)) {
     const json existing = ReadJson(file);
     if (existing != config) {
-      throw std::runtime_error(dir.string() + ": holds a dataset with other settings (" + FirstDifference(existing, config) +
+      throw std::runtime_error(dir.string() + ": holds a dataset with other settings (" + FirstConfigDifference(existing, config) +
                                " differs); choose another folder or the same settings");
     }
     return;
@@ -1084,7 +1084,7 @@ AssembleResult MergeDatasets(const std::vector<fs::path>& sources, const fs::pat
   for (size_t i = 1; i < infos.size(); ++i) {
     if (infos[i].config != infos[0].config) {
       throw std::runtime_error(sources[i].string() + ": dataset settings differ from " + sources[0].string() + " (" +
-                               FirstDifference(infos[0].config, infos[i].config) + ")");
+                               FirstConfigDifference(infos[0].config, infos[i].config) + ")");
     }
   }
   PrepareDatasetDir(out, infos[0].config);
