@@ -71,6 +71,104 @@ TEST(SearchPolicy, RegistryHasTheFiveSeedPoliciesAndRejectsUnknownNames) {
   EXPECT_TRUE(MakeSearchPolicy("preempted-random-push")->pushes());
 }
 
+// a policy of a program's own: the visible labels, highest first
+class HighestLabelFirst final : public SearchPolicy {
+ public:
+  bool pushes() const override { return true; }
+  std::vector<int> Prioritize(const Observation& obs, Rng& /*rng*/) const override {
+    const std::vector<int> area = obs.LabelAreas();
+    std::vector<int> labels;
+    for (size_t l = area.size(); l-- > 1;) {
+      if (area[l]) labels.push_back(static_cast<int>(l));
+    }
+    return labels;
+  }
+};
+
+SearchPolicyEntry HighestLabelFirstEntry() {
+  return {"highest-label", "Highest Label", [] { return std::make_unique<HighestLabelFirst>(); }};
+}
+
+// the names of a registry's entries, in order
+std::vector<std::string> NamesOf(const PolicyRegistry& registry) {
+  std::vector<std::string> names;
+  for (const SearchPolicyEntry& e : registry.entries()) names.push_back(e.name);
+  return names;
+}
+
+TEST(PolicyRegistry, BuiltinHasTheFiveSeedPoliciesInTheSeedsOrder) {
+  const PolicyRegistry builtin = PolicyRegistry::Builtin();
+  EXPECT_EQ(NamesOf(builtin),
+            (std::vector<std::string>{"random", "preempted-random", "preempted-random-push",
+                                      "largest-first", "largest-first-push"}));
+  EXPECT_EQ(builtin.Find("largest-first-push").title, "Largest-First + Pushing");
+  EXPECT_TRUE(builtin.Make("preempted-random-push")->pushes());
+  // the free functions are the built-in registry
+  ASSERT_EQ(SearchPolicies().size(), builtin.entries().size());
+  for (size_t i = 0; i < SearchPolicies().size(); ++i) {
+    EXPECT_EQ(SearchPolicies()[i].name, builtin.entries()[i].name);
+    EXPECT_EQ(SearchPolicies()[i].title, builtin.entries()[i].title);
+  }
+}
+
+TEST(PolicyRegistry, AddAppendsAPolicyThatFindMakeAndExpandSeeAndLeavesBuiltinAlone) {
+  PolicyRegistry registry = PolicyRegistry::Builtin();
+  registry.Add(HighestLabelFirstEntry());
+  ASSERT_EQ(registry.entries().size(), 6u);
+  EXPECT_EQ(registry.entries().back().name, "highest-label");
+  EXPECT_EQ(registry.Find("highest-label").title, "Highest Label");
+  const std::unique_ptr<SearchPolicy> policy = registry.Make("highest-label");
+  Rng rng(1);
+  EXPECT_EQ(policy->Prioritize(Rectangles({30, 10, 20}, 2), rng), (std::vector<int>{3, 2, 1}));
+  EXPECT_EQ(registry.Expand({"highest-label", "random"}),
+            (std::vector<std::string>{"highest-label", "random"}));
+  EXPECT_EQ(registry.Expand({"all"}).back(), "highest-label");
+  EXPECT_EQ(registry.Expand({"all"}).size(), 6u);
+  // other registries, the built-in one included, do not see it
+  EXPECT_EQ(PolicyRegistry::Builtin().entries().size(), 5u);
+  EXPECT_EQ(ExpandPolicyNames({"all"}).size(), 5u);
+  EXPECT_THROW(FindSearchPolicy("highest-label"), std::invalid_argument);
+  EXPECT_TRUE(PolicyRegistry().entries().empty());
+}
+
+TEST(PolicyRegistry, AddRefusesATakenEmptyOrReservedNameAndAMissingFactory) {
+  PolicyRegistry registry = PolicyRegistry::Builtin();
+  registry.Add(HighestLabelFirstEntry());
+  EXPECT_THROW(registry.Add(HighestLabelFirstEntry()), std::invalid_argument);
+  EXPECT_THROW(registry.Add({"largest-first", "Again", [] { return MakeSearchPolicy("random"); }}),
+               std::invalid_argument);
+  EXPECT_THROW(registry.Add({"", "Nameless", [] { return MakeSearchPolicy("random"); }}),
+               std::invalid_argument);
+  EXPECT_THROW(registry.Add({"all", "Everything", [] { return MakeSearchPolicy("random"); }}),
+               std::invalid_argument);
+  EXPECT_THROW(registry.Add({"no-factory", "No Factory", nullptr}), std::invalid_argument);
+  try {
+    registry.Add({"random", "Random Again", [] { return MakeSearchPolicy("random"); }});
+    FAIL() << "no error for a taken name";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'random'"), std::string::npos);
+  }
+  EXPECT_EQ(registry.entries().size(), 6u);  // nothing refused was added
+}
+
+TEST(PolicyRegistry, FindOfAnUnknownNameNamesTheKnownOnes) {
+  PolicyRegistry registry = PolicyRegistry::Builtin();
+  registry.Add(HighestLabelFirstEntry());
+  try {
+    registry.Find("largest-last");
+    FAIL() << "no error for an unknown policy";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(
+        std::string(e.what()),
+        "unknown policy 'largest-last' (known: random, preempted-random, preempted-random-push, "
+        "largest-first, largest-first-push, highest-label, or all)");
+  }
+  EXPECT_THROW(registry.Make("largest-last"), std::invalid_argument);
+  EXPECT_THROW(registry.Expand({"random", "largest-last"}), std::invalid_argument);
+  EXPECT_THROW(registry.Expand({}), std::invalid_argument);
+  EXPECT_THROW(PolicyRegistry().Find("random"), std::invalid_argument);
+}
+
 TEST(SearchPolicy, LargestFirstPutsTheTargetFirstThenTheLargestVisibleArea) {
   Rng rng(1);
   const auto policy = MakeSearchPolicy("largest-first");

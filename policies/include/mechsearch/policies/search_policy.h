@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,17 +72,41 @@ Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config, co
                       const std::vector<int>& priority, const PlannerSet& planners, int consecutive_pushes,
                       uint64_t seed);
 
-// the registry of policies, in the order reports list them
+// one registered policy: its names and how to make it
 struct SearchPolicyEntry {
-  const char* name;         // command-line name, e.g. "largest-first-push"
-  const char* title;        // the seed's name, e.g. "Largest-First + Pushing"
-  std::unique_ptr<SearchPolicy> (*make)();
+  std::string name;   // command-line name, e.g. "largest-first-push"
+  std::string title;  // the seed's name, e.g. "Largest-First + Pushing"
+  std::function<std::unique_ptr<SearchPolicy>()> make;
 };
+
+// a set of policies in the order reports list them. Value type: a program copies
+// Builtin() and adds its own policies; nothing global changes. Const methods are
+// thread-safe when the factories are.
+class PolicyRegistry {
+ public:
+  // empty; see Builtin() for the seed's policies
+  PolicyRegistry() = default;
+  // the five policies of the seed, in the seed's order
+  static PolicyRegistry Builtin();
+
+  // appends a policy; throws std::invalid_argument for an empty or taken name, the
+  // reserved name "all" or a missing factory
+  void Add(SearchPolicyEntry entry);
+  const std::vector<SearchPolicyEntry>& entries() const { return entries_; }
+  // the entry of a name; throws std::invalid_argument naming the known policies
+  const SearchPolicyEntry& Find(const std::string& name) const;
+  std::unique_ptr<SearchPolicy> Make(const std::string& name) const;
+  // "all" expands to every registered policy; other names are checked; duplicates dropped
+  std::vector<std::string> Expand(const std::vector<std::string>& names) const;
+
+ private:
+  std::vector<SearchPolicyEntry> entries_;
+};
+
+// the built-in registry's entries and lookups (PolicyRegistry::Builtin())
 const std::vector<SearchPolicyEntry>& SearchPolicies();
-// the entry of a name; throws std::invalid_argument naming the known policies
 const SearchPolicyEntry& FindSearchPolicy(const std::string& name);
 std::unique_ptr<SearchPolicy> MakeSearchPolicy(const std::string& name);
-// "all" expands to every registered policy; other names are checked
 std::vector<std::string> ExpandPolicyNames(const std::vector<std::string>& names);
 
 }  // namespace mechsearch
