@@ -98,9 +98,10 @@ uint64_t BenchHeapSeed(uint64_t seed, int n, int index) {
   return DeriveSeed(DeriveSeed(seed, static_cast<uint64_t>(n)), static_cast<uint64_t>(index));
 }
 
-nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects) {
+nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects,
+                             const PolicyRegistry& registry) {
   if (c.policies.empty()) throw std::invalid_argument("no policies given");
-  for (const std::string& p : c.policies) FindSearchPolicy(p);
+  for (const std::string& p : c.policies) registry.Find(p);
   if (c.sizes.empty()) throw std::invalid_argument("no heap sizes given");
   for (int n : c.sizes) {
     if (n < 1 || n > 60) throw std::invalid_argument("heap size " + std::to_string(n) + " is outside 1-60 objects");
@@ -175,9 +176,9 @@ void SortTrials(std::vector<TrialRecord>& trials, const std::vector<std::string>
 }
 
 BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const fs::path& out_dir, bool resume,
-                     const std::function<void(int, int)>& progress) {
+                     const std::function<void(int, int)>& progress, const PolicyRegistry& registry) {
   const auto start = Clock::now();
-  const nlohmann::json manifest = BenchManifest(config, objects);
+  const nlohmann::json manifest = BenchManifest(config, objects, registry);
   fs::create_directories(out_dir);
   const fs::path manifest_file = out_dir / "run.json", trials_file = out_dir / "trials.jsonl";
 
@@ -310,7 +311,7 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
         for (const std::string& p : u.policies) {
           // every policy starts from the same settled heap
           sim->Restore(settled);
-          const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(p);
+          const std::unique_ptr<SearchPolicy> policy = registry.Make(p);
           TrialRecord t;
           try {
             t = RunTrial(*sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, p), {},

@@ -13,13 +13,14 @@
 #include <nlohmann/json.hpp>
 
 #include "mechsearch/models/object_set.h"
+#include "mechsearch/policies/search_policy.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/sim/heap.h"
 
 namespace mechsearch {
 
 struct BenchConfig {
-  std::vector<std::string> policies;  // registered names, in report order
+  std::vector<std::string> policies;  // names in the run's policy registry, in report order
   std::vector<int> sizes = {10, 15, 20};
   int heaps = 1000;                   // per size
   uint64_t seed = 0;
@@ -34,8 +35,10 @@ struct BenchConfig {
 uint64_t BenchHeapSeed(uint64_t seed, int n, int index);
 
 // what the trials of a run depend on (run.json); two runs with equal manifests (shards
-// aside) produce the same trials. Throws std::invalid_argument for a bad config.
-nlohmann::json BenchManifest(const BenchConfig& config, const ObjectSet& objects);
+// aside) produce the same trials. Throws std::invalid_argument for a bad config, e.g. a
+// policy that `registry` does not know.
+nlohmann::json BenchManifest(const BenchConfig& config, const ObjectSet& objects,
+                             const PolicyRegistry& registry = PolicyRegistry::Builtin());
 
 struct BenchResult {
   int trials_total = 0;    // trials of this shard
@@ -47,10 +50,13 @@ struct BenchResult {
 
 // runs the study into out_dir. A folder that already has trials needs resume = true and an
 // equal manifest; resume then runs only what is missing (a torn last line from a killed run
-// is dropped and rerun). progress(done, total) is called from the calling thread.
-// Throws std::runtime_error for an unusable folder, std::invalid_argument for bad input.
+// is dropped and rerun). progress(done, total) is called from the calling thread. The
+// policies are made from `registry` (a program's own policies: a copy of Builtin() with
+// them added). Throws std::runtime_error for an unusable folder, std::invalid_argument
+// for bad input.
 BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const std::filesystem::path& out_dir,
-                     bool resume, const std::function<void(int, int)>& progress = {});
+                     bool resume, const std::function<void(int, int)>& progress = {},
+                     const PolicyRegistry& registry = PolicyRegistry::Builtin());
 
 // the complete trial lines of a trials.jsonl. A torn last line (no newline: a killed writer)
 // is skipped and counted in *torn; any other malformed line throws std::invalid_argument
