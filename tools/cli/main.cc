@@ -16,8 +16,9 @@ int main(int argc, char** argv) {
   mju_user_warning = MujocoWarning;
   CLI::App app{"mechsearch: simulate robotic mechanical search (MuJoCo + EGL + OpenCV)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("mechsearch ") + ProjectVersion() + " (commit " + GitCommit() +
-                                        ", MuJoCo " + mj_versionString() + ")");
+  app.set_version_flag("--version", std::string("mechsearch ") + mechsearch::ProjectVersion() +
+                                        " (commit " + mechsearch::GitCommit() + ", MuJoCo " +
+                                        mj_versionString() + ")");
   mechsearch::cli::RegisterObjectsCommand(app);
   mechsearch::cli::RegisterHeapCommand(app);
   mechsearch::cli::RegisterBenchmarkCommand(app);
