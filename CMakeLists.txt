@@ -20,6 +20,7 @@ include(cmake/mechsearch_library.cmake)
 
 # warnings on for our own targets only (exported: static libraries name it as a link-only dependency)
 add_library(mechsearch_warnings INTERFACE)
+set_target_properties(mechsearch_warnings PROPERTIES EXPORT_NAME warnings)
 install(TARGETS mechsearch_warnings EXPORT mechsearchTargets)
 target_compile_options(mechsearch_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused
