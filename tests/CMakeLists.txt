@@ -47,3 +47,16 @@ mechsearch_test(tools_test
 if(TARGET mechsearch_peer_bullet)
   mechsearch_test(peer_test peer/bullet_heap_test.cc LIBS mechsearch_peer_bullet)
 endif()
+
+# the installed package from a separate project: install, build examples/custom_policy on
+# it, run it (tests/tools/example_project.cmake); ccache only when it is found
+find_program(MECHSEARCH_CCACHE ccache)
+if(NOT MECHSEARCH_CCACHE)
+  set(MECHSEARCH_CCACHE "")
+endif()
+add_test(NAME example_custom_policy
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/example_custom_policy -DCONFIG=$<CONFIG>
+                 -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+                 -DLAUNCHER=${MECHSEARCH_CCACHE} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/example_project.cmake)
+set_tests_properties(example_custom_policy PROPERTIES TIMEOUT 600 LABELS "example;package")
