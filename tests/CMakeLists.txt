@@ -54,3 +54,16 @@ find_program(MECHSEARCH_CLANG_FORMAT NAMES clang-format clang-format-14)
 add_test(NAME format_check COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${MECHSEARCH_CLANG_FORMAT} -DSRC=${PROJECT_SOURCE_DIR}
                                    -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
 set_tests_properties(format_check PROPERTIES TIMEOUT 300)
+
+# the installed package from a separate project: install, build examples/custom_policy on
+# it, run it (tests/tools/example_project.cmake); ccache only when it is found
+find_program(MECHSEARCH_CCACHE ccache)
+if(NOT MECHSEARCH_CCACHE)
+  set(MECHSEARCH_CCACHE "")
+endif()
+add_test(NAME example_custom_policy
+         COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DSRC=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/example_custom_policy -DCONFIG=$<CONFIG>
+                 -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+                 -DLAUNCHER=${MECHSEARCH_CCACHE} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/example_project.cmake)
+set_tests_properties(example_custom_policy PROPERTIES TIMEOUT 600 LABELS "example;package")
