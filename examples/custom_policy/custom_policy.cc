@@ -68,7 +68,6 @@ int main(int argc, char** argv) {
     config.sizes = {5};
     config.heaps = 2;
     config.workers = 2;
-    config.code_version = "examples/custom_policy";
     // resume: a second run into the same folder only reports what is there
     const mechsearch::BenchResult result =
         mechsearch::RunBench(objects, config, out_dir, /*resume=*/true, {}, registry);

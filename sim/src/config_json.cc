@@ -1,4 +1,7 @@
 // The JSON form of sim's configuration structs: one field list each, for both directions.
+#include <cstdio>
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
 
 #include "mechsearch/base/json_fields.h"
@@ -15,7 +18,17 @@ struct RgbaField {
   Eigen::Vector4f& rgba;
 };
 void to_json(nlohmann::json& j, const RgbaField& f) {
-  j = {f.rgba[0], f.rgba[1], f.rgba[2], f.rgba[3]};
+  // the shortest decimal that reads back as the same float (0.28, not 0.2800000011920929)
+  j = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.9g", static_cast<double>(f.rgba[i]));
+    for (int digits = 1; digits <= 9; ++digits) {
+      std::snprintf(text, sizeof(text), "%.*g", digits, static_cast<double>(f.rgba[i]));
+      if (std::strtof(text, nullptr) == f.rgba[i]) break;
+    }
+    j.push_back(std::strtod(text, nullptr));
+  }
 }
 void from_json(const nlohmann::json& j, RgbaField& f) {
   std::vector<float> v;

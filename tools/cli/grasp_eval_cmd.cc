@@ -49,12 +49,12 @@ void RegisterGraspEval(CLI::App* eval) {
     ObjectSet set = OpenObjectSet(a->objects);
     const SimulationConfig config = LoadCommandConfig(a->config);
     nlohmann::json per_size = nlohmann::json::array();
-    for (const int n : ParseSizes(a->sizes)) {
+    for (const int size : ParseSizes(a->sizes)) {
     GraspEvalConfig cfg;
     cfg.heap = config.heap;
     cfg.planner = config.trial.planner;
     cfg.execution = config.trial.execution;
-    cfg.heap.num_objects = n;
+    cfg.heap.num_objects = size;
     cfg.heaps = a->heaps;
     cfg.seed = a->seed;
     cfg.primitives.clear();

@@ -289,60 +289,60 @@ std::string FormatTableI(const StudyReport& r) {
   return out;
 }
 
-void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::vector<std::string>& provenance,
-                      const StudyReport* compare, const StudyReport* same_heaps) {
-  fs::create_directories(out_dir);
+namespace {
+
+// Fig. 4A: mean actions against heap size
+void DrawFig4a(const StudyReport& r, const fs::path& file) {
+  std::vector<PlotSeries> series;
+  for (const std::string& p : r.policies) {
+    PlotSeries s;
+    s.label = TitleOf(p);
+    for (int n : r.sizes) {
+      const PolicyStats* st = r.Find(p, n);
+      if (!st || !st->successes) continue;
+      s.x.push_back(n), s.y.push_back(st->mean_actions), s.error.push_back(st->se_actions);
+    }
+    series.push_back(s);
+  }
+  PlotSpec spec;
+  spec.title = "Mean actions to extract the target (successful trials, +- standard error)";
+  spec.x_label = "heap size N (objects)";
+  spec.y_label = "mean actions";
+  spec.x_ticks.assign(r.sizes.begin(), r.sizes.end());
+  std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
+  WritePng(file, DrawLinePlot(spec, series));
+}
+
+// Fig. 4B: cumulative successful extractions against actions, for one size
+void DrawFig4b(const StudyReport& r, int n_mid, const fs::path& file) {
+  std::vector<PlotSeries> series;
+  for (const std::string& p : r.policies) {
+    const PolicyStats* st = r.Find(p, n_mid);
+    PlotSeries s;
+    s.label = TitleOf(p);
+    s.markers = false;
+    s.steps = true;
+    int count = 0;
+    size_t i = 0;
+    for (int k = 0; k <= 2 * n_mid; ++k) {
+      while (st && i < st->success_actions.size() && st->success_actions[i] <= k) ++count, ++i;
+      s.x.push_back(k), s.y.push_back(count);
+    }
+    series.push_back(s);
+  }
+  PlotSpec spec;
+  const PolicyStats* any = r.Find(r.policies.front(), n_mid);
+  spec.title = "Cumulative successful extractions, N = " + std::to_string(n_mid) + " (" + std::to_string(any ? any->trials : 0) +
+               " heaps per policy)";
+  spec.x_label = "number of actions";
+  spec.y_label = "successful extractions";
+  spec.legend_bottom_right = true;
+  WritePng(file, DrawLinePlot(spec, series));
+}
+
+// the page's head: where the figures come from
+std::string ProvenanceSection(const StudyReport& r, const std::vector<std::string>& provenance) {
   const int heaps = r.manifest.at("heaps").get<int>();
-  // Fig. 4A: mean actions against heap size
-  {
-    std::vector<PlotSeries> series;
-    for (const std::string& p : r.policies) {
-      PlotSeries s;
-      s.label = TitleOf(p);
-      for (int n : r.sizes) {
-        const PolicyStats* st = r.Find(p, n);
-        if (!st || !st->successes) continue;
-        s.x.push_back(n), s.y.push_back(st->mean_actions), s.error.push_back(st->se_actions);
-      }
-      series.push_back(s);
-    }
-    PlotSpec spec;
-    spec.title = "Mean actions to extract the target (successful trials, +- standard error)";
-    spec.x_label = "heap size N (objects)";
-    spec.y_label = "mean actions";
-    spec.x_ticks.assign(r.sizes.begin(), r.sizes.end());
-    std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
-    WritePng(out_dir / "fig4a_mean_actions.png", DrawLinePlot(spec, series));
-  }
-  // Fig. 4B: cumulative successful extractions against actions, for the middle size
-  const int n_mid = std::find(r.sizes.begin(), r.sizes.end(), 15) != r.sizes.end() ? 15 : r.sizes[r.sizes.size() / 2];
-  const std::string fig4b = "fig4b_cumulative_n" + std::to_string(n_mid) + ".png";
-  {
-    std::vector<PlotSeries> series;
-    for (const std::string& p : r.policies) {
-      const PolicyStats* st = r.Find(p, n_mid);
-      PlotSeries s;
-      s.label = TitleOf(p);
-      s.markers = false;
-      s.steps = true;
-      int count = 0;
-      size_t i = 0;
-      for (int k = 0; k <= 2 * n_mid; ++k) {
-        while (st && i < st->success_actions.size() && st->success_actions[i] <= k) ++count, ++i;
-        s.x.push_back(k), s.y.push_back(count);
-      }
-      series.push_back(s);
-    }
-    PlotSpec spec;
-    const PolicyStats* any = r.Find(r.policies.front(), n_mid);
-    spec.title = "Cumulative successful extractions, N = " + std::to_string(n_mid) + " (" + std::to_string(any ? any->trials : 0) +
-                 " heaps per policy)";
-    spec.x_label = "number of actions";
-    spec.y_label = "successful extractions";
-    spec.legend_bottom_right = true;
-    WritePng(out_dir / fig4b, DrawLinePlot(spec, series));
-  }
-  // the page
   std::string md;
   md += "# Mechanical search: the five policies in simulation\n\n";
   for (const std::string& line : provenance) md += "- " + line + "\n";
@@ -350,7 +350,7 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
         std::to_string(heaps) + " heaps per size and policy asked), " + std::to_string(r.heaps_failed) +
         " heaps failed to generate, " + std::to_string(r.sim_errors) + " trials ended by an unstable simulation step\n";
   if (r.trials_present < r.trials_expected) {
-    md += "- **partial**: the figures below are over the trials present; `mechsearch bench --resume` on the same folder "
+    md += "- **partial**: the figures below are over the trials present; `mechsearch study run --resume` on the same folder "
           "completes the study\n";
   }
   md += Fmt("- wall time %.0f s over ", r.wall_s) + std::to_string(r.sessions) + " invocation(s), workers ";
@@ -364,6 +364,12 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
         std::to_string(search["max_consecutive_pushes"].get<int>()) + " consecutive pushes, " +
         std::to_string(search["actions_per_object"].get<int>()) + "N actions; oracle masks and target identity, planning on rendered depth\n\n";
 
+  return md;
+}
+
+// Table I: success rate and mean actions beside the seed's
+std::string TableI(const StudyReport& r) {
+  std::string md;
   md += "## Table I: success rate and mean actions (over successes, +- standard error)\n\n";
   md += "| policy |";
   for (int n : r.sizes) md += " N=" + std::to_string(n) + " success | N=" + std::to_string(n) + " mean actions |";
@@ -386,6 +392,12 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
     }
     md += found ? "\n" : " - | - |\n";
   }
+  return md;
+}
+
+// Table II: actions by primitive beside the seed's
+std::string TableII(const StudyReport& r) {
+  std::string md;
   md += "\n## Table II: actions by primitive (all trials)\n\n| policy | N | suction | parallel jaw | push | push share |\n|---|---|---|---|---|---|\n";
   for (const PolicyStats& s : r.stats) {
     const int all = s.suction + s.jaw + s.push;
@@ -396,7 +408,14 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
   for (const SeedRow& row : SeedSimulationTables()) {
     md += std::string(row.title) + " " + std::to_string(row.suction) + " / " + std::to_string(row.jaw) + " / " + std::to_string(row.push) + "; ";
   }
-  md += "(suction / parallel jaw / push).\n\n## Failure modes\n\n| policy | N | trials | no action | push limit | target removed | step limit | sim error | wrong target |\n|---|---|---|---|---|---|---|---|---|\n";
+  md += "(suction / parallel jaw / push).\n\n";
+  return md;
+}
+
+// how the trials that failed ended
+std::string FailureModes(const StudyReport& r) {
+  std::string md;
+  md += "## Failure modes\n\n| policy | N | trials | no action | push limit | target removed | step limit | sim error | wrong target |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const PolicyStats& s : r.stats) {
     md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |";
     for (const char* e : kEnds) {
@@ -409,36 +428,51 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
   md += "\nThe seed's modes: (1) no action above threshold (85-90% of its failures; its \"more than three consecutive "
         "pushes\" is listed here apart as push limit), (2) the target removed by another action, (3) the 2N step limit "
         "(never reached in the seed). A sim error is a trial ended by an unstable physics step.\n\n";
-  if (compare) {
-    md += "## Table I, " + r.perception + " and " + compare->perception + " perception side by side (the same heaps)\n\n";
-    md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " + r.perception + " mean actions | " +
-          compare->perception + " trials | " + compare->perception + " success | " + compare->perception + " mean actions |\n|---|---|---|---|---|---|---|---|\n";
-    const StudyReport& left = same_heaps ? *same_heaps : r;
-    for (const PolicyStats& s : left.stats) {
-      const PolicyStats* c = compare->Find(s.policy, s.num_objects);
-      md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |" +
-            Fmt(" %.1f%% |", 100 * s.success_rate) + Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
-      md += c && c->trials ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
-                                 Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
-                           : std::string(" 0 | - | - |\n");
-    }
-    const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
-    md += "\nPerception's own failure causes (" + p.perception + " run, over every observation a policy acted on): the target was visible in " +
-          std::to_string(p.views_target_visible) + " observations; a mask was taken for the target in " +
-          std::to_string(p.views_target_recognised) + " (no mask matched: " +
-          std::to_string(p.views_target_missed) +
-          " observations with the target visible but not recognised), and that mask was another object in " +
-          std::to_string(p.views_wrong_target) + " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
-    int wrong = 0;
-    for (const PolicyStats& s : p.stats) wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
-    md += std::to_string(wrong) + ".\n\n";
+  return md;
+}
+
+// two runs' Table I side by side on the same heaps, and perception's own failure causes
+std::string PerceptionComparison(const StudyReport& r, const StudyReport* compare, const StudyReport* same_heaps) {
+  std::string md;
+if (compare) {
+  md += "## Table I, " + r.perception + " and " + compare->perception + " perception side by side (the same heaps)\n\n";
+  md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " + r.perception + " mean actions | " +
+        compare->perception + " trials | " + compare->perception + " success | " + compare->perception + " mean actions |\n|---|---|---|---|---|---|---|---|\n";
+  const StudyReport& left = same_heaps ? *same_heaps : r;
+  for (const PolicyStats& s : left.stats) {
+    const PolicyStats* c = compare->Find(s.policy, s.num_objects);
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |" +
+          Fmt(" %.1f%% |", 100 * s.success_rate) + Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
+    md += c && c->trials ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
+                               Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
+                         : std::string(" 0 | - | - |\n");
   }
+  const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
+  md += "\nPerception's own failure causes (" + p.perception + " run, over every observation a policy acted on): the target was visible in " +
+        std::to_string(p.views_target_visible) + " observations; a mask was taken for the target in " +
+        std::to_string(p.views_target_recognised) + " (no mask matched: " +
+        std::to_string(p.views_target_missed) +
+        " observations with the target visible but not recognised), and that mask was another object in " +
+        std::to_string(p.views_wrong_target) + " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
+  int wrong = 0;
+  for (const PolicyStats& s : p.stats) wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
+  md += std::to_string(wrong) + ".\n\n";
+  return md;
+}
+
+// the plots and the seed's findings checked
+std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
+  std::string md;
   md += "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative successful extractions](" + fig4b + ")\n\n";
   md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
   for (const Finding& f : r.findings) md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence + " |\n";
   md += "\n";
 
-  // the same figures for scripts
+  return md;
+}
+
+// the same figures for scripts
+nlohmann::json ReportJson(const StudyReport& r) {
   nlohmann::json stats = nlohmann::json::array();
   for (const PolicyStats& s : r.stats) {
     stats.push_back({{"policy", s.policy},         {"title", s.title},           {"num_objects", s.num_objects},
@@ -448,7 +482,7 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
   }
   nlohmann::json findings = nlohmann::json::array();
   for (const Finding& f : r.findings) findings.push_back({{"claim", f.claim}, {"holds", f.holds}, {"evidence", f.evidence}});
-  const nlohmann::json j = {{"manifest", r.manifest},
+  return {{"manifest", r.manifest},
                             {"trials_present", r.trials_present},
                             {"trials_expected", r.trials_expected},
                             {"heaps_failed", r.heaps_failed},
@@ -459,7 +493,23 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::
                             {"code_versions", r.code_versions},
                             {"stats", stats},
                             {"findings", findings}};
-  WriteFileAtomic(out_dir / "report.json", j.dump(2) + "\n");
+}
+
+}  // namespace
+
+void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::vector<std::string>& provenance,
+                      const StudyReport* compare, const StudyReport* same_heaps) {
+  fs::create_directories(out_dir);
+  // the plots
+  DrawFig4a(r, out_dir / "fig4a_mean_actions.png");
+  const int n_mid = std::find(r.sizes.begin(), r.sizes.end(), 15) != r.sizes.end() ? 15 : r.sizes[r.sizes.size() / 2];
+  const std::string fig4b = "fig4b_cumulative_n" + std::to_string(n_mid) + ".png";
+  DrawFig4b(r, n_mid, out_dir / fig4b);
+  // the page, section by section
+  std::string md = ProvenanceSection(r, provenance) + TableI(r) + TableII(r) + FailureModes(r);
+  if (compare) md += PerceptionComparison(r, compare, same_heaps);
+  md += FiguresAndFindings(r, fig4b);
+  WriteFileAtomic(out_dir / "report.json", ReportJson(r).dump(2) + "\n");
   WriteFileAtomic(out_dir / "report.md", md);
 }
 

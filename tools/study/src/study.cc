@@ -173,18 +173,17 @@ void SortTrials(std::vector<TrialRecord>& trials, const std::vector<std::string>
   });
 }
 
-BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const fs::path& out_dir, bool resume,
-                     const std::function<void(int, int)>& progress, const PolicyRegistry& registry) {
-  const auto start = Clock::now();
-  const nlohmann::json manifest = BenchManifest(config, objects, registry);
+namespace {
+
+// a folder with trials continues only with resume and an equal run.json; then writes run.json
+void PrepareRunFolder(const fs::path& out_dir, const nlohmann::json& manifest, bool resume) {
   fs::create_directories(out_dir);
   const fs::path manifest_file = out_dir / "run.json", trials_file = out_dir / "trials.jsonl";
-
-  // a folder with trials continues only with --resume and the same study
   std::error_code ec;
   const bool has_trials = fs::exists(trials_file, ec) && fs::file_size(trials_file, ec) > 0;
   if (has_trials && !resume) {
-    throw std::runtime_error(out_dir.string() + " already holds trials: pass --resume to continue that run, or choose another --out");
+    throw std::runtime_error(out_dir.string() +
+                             " already holds trials: pass --resume to continue that run, or choose another --out");
   }
   if (resume && fs::exists(manifest_file, ec)) {
     nlohmann::json old;
@@ -200,19 +199,15 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
                                "; resume with the same configuration, object set and code version, or choose another --out");
     }
   } else if (has_trials) {
-    throw std::runtime_error(out_dir.string() + " has trials but no run.json: it is not a bench folder");
+    throw std::runtime_error(out_dir.string() + " has trials but no run.json: it is not a study run folder");
   }
   WriteFileAtomic(manifest_file, manifest.dump(2) + "\n");
+}
 
-  // what is already done
-  DropTornTail(trials_file);
-  std::set<TrialKey> done;
-  for (const TrialRecord& t : ReadTrials(trials_file)) done.insert(KeyOf(t));
-
-  // this shard's heaps and their missing trials
-  BenchResult result;
+// this shard's heaps with the trials not yet in `done`, heap-major so that a partial run
+// covers every size and policy evenly; counts the shard's trials into `result`
+std::vector<HeapUnit> PendingUnits(const BenchConfig& config, const std::set<TrialKey>& done, BenchResult& result) {
   std::vector<HeapUnit> units;
-  // heap-major order, so a partial run covers every size and policy evenly
   int unit_number = 0;
   for (int h = 0; h < config.heaps; ++h) {
     for (int n : config.sizes) {
@@ -230,98 +225,126 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
       if (!u.policies.empty()) units.push_back(std::move(u));
     }
   }
+  return units;
+}
+
+// a killed invocation left its last heartbeat: file it as an interrupted session
+void FileInterruptedSession(const fs::path& session_file, LineAppender& sessions) {
+  std::error_code ec;
+  if (!fs::exists(session_file, ec)) return;
+  try {
+    sessions.Append(nlohmann::json::parse(ReadFile(session_file)).dump());
+  } catch (const std::exception&) {
+    // a heartbeat cut short carries no figures
+  }
+  fs::remove(session_file, ec);
+}
+
+// what one worker thread owns: its generators (one per size), renderer (GL context), planners
+struct Worker {
+  std::map<int, HeapGenerator> generators;
+  Renderer renderer;
+  OwnedPlanners planners;
+};
+
+// one heap: generated once, then every pending policy from the same settled state; each
+// finished trial is appended (and counted in `finished`) as soon as it ends
+void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig& config, const PolicyRegistry& registry,
+                 Worker& w, LineAppender& appender, std::atomic<int>& finished, std::atomic<int>& heaps_failed) {
+  const uint64_t heap_seed = BenchHeapSeed(config.seed, u.size, u.index);
+  auto gen = w.generators.find(u.size);
+  if (gen == w.generators.end()) {
+    HeapConfig hc = config.heap;
+    hc.num_objects = u.size;
+    gen = w.generators.emplace(u.size, HeapGenerator(objects, hc)).first;
+  }
+  // the study's identity of a trial, whatever the trial itself recorded
+  auto stamp = [&](TrialRecord& t, const std::string& policy, double heap_s) {
+    t.policy = policy;
+    t.num_objects = u.size;  // the study's N, even if an object fell out while settling
+    t.heap_index = u.index;
+    t.heap_seed = heap_seed;
+    t.heap_s = heap_s;
+  };
+  // the heap, or a failed trial for each policy
+  const auto heap_start = Clock::now();
+  std::optional<HeapSim> sim;
+  std::string heap_error;
+  try {
+    sim.emplace(gen->second.Generate(heap_seed, w.renderer));
+  } catch (const std::runtime_error& e) {
+    heap_error = e.what();
+  }
+  const double heap_s = std::chrono::duration<double>(Clock::now() - heap_start).count();
+  if (!sim) {
+    ++heaps_failed;
+    for (const std::string& p : u.policies) {
+      TrialRecord t;
+      stamp(t, p, heap_s);
+      t.end = TrialEnd::kHeapFailed;
+      t.reason = heap_error;
+      appender.Append(TrialToJson(t).dump());
+      ++finished;
+    }
+    return;
+  }
+  const SimSnapshot settled = sim->Save();
+  // RGB-D perception recognises the target from k images of it alone, made once per heap
+  std::optional<TargetRecognizer> recognizer;
+  if (config.trial.perception.mode == PerceptionMode::kRgbd && sim->scene().heap.target >= 0) {
+    recognizer.emplace(MakeTargetRecognizer(sim->scene().models[static_cast<size_t>(sim->scene().heap.target)],
+                                            config.trial.perception, config.heap, DeriveSeed(heap_seed, 55), w.renderer));
+  }
+  for (const std::string& p : u.policies) {
+    // every policy starts from the same settled heap
+    sim->Restore(settled);
+    const std::unique_ptr<SearchPolicy> policy = registry.Make(p);
+    TrialRecord t;
+    try {
+      t = RunTrial(*sim, w.renderer, *policy, w.planners.view(), config.trial, TrialSeed(heap_seed, p), {},
+                   recognizer ? &*recognizer : nullptr);
+    } catch (const std::runtime_error& e) {
+      t.end = TrialEnd::kSimError;
+      t.reason = e.what();
+    }
+    stamp(t, p, heap_s);
+    appender.Append(TrialToJson(t).dump());
+    ++finished;
+  }
+}
+
+}  // namespace
+
+BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const fs::path& out_dir, bool resume,
+                     const std::function<void(int, int)>& progress, const PolicyRegistry& registry) {
+  const auto start = Clock::now();
+  PrepareRunFolder(out_dir, BenchManifest(config, objects, registry), resume);
+
+  // what is already done, and what is left of this shard
+  const fs::path trials_file = out_dir / "trials.jsonl", session_file = out_dir / "session.json";
+  DropTornTail(trials_file);
+  std::set<TrialKey> done;
+  for (const TrialRecord& t : ReadTrials(trials_file)) done.insert(KeyOf(t));
+  BenchResult result;
+  const std::vector<HeapUnit> units = PendingUnits(config, done, result);
   int to_run = 0;
   for (const HeapUnit& u : units) to_run += static_cast<int>(u.policies.size());
 
   LineAppender appender(trials_file);
-  // a killed invocation left its last heartbeat: file it as an interrupted session
-  const fs::path session_file = out_dir / "session.json";
   LineAppender sessions(out_dir / "sessions.jsonl");
-  if (fs::exists(session_file, ec)) {
-    try {
-      sessions.Append(nlohmann::json::parse(ReadFile(session_file)).dump());
-    } catch (const std::exception&) {
-      // a heartbeat cut short carries no figures
-    }
-    fs::remove(session_file, ec);
-  }
+  FileInterruptedSession(session_file, sessions);
+
+  // the workers take heaps in order until none is left or one fails
   std::atomic<size_t> next{0};
   std::atomic<int> finished{0}, heaps_failed{0};
   std::atomic<bool> stop{false};
   std::string fatal;
   std::mutex fatal_mutex;
-  // each worker: its own generators (one per size), renderer (GL context) and planners
   auto work = [&] {
     try {
-      std::map<int, HeapGenerator> generators;
-      Renderer renderer;
-      const OwnedPlanners planners(config.heap.tools, config.trial.planner);
+      Worker w{{}, Renderer(), OwnedPlanners(config.heap.tools, config.trial.planner)};
       for (size_t i = next++; i < units.size() && !stop; i = next++) {
-        const HeapUnit& u = units[i];
-        const uint64_t heap_seed = BenchHeapSeed(config.seed, u.size, u.index);
-        auto gen = generators.find(u.size);
-        if (gen == generators.end()) {
-          HeapConfig hc = config.heap;
-          hc.num_objects = u.size;
-          gen = generators.emplace(u.size, HeapGenerator(objects, hc)).first;
-        }
-        auto trial_base = [&](const std::string& policy) {
-          TrialRecord t;
-          t.policy = policy;
-          t.num_objects = u.size;
-          t.heap_index = u.index;
-          t.heap_seed = heap_seed;
-          return t;
-        };
-        const auto heap_start = Clock::now();
-        std::optional<HeapSim> sim;
-        std::string heap_error;
-        try {
-          sim.emplace(gen->second.Generate(heap_seed, renderer));
-        } catch (const std::runtime_error& e) {
-          heap_error = e.what();
-        }
-        const double heap_s = std::chrono::duration<double>(Clock::now() - heap_start).count();
-        if (!sim) {
-          ++heaps_failed;
-          for (const std::string& p : u.policies) {
-            TrialRecord t = trial_base(p);
-            t.end = TrialEnd::kHeapFailed;
-            t.reason = heap_error;
-            t.heap_s = heap_s;
-            appender.Append(TrialToJson(t).dump());
-            ++finished;
-          }
-          continue;
-        }
-        const SimSnapshot settled = sim->Save();
-        // RGB-D perception recognises the target from k images of it alone, made once per heap
-        std::optional<TargetRecognizer> recognizer;
-        if (config.trial.perception.mode == PerceptionMode::kRgbd && sim->scene().heap.target >= 0) {
-          recognizer.emplace(MakeTargetRecognizer(sim->scene().models[static_cast<size_t>(sim->scene().heap.target)],
-                                                  config.trial.perception, config.heap, DeriveSeed(heap_seed, 55), renderer));
-        }
-        for (const std::string& p : u.policies) {
-          // every policy starts from the same settled heap
-          sim->Restore(settled);
-          const std::unique_ptr<SearchPolicy> policy = registry.Make(p);
-          TrialRecord t;
-          try {
-            t = RunTrial(*sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, p), {},
-                         recognizer ? &*recognizer : nullptr);
-          } catch (const std::runtime_error& e) {
-            t.end = TrialEnd::kSimError;
-            t.reason = e.what();
-          }
-          const TrialRecord base = trial_base(p);
-          t.policy = base.policy;
-          t.heap_index = base.heap_index;
-          t.heap_seed = base.heap_seed;
-          t.num_objects = u.size;  // the study's N, even if an object fell out while settling
-          t.heap_s = heap_s;
-          appender.Append(TrialToJson(t).dump());
-          ++finished;
-        }
+        RunHeapUnit(units[i], objects, config, registry, w, appender, finished, heaps_failed);
       }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(fatal_mutex);
@@ -344,6 +367,7 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   };
   std::vector<std::thread> threads;
   for (int w = 0; w < std::max(1, config.workers); ++w) threads.emplace_back(work);
+  // progress and the heartbeat from this thread
   auto last_beat = Clock::now();
   while (finished.load() < to_run && !stop) {
     if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
@@ -361,8 +385,9 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
 
   // one line per invocation: what the report's wall time and throughput add up
   sessions.Append(session_line(true).dump());
+  std::error_code ec;
   fs::remove(session_file, ec);
-  if (!fatal.empty()) throw std::runtime_error("bench stopped: " + fatal);
+  if (!fatal.empty()) throw std::runtime_error("study stopped: " + fatal);
   return result;
 }
 
