@@ -1,0 +1,256 @@
+// The dataset's files: atomic writes, scene markers (resume) and dataset.json (the
+// manifest every run, shard and merge must agree on).
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "dataset_internal.h"
+#include "mechsearch/base/io.h"
+
+namespace mechsearch {
+namespace dataset {
+
+bool InTest(int test_every, int heap) {
+  return test_every > 0 && heap % test_every == test_every - 1;
+}
+
+// ---------------------------------------------------------------- atomic writes
+
+void WriteNoSync(const fs::path& path, std::string_view bytes) {
+  fs::path tmp = path;
+  tmp += ".tmp." + std::to_string(::getpid());
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
+  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  int err = ok ? 0 : errno;
+  if (std::fclose(f) != 0 && ok) {
+    ok = false;
+    err = errno;
+  }
+  std::error_code ec;
+  if (!ok) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": write failed: " + std::strerror(err ? err : EIO));
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
+  }
+}
+
+void SyncFilesystem(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) throw std::runtime_error(dir.string() + ": cannot open: " + std::strerror(errno));
+  const int rc = ::syncfs(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) throw std::runtime_error(dir.string() + ": sync failed: " + std::strerror(err));
+}
+
+void MakeDirs(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create folder: " + ec.message());
+}
+
+AtomicStream::AtomicStream(fs::path path) : path_(std::move(path)) {
+  tmp_ = path_;
+  tmp_ += ".tmp." + std::to_string(::getpid());
+  f_ = std::fopen(tmp_.c_str(), "wb");
+  if (!f_) throw std::runtime_error(path_.string() + ": cannot write: " + std::strerror(errno));
+}
+
+AtomicStream::~AtomicStream() {
+  if (f_) std::fclose(f_);
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(tmp_, ec);
+  }
+}
+
+void AtomicStream::Append(std::string_view bytes) {
+  if (std::fwrite(bytes.data(), 1, bytes.size(), f_) != bytes.size()) {
+    throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(errno));
+  }
+}
+
+void AtomicStream::Commit() {
+  bool ok = std::fflush(f_) == 0;
+  int err = ok ? 0 : errno;
+  if (ok && ::fsync(::fileno(f_)) != 0 && errno != EINVAL) ok = false, err = errno;
+  if (std::fclose(f_) != 0 && ok) ok = false, err = errno;
+  f_ = nullptr;
+  if (!ok) throw std::runtime_error(path_.string() + ": write failed: " + std::strerror(err));
+  std::error_code ec;
+  fs::rename(tmp_, path_, ec);
+  if (ec) throw std::runtime_error(path_.string() + ": cannot rename into place: " + ec.message());
+  committed_ = true;
+}
+
+// ---------------------------------------------------------------- reading
+
+std::string HashFile(const fs::path& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error(path.string() + ": cannot open: " + std::strerror(errno));
+  Fnv fnv;
+  std::vector<char> buf(1 << 20);
+  for (size_t n; (n = std::fread(buf.data(), 1, buf.size(), f)) > 0;)
+    fnv.Add(std::string_view(buf.data(), n));
+  std::fclose(f);
+  return fnv.Hex();
+}
+
+json ReadJson(const fs::path& path) {
+  const std::string text = ReadFile(path);
+  try {
+    return json::parse(text);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path.string() + ": not valid JSON: " + e.what());
+  }
+}
+
+// ---------------------------------------------------------------- scene files
+
+json ReadMarker(const fs::path& dir, int scene) {
+  const fs::path marker = dir / SceneRel(scene) / kMarker;
+  std::error_code ec;
+  if (!fs::is_regular_file(marker, ec)) return nullptr;
+  try {
+    json m = json::parse(ReadFile(marker));
+    if (m.value("format_version", 0) == kDatasetFormatVersion && m.value("scene_id", -1) == scene)
+      return m;
+  } catch (const std::exception&) {
+  }
+  return nullptr;
+}
+
+void SceneWriter::Write(const std::string& rel, std::string_view bytes) {
+  WriteNoSync(dir_ / rel, bytes);
+  files_[rel] = {{"bytes", bytes.size()}, {"fnv1a64", ContentHash(bytes)}};
+}
+
+void SceneWriter::WriteByImage(const std::string& rel, const json& j, int images) {
+  std::string s = "{";
+  for (int im = 0; im < images; ++im) {
+    const std::string key = std::to_string(im);
+    const json& value = j.at(key);
+    s += (im ? ",\n" : "\n") + json(key).dump() + ": ";
+    if (!value.is_array()) {
+      s += value.dump();
+      continue;
+    }
+    s += "[";
+    for (size_t i = 0; i < value.size(); ++i) s += (i ? ",\n  " : "\n  ") + value[i].dump();
+    s += "]";
+  }
+  Write(rel, s + "\n}\n");
+}
+
+// ---------------------------------------------------------------- manifest
+
+DatasetInfo ReadDatasetInfo(const fs::path& dir) {
+  const fs::path file = dir / "dataset.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    throw std::runtime_error(dir.string() + ": not a mechsearch dataset (no dataset.json)");
+  DatasetInfo info;
+  info.config = ReadJson(file);
+  try {
+    if (info.config.at("format_version").get<int>() != kDatasetFormatVersion) {
+      throw std::runtime_error("format version " + info.config.at("format_version").dump() +
+                               ", expected " + std::to_string(kDatasetFormatVersion));
+    }
+    info.heaps = info.config.at("heaps").get<int>();
+    info.views = info.config.at("views").get<int>();
+    info.test_every = info.config.at("test_every").get<int>();
+    info.seed = info.config.at("seed").get<uint64_t>();
+  } catch (const std::exception& e) {
+    throw std::runtime_error(file.string() + ": " + e.what());
+  }
+  return info;
+}
+
+std::string FirstDifference(const json& a, const json& b, const std::string& prefix) {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [key, value] : a.items()) {
+      if (!b.contains(key)) return prefix + key;
+      std::string d = FirstDifference(value, b.at(key), prefix + key + ".");
+      if (!d.empty()) return d;
+    }
+    for (const auto& [key, value] : b.items()) {
+      if (!a.contains(key)) return prefix + key;
+    }
+    return "";
+  }
+  return a == b ? ""
+                : (prefix.empty() ? std::string("value") : prefix.substr(0, prefix.size() - 1));
+}
+
+void PrepareDatasetDir(const fs::path& dir, const json& config) {
+  MakeDirs(dir / "scenes");
+  const fs::path file = dir / "dataset.json";
+  std::error_code ec;
+  if (fs::exists(file, ec)) {
+    const json existing = ReadJson(file);
+    if (existing != config) {
+      throw std::runtime_error(dir.string() + ": holds a dataset with other settings (" +
+                               FirstDifference(existing, config) +
+                               " differs); choose another folder or the same settings");
+    }
+    return;
+  }
+  WriteFileAtomic(file, config.dump(1) + "\n");
+}
+
+}  // namespace dataset
+
+// ---------------------------------------------------------------- public
+
+bool IsTestHeap(const DatasetConfig& config, int heap) {
+  return dataset::InTest(config.test_every, heap);
+}
+
+nlohmann::json DatasetConfigToJson(const DatasetConfig& c, const ObjectSet& objects) {
+  // the object set by content, not by path: copies of a set give the same dataset
+  std::string names;
+  for (const ObjectSummary& s : objects.summaries()) names += s.name + "\n";
+  const ViewRanges& v = c.camera;
+  const HeapConfig& h = c.heap;
+  return {{"format_version", kDatasetFormatVersion},
+          {"generator", "mechsearch dataset"},
+          {"heaps", c.heaps},
+          {"views", c.views},
+          {"min_objects", c.min_objects},
+          {"max_objects", c.max_objects},
+          {"seed", c.seed},
+          {"test_every", c.test_every},
+          {"object_set", {{"count", objects.size()}, {"names_fnv1a64", ContentHash(names)}}},
+          {"camera",
+           {{"width", v.width},
+            {"height", v.height},
+            {"focal_min", v.focal_min},
+            {"focal_max", v.focal_max},
+            {"principal_offset", v.principal_offset},
+            {"target_range", v.target_range},
+            {"height_min", v.height_min},
+            {"height_max", v.height_max},
+            {"max_tilt_deg", v.max_tilt_deg},
+            {"max_rotation_deg", v.max_rotation_deg}}},
+          {"heap",
+           {{"drop_height", h.drop_height},
+            {"center_range", h.center_range},
+            {"offset_range", h.offset_range},
+            {"rest_linear", h.rest_linear},
+            {"rest_angular", h.rest_angular},
+            {"max_settle_time", h.max_settle_time},
+            {"timestep", h.physics.timestep},
+            {"friction", h.physics.friction},
+            {"max_attempts", h.max_attempts}}}};
+}
+
+}  // namespace mechsearch
