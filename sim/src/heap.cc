@@ -44,6 +44,201 @@ bool AtRest(const mjModel* m, const mjData* d, int k, double lin, double ang) {
   return mju_norm3(v) < lin && mju_norm3(v + 3) < ang;
 }
 
+// ---------------------------------------------------------------- one attempt
+
+// the parked scene of an attempt: every object at its parking spot in its drop
+// orientation, contact buffers sized from the collision parts (grown when a heap
+// overflows them)
+void SetUpParkedScene(const HeapConfig& cfg, const HeapDropPlan& plan, int buffer_scale,
+                      HeapScene& out) {
+  out.spec.bin = cfg.bin;
+  out.spec.camera = cfg.camera;
+  out.spec.physics = cfg.physics;
+  int hulls = 0;
+  for (const ObjectModel& model : out.models) hulls += static_cast<int>(model.hulls.size());
+  if (out.spec.physics.nconmax <= 0) out.spec.physics.nconmax = buffer_scale * (40 + 4 * hulls);
+  if (out.spec.physics.njmax <= 0) {
+    const int rows = out.spec.physics.cone == "elliptic" ? out.spec.physics.condim
+                                                         : 2 * (out.spec.physics.condim - 1);
+    out.spec.physics.njmax = rows * out.spec.physics.nconmax;
+  }
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    out.spec.objects.push_back({&out.models[static_cast<size_t>(k)], ParkingSpot(k),
+                                plan.drops[static_cast<size_t>(k)].orientation});
+  }
+}
+
+// the live simulation of one attempt, and why it failed when it did
+struct DropRun {
+  DropRun(const HeapConfig& config, const HeapDropPlan& drop_plan, HeapScene& out)
+      : cfg(config),
+        plan(drop_plan),
+        models(out.models),
+        heap(out.heap),
+        world(*out.world),
+        m(world.model()),
+        d(world.data()) {}
+
+  const HeapConfig& cfg;
+  const HeapDropPlan& plan;
+  const std::vector<ObjectModel>& models;
+  Heap& heap;
+  World& world;
+  const mjModel* m;
+  mjData* d;
+  std::string failure;
+  bool buffer_full = false;
+
+  const Eigen::Quaterniond& Rotation(int k) const {
+    return plan.drops[static_cast<size_t>(k)].orientation;
+  }
+};
+
+// one physics step with the parked objects held still; false on a blow-up
+bool StepHoldingParked(DropRun& run, int dropped) {
+  const HeapConfig& cfg = run.cfg;
+  const mjModel* m = run.m;
+  mjData* d = run.d;
+  mj_step(m, d);
+  ++run.heap.timings.steps;
+  for (int k = dropped; k < cfg.num_objects; ++k) SetPose(m, d, k, ParkingSpot(k), run.Rotation(k));
+  run.buffer_full =
+      d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0;
+  for (const std::string& w : run.world.TakeWarnings()) {
+    run.failure = w;
+    return false;
+  }
+  for (int k = 0; k < dropped; ++k) {
+    const mjtNum* v = d->qvel + ObjectDofAddress(m, k);
+    if (!std::isfinite(mju_norm3(v)) || mju_norm3(v) > cfg.max_speed) {
+      run.failure =
+          "object " + run.heap.objects[static_cast<size_t>(k)].name + " reached an exploding speed";
+      return false;
+    }
+  }
+  return true;
+}
+
+// true when the first `dropped` objects move slower than lin (m/s) and ang (rad/s)
+bool AllAtRest(const DropRun& run, int dropped, double lin, double ang) {
+  for (int k = 0; k < dropped; ++k) {
+    if (!AtRest(run.m, run.d, k, lin, ang)) return false;
+  }
+  return true;
+}
+
+// highest point of the heap so far, to spawn the next object above it
+double HeapTop(const DropRun& run, int dropped) {
+  double top = 0.0;
+  for (int k = 0; k < dropped; ++k) {
+    double z = run.d->qpos[ObjectQposAddress(run.m, k) + 2] +
+               run.models[static_cast<size_t>(k)].BoundingRadius();
+    top = std::max(top, z);
+  }
+  return top;
+}
+
+// drop one by one: each waits until the heap is at rest or its time is up; false on a
+// blow-up
+bool DropObjects(DropRun& run) {
+  const HeapConfig& cfg = run.cfg;
+  const double dt = run.m->opt.timestep;
+  bool ok = true;
+  for (int k = 0; k < cfg.num_objects && ok; ++k) {
+    const double z =
+        DropHeight(cfg, HeapTop(run, k), run.models[static_cast<size_t>(k)].BoundingRadius());
+    const Eigen::Vector2d& xy = run.plan.drops[static_cast<size_t>(k)].xy;
+    SetPose(run.m, run.d, k, {xy.x(), xy.y(), z}, run.Rotation(k));
+    mj_forward(run.m, run.d);
+    const int max_steps = static_cast<int>(std::ceil(cfg.max_drop_time / dt));
+    for (int s = 0; s < max_steps && ok; ++s) {
+      ok = StepHoldingParked(run, k + 1);
+      // the next object drops once the heap is quiet (ten times the rest thresholds)
+      if (ok && s * dt > cfg.min_drop_time &&
+          AllAtRest(run, k + 1, cfg.quiet_factor * cfg.rest_linear,
+                    cfg.quiet_factor * cfg.rest_angular)) {
+        break;
+      }
+    }
+  }
+  return ok;
+}
+
+// final settle of the whole heap, up to the settle cap; false on a blow-up
+bool SettleHeap(DropRun& run, bool& rested) {
+  const HeapConfig& cfg = run.cfg;
+  const int settle_steps = static_cast<int>(std::ceil(cfg.max_settle_time / run.m->opt.timestep));
+  bool ok = true;
+  for (int s = 0; s < settle_steps && ok; ++s) {
+    if (AllAtRest(run, cfg.num_objects, cfg.rest_linear, cfg.rest_angular)) {
+      rested = true;
+      break;
+    }
+    ok = StepHoldingParked(run, cfg.num_objects);
+  }
+  return ok;
+}
+
+// names the fastest object of a heap still moving, so a user can see what kept moving
+std::string StillMovingNote(const DropRun& run, uint64_t seed) {
+  const HeapConfig& cfg = run.cfg;
+  int worst = 0;
+  double worst_lin = 0, worst_ang = 0;
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    const mjtNum* v = run.d->qvel + ObjectDofAddress(run.m, k);
+    if (mju_norm3(v) / cfg.rest_linear + mju_norm3(v + 3) / cfg.rest_angular >
+        worst_lin / cfg.rest_linear + worst_ang / cfg.rest_angular) {
+      worst = k, worst_lin = mju_norm3(v), worst_ang = mju_norm3(v + 3);
+    }
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof(buf),
+                "seed %llu: heap still moving after the %.1f s settle cap (%s at %.4f m/s, %.3f "
+                "rad/s); kept as is",
+                static_cast<unsigned long long>(seed), cfg.max_settle_time,
+                run.heap.objects[static_cast<size_t>(worst)].name.c_str(), worst_lin, worst_ang);
+  return buf;
+}
+
+// a resting contact deeper than the limit means the solver lost the heap
+bool PenetrationWithinLimit(DropRun& run) {
+  const mjData* d = run.d;
+  for (int c = 0; c < d->ncon; ++c) {
+    if (d->contact[c].dist < -run.cfg.max_penetration) {
+      run.failure =
+          "penetration of " + std::to_string(-d->contact[c].dist * 1000) + " mm after settling";
+      return false;
+    }
+  }
+  return true;
+}
+
+// objects outside the bin's inner volume left the workspace: remove them
+void RemoveEscapedObjects(DropRun& run) {
+  const HeapConfig& cfg = run.cfg;
+  const double hx = cfg.bin.InnerHalfX(), hy = cfg.bin.InnerHalfY();
+  for (int k = 0; k < cfg.num_objects; ++k) {
+    const mjtNum* q = run.d->qpos + ObjectQposAddress(run.m, k);
+    HeapObject& o = run.heap.objects[static_cast<size_t>(k)];
+    o.in_bin =
+        std::abs(q[0]) < hx && std::abs(q[1]) < hy && q[2] > -0.005 && q[2] < cfg.bin.height + 0.15;
+    if (!o.in_bin) {
+      run.heap.notes.push_back("object " + o.name + " left the workspace and was removed");
+      SetPose(run.m, run.d, k, ParkingSpot(k), run.Rotation(k));
+    }
+  }
+}
+
+// the settled pose of every object
+void RecordFinalPoses(DropRun& run) {
+  for (int k = 0; k < run.cfg.num_objects; ++k) {
+    const mjtNum* q = run.d->qpos + ObjectQposAddress(run.m, k);
+    HeapObject& o = run.heap.objects[static_cast<size_t>(k)];
+    o.position = {q[0], q[1], q[2]};
+    o.orientation = Eigen::Quaterniond(q[3], q[4], q[5], q[6]);
+  }
+}
+
 }  // namespace
 
 int ObjectQposAddress(const mjModel* m, int k) {
@@ -172,12 +367,8 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
 
   // the sampled objects and drop poses (PlanHeapDrop: the same for every engine)
   const HeapDropPlan plan = PlanHeapDrop(objects_, cfg, seed, attempt);
-  std::vector<Eigen::Vector2d> offsets;
-  std::vector<Eigen::Quaterniond> rotations;
   out.models.reserve(static_cast<size_t>(cfg.num_objects));
   for (const HeapDrop& drop : plan.drops) {
-    offsets.push_back(drop.xy);
-    rotations.push_back(drop.orientation);
     out.models.push_back(Model(drop.set_index));
     HeapObject o;
     o.set_index = drop.set_index;
@@ -188,20 +379,7 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   heap.timings.load = Seconds(t0, t1);
 
   // one model holds every object; those not yet dropped wait at parking spots
-  out.spec.bin = cfg.bin;
-  out.spec.camera = cfg.camera;
-  out.spec.physics = cfg.physics;
-  // contact buffers sized from the collision parts, grown when a heap overflows them
-  int hulls = 0;
-  for (const ObjectModel& model : out.models) hulls += static_cast<int>(model.hulls.size());
-  if (out.spec.physics.nconmax <= 0) out.spec.physics.nconmax = buffer_scale * (40 + 4 * hulls);
-  if (out.spec.physics.njmax <= 0) {
-    const int rows = out.spec.physics.cone == "elliptic" ? out.spec.physics.condim : 2 * (out.spec.physics.condim - 1);
-    out.spec.physics.njmax = rows * out.spec.physics.nconmax;
-  }
-  for (int k = 0; k < cfg.num_objects; ++k) {
-    out.spec.objects.push_back({&out.models[static_cast<size_t>(k)], ParkingSpot(k), rotations[static_cast<size_t>(k)]});
-  }
+  SetUpParkedScene(cfg, plan, buffer_scale, out);
   std::string xml = BuildMjcf(out.spec);
   auto t2 = Clock::now();
   heap.timings.build = Seconds(t1, t2);
@@ -209,131 +387,25 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   auto t3 = Clock::now();
   heap.timings.compile = Seconds(t2, t3);
 
-  World& world = *out.world;
-  const mjModel* m = world.model();
-  mjData* d = world.data();
-  const double dt = m->opt.timestep;
-  std::string failure;
-  bool buffer_full = false;
-
-  // one physics step with the parked objects held still; false on a blow-up
-  auto step = [&](int dropped) {
-    mj_step(m, d);
-    ++heap.timings.steps;
-    for (int k = dropped; k < cfg.num_objects; ++k) {
-      SetPose(m, d, k, ParkingSpot(k), rotations[static_cast<size_t>(k)]);
-    }
-    buffer_full = d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0;
-    for (const std::string& w : world.TakeWarnings()) {
-      failure = w;
-      return false;
-    }
-    for (int k = 0; k < dropped; ++k) {
-      const mjtNum* v = d->qvel + ObjectDofAddress(m, k);
-      if (!std::isfinite(mju_norm3(v)) || mju_norm3(v) > cfg.max_speed) {
-        failure = "object " + heap.objects[static_cast<size_t>(k)].name + " reached an exploding speed";
-        return false;
-      }
-    }
-    return true;
-  };
-  auto all_at_rest = [&](int dropped) {
-    for (int k = 0; k < dropped; ++k) {
-      if (!AtRest(m, d, k, cfg.rest_linear, cfg.rest_angular)) return false;
-    }
-    return true;
-  };
-  auto all_quiet = [&](int dropped) {
-    for (int k = 0; k < dropped; ++k) {
-      if (!AtRest(m, d, k, cfg.quiet_factor * cfg.rest_linear, cfg.quiet_factor * cfg.rest_angular)) return false;
-    }
-    return true;
-  };
-  // highest point of the heap so far, to spawn the next object above it
-  auto heap_top = [&](int dropped) {
-    double top = 0.0;
-    for (int k = 0; k < dropped; ++k) {
-      double z = d->qpos[ObjectQposAddress(m, k) + 2] + out.models[static_cast<size_t>(k)].BoundingRadius();
-      top = std::max(top, z);
-    }
-    return top;
-  };
-
-  // drop one by one: each waits until the heap is at rest or its time is up
-  bool ok = true;
-  for (int k = 0; k < cfg.num_objects && ok; ++k) {
-    const double z = DropHeight(cfg, heap_top(k), out.models[static_cast<size_t>(k)].BoundingRadius());
-    SetPose(m, d, k, {offsets[static_cast<size_t>(k)].x(), offsets[static_cast<size_t>(k)].y(), z},
-            rotations[static_cast<size_t>(k)]);
-    mj_forward(m, d);
-    const int max_steps = static_cast<int>(std::ceil(cfg.max_drop_time / dt));
-    for (int s = 0; s < max_steps && ok; ++s) {
-      ok = step(k + 1);
-      // the next object drops once the heap is quiet (ten times the rest thresholds)
-      if (ok && s * dt > cfg.min_drop_time && all_quiet(k + 1)) break;
-    }
-  }
-  // final settle of the whole heap
-  const int settle_steps = static_cast<int>(std::ceil(cfg.max_settle_time / dt));
+  // drop one by one, settle, and check the solver kept the heap together
+  DropRun run(cfg, plan, out);
+  bool ok = DropObjects(run);
   bool rested = false;
-  for (int s = 0; s < settle_steps && ok; ++s) {
-    if (all_at_rest(cfg.num_objects)) {
-      rested = true;
-      break;
-    }
-    ok = step(cfg.num_objects);
-  }
-  if (ok && !rested) {
-    // name the fastest object so a user can see what kept moving
-    int worst = 0;
-    double worst_lin = 0, worst_ang = 0;
-    for (int k = 0; k < cfg.num_objects; ++k) {
-      const mjtNum* v = d->qvel + ObjectDofAddress(m, k);
-      if (mju_norm3(v) / cfg.rest_linear + mju_norm3(v + 3) / cfg.rest_angular >
-          worst_lin / cfg.rest_linear + worst_ang / cfg.rest_angular) {
-        worst = k, worst_lin = mju_norm3(v), worst_ang = mju_norm3(v + 3);
-      }
-    }
-    char buf[256];
-    std::snprintf(buf, sizeof(buf), "seed %llu: heap still moving after the %.1f s settle cap (%s at %.4f m/s, %.3f rad/s); kept as is",
-                  static_cast<unsigned long long>(seed), cfg.max_settle_time,
-                  heap.objects[static_cast<size_t>(worst)].name.c_str(), worst_lin, worst_ang);
-    heap.notes.push_back(buf);
-  }
-  // a resting contact deeper than the limit means the solver lost the heap
-  for (int c = 0; c < d->ncon && ok; ++c) {
-    if (d->contact[c].dist < -cfg.max_penetration) {
-      ok = false;
-      failure = "penetration of " + std::to_string(-d->contact[c].dist * 1000) + " mm after settling";
-    }
-  }
+  if (ok) ok = SettleHeap(run, rested);
+  if (ok && !rested) heap.notes.push_back(StillMovingNote(run, seed));
+  if (ok) ok = PenetrationWithinLimit(run);
   heap.timings.settle = Seconds(t3, Clock::now());
-  if (!ok && buffer_full) return Outcome::kBufferFull;
+  if (!ok && run.buffer_full) return Outcome::kBufferFull;
   if (!ok) {
     heap.notes.push_back("seed " + std::to_string(seed) + " attempt " + std::to_string(attempt) +
-                         ": physics blow-up (" + failure + "); retrying with a derived seed");
+                         ": physics blow-up (" + run.failure + "); retrying with a derived seed");
     return Outcome::kBlowUp;
   }
 
-  // objects outside the bin's inner volume left the workspace: remove them
-  const double hx = cfg.bin.InnerHalfX(), hy = cfg.bin.InnerHalfY();
-  for (int k = 0; k < cfg.num_objects; ++k) {
-    const mjtNum* q = d->qpos + ObjectQposAddress(m, k);
-    HeapObject& o = heap.objects[static_cast<size_t>(k)];
-    o.in_bin = std::abs(q[0]) < hx && std::abs(q[1]) < hy && q[2] > -0.005 && q[2] < cfg.bin.height + 0.15;
-    if (!o.in_bin) {
-      heap.notes.push_back("object " + o.name + " left the workspace and was removed");
-      SetPose(m, d, k, ParkingSpot(k), rotations[static_cast<size_t>(k)]);
-    }
-  }
-  mju_zero(d->qvel, m->nv);
-  mj_forward(m, d);
-  for (int k = 0; k < cfg.num_objects; ++k) {
-    const mjtNum* q = d->qpos + ObjectQposAddress(m, k);
-    HeapObject& o = heap.objects[static_cast<size_t>(k)];
-    o.position = {q[0], q[1], q[2]};
-    o.orientation = Eigen::Quaterniond(q[3], q[4], q[5], q[6]);
-  }
+  RemoveEscapedObjects(run);
+  mju_zero(run.d->qvel, run.m->nv);
+  mj_forward(run.m, run.d);
+  RecordFinalPoses(run);
   return Outcome::kOk;
 }
 
