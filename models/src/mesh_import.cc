@@ -10,6 +10,7 @@
 #include <cstring>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -198,6 +199,142 @@ void FillReport(const ObjectModel& object, ImportReport& report) {
   report.mass = object.mass;
 }
 
+// ---------------------------------------------------------------- steps of an import
+
+// options that cannot give a sane object; empty when they can
+std::string CheckOptions(const ImportOptions& options) {
+  if (!(options.scale > 0.0) || !std::isfinite(options.scale)) return "invalid scale (must be > 0)";
+  if (!(options.density > 0.0) || !std::isfinite(options.density)) {
+    return "invalid density (must be > 0)";
+  }
+  if (options.max_hulls < 1) return "invalid max_hulls (must be >= 1)";
+  if (options.max_hull_vertices < 4) return "invalid max_hull_vertices (must be >= 4)";
+  if (!(options.min_longest_side < options.max_longest_side)) {
+    return "invalid size bounds (min_longest_side must be below max_longest_side)";
+  }
+  return "";
+}
+
+// the bytes of the file itself; why they cannot be read, empty when they can
+std::string ReadMeshBytes(const std::filesystem::path& file, std::string& bytes) {
+  std::error_code ec;
+  std::filesystem::file_status status = std::filesystem::status(file, ec);
+  if (ec || !std::filesystem::exists(status)) return "file not found";
+  if (std::filesystem::is_directory(status)) return "not a file (a directory)";
+  try {
+    bytes = ReadFile(file);
+  } catch (const std::exception&) {
+    return std::string("unreadable file: ") + std::strerror(errno);
+  }
+  if (bytes.empty()) return "empty file (0 bytes)";
+  return "";
+}
+
+// the object of a cache entry, renamed for this file; none when the entry is missing or
+// corrupt (it is rebuilt)
+std::optional<ObjectModel> LoadCached(const CacheEntry& cache, const std::filesystem::path& file,
+                                      const std::string& name, ImportReport& report) {
+  std::error_code ec;
+  if (!std::filesystem::exists(cache.object_file, ec)) return std::nullopt;
+  try {
+    ObjectModel object = LoadObjectFile(cache.object_file);
+    object.name = name;
+    object.source = file.string();
+    try {
+      report.repaired = nlohmann::json::parse(ReadFile(cache.note_file)).value("repaired", false);
+    } catch (const std::exception&) {
+      report.repaired = false;
+    }
+    report.cached = true;
+    FillReport(object, report);
+    return object;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// the file's triangles scaled to metres; why they are unusable, empty when they are not
+std::string ReadTrianglesInMetres(const std::filesystem::path& file, const ImportOptions& options,
+                                  TriMesh& mesh) {
+  std::string error;
+  if (!ReadTriangles(file, mesh, error)) return error;
+  if (mesh.faces.empty()) return "no triangles in the file";
+  if (!AllFinite(mesh)) return "non-finite vertex coordinates (NaN or inf)";
+  const double factor = MetresPerUnit(options.units) * options.scale;
+  for (Eigen::Vector3d& v : mesh.vertices) v *= factor;
+  if (!AllFinite(mesh)) return "non-finite vertex coordinates after scaling (overflow)";
+  return "";
+}
+
+// the mesh without zero-area triangles (and the vertices only they used)
+TriMesh WithoutDegenerateTriangles(const TriMesh& mesh) {
+  const double diag = BoundsOf(mesh.vertices).Size().norm();
+  TriMesh kept;
+  std::vector<int> remap(mesh.vertices.size(), -1);
+  for (const Eigen::Vector3i& f : mesh.faces) {
+    const Eigen::Vector3d& a = mesh.vertices[f[0]];
+    double area2 = (mesh.vertices[f[1]] - a).cross(mesh.vertices[f[2]] - a).norm();
+    if (!(area2 > 2.0 * kDegenerateArea * diag * diag)) continue;
+    Eigen::Vector3i g;
+    for (int k = 0; k < 3; ++k) {
+      if (remap[f[k]] < 0) {
+        remap[f[k]] = static_cast<int>(kept.vertices.size());
+        kept.vertices.push_back(mesh.vertices[f[k]]);
+      }
+      g[k] = remap[f[k]];
+    }
+    kept.faces.push_back(g);
+  }
+  return kept;
+}
+
+// why the mesh is no plausible size for an object to pick, empty when it is
+std::string CheckPlausibleSize(const TriMesh& mesh, const ImportOptions& options) {
+  const double longest = BoundsOf(mesh.vertices).Size().maxCoeff();
+  if (longest < options.min_longest_side || longest > options.max_longest_side) {
+    return "absurd size: longest side " + Number(longest) + " m is outside [" +
+           Number(options.min_longest_side) + ", " + Number(options.max_longest_side) +
+           "] m (check units and scale)";
+  }
+  if (Thickness(mesh.vertices) < kFlatThickness * longest) {
+    return "degenerate: flat mesh (all triangles in one plane, no volume)";
+  }
+  return "";
+}
+
+// a closed solid as is, else holes filled, else alpha-wrapped (report.repaired); empty
+// when the repair failed
+TriMesh MakeSolid(TriMesh& mesh, ImportReport& report) {
+  if (IsClosedSolid(mesh)) return std::move(mesh);
+  report.repaired = true;
+  TriMesh solid = FillHoles(mesh);
+  if (solid.empty()) solid = AlphaWrap(mesh, kWrapAlpha, kWrapOffset);
+  return solid;
+}
+
+// render mesh (simplified when large), then the convex parts of it
+ObjectModel DecomposedObject(TriMesh solid, const ImportOptions& options) {
+  ObjectModel object;
+  object.visual = static_cast<int>(solid.faces.size()) > kVisualFaces
+                      ? Simplify(solid, kVisualFaces)
+                      : std::move(solid);
+  DecomposeOptions decompose;
+  decompose.max_hulls = options.max_hulls;
+  decompose.max_hull_vertices = options.max_hull_vertices;
+  object.hulls = DecomposeConvex(object.visual, decompose);
+  return object;
+}
+
+// stores the object for next time; a failed write only costs the next import its time
+void StoreInCache(const CacheEntry& cache, const ObjectModel& object, bool repaired) {
+  try {
+    std::filesystem::create_directories(cache.dir);
+    WriteFileAtomic(cache.note_file, nlohmann::json({{"repaired", repaired}}).dump() + "\n");
+    SaveObject(cache.dir, object);
+  } catch (const std::exception&) {
+  }
+}
+
 }  // namespace
 
 ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& options,
@@ -216,27 +353,11 @@ ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& o
   };
 
   try {
-    // options that cannot give a sane object
-    if (!(options.scale > 0.0) || !std::isfinite(options.scale)) return fail("invalid scale (must be > 0)");
-    if (!(options.density > 0.0) || !std::isfinite(options.density)) return fail("invalid density (must be > 0)");
-    if (options.max_hulls < 1) return fail("invalid max_hulls (must be >= 1)");
-    if (options.max_hull_vertices < 4) return fail("invalid max_hull_vertices (must be >= 4)");
-    if (!(options.min_longest_side < options.max_longest_side)) {
-      return fail("invalid size bounds (min_longest_side must be below max_longest_side)");
-    }
-
-    // the file itself
-    std::error_code ec;
-    std::filesystem::file_status status = std::filesystem::status(file, ec);
-    if (ec || !std::filesystem::exists(status)) return fail("file not found");
-    if (std::filesystem::is_directory(status)) return fail("not a file (a directory)");
+    std::string why = CheckOptions(options);
+    if (!why.empty()) return fail(why);
     std::string bytes;
-    try {
-      bytes = ReadFile(file);
-    } catch (const std::exception&) {
-      return fail(std::string("unreadable file: ") + std::strerror(errno));
-    }
-    if (bytes.empty()) return fail("empty file (0 bytes)");
+    why = ReadMeshBytes(file, bytes);
+    if (!why.empty()) return fail(why);
 
     // cache lookup: content plus every option
     const std::string name = SanitizedName(file);
@@ -244,96 +365,33 @@ ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& o
     CacheEntry cache;
     if (!options.cache_dir.empty()) {
       cache = CacheEntryFor(options, key, name);
-      if (std::filesystem::exists(cache.object_file, ec)) {
-        try {
-          ObjectModel object = LoadObjectFile(cache.object_file);
-          object.name = name;
-          object.source = file.string();
-          try {
-            report.repaired = nlohmann::json::parse(ReadFile(cache.note_file)).value("repaired", false);
-          } catch (const std::exception&) {
-            report.repaired = false;
-          }
-          report.cached = true;
-          FillReport(object, report);
-          report.seconds = elapsed();
-          return object;
-        } catch (const std::exception&) {
-          // a corrupt entry is rebuilt below
-        }
+      std::optional<ObjectModel> cached = LoadCached(cache, file, name, report);
+      if (cached) {
+        report.seconds = elapsed();
+        return std::move(*cached);
       }
     }
 
-    // triangles in metres
+    // triangles in metres, without degenerate ones
     TriMesh mesh;
-    std::string error;
-    if (!ReadTriangles(file, mesh, error)) return fail(error);
-    if (mesh.faces.empty()) return fail("no triangles in the file");
-    if (!AllFinite(mesh)) return fail("non-finite vertex coordinates (NaN or inf)");
-    const double factor = MetresPerUnit(options.units) * options.scale;
-    for (Eigen::Vector3d& v : mesh.vertices) v *= factor;
-    if (!AllFinite(mesh)) return fail("non-finite vertex coordinates after scaling (overflow)");
-
-    // drop zero-area triangles (and the vertices only they used)
-    const double diag = BoundsOf(mesh.vertices).Size().norm();
+    why = ReadTrianglesInMetres(file, options, mesh);
+    if (!why.empty()) return fail(why);
     const size_t total_faces = mesh.faces.size();
-    {
-      TriMesh kept;
-      std::vector<int> remap(mesh.vertices.size(), -1);
-      for (const Eigen::Vector3i& f : mesh.faces) {
-        const Eigen::Vector3d& a = mesh.vertices[f[0]];
-        double area2 = (mesh.vertices[f[1]] - a).cross(mesh.vertices[f[2]] - a).norm();
-        if (!(area2 > 2.0 * kDegenerateArea * diag * diag)) continue;
-        Eigen::Vector3i g;
-        for (int k = 0; k < 3; ++k) {
-          if (remap[f[k]] < 0) {
-            remap[f[k]] = static_cast<int>(kept.vertices.size());
-            kept.vertices.push_back(mesh.vertices[f[k]]);
-          }
-          g[k] = remap[f[k]];
-        }
-        kept.faces.push_back(g);
-      }
-      if (kept.faces.empty()) {
-        return fail("degenerate: all " + std::to_string(total_faces) + " triangles have zero area");
-      }
-      mesh = std::move(kept);
+    TriMesh kept = WithoutDegenerateTriangles(mesh);
+    if (kept.faces.empty()) {
+      return fail("degenerate: all " + std::to_string(total_faces) + " triangles have zero area");
     }
+    mesh = std::move(kept);
+    why = CheckPlausibleSize(mesh, options);
+    if (!why.empty()) return fail(why);
 
-    // plausible size for an object to pick
-    const double longest = BoundsOf(mesh.vertices).Size().maxCoeff();
-    if (longest < options.min_longest_side || longest > options.max_longest_side) {
-      return fail("absurd size: longest side " + Number(longest) + " m is outside [" +
-                  Number(options.min_longest_side) + ", " + Number(options.max_longest_side) +
-                  "] m (check units and scale)");
-    }
-    if (Thickness(mesh.vertices) < kFlatThickness * longest) {
-      return fail("degenerate: flat mesh (all triangles in one plane, no volume)");
-    }
-
-    // a closed solid as is, else holes filled, else alpha-wrapped
-    TriMesh solid;
-    if (IsClosedSolid(mesh)) {
-      solid = std::move(mesh);
-    } else {
-      report.repaired = true;
-      solid = FillHoles(mesh);
-      if (solid.empty()) solid = AlphaWrap(mesh, kWrapAlpha, kWrapOffset);
-      if (solid.empty()) return fail("repair failed: alpha wrapping gave no closed surface");
-    }
+    // a closed solid, and the object made of it
+    TriMesh solid = MakeSolid(mesh, report);
+    if (solid.empty()) return fail("repair failed: alpha wrapping gave no closed surface");
     const double mesh_volume = ComputeMassProperties(solid).volume;
     if (!(mesh_volume > 0.0)) return fail("degenerate: the solid has zero volume");
-
-    // render mesh, then the convex parts of it
-    ObjectModel object;
-    object.visual = static_cast<int>(solid.faces.size()) > kVisualFaces ? Simplify(solid, kVisualFaces)
-                                                                        : std::move(solid);
-    DecomposeOptions decompose;
-    decompose.max_hulls = options.max_hulls;
-    decompose.max_hull_vertices = options.max_hull_vertices;
-    object.hulls = DecomposeConvex(object.visual, decompose);
+    ObjectModel object = DecomposedObject(std::move(solid), options);
     if (object.hulls.empty()) return fail("convex decomposition failed (no hull)");
-
     object.name = name;
     object.family = "imported";
     object.source = file.string();
@@ -344,16 +402,7 @@ ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& o
       return fail("degenerate: convex parts have zero volume");
     }
 
-    // store for next time; a failed write only costs the next import its time
-    if (!options.cache_dir.empty()) {
-      try {
-        std::filesystem::create_directories(cache.dir);
-        WriteFileAtomic(cache.note_file, nlohmann::json({{"repaired", report.repaired}}).dump() + "\n");
-        SaveObject(cache.dir, object);
-      } catch (const std::exception&) {
-      }
-    }
-
+    if (!options.cache_dir.empty()) StoreInCache(cache, object, report.repaired);
     FillReport(object, report);
     report.seconds = elapsed();
     return object;
