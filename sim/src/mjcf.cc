@@ -32,51 +32,58 @@ void AppendPoints(std::ostringstream& out, const std::vector<Eigen::Vector3d>& p
   }
 }
 
-}  // namespace
+// contact and constraint buffers: the caller's, else sized from the collision parts
+struct ContactBuffers {
+  int nconmax = 0, njmax = 0;
+};
 
-std::string ObjectBodyName(int index) { return "obj_" + std::to_string(index); }
-
-Eigen::Vector3d ToolParkingSpot(int tool) { return {-20.0, -20.0 - 2.0 * tool, 1.0}; }
-
-std::string BuildMjcf(const SceneSpec& scene) {
-  const Camera& cam = scene.camera;
-  if (std::abs(cam.fx - cam.fy) > 1e-9) throw std::invalid_argument("camera: MuJoCo renders fx = fy only");
-  // contact and constraint buffers: the caller's, else sized from the collision parts
+ContactBuffers SizeContactBuffers(const SceneSpec& scene) {
   int hulls = 0;
   for (const PlacedObject& o : scene.objects) hulls += static_cast<int>(o.model->hulls.size());
-  const int nconmax = scene.physics.nconmax > 0 ? scene.physics.nconmax : 40 + 4 * hulls;
-  const int rows = scene.physics.cone == "elliptic" ? scene.physics.condim : 2 * (scene.physics.condim - 1);
-  const int njmax = scene.physics.njmax > 0 ? scene.physics.njmax : rows * nconmax;
-  const int off_w = std::max(scene.render_width, cam.width);
-  const int off_h = std::max(scene.render_height, cam.height);
+  ContactBuffers b;
+  b.nconmax = scene.physics.nconmax > 0 ? scene.physics.nconmax : 40 + 4 * hulls;
+  const int rows =
+      scene.physics.cone == "elliptic" ? scene.physics.condim : 2 * (scene.physics.condim - 1);
+  b.njmax = scene.physics.njmax > 0 ? scene.physics.njmax : rows * b.nconmax;
+  return b;
+}
 
-  std::ostringstream x;
-  x << "<mujoco model=\"mechsearch_heap\">\n";
+// compiler, solver, buffer sizes, visual settings and the geom defaults
+void AppendOptions(std::ostringstream& x, const SceneSpec& scene) {
+  const ContactBuffers buffers = SizeContactBuffers(scene);
+  const int off_w = std::max(scene.render_width, scene.camera.width);
+  const int off_h = std::max(scene.render_height, scene.camera.height);
   x << "  <compiler angle=\"radian\" boundmass=\"1e-6\" boundinertia=\"1e-12\"/>\n";
   x << "  <option timestep=\"" << Num(scene.physics.timestep) << "\" iterations=\""
     << scene.physics.iterations << "\" cone=\"" << scene.physics.cone << "\" impratio=\""
     << Num(scene.physics.impratio) << "\">\n";
-  x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable") << "\"/>\n  </option>\n";
+  x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable")
+    << "\"/>\n  </option>\n";
   // MuJoCo's automatic stack is 5 njmax^2 numbers (hundreds of MB); the Newton solver
   // needs about nefc x nv plus nv^2, so size it from the degrees of freedom instead
   const long nv = 6L * static_cast<long>(scene.objects.size()) + 12;
-  const long nstack = 500000L + 4L * (static_cast<long>(njmax) * nv + nv * nv);
-  x << "  <size nconmax=\"" << nconmax << "\" njmax=\"" << njmax << "\" nstack=\"" << nstack << "\"/>\n";
+  const long nstack = 500000L + 4L * (static_cast<long>(buffers.njmax) * nv + nv * nv);
+  x << "  <size nconmax=\"" << buffers.nconmax << "\" njmax=\"" << buffers.njmax << "\" nstack=\""
+    << nstack << "\"/>\n";
   // explicit clip planes so depth converts exactly: near = znear * extent
   x << "  <statistic extent=\"1\" center=\"0 0 0.1\"/>\n";
   x << "  <visual>\n    <global offwidth=\"" << off_w << "\" offheight=\"" << off_h << "\"/>\n";
   x << "    <quality offsamples=\"0\" shadowsize=\"1024\"/>\n";
   x << "    <map znear=\"0.05\" zfar=\"4\"/>\n";
-  x << "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.4 0.4 0.4\" specular=\"0.1 0.1 0.1\"/>\n";
+  x << "    <headlight ambient=\"0.35 0.35 0.35\" diffuse=\"0.4 0.4 0.4\" specular=\"0.1 0.1 "
+       "0.1\"/>\n";
   x << "  </visual>\n";
-  x << "  <default>\n    <geom friction=\"" << Num(scene.physics.friction)
-    << " 0.005 " << Num(scene.physics.rolling_friction) << "\" condim=\"" << scene.physics.condim
+  x << "  <default>\n    <geom friction=\"" << Num(scene.physics.friction) << " 0.005 "
+    << Num(scene.physics.rolling_friction) << "\" condim=\"" << scene.physics.condim
     << "\" solref=\"0.01 1\"/>\n";
   x << "    <default class=\"hull\"><geom type=\"mesh\" group=\"3\" rgba=\"1 1 1 0\"/></default>\n";
-  x << "    <default class=\"visual\"><geom type=\"mesh\" group=\"0\" contype=\"0\" conaffinity=\"0\"/></default>\n";
+  x << "    <default class=\"visual\"><geom type=\"mesh\" group=\"0\" contype=\"0\" "
+       "conaffinity=\"0\"/></default>\n";
   x << "  </default>\n";
+}
 
-  // meshes: one visual mesh and one hull mesh per part, vertices inline
+// meshes: one visual mesh and one hull mesh per part, vertices inline
+void AppendAssets(std::ostringstream& x, const SceneSpec& scene) {
   x << "  <asset>\n";
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const ObjectModel& m = *scene.objects[i].model;
@@ -95,20 +102,25 @@ std::string BuildMjcf(const SceneSpec& scene) {
     }
   }
   x << "  </asset>\n";
+}
 
-  x << "  <worldbody>\n";
-  x << "    <light name=\"key\" directional=\"true\" castshadow=\"false\" pos=\"0.3 -0.3 2\" dir=\"-0.15 0.15 -1\" diffuse=\"0.55 0.55 0.55\"/>\n";
-  // the camera: MuJoCo looks along its -z with y up; OpenCV's frame is (x, -y, -z) of it
+// the key light, and the camera: MuJoCo looks along its -z with y up; OpenCV's frame is
+// (x, -y, -z) of it
+void AppendLightAndCamera(std::ostringstream& x, const Camera& cam) {
+  x << "    <light name=\"key\" directional=\"true\" castshadow=\"false\" pos=\"0.3 -0.3 2\" "
+       "dir=\"-0.15 0.15 -1\" diffuse=\"0.55 0.55 0.55\"/>\n";
   const Eigen::Matrix3d r = cam.world_from_camera.linear();
   x << "    <camera name=\"overhead\" pos=\"" << Vec(cam.world_from_camera.translation())
     << "\" xyaxes=\"" << Vec(r.col(0)) << " " << Vec(-r.col(1)) << "\" fovy=\""
     << Num(cam.FovyDegrees()) << "\"/>\n";
-  // the bin: a floor plane (multi-point contacts) inside four walls
-  const BinSpec& b = scene.bin;
+}
+
+// the bin: a floor plane (multi-point contacts) inside four walls
+void AppendBin(std::ostringstream& x, const BinSpec& b, const PhysicsOptions& physics) {
   const double hx = b.length / 2, hy = b.width / 2, hw = b.wall / 2, hz = b.height / 2;
   x << "    <body name=\"bin\">\n";
-  x << "      <geom name=\"bin_floor\" type=\"plane\" condim=\"" << scene.physics.floor_condim << "\" size=\"" << Num(hx) << " " << Num(hy)
-    << " 0.05\" rgba=\"" << Rgba(b.rgba) << "\"/>\n";
+  x << "      <geom name=\"bin_floor\" type=\"plane\" condim=\"" << physics.floor_condim
+    << "\" size=\"" << Num(hx) << " " << Num(hy) << " 0.05\" rgba=\"" << Rgba(b.rgba) << "\"/>\n";
   x << "      <geom name=\"bin_floor_under\" type=\"box\" pos=\"0 0 " << Num(-hw) << "\" size=\""
     << Num(hx) << " " << Num(hy) << " " << Num(hw) << "\" contype=\"0\" conaffinity=\"0\" rgba=\""
     << Rgba(b.rgba) << "\"/>\n";
@@ -117,86 +129,120 @@ std::string BuildMjcf(const SceneSpec& scene) {
     double sx = w < 2 ? hw : hx, sy = w < 2 ? hy : hw;
     double px = w == 0 ? -hx + hw : w == 1 ? hx - hw : 0.0;
     double py = w == 2 ? -hy + hw : w == 3 ? hy - hw : 0.0;
-    x << "      <geom name=\"" << names[w] << "\" type=\"box\" pos=\"" << Num(px) << " " << Num(py) << " "
-      << Num(hz) << "\" size=\"" << Num(sx) << " " << Num(sy) << " " << Num(hz) << "\" rgba=\""
-      << Rgba(b.rgba) << "\"/>\n";
+    x << "      <geom name=\"" << names[w] << "\" type=\"box\" pos=\"" << Num(px) << " " << Num(py)
+      << " " << Num(hz) << "\" size=\"" << Num(sx) << " " << Num(sy) << " " << Num(hz)
+      << "\" rgba=\"" << Rgba(b.rgba) << "\"/>\n";
   }
   x << "    </body>\n";
+}
 
-  // the objects: a free body each with explicit inertia, hull geoms and a visual geom
+// the objects: a free body each with explicit inertia, hull geoms and a visual geom
+void AppendObjects(std::ostringstream& x, const SceneSpec& scene) {
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const PlacedObject& p = scene.objects[i];
     const ObjectModel& m = *p.model;
     const Eigen::Matrix3d& I = m.inertia;
-    x << "    <body name=\"" << ObjectBodyName(static_cast<int>(i)) << "\" pos=\"" << Vec(p.position)
-      << "\" quat=\"" << Quat(p.orientation) << "\">\n";
+    x << "    <body name=\"" << ObjectBodyName(static_cast<int>(i)) << "\" pos=\""
+      << Vec(p.position) << "\" quat=\"" << Quat(p.orientation) << "\">\n";
     x << "      <freejoint name=\"" << ObjectBodyName(static_cast<int>(i)) << "_joint\"/>\n";
-    x << "      <inertial pos=\"0 0 0\" mass=\"" << Num(m.mass) << "\" fullinertia=\"" << Num(I(0, 0))
-      << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " " << Num(I(0, 2))
-      << " " << Num(I(1, 2)) << "\"/>\n";
+    x << "      <inertial pos=\"0 0 0\" mass=\"" << Num(m.mass) << "\" fullinertia=\""
+      << Num(I(0, 0)) << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " "
+      << Num(I(0, 2)) << " " << Num(I(1, 2)) << "\"/>\n";
     for (size_t h = 0; h < m.hulls.size(); ++h) {
       x << "      <geom class=\"hull\" mesh=\"o" << i << "_h" << h << "\"/>\n";
     }
     x << "      <geom class=\"visual\" mesh=\"o" << i << "_v\" rgba=\"" << Rgba(m.rgba) << "\"/>\n";
     x << "    </body>\n";
   }
+}
 
-  // the tools: suction cup, parallel-jaw gripper (two motorised fingers), pusher
-  if (scene.tools.include) {
-    const ToolSpec& t = scene.tools;
-    const double half_open = t.jaw_opening / 2, ft = t.finger_thickness / 2, fl = t.finger_length / 2;
-    x << "    <body name=\"" << kCupBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(0)) << "\">\n";
-    x << "      <geom name=\"cup\" type=\"cylinder\" size=\"" << Num(t.cup_radius) << " 0.008\" pos=\"0 0 0.008\" rgba=\"0.9 0.9 0.9 1\"/>\n";
-    x << "      <geom name=\"cup_shaft\" type=\"cylinder\" size=\"0.006 0.1\" pos=\"0 0 0.116\" rgba=\"0.6 0.6 0.6 1\"/>\n";
-    x << "    </body>\n";
-    // the gripper is a dynamic body welded to a mocap target, so its motion has real
-    // velocities and friction at the fingers can carry an object (a teleported mocap
-    // body would slide past it)
-    x << "    <body name=\"" << kPalmTargetBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(1)) << "\"/>\n";
-    x << "    <body name=\"" << kPalmBody << "\" pos=\"" << Vec(ToolParkingSpot(1)) << "\">\n";
-    x << "      <freejoint name=\"tool_palm_joint\"/>\n";
-    x << "      <geom name=\"palm\" type=\"box\" size=\"" << Num(half_open + 2 * ft + 0.005) << " " << Num(t.finger_width / 2)
-      << " 0.01\" pos=\"0 0 " << Num(t.finger_length + 0.01) << "\" mass=\"0.5\" rgba=\"0.3 0.3 0.35 1\"/>\n";
-    for (int side = 0; side < 2; ++side) {
-      const double sign = side == 0 ? -1.0 : 1.0;
-      x << "      <body name=\"finger_body_" << side << "\">\n";
-      x << "        <joint name=\"" << kFingerJoints[side] << "\" type=\"slide\" axis=\"" << Num(sign)
-        << " 0 0\" range=\"0 " << Num(half_open) << "\" limited=\"true\" damping=\"" << Num(t.finger_damping)
-        << "\" armature=\"" << Num(t.finger_armature) << "\" solreflimit=\"0.008 1\" solimplimit=\"0.95 0.99 0.001\"/>\n";
-      // stiff finger contacts (their solref/solimp win the mix with an object's defaults)
-      x << "        <geom name=\"finger_" << side << "\" type=\"box\" size=\"" << Num(ft) << " " << Num(t.finger_width / 2)
-        << " " << Num(fl) << "\" pos=\"" << Num(sign * ft) << " 0 " << Num(fl)
-        << "\" mass=\"0.05\" solref=\"0.008 1\" solimp=\"0.95 0.99 0.001\" solmix=\"100\" rgba=\"0.3 0.3 0.35 1\"/>\n";
-      x << "      </body>\n";
-    }
-    x << "    </body>\n";
-    x << "    <body name=\"" << kPusherBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(2)) << "\">\n";
-    x << "      <geom name=\"pusher\" type=\"box\" size=\"" << Num(t.pusher_size / 2) << " " << Num(t.pusher_size / 2)
-      << " 0.04\" pos=\"0 0 0.04\" rgba=\"0.3 0.3 0.35 1\"/>\n";
-    x << "    </body>\n";
+// the tools: suction cup, parallel-jaw gripper (two motorised fingers), pusher
+void AppendTools(std::ostringstream& x, const ToolSpec& t) {
+  const double half_open = t.jaw_opening / 2, ft = t.finger_thickness / 2, fl = t.finger_length / 2;
+  x << "    <body name=\"" << kCupBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(0))
+    << "\">\n";
+  x << "      <geom name=\"cup\" type=\"cylinder\" size=\"" << Num(t.cup_radius)
+    << " 0.008\" pos=\"0 0 0.008\" rgba=\"0.9 0.9 0.9 1\"/>\n";
+  x << "      <geom name=\"cup_shaft\" type=\"cylinder\" size=\"0.006 0.1\" pos=\"0 0 0.116\" "
+       "rgba=\"0.6 0.6 0.6 1\"/>\n";
+  x << "    </body>\n";
+  // the gripper is a dynamic body welded to a mocap target, so its motion has real
+  // velocities and friction at the fingers can carry an object (a teleported mocap
+  // body would slide past it)
+  x << "    <body name=\"" << kPalmTargetBody << "\" mocap=\"true\" pos=\""
+    << Vec(ToolParkingSpot(1)) << "\"/>\n";
+  x << "    <body name=\"" << kPalmBody << "\" pos=\"" << Vec(ToolParkingSpot(1)) << "\">\n";
+  x << "      <freejoint name=\"tool_palm_joint\"/>\n";
+  x << "      <geom name=\"palm\" type=\"box\" size=\"" << Num(half_open + 2 * ft + 0.005) << " "
+    << Num(t.finger_width / 2) << " 0.01\" pos=\"0 0 " << Num(t.finger_length + 0.01)
+    << "\" mass=\"0.5\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? -1.0 : 1.0;
+    x << "      <body name=\"finger_body_" << side << "\">\n";
+    x << "        <joint name=\"" << kFingerJoints[side] << "\" type=\"slide\" axis=\"" << Num(sign)
+      << " 0 0\" range=\"0 " << Num(half_open) << "\" limited=\"true\" damping=\""
+      << Num(t.finger_damping) << "\" armature=\"" << Num(t.finger_armature)
+      << "\" solreflimit=\"0.008 1\" solimplimit=\"0.95 0.99 0.001\"/>\n";
+    // stiff finger contacts (their solref/solimp win the mix with an object's defaults)
+    x << "        <geom name=\"finger_" << side << "\" type=\"box\" size=\"" << Num(ft) << " "
+      << Num(t.finger_width / 2) << " " << Num(fl) << "\" pos=\"" << Num(sign * ft) << " 0 "
+      << Num(fl)
+      << "\" mass=\"0.05\" solref=\"0.008 1\" solimp=\"0.95 0.99 0.001\" solmix=\"100\" rgba=\"0.3 "
+         "0.3 0.35 1\"/>\n";
+    x << "      </body>\n";
   }
+  x << "    </body>\n";
+  x << "    <body name=\"" << kPusherBody << "\" mocap=\"true\" pos=\"" << Vec(ToolParkingSpot(2))
+    << "\">\n";
+  x << "      <geom name=\"pusher\" type=\"box\" size=\"" << Num(t.pusher_size / 2) << " "
+    << Num(t.pusher_size / 2) << " 0.04\" pos=\"0 0 0.04\" rgba=\"0.3 0.3 0.35 1\"/>\n";
+  x << "    </body>\n";
+}
+
+// the tools' constraints: suction welds, the palm drive, the finger coupling and motors
+void AppendToolConstraints(std::ostringstream& x, const SceneSpec& scene) {
+  // suction: one inactive weld per object, switched on when the cup seals on it
+  x << "  <equality>\n";
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    x << "    <weld name=\"suction_" << i << "\" body1=\"" << kCupBody << "\" body2=\""
+      << ObjectBodyName(static_cast<int>(i)) << "\" active=\"false\" solref=\"0.01 1\"/>\n";
+  }
+  x << "    <weld name=\"palm_drive\" body1=\"" << kPalmTargetBody << "\" body2=\"" << kPalmBody
+    << "\" relpose=\"0 0 0 1 0 0 0\" solref=\"0.01 1\"/>\n";
+  // the fingers move symmetrically, as in a real parallel-jaw gripper
+  x << "    <joint name=\"finger_coupling\" joint1=\"" << kFingerJoints[0] << "\" joint2=\""
+    << kFingerJoints[1] << "\" polycoef=\"0 1 0 0 0\"/>\n";
+  x << "  </equality>\n";
+  // finger motors: positive opens, negative squeezes (newtons)
+  x << "  <actuator>\n";
+  for (int side = 0; side < 2; ++side) {
+    x << "    <motor name=\"" << kFingerActuators[side] << "\" joint=\"" << kFingerJoints[side]
+      << "\" ctrllimited=\"true\" ctrlrange=\"-100 100\"/>\n";
+  }
+  x << "  </actuator>\n";
+}
+
+}  // namespace
+
+std::string ObjectBodyName(int index) { return "obj_" + std::to_string(index); }
+
+Eigen::Vector3d ToolParkingSpot(int tool) { return {-20.0, -20.0 - 2.0 * tool, 1.0}; }
+
+std::string BuildMjcf(const SceneSpec& scene) {
+  const Camera& cam = scene.camera;
+  if (std::abs(cam.fx - cam.fy) > 1e-9)
+    throw std::invalid_argument("camera: MuJoCo renders fx = fy only");
+  std::ostringstream x;
+  x << "<mujoco model=\"mechsearch_heap\">\n";
+  AppendOptions(x, scene);
+  AppendAssets(x, scene);
+  x << "  <worldbody>\n";
+  AppendLightAndCamera(x, cam);
+  AppendBin(x, scene.bin, scene.physics);
+  AppendObjects(x, scene);
+  if (scene.tools.include) AppendTools(x, scene.tools);
   x << "  </worldbody>\n";
-  if (scene.tools.include) {
-    // suction: one inactive weld per object, switched on when the cup seals on it
-    x << "  <equality>\n";
-    for (size_t i = 0; i < scene.objects.size(); ++i) {
-      x << "    <weld name=\"suction_" << i << "\" body1=\"" << kCupBody << "\" body2=\""
-        << ObjectBodyName(static_cast<int>(i)) << "\" active=\"false\" solref=\"0.01 1\"/>\n";
-    }
-    x << "    <weld name=\"palm_drive\" body1=\"" << kPalmTargetBody << "\" body2=\"" << kPalmBody
-      << "\" relpose=\"0 0 0 1 0 0 0\" solref=\"0.01 1\"/>\n";
-    // the fingers move symmetrically, as in a real parallel-jaw gripper
-    x << "    <joint name=\"finger_coupling\" joint1=\"" << kFingerJoints[0] << "\" joint2=\"" << kFingerJoints[1]
-      << "\" polycoef=\"0 1 0 0 0\"/>\n";
-    x << "  </equality>\n";
-    // finger motors: positive opens, negative squeezes (newtons)
-    x << "  <actuator>\n";
-    for (int side = 0; side < 2; ++side) {
-      x << "    <motor name=\"" << kFingerActuators[side] << "\" joint=\"" << kFingerJoints[side]
-        << "\" ctrllimited=\"true\" ctrlrange=\"-100 100\"/>\n";
-    }
-    x << "  </actuator>\n";
-  }
+  if (scene.tools.include) AppendToolConstraints(x, scene);
   x << "</mujoco>\n";
   return x.str();
 }
