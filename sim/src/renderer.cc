@@ -114,6 +114,57 @@ void CheckCamera(const Camera& cam, const mjrContext& con) {
   }
 }
 
+// ---------------------------------------------------------------- decoding read pixels
+
+// metres from the z-buffer (0 where nothing was hit); GL rows run bottom-up
+void DecodeDepth(const std::vector<float>& buffer, const mjModel* m, int w, int h, cv::Mat& depth) {
+  const auto [near, far] = ClipPlanes(m);
+  depth.create(h, w, CV_32FC1);
+  for (int r = 0; r < h; ++r) {
+    const float* src = buffer.data() + static_cast<size_t>(h - 1 - r) * w;  // bottom-up
+    float* dst = depth.ptr<float>(r);
+    for (int c = 0; c < w; ++c)
+      dst[c] = src[c] >= 1.0f ? 0.0f : DepthFromZBuffer(src[c], near, far);
+  }
+}
+
+// scene geom (segmentation id - 1) -> object label (0 for the bin and anything not an object)
+std::vector<uint16_t> SceneGeomLabels(const mjvScene& scene, const mjModel* m,
+                                      const std::vector<int>& geom_object) {
+  std::vector<uint16_t> label(static_cast<size_t>(scene.ngeom) + 1, 0);
+  for (int i = 0; i < scene.ngeom; ++i) {
+    const mjvGeom& g = scene.geoms[i];
+    if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && g.objid < m->ngeom) {
+      label[static_cast<size_t>(i) + 1] =
+          static_cast<uint16_t>(geom_object[static_cast<size_t>(g.objid)] + 1);
+    }
+  }
+  return label;
+}
+
+// object labels from the segmentation colours
+void DecodeModal(const std::vector<unsigned char>& buffer, const std::vector<uint16_t>& label,
+                 int w, int h, cv::Mat& modal) {
+  modal.create(h, w, CV_16UC1);
+  for (int r = 0; r < h; ++r) {
+    const unsigned char* src = buffer.data() + static_cast<size_t>(h - 1 - r) * w * 3;
+    uint16_t* dst = modal.ptr<uint16_t>(r);
+    for (int c = 0; c < w; ++c) {
+      const unsigned id = src[3 * c] + 256u * src[3 * c + 1] + 65536u * src[3 * c + 2];
+      dst[c] = id < label.size() ? label[id] : 0;
+    }
+  }
+}
+
+// the shaded colour, rows flipped to top-down
+void CopyRgb(const std::vector<unsigned char>& buffer, int w, int h, cv::Mat& rgb) {
+  rgb.create(h, w, CV_8UC3);
+  for (int r = 0; r < h; ++r) {
+    std::memcpy(rgb.ptr<unsigned char>(r), buffer.data() + static_cast<size_t>(h - 1 - r) * w * 3,
+                static_cast<size_t>(w) * 3);
+  }
+}
+
 }  // namespace
 
 Frame Renderer::Render(const mjModel* m, mjData* d, const Camera& cam, unsigned what) {
@@ -150,34 +201,9 @@ Frame Renderer::Render(const mjModel* m, mjData* d, const Camera& cam, unsigned 
     auto t2 = Clock::now();
     frame.timings.draw += ms(t0, t1);
     frame.timings.readback += ms(t1, t2);
-    if (what & kRenderDepth) {
-      const auto [near, far] = ClipPlanes(m);
-      frame.depth.create(h, w, CV_32FC1);
-      for (int r = 0; r < h; ++r) {
-        const float* src = s.depth_buffer.data() + static_cast<size_t>(h - 1 - r) * w;  // bottom-up
-        float* dst = frame.depth.ptr<float>(r);
-        for (int c = 0; c < w; ++c) dst[c] = src[c] >= 1.0f ? 0.0f : DepthFromZBuffer(src[c], near, far);
-      }
-    }
-    if (what & kRenderModal) {
-      // scene geom -> object label (0 for the bin and anything not an object)
-      std::vector<uint16_t> label(static_cast<size_t>(s.scene.ngeom) + 1, 0);
-      for (int i = 0; i < s.scene.ngeom; ++i) {
-        const mjvGeom& g = s.scene.geoms[i];
-        if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && g.objid < m->ngeom) {
-          label[static_cast<size_t>(i) + 1] = static_cast<uint16_t>(s.geom_object[static_cast<size_t>(g.objid)] + 1);
-        }
-      }
-      frame.modal.create(h, w, CV_16UC1);
-      for (int r = 0; r < h; ++r) {
-        const unsigned char* src = s.rgb_buffer.data() + static_cast<size_t>(h - 1 - r) * w * 3;
-        uint16_t* dst = frame.modal.ptr<uint16_t>(r);
-        for (int c = 0; c < w; ++c) {
-          const unsigned id = src[3 * c] + 256u * src[3 * c + 1] + 65536u * src[3 * c + 2];
-          dst[c] = id < label.size() ? label[id] : 0;
-        }
-      }
-    }
+    if (what & kRenderDepth) DecodeDepth(s.depth_buffer, m, w, h, frame.depth);
+    if (what & kRenderModal)
+      DecodeModal(s.rgb_buffer, SceneGeomLabels(s.scene, m, s.geom_object), w, h, frame.modal);
     frame.timings.decode += ms(t2, Clock::now());
   }
 
@@ -190,11 +216,7 @@ Frame Renderer::Render(const mjModel* m, mjData* d, const Camera& cam, unsigned 
     auto t1 = Clock::now();
     mjr_readPixels(s.rgb_buffer.data(), nullptr, viewport, &s.context);
     auto t2 = Clock::now();
-    frame.rgb.create(h, w, CV_8UC3);
-    for (int r = 0; r < h; ++r) {
-      std::memcpy(frame.rgb.ptr<unsigned char>(r), s.rgb_buffer.data() + static_cast<size_t>(h - 1 - r) * w * 3,
-                  static_cast<size_t>(w) * 3);
-    }
+    CopyRgb(s.rgb_buffer, w, h, frame.rgb);
     frame.timings.draw += ms(t0, t1);
     frame.timings.readback += ms(t1, t2);
     frame.timings.decode += ms(t2, Clock::now());
