@@ -18,6 +18,7 @@
 
 namespace mechsearch {
 
+inline constexpr int kMaxHeapObjects = 60;
 // parameters of the drop protocol; defaults follow the authors' public heap generator.
 struct HeapConfig {
   int num_objects = 15;
