@@ -28,7 +28,7 @@ mechsearch_test(sim_test
   sim/mjcf_test.cc
   sim/render_test.cc
   sim/heap_test.cc
-  LIBS mechsearch_sim)
+  LIBS mechsearch_sim mechsearch_perception)
 mechsearch_test(perception_test perception/perception_test.cc
   LIBS mechsearch_evaluation mechsearch_perception)
 mechsearch_test(policies_test
