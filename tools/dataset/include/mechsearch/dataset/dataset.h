@@ -14,6 +14,7 @@
 
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/base/random.h"
+#include "mechsearch/base/version.h"
 #include "mechsearch/sim/camera.h"
 #include "mechsearch/sim/heap.h"
 
@@ -37,6 +38,7 @@ struct ViewRanges {
   double max_tilt_deg = 10.0;      // optical axis up to this far from straight down
   double max_rotation_deg = 180.0; // image rotation about the optical axis within +-
 };
+MECHSEARCH_DECLARE_JSON(ViewRanges);
 
 // one random camera from the ranges
 Camera SampleView(const ViewRanges& ranges, Rng& rng);
@@ -51,13 +53,12 @@ struct DatasetConfig {
   int test_every = 10;  // heap i is a test heap when i % test_every == test_every - 1 (0: none)
   ViewRanges camera;
   HeapConfig heap;      // drop protocol; num_objects is drawn per heap
+  std::string code_version = CodeVersion();  // recorded in dataset.json: a dataset never mixes code versions
 };
 
 // the seed of heap i, and the seed of its own draws (object count, cameras)
 uint64_t DatasetHeapSeed(uint64_t seed, int heap);
 uint64_t DatasetViewSeed(uint64_t heap_seed);
-// true when heap i belongs to the test split
-bool IsTestHeap(const DatasetConfig& config, int heap);
 
 // dataset.json: the config, the object set's identity and the format version
 nlohmann::json DatasetConfigToJson(const DatasetConfig& config, const ObjectSet& objects);
