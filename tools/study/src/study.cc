@@ -106,7 +106,10 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects,
   for (const std::string& p : c.policies) registry.Find(p);
   if (c.sizes.empty()) throw std::invalid_argument("no heap sizes given");
   for (int n : c.sizes) {
-    if (n < 1 || n > 60) throw std::invalid_argument("heap size " + std::to_string(n) + " is outside 1-60 objects");
+    if (n < 1 || n > kMaxHeapObjects) {
+      throw std::invalid_argument("heap size " + std::to_string(n) + " is outside 1-" + std::to_string(kMaxHeapObjects) +
+                                  " objects");
+    }
   }
   if (c.heaps < 1) throw std::invalid_argument("--heaps must be at least 1");
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) {
