@@ -7,7 +7,8 @@ namespace mechsearch {
 namespace {
 
 // the path below a and b of their first difference; "" when they differ as a whole
-std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::json& a_value, nlohmann::json& b_value) {
+std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::json& a_value,
+                  nlohmann::json& b_value) {
   a_value = a;
   b_value = b;
   // objects: the first key, in sorted order, whose values differ
@@ -41,8 +42,8 @@ std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::js
 
 }  // namespace
 
-std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b, nlohmann::json* a_value,
-                            nlohmann::json* b_value) {
+std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b,
+                            nlohmann::json* a_value, nlohmann::json* b_value) {
   if (a == b) return "";
   nlohmann::json av, bv;
   const std::string path = Below(a, b, av, bv);

@@ -18,7 +18,8 @@ double RocAuc(const std::vector<double>& scores, const std::vector<char>& positi
   // rank sum of the positives, tied scores sharing their mid-rank
   std::vector<size_t> order(scores.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scores[a] < scores[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return scores[a] < scores[b]; });
   double rank_sum = 0;
   size_t npos = 0;
   for (size_t i = 0; i < order.size();) {

@@ -163,7 +163,9 @@ double HullVolume(const std::vector<Eigen::Vector3d>& points) {
   if (hull.number_of_faces() < 4) return 0.0;
   // signed tetrahedra from the first point
   const Point3& o = pts[0];
-  auto rel = [&](const Point3& p) { return Eigen::Vector3d(p.x() - o.x(), p.y() - o.y(), p.z() - o.z()); };
+  auto rel = [&](const Point3& p) {
+    return Eigen::Vector3d(p.x() - o.x(), p.y() - o.y(), p.z() - o.z());
+  };
   double vol6 = 0.0;
   for (SurfaceMesh::Face_index f : hull.faces()) {
     SurfaceMesh::Halfedge_index h = hull.halfedge(f);
@@ -192,7 +194,8 @@ std::vector<Eigen::Vector3d> PlanarHull(const std::vector<Eigen::Vector3d>& poin
   for (size_t i = 0; i < points.size(); ++i) {
     p[i] = {points[i].dot(u), points[i].dot(v), static_cast<int>(i)};
   }
-  std::sort(p.begin(), p.end(), [](const P2& a, const P2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  std::sort(p.begin(), p.end(),
+            [](const P2& a, const P2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   auto cross = [](const P2& o, const P2& a, const P2& b) {
     return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
   };
@@ -242,7 +245,8 @@ bool ScoreCut(const TriMesh& mesh, const Plane& plane, double eps, CutScore& sco
   if (!SignedDistances(mesh, plane, eps, s)) return false;
   const Eigen::Vector3d origin = plane.n * plane.d;
   std::vector<Eigen::Vector3d> pts[2], cap;
-  for (size_t i = 0; i < mesh.vertices.size(); ++i) pts[s[i] < 0 ? 0 : 1].push_back(mesh.vertices[i]);
+  for (size_t i = 0; i < mesh.vertices.size(); ++i)
+    pts[s[i] < 0 ? 0 : 1].push_back(mesh.vertices[i]);
   if (pts[0].empty() || pts[1].empty()) return false;
   double vol6[2] = {0.0, 0.0};
   auto tet = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
@@ -290,7 +294,8 @@ using CapVb = CGAL::Triangulation_vertex_base_with_info_2<int, Kernel>;
 using CapFbi = CGAL::Triangulation_face_base_with_info_2<CapFaceInfo, Kernel>;
 using CapFb = CGAL::Constrained_triangulation_face_base_2<Kernel, CapFbi>;
 using CapTds = CGAL::Triangulation_data_structure_2<CapVb, CapFb>;
-using CapCdt = CGAL::Constrained_Delaunay_triangulation_2<Kernel, CapTds, CGAL::Exact_predicates_tag>;
+using CapCdt =
+    CGAL::Constrained_Delaunay_triangulation_2<Kernel, CapTds, CGAL::Exact_predicates_tag>;
 
 // triangulates the region enclosed by the cut segments (odd nesting depth), appending
 // triangles facing +n (seen from above). false when the loops do not triangulate cleanly.
@@ -358,7 +363,8 @@ bool TriangulateCap(const std::vector<Eigen::Vector3d>& vertices,
     }
   }
   size_t before = cap.size();
-  for (CapCdt::Finite_faces_iterator f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+  for (CapCdt::Finite_faces_iterator f = cdt.finite_faces_begin(); f != cdt.finite_faces_end();
+       ++f) {
     if (f->info().nesting % 2 != 1) continue;
     cap.emplace_back(f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info());
   }
@@ -410,8 +416,8 @@ bool SplitMesh(const TriMesh& mesh, const Plane& plane, double eps, TriMesh halv
   std::vector<Eigen::Vector3i> cap;
   if (!segments.empty() && !TriangulateCap(pool, segments, plane, cap)) return false;
   for (const Eigen::Vector3i& t : cap) {
-    faces[0].push_back(t);                          // lower half: cap faces +n
-    faces[1].emplace_back(t[0], t[2], t[1]);        // upper half: cap faces -n
+    faces[0].push_back(t);                    // lower half: cap faces +n
+    faces[1].emplace_back(t[0], t[2], t[1]);  // upper half: cap faces -n
   }
   for (int k = 0; k < 2; ++k) {
     TriMesh half;
@@ -584,7 +590,8 @@ std::vector<Eigen::Vector3d> ReduceHull(const std::vector<Eigen::Vector3d>& poin
     // outward face planes of the current hull
     std::vector<Eigen::Vector4d> planes;
     for (const Eigen::Vector3i& f : h.faces) {
-      Eigen::Vector3d n = (h.vertices[f[1]] - h.vertices[f[0]]).cross(h.vertices[f[2]] - h.vertices[f[0]]);
+      Eigen::Vector3d n =
+          (h.vertices[f[1]] - h.vertices[f[0]]).cross(h.vertices[f[2]] - h.vertices[f[0]]);
       double len = n.norm();
       if (len <= 0.0) continue;
       n /= len;
@@ -595,7 +602,8 @@ std::vector<Eigen::Vector3d> ReduceHull(const std::vector<Eigen::Vector3d>& poin
     for (size_t i = 0; i < cand.size(); ++i) {
       if (used[i]) continue;
       double out = -std::numeric_limits<double>::infinity();
-      for (const Eigen::Vector4d& pl : planes) out = std::max(out, pl.head<3>().dot(cand[i]) - pl[3]);
+      for (const Eigen::Vector4d& pl : planes)
+        out = std::max(out, pl.head<3>().dot(cand[i]) - pl[3]);
       if (out > best) {
         best = out;
         arg = static_cast<int>(i);

@@ -80,8 +80,11 @@ TriMesh ConvexHullMesh(const std::vector<Eigen::Vector3d>& points) {
   pts.reserve(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     Rng rng(DeriveSeed(0x6a177e5, i));
-    const Eigen::Vector3d q = points[i] + scale * Eigen::Vector3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
-    if (index_of.emplace(std::make_tuple(q.x(), q.y(), q.z()), static_cast<int>(i)).second) pts.emplace_back(q.x(), q.y(), q.z());
+    const Eigen::Vector3d q =
+        points[i] +
+        scale * Eigen::Vector3d(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    if (index_of.emplace(std::make_tuple(q.x(), q.y(), q.z()), static_cast<int>(i)).second)
+      pts.emplace_back(q.x(), q.y(), q.z());
   }
   Mesh hull;
   CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
@@ -127,7 +130,8 @@ TriMesh ConcatenateMeshes(const std::vector<TriMesh>& meshes) {
   for (const TriMesh& m : meshes) {
     int base = static_cast<int>(out.vertices.size());
     out.vertices.insert(out.vertices.end(), m.vertices.begin(), m.vertices.end());
-    for (const Eigen::Vector3i& f : m.faces) out.faces.push_back(f + Eigen::Vector3i::Constant(base));
+    for (const Eigen::Vector3i& f : m.faces)
+      out.faces.push_back(f + Eigen::Vector3i::Constant(base));
   }
   return out;
 }

@@ -17,15 +17,15 @@
 #include <utility>
 #include <vector>
 
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 #include <nlohmann/json.hpp>
 
-#include "mechsearch/models/decompose.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/models/decompose.h"
 #include "mechsearch/models/mesh.h"
 #include "mechsearch/models/object_set.h"
 
@@ -85,7 +85,8 @@ std::string SanitizedName(const std::filesystem::path& file) {
 // every option that changes the result, in a stable text form
 std::string OptionsKey(const ImportOptions& o) {
   char buf[256];
-  std::snprintf(buf, sizeof(buf), "%s units=%d scale=%.17g density=%.17g hulls=%d verts=%d min=%.17g max=%.17g",
+  std::snprintf(buf, sizeof(buf),
+                "%s units=%d scale=%.17g density=%.17g hulls=%d verts=%d min=%.17g max=%.17g",
                 kPipelineVersion, static_cast<int>(o.units), o.scale, o.density, o.max_hulls,
                 o.max_hull_vertices, o.min_longest_side, o.max_longest_side);
   return buf;
@@ -111,7 +112,8 @@ Eigen::Vector4f ColourFromHash(const std::string& hex) {
 bool ReadTriangles(const std::filesystem::path& file, TriMesh& mesh, std::string& error) {
   Assimp::Importer importer;
   // drop points and lines; keep degenerate triangles so they can be reported as such
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
                          aiProcess_PreTransformVertices | aiProcess_SortByPType |
                          aiProcess_ValidateDataStructure;
@@ -120,7 +122,8 @@ bool ReadTriangles(const std::filesystem::path& file, TriMesh& mesh, std::string
     std::string why = importer.GetErrorString();
     // the caller names the file already: keep only its name in assimp's message
     const std::string full = file.string(), base = file.filename().string();
-    for (size_t at = why.find(full); !full.empty() && at != std::string::npos; at = why.find(full, at)) {
+    for (size_t at = why.find(full); !full.empty() && at != std::string::npos;
+         at = why.find(full, at)) {
       why.replace(at, full.size(), base);
       at += base.size();
     }
@@ -195,7 +198,8 @@ void FillReport(const ObjectModel& object, ImportReport& report) {
   report.ok = true;
   report.error.clear();
   report.hull_count = static_cast<int>(object.hulls.size());
-  report.hull_volume_ratio = object.mesh_volume > 0.0 ? object.hull_volume / object.mesh_volume : 0.0;
+  report.hull_volume_ratio =
+      object.mesh_volume > 0.0 ? object.hull_volume / object.mesh_volume : 0.0;
   report.mass = object.mass;
 }
 

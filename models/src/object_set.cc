@@ -57,7 +57,8 @@ json ToJson(const ObjectModel& o) {
 }
 
 ObjectModel FromJson(const json& j) {
-  if (j.at("format").get<int>() != kFormatVersion) throw std::runtime_error("unknown format version");
+  if (j.at("format").get<int>() != kFormatVersion)
+    throw std::runtime_error("unknown format version");
   ObjectModel o;
   o.name = j.at("name").get<std::string>();
   o.family = j.at("family").get<std::string>();

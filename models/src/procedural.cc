@@ -11,8 +11,8 @@
 
 #include <unistd.h>
 
-#include "mechsearch/models/object_set.h"
 #include "mechsearch/base/random.h"
+#include "mechsearch/models/object_set.h"
 
 namespace mechsearch {
 namespace {
@@ -142,7 +142,8 @@ std::vector<Part> MakeLShape(Rng& rng) {
 std::vector<Part> MakeTShape(Rng& rng) {
   double l1 = rng.Uniform(0.06, 0.18), l2 = rng.Uniform(0.05, 0.15);
   double t = rng.Uniform(0.012, 0.03), w = rng.Uniform(0.02, 0.06);
-  return {BoxPart({-l1 / 2, l2 - t, 0}, {l1 / 2, l2, w}), BoxPart({-t / 2, 0, 0}, {t / 2, l2 - t, w})};
+  return {BoxPart({-l1 / 2, l2 - t, 0}, {l1 / 2, l2, w}),
+          BoxPart({-t / 2, 0, 0}, {t / 2, l2 - t, w})};
 }
 
 std::vector<Part> MakeCross(Rng& rng) {
@@ -164,20 +165,22 @@ std::vector<Part> Vessel(double r_bottom, double r_top, double height, double wa
   double base = wall;
   std::vector<Part> parts = {RevolveFull({{r_bottom, 0.0}, {r_bottom, base}}, 16)};
   double r_base = r_bottom + (r_top - r_bottom) * base / height;
-  Profile wall_profile = {{r_base - wall, base}, {r_base, base}, {r_top, height}, {r_top - wall, height}};
+  Profile wall_profile = {
+      {r_base - wall, base}, {r_base, base}, {r_top, height}, {r_top - wall, height}};
   for (Part& p : Sectors(wall_profile, sectors, 2)) parts.push_back(std::move(p));
   return parts;
 }
 
 std::vector<Part> MakeCup(Rng& rng) {
   double r = rng.Uniform(0.025, 0.05);
-  return Vessel(r, r * rng.Uniform(1.0, 1.15), rng.Uniform(0.06, 0.14), rng.Uniform(0.003, 0.006), 10);
+  return Vessel(r, r * rng.Uniform(1.0, 1.15), rng.Uniform(0.06, 0.14), rng.Uniform(0.003, 0.006),
+                10);
 }
 
 std::vector<Part> MakeBowl(Rng& rng) {
   double top = rng.Uniform(0.05, 0.095);
-  return Vessel(top * rng.Uniform(0.45, 0.65), top, rng.Uniform(0.04, 0.08), rng.Uniform(0.003, 0.006),
-                10);
+  return Vessel(top * rng.Uniform(0.45, 0.65), top, rng.Uniform(0.04, 0.08),
+                rng.Uniform(0.003, 0.006), 10);
 }
 
 std::vector<Part> MakeMug(Rng& rng) {
@@ -196,7 +199,8 @@ std::vector<Part> MakeMug(Rng& rng) {
       Eigen::Vector3d radial(std::cos(phi), 0.0, std::sin(phi));
       for (int i = 0; i < 6; ++i) {
         double t = 2.0 * kPi * i / 6;
-        Eigen::Vector3d offset = hs * (std::cos(t) * radial + std::sin(t) * Eigen::Vector3d::UnitY());
+        Eigen::Vector3d offset =
+            hs * (std::cos(t) * radial + std::sin(t) * Eigen::Vector3d::UnitY());
         p.push_back(centre + hr * radial + offset);
       }
     }
@@ -211,12 +215,19 @@ struct Family {
 };
 
 const std::vector<Family>& Families() {
-  static const std::vector<Family> families = {
-      {"box", MakeBox},         {"cylinder", MakeCylinder},   {"capsule", MakeCapsule},
-      {"ellipsoid", MakeEllipsoid}, {"polytope", MakePolytope}, {"superquadric", MakeSuperquadric},
-      {"l_shape", MakeLShape},  {"t_shape", MakeTShape},      {"cross", MakeCross},
-      {"ring", MakeRing},       {"cup", MakeCup},             {"bowl", MakeBowl},
-      {"mug", MakeMug}};
+  static const std::vector<Family> families = {{"box", MakeBox},
+                                               {"cylinder", MakeCylinder},
+                                               {"capsule", MakeCapsule},
+                                               {"ellipsoid", MakeEllipsoid},
+                                               {"polytope", MakePolytope},
+                                               {"superquadric", MakeSuperquadric},
+                                               {"l_shape", MakeLShape},
+                                               {"t_shape", MakeTShape},
+                                               {"cross", MakeCross},
+                                               {"ring", MakeRing},
+                                               {"cup", MakeCup},
+                                               {"bowl", MakeBowl},
+                                               {"mug", MakeMug}};
   return families;
 }
 
@@ -226,12 +237,24 @@ Eigen::Vector4f RandomColour(Rng& rng) {
   double c = v * s, x = c * (1 - std::abs(std::fmod(h, 2.0) - 1)), m = v - c;
   double r = 0, g = 0, b = 0;
   switch (static_cast<int>(h)) {
-    case 0: r = c, g = x; break;
-    case 1: r = x, g = c; break;
-    case 2: g = c, b = x; break;
-    case 3: g = x, b = c; break;
-    case 4: r = x, b = c; break;
-    default: r = c, b = x; break;
+    case 0:
+      r = c, g = x;
+      break;
+    case 1:
+      r = x, g = c;
+      break;
+    case 2:
+      g = c, b = x;
+      break;
+    case 3:
+      g = x, b = c;
+      break;
+    case 4:
+      r = x, b = c;
+      break;
+    default:
+      r = c, b = x;
+      break;
   }
   return Eigen::Vector4f(static_cast<float>(r + m), static_cast<float>(g + m),
                          static_cast<float>(b + m), 1.0f);
@@ -327,7 +350,8 @@ std::filesystem::path BuiltinObjectSetDir(int workers) {
   if (ec) {
     std::filesystem::remove_all(tmp);
     if (!std::filesystem::exists(dir / "objects.json")) {
-      throw std::runtime_error(dir.string() + ": cannot create the built-in object set: " + ec.message());
+      throw std::runtime_error(dir.string() +
+                               ": cannot create the built-in object set: " + ec.message());
     }
   }
   return dir;

@@ -46,7 +46,9 @@ cv::Mat WorldPointImage(const cv::Mat& depth_m, const Camera& camera) {
         p[u] = cv::Vec3f(nan, nan, nan);
         continue;
       }
-      const Eigen::Vector3f w = r * Eigen::Vector3f((static_cast<float>(u) - cx) * z / fx, (static_cast<float>(v) - cy) * z / fy, z) + t;
+      const Eigen::Vector3f w = r * Eigen::Vector3f((static_cast<float>(u) - cx) * z / fx,
+                                                    (static_cast<float>(v) - cy) * z / fy, z) +
+                                t;
       p[u] = cv::Vec3f(w.x(), w.y(), w.z());
     }
   }
@@ -60,8 +62,10 @@ cv::Mat NormalImage(const cv::Mat& world_points, int step) {
   for (int v = step; v < world_points.rows - step; ++v) {
     cv::Vec3f* n = out.ptr<cv::Vec3f>(v);
     for (int u = step; u < world_points.cols - step; ++u) {
-      const cv::Vec3f dx = world_points.at<cv::Vec3f>(v, u + step) - world_points.at<cv::Vec3f>(v, u - step);
-      const cv::Vec3f dy = world_points.at<cv::Vec3f>(v + step, u) - world_points.at<cv::Vec3f>(v - step, u);
+      const cv::Vec3f dx =
+          world_points.at<cv::Vec3f>(v, u + step) - world_points.at<cv::Vec3f>(v, u - step);
+      const cv::Vec3f dy =
+          world_points.at<cv::Vec3f>(v + step, u) - world_points.at<cv::Vec3f>(v - step, u);
       // image x and y axes cross to a normal pointing away from the camera: flip it
       cv::Vec3f c = dy.cross(dx);
       const float len = static_cast<float>(cv::norm(c));

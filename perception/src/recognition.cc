@@ -59,7 +59,8 @@ void Finalise(std::vector<float>& h) {
     for (int b = 0; b < kHueBins; ++b) {
       const float lo = t[static_cast<size_t>(std::max(0, s - 1) * kHueBins + b)];
       const float hi = t[static_cast<size_t>(std::min(kSatBins - 1, s + 1) * kHueBins + b)];
-      h[static_cast<size_t>(s * kHueBins + b)] = 0.25f * lo + 0.5f * t[static_cast<size_t>(s * kHueBins + b)] + 0.25f * hi;
+      h[static_cast<size_t>(s * kHueBins + b)] =
+          0.25f * lo + 0.5f * t[static_cast<size_t>(s * kHueBins + b)] + 0.25f * hi;
       total += static_cast<double>(h[static_cast<size_t>(s * kHueBins + b)]);
     }
   }
@@ -92,8 +93,8 @@ MaskDescriptor ToDescriptor(Accumulator& a) {
 }
 
 // fills one accumulator per label from the images
-std::vector<Accumulator> Accumulate(const cv::Mat& rgb, const cv::Mat& depth, double fx, const cv::Mat& labels,
-                                    int count) {
+std::vector<Accumulator> Accumulate(const cv::Mat& rgb, const cv::Mat& depth, double fx,
+                                    const cv::Mat& labels, int count) {
   CV_Assert(rgb.type() == CV_8UC3 && labels.type() == CV_32SC1 && rgb.size() == labels.size());
   CV_Assert(depth.empty() || (depth.type() == CV_32FC1 && depth.size() == labels.size()));
   std::vector<Accumulator> acc(static_cast<size_t>(count));
@@ -106,7 +107,8 @@ std::vector<Accumulator> Accumulate(const cv::Mat& rgb, const cv::Mat& depth, do
       if (l[c] <= 0 || l[c] > count) continue;
       Accumulator& a = acc[static_cast<size_t>(l[c] - 1)];
       ++a.pixels;
-      a.su += c, a.sv += r, a.suu += static_cast<double>(c) * c, a.svv += static_cast<double>(r) * r;
+      a.su += c, a.sv += r, a.suu += static_cast<double>(c) * c,
+          a.svv += static_cast<double>(r) * r;
       a.suv += static_cast<double>(c) * r;
       int hb, sb;
       if (HueSat(px + 3 * c, hb, sb)) {
@@ -125,7 +127,8 @@ std::vector<Accumulator> Accumulate(const cv::Mat& rgb, const cv::Mat& depth, do
 double Bhattacharyya(const std::vector<float>& p, const std::vector<float>& q) {
   double bc = 0;
   for (size_t i = 0; i < p.size(); ++i) {
-    if (p[i] > 0 && q[i] > 0) bc += std::sqrt(static_cast<double>(p[i]) * static_cast<double>(q[i]));
+    if (p[i] > 0 && q[i] > 0)
+      bc += std::sqrt(static_cast<double>(p[i]) * static_cast<double>(q[i]));
   }
   return std::sqrt(std::max(0.0, 1.0 - std::min(1.0, bc)));
 }
@@ -144,8 +147,9 @@ TargetRecognizer::TargetRecognizer(const std::vector<TargetView>& views, Recogni
   }
 }
 
-std::vector<MaskDescriptor> TargetRecognizer::Describe(const cv::Mat& rgb, const cv::Mat& depth, double fx,
-                                                       const cv::Mat& labels, int count) const {
+std::vector<MaskDescriptor> TargetRecognizer::Describe(const cv::Mat& rgb, const cv::Mat& depth,
+                                                       double fx, const cv::Mat& labels,
+                                                       int count) const {
   std::vector<Accumulator> acc = Accumulate(rgb, depth, fx, labels, count);
   std::vector<MaskDescriptor> out;
   out.reserve(acc.size());
@@ -168,15 +172,17 @@ double TargetRecognizer::Confidence(const MaskDescriptor& d) const {
     if (d.area_m2 > 0 && v.area_m2 > 0) {
       // a mask may be a part of the view (occlusion) but not much more than all of it
       const double rho = d.area_m2 / std::max(v.area_m2, 0.8 * max_area_);
-      if (rho > params_.size_slack) c *= std::exp(-((rho - params_.size_slack) / 0.3) * ((rho - params_.size_slack) / 0.3));
+      if (rho > params_.size_slack)
+        c *= std::exp(-((rho - params_.size_slack) / 0.3) * ((rho - params_.size_slack) / 0.3));
     }
     best = std::max(best, c);
   }
   return std::clamp(best * bound, 0.0, 1.0);
 }
 
-Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& rgb, const cv::Mat& depth,
-                            const Camera& camera, const cv::Mat& labels, int count) {
+Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& rgb,
+                            const cv::Mat& depth, const Camera& camera, const cv::Mat& labels,
+                            int count) {
   Recognition out;
   std::vector<MaskDescriptor> d = recognizer.Describe(rgb, depth, camera.fx, labels, count);
   for (int k = 0; k < count; ++k) {
@@ -189,14 +195,16 @@ Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& r
   return out;
 }
 
-Perception Perceive(const cv::Mat& depth_m, const cv::Mat& rgb, const Camera& camera, const BinSpec& bin,
-                    const TargetRecognizer& recognizer, const SegmentationParams& params) {
+Perception Perceive(const cv::Mat& depth_m, const cv::Mat& rgb, const Camera& camera,
+                    const BinSpec& bin, const TargetRecognizer& recognizer,
+                    const SegmentationParams& params) {
   using Clock = std::chrono::steady_clock;
   Perception out;
   const auto t0 = Clock::now();
   out.segmentation = SegmentDepth(depth_m, camera, bin, params);
   const auto t1 = Clock::now();
-  out.recognition = RecognizeTarget(recognizer, rgb, depth_m, camera, out.segmentation.labels, out.segmentation.count);
+  out.recognition = RecognizeTarget(recognizer, rgb, depth_m, camera, out.segmentation.labels,
+                                    out.segmentation.count);
   const auto t2 = Clock::now();
   out.segment_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   out.recognize_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();

@@ -21,7 +21,8 @@ cv::Mat CleanDepth(const cv::Mat& depth_m) {
   for (int r = 0; r < depth_m.rows; ++r) {
     const float* in = depth_m.ptr<float>(r);
     float* o = out.ptr<float>(r);
-    for (int c = 0; c < depth_m.cols; ++c) o[c] = std::isfinite(in[c]) && in[c] > 0.0f ? in[c] : 0.0f;
+    for (int c = 0; c < depth_m.cols; ++c)
+      o[c] = std::isfinite(in[c]) && in[c] > 0.0f ? in[c] : 0.0f;
   }
   return out;
 }
@@ -78,13 +79,15 @@ Segmentation Finish(cv::Mat labels, int max_label, int min_area) {
 // merges region B into region A when A holds at least `enclosed` of B's boundary with other
 // regions, at most `max_open` of B's boundary is background, and B lies on average `deeper`
 // metres behind A
-void MergeCavities(cv::Mat& labels, const cv::Mat& depth, int n, double enclosed, double max_open, double deeper) {
+void MergeCavities(cv::Mat& labels, const cv::Mat& depth, int n, double enclosed, double max_open,
+                   double deeper) {
   // boundary pixel pairs between labels: count and summed depth difference
   struct Contact {
     int count = 0;
   };
   std::map<std::pair<int, int>, Contact> contacts;
-  std::vector<int> boundary(static_cast<size_t>(n), 0), open(static_cast<size_t>(n), 0);  // all, to background
+  std::vector<int> boundary(static_cast<size_t>(n), 0),
+      open(static_cast<size_t>(n), 0);  // all, to background
   const int rows = labels.rows, cols = labels.cols;
   for (int r = 0; r < rows; ++r) {
     const int* l = labels.ptr<int>(r);
@@ -109,15 +112,23 @@ void MergeCavities(cv::Mat& labels, const cv::Mat& depth, int n, double enclosed
     const int* l = labels.ptr<int>(r);
     const float* z = depth.ptr<float>(r);
     for (int c = 0; c < cols; ++c) {
-      if (l[c] > 0 && z[c] > 0.0f) zsum[static_cast<size_t>(l[c])] += static_cast<double>(z[c]), ++zcount[static_cast<size_t>(l[c])];
+      if (l[c] > 0 && z[c] > 0.0f)
+        zsum[static_cast<size_t>(l[c])] += static_cast<double>(z[c]),
+            ++zcount[static_cast<size_t>(l[c])];
     }
   }
-  auto mean_z = [&](int k) { return zcount[static_cast<size_t>(k)] ? zsum[static_cast<size_t>(k)] / zcount[static_cast<size_t>(k)] : 0.0; };
+  auto mean_z = [&](int k) {
+    return zcount[static_cast<size_t>(k)]
+               ? zsum[static_cast<size_t>(k)] / zcount[static_cast<size_t>(k)]
+               : 0.0;
+  };
   DisjointSets sets(static_cast<size_t>(n));
   for (const auto& [key, ct] : contacts) {
     const int b = key.first, a = key.second;
-    const double all = boundary[static_cast<size_t>(b)], labelled = all - open[static_cast<size_t>(b)];
-    if (ct.count >= enclosed * labelled && open[static_cast<size_t>(b)] <= max_open * all && mean_z(b) > mean_z(a) + deeper) {
+    const double all = boundary[static_cast<size_t>(b)],
+                 labelled = all - open[static_cast<size_t>(b)];
+    if (ct.count >= enclosed * labelled && open[static_cast<size_t>(b)] <= max_open * all &&
+        mean_z(b) > mean_z(a) + deeper) {
       sets.Union(a, b);
     }
   }
@@ -141,9 +152,11 @@ cv::Mat ForegroundMask(const cv::Mat& depth_m, const Camera& camera, const BinSp
   // a pixel's world point is t + z (d0 + u du + v dv): the ray is linear in (u, v)
   const Eigen::Matrix3d R = camera.world_from_camera.linear();
   const Eigen::Vector3d t = camera.world_from_camera.translation();
-  const Eigen::Vector3d d0 = R * Eigen::Vector3d(-camera.cx / camera.fx, -camera.cy / camera.fy, 1.0);
+  const Eigen::Vector3d d0 =
+      R * Eigen::Vector3d(-camera.cx / camera.fx, -camera.cy / camera.fy, 1.0);
   const Eigen::Vector3d du = R.col(0) / camera.fx, dv = R.col(1) / camera.fy;
-  const double hx = bin.InnerHalfX() - params.wall_margin, hy = bin.InnerHalfY() - params.wall_margin;
+  const double hx = bin.InnerHalfX() - params.wall_margin,
+               hy = bin.InnerHalfY() - params.wall_margin;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int r = 0; r < depth_m.rows; ++r) {
     const float* z = depth_m.ptr<float>(r);
@@ -157,8 +170,13 @@ cv::Mat ForegroundMask(const cv::Mat& depth_m, const Camera& camera, const BinSp
         continue;
       }
       const Eigen::Vector3d w = t + zc * (row_dir + c * du);
-      if (p) p[c] = cv::Vec3f(static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z()));
-      m[c] = std::abs(w.x()) < hx && std::abs(w.y()) < hy && w.z() > params.floor_margin && w.z() < params.max_height ? 255 : 0;
+      if (p)
+        p[c] = cv::Vec3f(static_cast<float>(w.x()), static_cast<float>(w.y()),
+                         static_cast<float>(w.z()));
+      m[c] = std::abs(w.x()) < hx && std::abs(w.y()) < hy && w.z() > params.floor_margin &&
+                     w.z() < params.max_height
+                 ? 255
+                 : 0;
     }
   }
   return mask;
@@ -181,7 +199,8 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
   cv::Mat edge(depth.size(), CV_8UC1, cv::Scalar(0));
   const int dirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
   const int s = std::max(1, params.crease_step);
-  const float jump = static_cast<float>(params.jump), jump_rel = static_cast<float>(params.jump_rel);
+  const float jump = static_cast<float>(params.jump),
+              jump_rel = static_cast<float>(params.jump_rel);
   const float crease = static_cast<float>(params.crease);
   const float slope_ratio = static_cast<float>(params.slope_ratio);
   for (int r = 0; r < rows; ++r) {
@@ -215,7 +234,9 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
         }
         // concave crease: the pixel lies farther than the mean of its two neighbours at +-s
         const int ra = r - s * d[1], ca = c - s * d[0], rb = r + s * d[1], cb = c + s * d[0];
-        if (ra < 0 || ra >= rows || rb < 0 || rb >= rows || ca < 0 || ca >= cols || cb < 0 || cb >= cols) continue;
+        if (ra < 0 || ra >= rows || rb < 0 || rb >= rows || ca < 0 || ca >= cols || cb < 0 ||
+            cb >= cols)
+          continue;
         const float za = depth.at<float>(ra, ca), zb = depth.at<float>(rb, cb);
         if (za > 0.0f && zb > 0.0f && 2.0f * zp - za - zb > crease) e[c] = 255;
       }
@@ -227,7 +248,8 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(interior, labels, stats, centroids, 4, CV_32S);
   std::vector<int> keep(static_cast<size_t>(n), 0);
-  for (int k = 1; k < n; ++k) keep[static_cast<size_t>(k)] = stats.at<int>(k, cv::CC_STAT_AREA) >= params.min_seed ? k : 0;
+  for (int k = 1; k < n; ++k)
+    keep[static_cast<size_t>(k)] = stats.at<int>(k, cv::CC_STAT_AREA) >= params.min_seed ? k : 0;
   for (int r = 0; r < rows; ++r) {
     int* l = labels.ptr<int>(r);
     for (int c = 0; c < cols; ++c) l[c] = keep[static_cast<size_t>(l[c])];
@@ -270,7 +292,9 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
 
   // a region seen through the opening of another (a cup's inside, a bowl's bottom) is that
   // object: merge regions almost enclosed by one neighbour and lying deeper than it
-  if (params.merge_cavities) MergeCavities(labels, depth, n, params.cavity_enclosed, params.cavity_open, params.cavity_depth);
+  if (params.merge_cavities)
+    MergeCavities(labels, depth, n, params.cavity_enclosed, params.cavity_open,
+                  params.cavity_depth);
 
   // holes (no return) next to an instance join it, up to hole_fill pixels deep
   std::vector<int> frontier, next;
@@ -308,8 +332,8 @@ Segmentation ClusterEuclidean(const cv::Mat& depth_m, const Camera& camera, cons
   };
   const double cell = params.tolerance;
   auto key_of = [&](int64_t x, int64_t y, int64_t z) {
-    return (static_cast<uint64_t>(x + (1 << 20)) << 42) | (static_cast<uint64_t>(y + (1 << 20)) << 21) |
-           static_cast<uint64_t>(z + (1 << 20));
+    return (static_cast<uint64_t>(x + (1 << 20)) << 42) |
+           (static_cast<uint64_t>(y + (1 << 20)) << 21) | static_cast<uint64_t>(z + (1 << 20));
   };
   std::vector<Entry> entries;
   std::vector<cv::Vec3f> pt;

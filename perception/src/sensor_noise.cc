@@ -7,8 +7,8 @@
 
 namespace mechsearch {
 
-cv::Mat ApplyDepthNoise(const cv::Mat& depth_m, const Camera& camera, const DepthNoiseParams& params,
-                        uint64_t seed) {
+cv::Mat ApplyDepthNoise(const cv::Mat& depth_m, const Camera& camera,
+                        const DepthNoiseParams& params, uint64_t seed) {
   CV_Assert(depth_m.type() == CV_32FC1);
   const int rows = depth_m.rows, cols = depth_m.cols;
   cv::Mat out = depth_m.clone();
@@ -63,7 +63,8 @@ cv::Mat ApplyDepthNoise(const cv::Mat& depth_m, const Camera& camera, const Dept
         for (int dr = -w; dr <= w && !near_edge; ++dr) {
           for (int dc = -w; dc <= w && !near_edge; ++dc) {
             const int r1 = r + dr, c1 = c + dc;
-            near_edge = r1 >= 0 && r1 < rows && c1 >= 0 && c1 < cols && edge.at<unsigned char>(r1, c1);
+            near_edge =
+                r1 >= 0 && r1 < rows && c1 >= 0 && c1 < cols && edge.at<unsigned char>(r1, c1);
           }
         }
         // one draw per pixel whether or not it is used keeps the stream aligned

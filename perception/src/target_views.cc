@@ -60,10 +60,12 @@ std::vector<TargetView> RenderTargetViews(const ObjectModel& object, const Targe
       const mjtNum* v = d->qvel + da;
       if (s * m->opt.timestep > 0.1 && mju_norm3(v) < 0.002 && mju_norm3(v + 3) < 0.05) break;
     }
-    for (const std::string& w : world.TakeWarnings()) throw std::runtime_error("target views of " + object.name + ": " + w);
+    for (const std::string& w : world.TakeWarnings())
+      throw std::runtime_error("target views of " + object.name + ": " + w);
     // turn about the vertical through the object and centre it under the camera
     const Eigen::Quaterniond rest(qpos[3], qpos[4], qpos[5], qpos[6]);
-    const Eigen::Quaterniond turned = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * rest;
+    const Eigen::Quaterniond turned =
+        Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * rest;
     qpos[0] = 0, qpos[1] = 0;
     qpos[3] = turned.w(), qpos[4] = turned.x(), qpos[5] = turned.y(), qpos[6] = turned.z();
     mju_zero(d->qvel, m->nv);
@@ -71,8 +73,10 @@ std::vector<TargetView> RenderTargetViews(const ObjectModel& object, const Targe
     Frame f = renderer.Render(m, d, params.camera, kRenderDepth | kRenderModal | kRenderRgb);
     const cv::Mat mask = f.modal == 1;
     const cv::Rect box = cv::boundingRect(mask);
-    if (box.area() == 0) throw std::runtime_error("target views of " + object.name + ": object not visible");
-    const cv::Rect crop = (box + cv::Size(2 * params.margin, 2 * params.margin) - cv::Point(params.margin, params.margin)) &
+    if (box.area() == 0)
+      throw std::runtime_error("target views of " + object.name + ": object not visible");
+    const cv::Rect crop = (box + cv::Size(2 * params.margin, 2 * params.margin) -
+                           cv::Point(params.margin, params.margin)) &
                           cv::Rect(0, 0, mask.cols, mask.rows);
     TargetView view;
     view.rgb = f.rgb(crop).clone();
@@ -88,15 +92,19 @@ std::vector<TargetView> RenderTargetViews(const ObjectModel& object, const Targe
 void WriteTargetViews(const std::filesystem::path& dir, const std::string& object_name,
                       const std::vector<TargetView>& views) {
   std::filesystem::create_directories(dir);
-  nlohmann::json j = {{"object", object_name}, {"k", views.size()}, {"views", nlohmann::json::array()}};
+  nlohmann::json j = {
+      {"object", object_name}, {"k", views.size()}, {"views", nlohmann::json::array()}};
   for (size_t i = 0; i < views.size(); ++i) {
     const TargetView& v = views[i];
     // WritePng may swap the channels of its argument in place: hand it a copy
     WritePng(dir / ViewName(i, "rgb"), v.rgb.clone());
     WritePng(dir / ViewName(i, "mask"), v.mask);
     WritePng(dir / ViewName(i, "depth"), DepthToMillimetres(v.depth));
-    j["views"].push_back({{"rgb", ViewName(i, "rgb")}, {"mask", ViewName(i, "mask")}, {"depth_mm", ViewName(i, "depth")},
-                          {"fx", v.fx}, {"pixels", cv::countNonZero(v.mask)}});
+    j["views"].push_back({{"rgb", ViewName(i, "rgb")},
+                          {"mask", ViewName(i, "mask")},
+                          {"depth_mm", ViewName(i, "depth")},
+                          {"fx", v.fx},
+                          {"pixels", cv::countNonZero(v.mask)}});
   }
   WriteFileAtomic(dir / "views.json", j.dump(2) + "\n");
 }
@@ -117,7 +125,8 @@ std::vector<TargetView> ReadTargetViews(const std::filesystem::path& dir) {
     v.depth = MillimetresToDepth(ReadPng(dir / e.at("depth_mm").get<std::string>()));
     v.fx = e.value("fx", 552.5);
     if (v.rgb.type() != CV_8UC3 || v.mask.type() != CV_8UC1 || v.rgb.size() != v.mask.size()) {
-      throw std::runtime_error((dir / e.at("rgb").get<std::string>()).string() + ": not an RGB view with its mask");
+      throw std::runtime_error((dir / e.at("rgb").get<std::string>()).string() +
+                               ": not an RGB view with its mask");
     }
     views.push_back(std::move(v));
   }

@@ -443,7 +443,8 @@ class ParallelJawPlanner final : public ActionPlanner {
 
 }  // namespace
 
-std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const ToolSpec& tools, const PlannerConfig& config) {
+std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const ToolSpec& tools,
+                                                      const PlannerConfig& config) {
   return std::make_unique<ParallelJawPlanner>(tools, config);
 }
 

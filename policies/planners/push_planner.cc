@@ -47,13 +47,15 @@ class PushPlanner final : public ActionPlanner {
     const Eigen::Vector3d goal_point = planning::PointAt(obs, most_free.x, most_free.y);
     const Eigen::Vector3d com = view->centroid;
     Eigen::Vector2d toward = (goal_point - com).head<2>();
-    if (toward.norm() < 1e-3) return planning::NoAction(Primitive::kPush, "the object already sits in the most free spot");
+    if (toward.norm() < 1e-3)
+      return planning::NoAction(Primitive::kPush, "the object already sits in the most free spot");
     toward.normalize();
     // the object's visible points, to find how far it reaches behind its centre
     std::vector<Eigen::Vector2d> xy;
     for (int v = view->box.y; v < view->box.br().y; ++v) {
       for (int u = view->box.x; u < view->box.br().x; ++u) {
-        if (view->mask.at<unsigned char>(v, u)) xy.push_back(planning::PointAt(obs, u, v).head<2>());
+        if (view->mask.at<unsigned char>(v, u))
+          xy.push_back(planning::PointAt(obs, u, v).head<2>());
       }
     }
     // directions closest to the free one first
@@ -64,7 +66,8 @@ class PushPlanner final : public ActionPlanner {
       for (const Eigen::Vector2d& q : xy) behind = std::max(behind, -(q - com.head<2>()).dot(d));
       const Eigen::Vector2d start = com.head<2>() - d * (behind + tools_.pusher_size / 2 + 0.01);
       if (!StartIsFree(obs, start, d)) continue;
-      const double reach = std::min(config_.push_length, (goal_point.head<2>() - com.head<2>()).norm());
+      const double reach =
+          std::min(config_.push_length, (goal_point.head<2>() - com.head<2>()).norm());
       Eigen::Vector2d end = com.head<2>() + d * reach;
       end.x() = std::clamp(end.x(), -bin.InnerHalfX() + margin, bin.InnerHalfX() - margin);
       end.y() = std::clamp(end.y(), -bin.InnerHalfY() + margin, bin.InnerHalfY() - margin);
@@ -75,25 +78,32 @@ class PushPlanner final : public ActionPlanner {
       a.position = Eigen::Vector3d(start.x(), start.y(), config_.push_height);
       a.end = Eigen::Vector3d(end.x(), end.y(), config_.push_height);
       a.direction = Eigen::Vector3d(d.x(), d.y(), 0);
-      const Eigen::Vector2d uv = obs.camera.Project(obs.camera.world_from_camera.inverse() * a.position);
+      const Eigen::Vector2d uv =
+          obs.camera.Project(obs.camera.world_from_camera.inverse() * a.position);
       a.pixel_u = static_cast<int>(uv.x());
       a.pixel_v = static_cast<int>(uv.y());
       return a;
     }
-    return planning::NoAction(Primitive::kPush, "no collision-free start for a push through the centre of mass");
+    return planning::NoAction(Primitive::kPush,
+                              "no collision-free start for a push through the centre of mass");
   }
 
  private:
   // the pusher's footprint at the start holds nothing above its bottom, inside the walls
-  bool StartIsFree(const Observation& obs, const Eigen::Vector2d& start, const Eigen::Vector2d& d) const {
+  bool StartIsFree(const Observation& obs, const Eigen::Vector2d& start,
+                   const Eigen::Vector2d& d) const {
     const double half = tools_.pusher_size / 2 + 0.003;
     const Eigen::Vector2d side(-d.y(), d.x());
-    if (std::abs(start.x()) > obs.bin.InnerHalfX() - half || std::abs(start.y()) > obs.bin.InnerHalfY() - half) return false;
+    if (std::abs(start.x()) > obs.bin.InnerHalfX() - half ||
+        std::abs(start.y()) > obs.bin.InnerHalfY() - half)
+      return false;
     for (double a = -half; a <= half + 1e-9; a += 0.003) {
       for (double b = -half; b <= half + 1e-9; b += 0.003) {
         const Eigen::Vector2d q = start + a * d + b * side;
-        const Eigen::Vector2d uv = obs.camera.Project(obs.camera.world_from_camera.inverse() * Eigen::Vector3d(q.x(), q.y(), 0.0));
-        const float h = planning::HeightAt(obs, static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+        const Eigen::Vector2d uv = obs.camera.Project(obs.camera.world_from_camera.inverse() *
+                                                      Eigen::Vector3d(q.x(), q.y(), 0.0));
+        const float h = planning::HeightAt(obs, static_cast<int>(std::lround(uv.x())),
+                                           static_cast<int>(std::lround(uv.y())));
         if (!std::isfinite(h) || static_cast<double>(h) > config_.push_height - 0.002) return false;
       }
     }
@@ -110,11 +120,15 @@ std::unique_ptr<ActionPlanner> MakePushPlanner(const ToolSpec& tools, const Plan
   return std::make_unique<PushPlanner>(tools, config);
 }
 
-std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const ToolSpec& tools, const PlannerConfig& config) {
+std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const ToolSpec& tools,
+                                           const PlannerConfig& config) {
   switch (p) {
-    case Primitive::kSuction: return MakeSuctionPlanner(tools, config);
-    case Primitive::kParallelJaw: return MakeParallelJawPlanner(tools, config);
-    case Primitive::kPush: return MakePushPlanner(tools, config);
+    case Primitive::kSuction:
+      return MakeSuctionPlanner(tools, config);
+    case Primitive::kParallelJaw:
+      return MakeParallelJawPlanner(tools, config);
+    case Primitive::kPush:
+      return MakePushPlanner(tools, config);
   }
   return nullptr;
 }

@@ -30,14 +30,17 @@ class SuctionPlanner final : public ActionPlanner {
     const double ppm = planning::PixelsPerMetre(obs, view->median_depth);
     const int radius_px = std::max(1, static_cast<int>(std::ceil(tools_.cup_radius * ppm)));
     cv::Mat inner;
-    cv::erode(view->mask, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius_px + 1, 2 * radius_px + 1}));
+    cv::erode(view->mask, inner,
+              cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius_px + 1, 2 * radius_px + 1}));
     std::vector<cv::Point> candidates;
     cv::findNonZero(inner, candidates);
-    if (candidates.empty()) return planning::NoAction(Primitive::kSuction, "the visible surface is smaller than the cup");
+    if (candidates.empty())
+      return planning::NoAction(Primitive::kSuction, "the visible surface is smaller than the cup");
     Rng rng(seed);
     const Eigen::Vector3d camera_axis = obs.camera.world_from_camera.linear().col(2);
     const double max_angle = config_.max_approach_angle * std::numbers::pi / 180.0;
-    Action best = planning::NoAction(Primitive::kSuction, "no candidate point seals within 30 degrees of the camera axis");
+    Action best = planning::NoAction(
+        Primitive::kSuction, "no candidate point seals within 30 degrees of the camera axis");
     for (int i = 0; i < config_.samples; ++i) {
       const cv::Point c = candidates[rng.Index(candidates.size())];
       const Eigen::Vector3d p = planning::PointAt(obs, c.x, c.y);
@@ -61,7 +64,8 @@ class SuctionPlanner final : public ActionPlanner {
       Eigen::Vector3d n = eig.eigenvectors().col(0);
       if (n.dot(camera_axis) > 0) n = -n;  // facing the camera
       double deviation = std::abs(n.dot(p - mean));
-      for (const Eigen::Vector3d& q : ring) deviation = std::max(deviation, std::abs(n.dot(q - mean)));
+      for (const Eigen::Vector3d& q : ring)
+        deviation = std::max(deviation, std::abs(n.dot(q - mean)));
       const double angle = std::acos(std::clamp(-n.dot(camera_axis), -1.0, 1.0));
       if (angle > max_angle) continue;
       // seal, gravity moment about the centre of mass, approach angle, neighbours on top
@@ -91,7 +95,8 @@ class SuctionPlanner final : public ActionPlanner {
 
 }  // namespace
 
-std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const ToolSpec& tools, const PlannerConfig& config) {
+std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const ToolSpec& tools,
+                                                  const PlannerConfig& config) {
   return std::make_unique<SuctionPlanner>(tools, config);
 }
 

@@ -18,8 +18,9 @@ class LargestFirstSearch final : public SearchPolicy {
     for (size_t l = 1; l < area.size(); ++l) {
       if (area[l]) labels.push_back(static_cast<int>(l));
     }
-    std::stable_sort(labels.begin(), labels.end(),
-                     [&](int a, int b) { return area[static_cast<size_t>(a)] > area[static_cast<size_t>(b)]; });
+    std::stable_sort(labels.begin(), labels.end(), [&](int a, int b) {
+      return area[static_cast<size_t>(a)] > area[static_cast<size_t>(b)];
+    });
     TargetFirst(labels, obs.target_label);
     return labels;
   }
@@ -30,7 +31,11 @@ class LargestFirstSearch final : public SearchPolicy {
 
 }  // namespace
 
-std::unique_ptr<SearchPolicy> MakeLargestFirst() { return std::make_unique<LargestFirstSearch>(false); }
-std::unique_ptr<SearchPolicy> MakeLargestFirstPushing() { return std::make_unique<LargestFirstSearch>(true); }
+std::unique_ptr<SearchPolicy> MakeLargestFirst() {
+  return std::make_unique<LargestFirstSearch>(false);
+}
+std::unique_ptr<SearchPolicy> MakeLargestFirstPushing() {
+  return std::make_unique<LargestFirstSearch>(true);
+}
 
 }  // namespace mechsearch::search

@@ -12,7 +12,8 @@ class PreemptedRandomSearch final : public SearchPolicy {
   std::vector<int> Prioritize(const Observation& obs, Rng& rng) const override {
     std::vector<int> labels = obs.Labels();
     TargetFirst(labels, obs.target_label);
-    Shuffle(labels, obs.target_label > 0 && !labels.empty() && labels[0] == obs.target_label ? 1 : 0, rng);
+    Shuffle(labels,
+            obs.target_label > 0 && !labels.empty() && labels[0] == obs.target_label ? 1 : 0, rng);
     return labels;
   }
 
@@ -22,7 +23,11 @@ class PreemptedRandomSearch final : public SearchPolicy {
 
 }  // namespace
 
-std::unique_ptr<SearchPolicy> MakePreemptedRandom() { return std::make_unique<PreemptedRandomSearch>(false); }
-std::unique_ptr<SearchPolicy> MakePreemptedRandomPushing() { return std::make_unique<PreemptedRandomSearch>(true); }
+std::unique_ptr<SearchPolicy> MakePreemptedRandom() {
+  return std::make_unique<PreemptedRandomSearch>(false);
+}
+std::unique_ptr<SearchPolicy> MakePreemptedRandomPushing() {
+  return std::make_unique<PreemptedRandomSearch>(true);
+}
 
 }  // namespace mechsearch::search

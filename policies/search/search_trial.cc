@@ -14,10 +14,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double MillisecondsSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double MillisecondsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 
-constexpr TrialEnd kAllEnds[] = {TrialEnd::kSuccess,        TrialEnd::kNoAction,  TrialEnd::kPushLimit, TrialEnd::kTargetRemoved,
-                                 TrialEnd::kStepLimit,      TrialEnd::kSimError,  TrialEnd::kHeapFailed, TrialEnd::kWrongTarget};
+constexpr TrialEnd kAllEnds[] = {
+    TrialEnd::kSuccess,   TrialEnd::kNoAction, TrialEnd::kPushLimit,  TrialEnd::kTargetRemoved,
+    TrialEnd::kStepLimit, TrialEnd::kSimError, TrialEnd::kHeapFailed, TrialEnd::kWrongTarget};
 
 // what the policy sees, and which object of the heap each of its labels is
 struct View {
@@ -27,7 +30,8 @@ struct View {
   double render_ms = 0, perceive_ms = 0;
 };
 
-View Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config, const TargetRecognizer* recognizer) {
+View Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config,
+             const TargetRecognizer* recognizer) {
   View v;
   const int target = sim.scene().heap.target;
   const auto t0 = Clock::now();
@@ -41,7 +45,8 @@ View Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config, c
   }
   if (!recognizer) throw std::invalid_argument("RGB-D perception needs a target recogniser");
   const Camera& cam = sim.scene().spec.camera;
-  const Frame f = renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
+  const Frame f =
+      renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
   v.render_ms = MillisecondsSince(t0);
   const auto t1 = Clock::now();
   const Perception p = Perceive(f.depth, f.rgb, cam, sim.bin(), *recognizer, config.segmentation);
@@ -56,14 +61,17 @@ View Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config, c
     const int* seg = p.segmentation.labels.ptr<int>(r);
     const uint16_t* gt = f.modal.ptr<uint16_t>(r);
     for (int c = 0; c < labels.cols; ++c) {
-      if (seg[c] > 0 && seg[c] <= p.segmentation.count && gt[c] <= objects) ++votes[static_cast<size_t>(seg[c] * (objects + 1) + gt[c])];
+      if (seg[c] > 0 && seg[c] <= p.segmentation.count && gt[c] <= objects)
+        ++votes[static_cast<size_t>(seg[c] * (objects + 1) + gt[c])];
     }
   }
   v.object_of_label.assign(static_cast<size_t>(p.segmentation.count) + 1, -1);
   for (int k = 1; k <= p.segmentation.count; ++k) {
     int best = 0;
     for (int o = 1; o <= objects; ++o) {
-      if (votes[static_cast<size_t>(k * (objects + 1) + o)] > best) best = votes[static_cast<size_t>(k * (objects + 1) + o)], v.object_of_label[static_cast<size_t>(k)] = o - 1;
+      if (votes[static_cast<size_t>(k * (objects + 1) + o)] > best)
+        best = votes[static_cast<size_t>(k * (objects + 1) + o)],
+        v.object_of_label[static_cast<size_t>(k)] = o - 1;
     }
   }
   v.target_visible = target >= 0 && cv::countNonZero(f.modal == target + 1) > 0;
@@ -74,17 +82,21 @@ View Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config, c
 template <typename T>
 T Field(const nlohmann::json& j, const char* name) {
   const auto it = j.find(name);
-  if (it == j.end()) throw std::invalid_argument(std::string("trial record has no field '") + name + "'");
+  if (it == j.end())
+    throw std::invalid_argument(std::string("trial record has no field '") + name + "'");
   try {
     return it->template get<T>();
   } catch (const nlohmann::json::exception&) {
-    throw std::invalid_argument(std::string("trial record field '") + name + "' has the wrong type");
+    throw std::invalid_argument(std::string("trial record field '") + name +
+                                "' has the wrong type");
   }
 }
 
 }  // namespace
 
-const char* PerceptionModeName(PerceptionMode mode) { return mode == PerceptionMode::kOracle ? "oracle" : "rgbd"; }
+const char* PerceptionModeName(PerceptionMode mode) {
+  return mode == PerceptionMode::kOracle ? "oracle" : "rgbd";
+}
 
 PerceptionMode ParsePerceptionMode(const std::string& name) {
   if (name == "oracle") return PerceptionMode::kOracle;
@@ -94,14 +106,22 @@ PerceptionMode ParsePerceptionMode(const std::string& name) {
 
 const char* TrialEndName(TrialEnd end) {
   switch (end) {
-    case TrialEnd::kSuccess: return "success";
-    case TrialEnd::kNoAction: return "no_action";
-    case TrialEnd::kPushLimit: return "push_limit";
-    case TrialEnd::kTargetRemoved: return "target_removed";
-    case TrialEnd::kStepLimit: return "step_limit";
-    case TrialEnd::kSimError: return "sim_error";
-    case TrialEnd::kHeapFailed: return "heap_failed";
-    case TrialEnd::kWrongTarget: return "wrong_target";
+    case TrialEnd::kSuccess:
+      return "success";
+    case TrialEnd::kNoAction:
+      return "no_action";
+    case TrialEnd::kPushLimit:
+      return "push_limit";
+    case TrialEnd::kTargetRemoved:
+      return "target_removed";
+    case TrialEnd::kStepLimit:
+      return "step_limit";
+    case TrialEnd::kSimError:
+      return "sim_error";
+    case TrialEnd::kHeapFailed:
+      return "heap_failed";
+    case TrialEnd::kWrongTarget:
+      return "wrong_target";
   }
   return "?";
 }
@@ -133,9 +153,9 @@ uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
   return DeriveSeed(heap_seed, h);
 }
 
-TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
-                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer,
-                     const TargetRecognizer* recognizer) {
+TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy,
+                     const PlannerSet& planners, const TrialConfig& config, uint64_t seed,
+                     const ActionObserver& observer, const TargetRecognizer* recognizer) {
   if (config.perception.mode == PerceptionMode::kRgbd && !recognizer) {
     throw std::invalid_argument("RGB-D perception needs a target recogniser");
   }
@@ -158,7 +178,8 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
       break;
     }
     if (step >= max_actions) {
-      end(TrialEnd::kStepLimit, std::to_string(max_actions) + " actions without extracting the target");
+      end(TrialEnd::kStepLimit,
+          std::to_string(max_actions) + " actions without extracting the target");
       break;
     }
     // observe (oracle or RGB-D perception), rank, select
@@ -168,13 +189,16 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
     t.views_target_missed += view.target_visible && obs.target_label == 0;
     if (obs.target_label > 0) {
       ++t.views_target_recognised;
-      t.views_wrong_target += view.object_of_label[static_cast<size_t>(obs.target_label)] != t.target;
+      t.views_wrong_target +=
+          view.object_of_label[static_cast<size_t>(obs.target_label)] != t.target;
     }
     const std::vector<int> priority = policy.Prioritize(obs, rng);
     const Decision decision =
-        SelectAction(policy, config.search, obs, priority, planners, consecutive_pushes, DeriveSeed(seed, 100 + static_cast<uint64_t>(step)));
+        SelectAction(policy, config.search, obs, priority, planners, consecutive_pushes,
+                     DeriveSeed(seed, 100 + static_cast<uint64_t>(step)));
     if (!decision.act) {
-      end(decision.stop == StopReason::kPushLimit ? TrialEnd::kPushLimit : TrialEnd::kNoAction, decision.reason);
+      end(decision.stop == StopReason::kPushLimit ? TrialEnd::kPushLimit : TrialEnd::kNoAction,
+          decision.reason);
       break;
     }
     // execute physically
@@ -210,12 +234,14 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
     }
     // RGB-D: the policy lifted out what it took for the target, and it was not
     if (believed_target && a.primitive != Primitive::kPush && outcome.success) {
-      end(TrialEnd::kWrongTarget, "lifted object " + std::to_string(goal) + ", taken for the target");
+      end(TrialEnd::kWrongTarget,
+          "lifted object " + std::to_string(goal) + ", taken for the target");
       break;
     }
     if (std::find(a.removed.begin(), a.removed.end(), t.target) != a.removed.end()) {
-      end(TrialEnd::kTargetRemoved, std::string("the target left the bin during a ") + PrimitiveName(a.primitive) +
-                                        " on object " + std::to_string(goal));
+      end(TrialEnd::kTargetRemoved, std::string("the target left the bin during a ") +
+                                        PrimitiveName(a.primitive) + " on object " +
+                                        std::to_string(goal));
       break;
     }
   }
@@ -242,12 +268,23 @@ nlohmann::json TrialToJson(const TrialRecord& t) {
                        {"execute_ms", a.execute_ms},
                        {"perceive_ms", a.perceive_ms}});
   }
-  return {{"policy", t.policy},       {"num_objects", t.num_objects}, {"heap_index", t.heap_index},
-          {"heap_seed", t.heap_seed}, {"target", t.target},           {"success", t.success},
-          {"end", TrialEndName(t.end)}, {"reason", t.reason},         {"num_actions", t.num_actions()},
-          {"actions", actions},       {"sim_steps", t.sim_steps},     {"spin_limited", t.spin_limited}, {"wall_s", t.wall_s},
-          {"views_target_visible", t.views_target_visible}, {"views_target_recognised", t.views_target_recognised},
-          {"views_wrong_target", t.views_wrong_target}, {"views_target_missed", t.views_target_missed},
+  return {{"policy", t.policy},
+          {"num_objects", t.num_objects},
+          {"heap_index", t.heap_index},
+          {"heap_seed", t.heap_seed},
+          {"target", t.target},
+          {"success", t.success},
+          {"end", TrialEndName(t.end)},
+          {"reason", t.reason},
+          {"num_actions", t.num_actions()},
+          {"actions", actions},
+          {"sim_steps", t.sim_steps},
+          {"spin_limited", t.spin_limited},
+          {"wall_s", t.wall_s},
+          {"views_target_visible", t.views_target_visible},
+          {"views_target_recognised", t.views_target_recognised},
+          {"views_wrong_target", t.views_wrong_target},
+          {"views_target_missed", t.views_target_missed},
           {"heap_s", t.heap_s}};
 }
 

@@ -26,16 +26,19 @@ void TargetFirst(std::vector<int>& labels, int target_label) {
 }  // namespace search
 
 OwnedPlanners::OwnedPlanners(const ToolSpec& tools, const PlannerConfig& config)
-    : suction(MakeSuctionPlanner(tools, config)), jaw(MakeParallelJawPlanner(tools, config)), push(MakePushPlanner(tools, config)) {}
+    : suction(MakeSuctionPlanner(tools, config)),
+      jaw(MakeParallelJawPlanner(tools, config)),
+      push(MakePushPlanner(tools, config)) {}
 
-double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs, int label) {
+double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config,
+                      const Observation& obs, int label) {
   if (label == obs.target_label && label > 0) return config.t_thresh;
   return policy.pushes() ? config.t_high : config.t_thresh;
 }
 
-Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs,
-                      const std::vector<int>& priority, const PlannerSet& planners, int consecutive_pushes,
-                      uint64_t seed) {
+Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,
+                      const Observation& obs, const std::vector<int>& priority,
+                      const PlannerSet& planners, int consecutive_pushes, uint64_t seed) {
   using Clock = std::chrono::steady_clock;
   Decision d;
   const auto start = Clock::now();
@@ -50,7 +53,8 @@ Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config, co
     Action best;
     for (const ActionPlanner* planner : {planners.suction, planners.jaw}) {
       if (!planner) continue;
-      Action a = planner->Plan(obs, mask, DeriveSeed(object_seed, static_cast<uint64_t>(planner->primitive())));
+      Action a = planner->Plan(
+          obs, mask, DeriveSeed(object_seed, static_cast<uint64_t>(planner->primitive())));
       ++d.planner_calls;
       // ties go to the first planner (suction)
       if (a.valid && (!best.valid || a.quality > best.quality)) best = std::move(a);
@@ -69,12 +73,14 @@ Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config, co
   }
   // pushes: the first valid one along the list
   for (int label : priority) {
-    Action a = planners.push->Plan(obs, obs.Mask(label), DeriveSeed(seed, 1000003 + static_cast<uint64_t>(label)));
+    Action a = planners.push->Plan(obs, obs.Mask(label),
+                                   DeriveSeed(seed, 1000003 + static_cast<uint64_t>(label)));
     ++d.planner_calls;
     if (!a.valid || a.quality <= 0) continue;
     if (consecutive_pushes >= config.max_consecutive_pushes) {
       d.stop = StopReason::kPushLimit;
-      d.reason = "more than " + std::to_string(config.max_consecutive_pushes) + " consecutive pushes";
+      d.reason =
+          "more than " + std::to_string(config.max_consecutive_pushes) + " consecutive pushes";
       return finish(d);
     }
     d.act = true;

@@ -30,8 +30,8 @@ std::vector<int> Observation::Labels() const {
   return out;
 }
 
-Observation MakeObservation(cv::Mat depth, cv::Mat rgb, cv::Mat labels, const Camera& camera, const BinSpec& bin,
-                            int target_label) {
+Observation MakeObservation(cv::Mat depth, cv::Mat rgb, cv::Mat labels, const Camera& camera,
+                            const BinSpec& bin, int target_label) {
   Observation obs;
   obs.depth = std::move(depth);
   obs.rgb = std::move(rgb);

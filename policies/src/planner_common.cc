@@ -16,7 +16,8 @@ Action NoAction(Primitive p, std::string reason) {
   return a;
 }
 
-std::optional<ObjectView> ViewObject(const Observation& obs, const cv::Mat& mask, std::string& reason) {
+std::optional<ObjectView> ViewObject(const Observation& obs, const cv::Mat& mask,
+                                     std::string& reason) {
   if (mask.empty() || mask.type() != CV_8UC1) {
     reason = "empty mask";
     return std::nullopt;
@@ -44,7 +45,8 @@ std::optional<ObjectView> ViewObject(const Observation& obs, const cv::Mat& mask
   cv::findNonZero(view.mask, nonzero);
   view.box = cv::boundingRect(nonzero);
   // an object cut by the image border may continue outside the view
-  if (view.box.x == 0 || view.box.y == 0 || view.box.br().x >= mask.cols || view.box.br().y >= mask.rows) {
+  if (view.box.x == 0 || view.box.y == 0 || view.box.br().x >= mask.cols ||
+      view.box.br().y >= mask.rows) {
     reason = "the object touches the image border";
     return std::nullopt;
   }
@@ -63,7 +65,8 @@ std::optional<ObjectView> ViewObject(const Observation& obs, const cv::Mat& mask
     }
   }
   view.centroid = sum / view.pixels;
-  std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2), depths.end());
+  std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2),
+                   depths.end());
   view.median_depth = depths[depths.size() / 2];
   // occlusion: outline pixels whose outside neighbour is clearly higher than the object
   cv::Mat ring;
@@ -81,7 +84,9 @@ std::optional<ObjectView> ViewObject(const Observation& obs, const cv::Mat& mask
       for (int dv = -3; dv <= 3; ++dv) {
         for (int du = -3; du <= 3; ++du) {
           const int uu = u + du, vv = v + dv;
-          if (uu < 0 || vv < 0 || uu >= mask.cols || vv >= mask.rows || !view.mask.at<unsigned char>(vv, uu)) continue;
+          if (uu < 0 || vv < 0 || uu >= mask.cols || vv >= mask.rows ||
+              !view.mask.at<unsigned char>(vv, uu))
+            continue;
           inside = std::max(inside, HeightAt(obs, uu, vv));
         }
       }

@@ -6,9 +6,12 @@ namespace mechsearch {
 
 const char* PrimitiveName(Primitive p) {
   switch (p) {
-    case Primitive::kSuction: return "suction";
-    case Primitive::kParallelJaw: return "jaw";
-    case Primitive::kPush: return "push";
+    case Primitive::kSuction:
+      return "suction";
+    case Primitive::kParallelJaw:
+      return "jaw";
+    case Primitive::kPush:
+      return "push";
   }
   return "?";
 }
@@ -22,10 +25,14 @@ Primitive ParsePrimitive(const std::string& name) {
 
 const char* RemovalName(Removal r) {
   switch (r) {
-    case Removal::kGrasped: return "grasped";
-    case Removal::kDragged: return "dragged";
-    case Removal::kPushedOut: return "pushed_out";
-    case Removal::kFell: return "fell";
+    case Removal::kGrasped:
+      return "grasped";
+    case Removal::kDragged:
+      return "dragged";
+    case Removal::kPushedOut:
+      return "pushed_out";
+    case Removal::kFell:
+      return "fell";
   }
   return "?";
 }

@@ -33,9 +33,11 @@ void to_json(nlohmann::json& j, const RgbaField& f) {
 void from_json(const nlohmann::json& j, RgbaField& f) {
   std::vector<float> v;
   json_fields::ReadValue(j, v);
-  if (v.size() != 4) throw ConfigError("", "expected 4 numbers (r, g, b, a), got " + std::to_string(v.size()));
+  if (v.size() != 4)
+    throw ConfigError("", "expected 4 numbers (r, g, b, a), got " + std::to_string(v.size()));
   for (int i = 0; i < 4; ++i) {
-    if (!(v[static_cast<size_t>(i)] >= 0 && v[static_cast<size_t>(i)] <= 1)) throw ConfigError("", "colour components must lie in [0, 1]");
+    if (!(v[static_cast<size_t>(i)] >= 0 && v[static_cast<size_t>(i)] <= 1))
+      throw ConfigError("", "colour components must lie in [0, 1]");
     f.rgba[i] = v[static_cast<size_t>(i)];
   }
 }
@@ -60,9 +62,10 @@ void from_json(const nlohmann::json& j, PoseField& f) {
   }
   // a rotation and a translation, nothing else
   const Eigen::Matrix3d rot = mat.topLeftCorner<3, 3>();
-  const bool rigid = (rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() < 1e-6 && rot.determinant() > 0 &&
-                     mat.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1));
-  if (!rigid) throw ConfigError("", "not a rigid transform (rotation and translation, last row 0 0 0 1)");
+  const bool rigid = (rot.transpose() * rot - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+                     rot.determinant() > 0 && mat.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1));
+  if (!rigid)
+    throw ConfigError("", "not a rigid transform (rotation and translation, last row 0 0 0 1)");
   f.pose.matrix() = mat;
 }
 

@@ -65,7 +65,8 @@ EGLDisplay SurfacelessDisplay(std::string& platform) {
   auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
   if (!get_platform_display) return EGL_NO_DISPLAY;
-  EGLDisplay display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+  EGLDisplay display =
+      get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   if (display == EGL_NO_DISPLAY) return display;
   EGLint major = 0, minor = 0;
   if (!eglInitialize(display, &major, &minor)) return EGL_NO_DISPLAY;
@@ -87,9 +88,20 @@ EglContext::EglContext() {
   display_ = display;
 
   // a config for desktop OpenGL; we render into MuJoCo's offscreen framebuffer only
-  const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE, 8,
-                                   EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8, EGL_ALPHA_SIZE, 8,
-                                   EGL_DEPTH_SIZE, 24, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+  const EGLint config_attribs[] = {EGL_SURFACE_TYPE,
+                                   EGL_PBUFFER_BIT,
+                                   EGL_RED_SIZE,
+                                   8,
+                                   EGL_GREEN_SIZE,
+                                   8,
+                                   EGL_BLUE_SIZE,
+                                   8,
+                                   EGL_ALPHA_SIZE,
+                                   8,
+                                   EGL_DEPTH_SIZE,
+                                   24,
+                                   EGL_RENDERABLE_TYPE,
+                                   EGL_OPENGL_BIT,
                                    EGL_NONE};
   EGLConfig config = nullptr;
   EGLint num_configs = 0;
@@ -162,7 +174,8 @@ void EglContext::Release() noexcept {
   // the display stays initialised: EGL reference-counts it per process, and terminating
   // it would break other threads' contexts on the same display
   if (display_ && context_) {
-    eglMakeCurrent(static_cast<EGLDisplay>(display_), EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    eglMakeCurrent(static_cast<EGLDisplay>(display_), EGL_NO_SURFACE, EGL_NO_SURFACE,
+                   EGL_NO_CONTEXT);
     eglDestroyContext(static_cast<EGLDisplay>(display_), static_cast<EGLContext>(context_));
   }
   context_ = nullptr;

@@ -1,7 +1,7 @@
 #include "mechsearch/sim/executor.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 namespace mechsearch {
@@ -53,7 +53,8 @@ int MoveTool(HeapSim& sim, int mocap, const Eigen::Vector3d& from, const Eigen::
 
 // lists the objects that left the bin, takes them out of play, and settles the rest
 void FinishAction(HeapSim& sim, int goal, bool goal_grasped, Primitive primitive,
-                  const std::vector<char>& was_in_play, const ExecutionConfig& cfg, ActionOutcome& out) {
+                  const std::vector<char>& was_in_play, const ExecutionConfig& cfg,
+                  ActionOutcome& out) {
   sim.ParkTools();
   out.settle_steps = sim.Settle(cfg.settle_time, cfg.settle_linear, cfg.settle_angular);
   out.steps += out.settle_steps;
@@ -79,7 +80,8 @@ bool BodyIsGoal(const HeapSim& sim, int geom, int goal) {
 
 // suction: approach along the planned direction, test the seal on the simulated surface,
 // then lift with a force-limited attachment
-bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& cfg, ActionOutcome& out) {
+bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& cfg,
+                    ActionOutcome& out) {
   const ToolIndex& t = sim.tools();
   const mjModel* m = sim.model();
   mjData* d = sim.data();
@@ -95,10 +97,11 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   out.executed = true;
   // approach until the cup touches something
   Eigen::Vector3d tip = start;
-  out.steps += MoveTool(sim, t.cup_mocap, start, a.position + 0.01 * dir, q, cfg.approach_speed, [&] {
-    tip = Eigen::Map<const Eigen::Vector3d>(d->mocap_pos + 3 * t.cup_mocap);
-    return !Touches(d, {t.cup_geom});
-  });
+  out.steps +=
+      MoveTool(sim, t.cup_mocap, start, a.position + 0.01 * dir, q, cfg.approach_speed, [&] {
+        tip = Eigen::Map<const Eigen::Vector3d>(d->mocap_pos + 3 * t.cup_mocap);
+        return !Touches(d, {t.cup_geom});
+      });
   // seal: rays from the cup's lip ring along the approach must all meet the goal object
   // within the tolerance of a plane (the simulated surface, not the depth image)
   // every geom but the cup's own (MuJoCo 2.2's geomgroup filter in mj_ray misreports the
@@ -135,12 +138,13 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   const int cup_body_id = m->geom_bodyid[t.cup_geom];
   const Eigen::Vector3d seal_point = tip - 0.005 * dir + centre * dir;
   mjModel* mm = sim.world().model();
-  const Eigen::Vector3d anchor = sim.ObjectOrientation(goal).inverse() * (seal_point - sim.ObjectPosition(goal));
+  const Eigen::Vector3d anchor =
+      sim.ObjectOrientation(goal).inverse() * (seal_point - sim.ObjectPosition(goal));
   {
     // anchor at the seal point (object frame); relative pose of that point and of the
     // object's orientation in the cup's frame, as they are now
-    const Eigen::Quaterniond q_cup(d->xquat[4 * cup_body_id], d->xquat[4 * cup_body_id + 1], d->xquat[4 * cup_body_id + 2],
-                                   d->xquat[4 * cup_body_id + 3]);
+    const Eigen::Quaterniond q_cup(d->xquat[4 * cup_body_id], d->xquat[4 * cup_body_id + 1],
+                                   d->xquat[4 * cup_body_id + 2], d->xquat[4 * cup_body_id + 3]);
     const Eigen::Vector3d p_cup = Eigen::Map<const Eigen::Vector3d>(d->xpos + 3 * cup_body_id);
     const Eigen::Quaterniond q_obj = sim.ObjectOrientation(goal);
     const Eigen::Vector3d rel_p = q_cup.inverse() * (seal_point - p_cup);
@@ -153,7 +157,8 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
     mm->eq_active[weld] = 1;
   }
   // while sealed, the object is held by the weld, not pushed by the cup's own shape
-  const int cup_contype = mm->geom_contype[t.cup_geom], cup_conaffinity = mm->geom_conaffinity[t.cup_geom];
+  const int cup_contype = mm->geom_contype[t.cup_geom],
+            cup_conaffinity = mm->geom_conaffinity[t.cup_geom];
   mm->geom_contype[t.cup_geom] = 0;
   mm->geom_conaffinity[t.cup_geom] = 0;
   // the cup resists a pull up to the vacuum force and a moment up to force x radius
@@ -177,7 +182,9 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
     const Eigen::Vector3d seal = sim.ObjectPosition(goal) + sim.ObjectOrientation(goal) * anchor;
     const Eigen::Vector3d moment = (com - seal).cross(force);
     // a seal fails when overloaded for a sustained 20 ms, not on a one-step solver transient
-    over = (force.norm() > cfg.suction_force || moment.norm() > cfg.suction_force * radius) ? over + 1 : 0;
+    over = (force.norm() > cfg.suction_force || moment.norm() > cfg.suction_force * radius)
+               ? over + 1
+               : 0;
     if (over >= 5) {
       sealed = false;
       sim.world().model()->eq_active[weld] = 0;
@@ -190,14 +197,17 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   mm->geom_conaffinity[t.cup_geom] = cup_conaffinity;
   (void)body;
   const bool lifted = sealed && sim.ObjectPosition(goal).z() > sim.bin().height + 0.02;
-  if (!sealed) out.reason = "suction: the seal broke during the lift";
-  else if (!lifted) out.reason = "suction: the object did not come up";
+  if (!sealed)
+    out.reason = "suction: the seal broke during the lift";
+  else if (!lifted)
+    out.reason = "suction: the object did not come up";
   out.success = lifted;
   return lifted;
 }
 
 // parallel jaw: top-down approach with open fingers, squeeze, lift
-bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& cfg, ActionOutcome& out) {
+bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& cfg,
+                ActionOutcome& out) {
   const ToolIndex& t = sim.tools();
   const mjModel* m = sim.model();
   mjData* d = sim.data();
@@ -212,7 +222,8 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   }
   out.executed = true;
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = 5.0;
-  out.steps += MoveTool(sim, t.palm_mocap, start, a.position, q, cfg.approach_speed, [] { return true; });
+  out.steps +=
+      MoveTool(sim, t.palm_mocap, start, a.position, q, cfg.approach_speed, [] { return true; });
   // a finger that landed on something stops the palm short of the grasp height
   const int palm_body = m->geom_bodyid[t.palm_geom];
   const double short_by = d->xpos[3 * palm_body + 2] - a.position.z();
@@ -226,25 +237,34 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   for (int s = 0; s < 2; ++s) {
     for (int c = 0; c < d->ncon; ++c) {
       const mjContact& con = d->contact[c];
-      const int other = con.geom1 == t.finger_geom[s] ? con.geom2 : con.geom2 == t.finger_geom[s] ? con.geom1 : -1;
+      const int other = con.geom1 == t.finger_geom[s]   ? con.geom2
+                        : con.geom2 == t.finger_geom[s] ? con.geom1
+                                                        : -1;
       if (BodyIsGoal(sim, other, goal)) {
         ++holding;
         break;
       }
     }
   }
-  const Eigen::Vector3d top(a.position.x(), a.position.y(), sim.bin().height + cfg.lift_clearance + 0.12);
+  const Eigen::Vector3d top(a.position.x(), a.position.y(),
+                            sim.bin().height + cfg.lift_clearance + 0.12);
   // lift until the object is out of the bin with the clearance, or the palm is at the top
-  out.steps += MoveTool(sim, t.palm_mocap, a.position, top, q, cfg.speed,
-                        [&] { return sim.ObjectPosition(goal).z() < sim.bin().height + cfg.lift_clearance; });
+  out.steps += MoveTool(sim, t.palm_mocap, a.position, top, q, cfg.speed, [&] {
+    return sim.ObjectPosition(goal).z() < sim.bin().height + cfg.lift_clearance;
+  });
   const Eigen::Vector3d p = sim.ObjectPosition(goal);
-  const bool lifted = p.z() > sim.bin().height + 0.02 && (p.head<2>() - top.head<2>()).norm() < 0.12;
+  const bool lifted =
+      p.z() > sim.bin().height + 0.02 && (p.head<2>() - top.head<2>()).norm() < 0.12;
   // why it failed, from what the physics did
   if (!lifted) {
-    if (short_by > 0.005) out.reason = "jaw: a finger landed on something on the way down";
-    else if (holding == 0) out.reason = "jaw: the jaws closed on nothing";
-    else if (holding == 1) out.reason = "jaw: only one finger reached the object";
-    else out.reason = "jaw: the object slipped out during the lift";
+    if (short_by > 0.005)
+      out.reason = "jaw: a finger landed on something on the way down";
+    else if (holding == 0)
+      out.reason = "jaw: the jaws closed on nothing";
+    else if (holding == 1)
+      out.reason = "jaw: only one finger reached the object";
+    else
+      out.reason = "jaw: the object slipped out during the lift";
   }
   out.success = lifted;
   return lifted;
@@ -256,7 +276,8 @@ bool ExecutePush(HeapSim& sim, const Action& a, const ExecutionConfig& cfg, Acti
   const mjModel* m = sim.model();
   mjData* d = sim.data();
   const Eigen::Vector3d dir = (a.end - a.position).normalized();
-  const Eigen::Quaterniond q(Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond q(
+      Eigen::AngleAxisd(std::atan2(dir.y(), dir.x()), Eigen::Vector3d::UnitZ()));
   SetMocap(d, t.pusher_mocap, a.position, q);
   mj_forward(m, d);
   if (Touches(d, {t.pusher_geom})) {
@@ -264,7 +285,8 @@ bool ExecutePush(HeapSim& sim, const Action& a, const ExecutionConfig& cfg, Acti
     return false;
   }
   out.executed = true;
-  out.steps += MoveTool(sim, t.pusher_mocap, a.position, a.end, q, cfg.push_speed, [] { return true; });
+  out.steps +=
+      MoveTool(sim, t.pusher_mocap, a.position, a.end, q, cfg.push_speed, [] { return true; });
   const Eigen::Vector3d up = a.end + Eigen::Vector3d(0, 0, 0.15);
   out.steps += MoveTool(sim, t.pusher_mocap, a.end, up, q, cfg.approach_speed, [] { return true; });
   return true;
@@ -291,9 +313,15 @@ ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const Execut
   for (int k = 0; k < sim.num_objects(); ++k) in_play[static_cast<size_t>(k)] = !sim.parked(k);
   bool grasped = false;
   switch (action.primitive) {
-    case Primitive::kSuction: grasped = ExecuteSuction(sim, action, goal, config, out); break;
-    case Primitive::kParallelJaw: grasped = ExecuteJaw(sim, action, goal, config, out); break;
-    case Primitive::kPush: ExecutePush(sim, action, config, out); break;
+    case Primitive::kSuction:
+      grasped = ExecuteSuction(sim, action, goal, config, out);
+      break;
+    case Primitive::kParallelJaw:
+      grasped = ExecuteJaw(sim, action, goal, config, out);
+      break;
+    case Primitive::kPush:
+      ExecutePush(sim, action, config, out);
+      break;
   }
   if (grasped) {
     // what rides on the lifted object above the rim leaves with it
@@ -309,8 +337,10 @@ ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const Execut
     in_play[static_cast<size_t>(goal)] = 0;
     sim.Park(goal);
   }
-  if (out.executed) FinishAction(sim, goal, grasped, action.primitive, in_play, config, out);
-  else sim.ParkTools();
+  if (out.executed)
+    FinishAction(sim, goal, grasped, action.primitive, in_play, config, out);
+  else
+    sim.ParkTools();
   // an unstable step is reported, never silently kept
   for (const std::string& w : sim.world().TakeWarnings()) {
     out.success = false;
@@ -318,8 +348,10 @@ ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const Execut
   }
   // keep the removal list in object order
   std::vector<std::pair<int, Removal>> pairs;
-  for (size_t i = 0; i < out.removed.size(); ++i) pairs.emplace_back(out.removed[i], out.removal_kind[i]);
-  std::sort(pairs.begin(), pairs.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (size_t i = 0; i < out.removed.size(); ++i)
+    pairs.emplace_back(out.removed[i], out.removal_kind[i]);
+  std::sort(pairs.begin(), pairs.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
   out.removed.clear();
   out.removal_kind.clear();
   for (const auto& [k, r] : pairs) out.removed.push_back(k), out.removal_kind.push_back(r);

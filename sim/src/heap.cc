@@ -2,14 +2,14 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
-#include <mutex>
-#include <thread>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
 
 #include <opencv2/core.hpp>
 
@@ -32,7 +32,8 @@ Eigen::Quaterniond RandomRotation(Rng& rng) {
   return q.normalized();
 }
 
-void SetPose(const mjModel* m, mjData* d, int k, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+void SetPose(const mjModel* m, mjData* d, int k, const Eigen::Vector3d& p,
+             const Eigen::Quaterniond& q) {
   mjtNum* qpos = d->qpos + ObjectQposAddress(m, k);
   qpos[0] = p.x(), qpos[1] = p.y(), qpos[2] = p.z();
   qpos[3] = q.w(), qpos[4] = q.x(), qpos[5] = q.y(), qpos[6] = q.z();
@@ -269,7 +270,8 @@ void ChooseTarget(Heap& heap, const cv::Mat& modal, const std::vector<cv::Mat>& 
     HeapObject& o = heap.objects[k];
     o.modal_pixels = modal_count[k + 1];
     o.amodal_pixels = k < amodal.size() ? cv::countNonZero(amodal[k]) : 0;
-    o.visible_fraction = o.amodal_pixels > 0 ? static_cast<double>(o.modal_pixels) / o.amodal_pixels : 0.0;
+    o.visible_fraction =
+        o.amodal_pixels > 0 ? static_cast<double>(o.modal_pixels) / o.amodal_pixels : 0.0;
     if (!o.in_bin || o.amodal_pixels == 0) continue;
     if (o.visible_fraction < best) {
       best = o.visible_fraction;
@@ -278,7 +280,8 @@ void ChooseTarget(Heap& heap, const cv::Mat& modal, const std::vector<cv::Mat>& 
   }
 }
 
-HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, uint64_t seed, int attempt) {
+HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, uint64_t seed,
+                          int attempt) {
   const HeapConfig& cfg = config;
   if (cfg.num_objects <= 0 || static_cast<size_t>(cfg.num_objects) > objects.size()) {
     throw std::invalid_argument("num-objects must be between 1 and the set size (" +
@@ -323,7 +326,8 @@ HeapGenerator::HeapGenerator(const ObjectSet& objects, HeapConfig config)
 
 const ObjectModel& HeapGenerator::Model(int index) {
   auto it = cache_.find(index);
-  if (it == cache_.end()) it = cache_.emplace(index, objects_.Load(static_cast<size_t>(index))).first;
+  if (it == cache_.end())
+    it = cache_.emplace(index, objects_.Load(static_cast<size_t>(index))).first;
   return it->second;
 }
 
@@ -345,7 +349,8 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
     notes.insert(notes.end(), out.heap.notes.begin(), out.heap.notes.end());
     if (++attempt == config_.max_attempts) {
       throw std::runtime_error("heap seed " + std::to_string(seed) + ": physics blew up in all " +
-                               std::to_string(config_.max_attempts) + " attempts (" + notes.back() + ")");
+                               std::to_string(config_.max_attempts) + " attempts (" + notes.back() +
+                               ")");
     }
   }
   out.heap.notes.insert(out.heap.notes.begin(), notes.begin(), notes.end());
@@ -359,7 +364,8 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
   return out;
 }
 
-HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out) {
+HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, int buffer_scale,
+                                                  HeapScene& out) {
   const HeapConfig& cfg = config_;
   Heap& heap = out.heap;
   heap.seed = seed;
@@ -410,8 +416,10 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   return Outcome::kOk;
 }
 
-HeapScene SceneFromPoses(std::vector<ObjectModel> models, const std::vector<Eigen::Vector3d>& positions,
-                         const std::vector<Eigen::Quaterniond>& orientations, const HeapConfig& config) {
+HeapScene SceneFromPoses(std::vector<ObjectModel> models,
+                         const std::vector<Eigen::Vector3d>& positions,
+                         const std::vector<Eigen::Quaterniond>& orientations,
+                         const HeapConfig& config) {
   if (positions.size() != models.size() || orientations.size() != models.size()) {
     throw std::invalid_argument("SceneFromPoses: one position and orientation per object");
   }

@@ -13,26 +13,35 @@ json HeapToJson(const Heap& heap) {
   json objects = json::array();
   for (size_t k = 0; k < heap.objects.size(); ++k) {
     const HeapObject& o = heap.objects[k];
-    objects.push_back({{"id", k + 1},
-                       {"name", o.name},
-                       {"set_index", o.set_index},
-                       {"in_bin", o.in_bin},
-                       {"position", {o.position.x(), o.position.y(), o.position.z()}},
-                       {"quaternion_wxyz", {o.orientation.w(), o.orientation.x(), o.orientation.y(), o.orientation.z()}},
-                       {"modal_pixels", o.modal_pixels},
-                       {"amodal_pixels", o.amodal_pixels},
-                       {"visible_fraction", o.visible_fraction}});
+    objects.push_back(
+        {{"id", k + 1},
+         {"name", o.name},
+         {"set_index", o.set_index},
+         {"in_bin", o.in_bin},
+         {"position", {o.position.x(), o.position.y(), o.position.z()}},
+         {"quaternion_wxyz",
+          {o.orientation.w(), o.orientation.x(), o.orientation.y(), o.orientation.z()}},
+         {"modal_pixels", o.modal_pixels},
+         {"amodal_pixels", o.amodal_pixels},
+         {"visible_fraction", o.visible_fraction}});
   }
   const HeapTimings& t = heap.timings;
-  return {{"seed", heap.seed},
-          {"attempt", heap.attempt},
-          {"num_objects", heap.objects.size()},
-          {"target", heap.target},
-          {"target_name", heap.target >= 0 ? heap.objects[static_cast<size_t>(heap.target)].name : ""},
-          {"objects", objects},
-          {"notes", heap.notes},
-          {"timings_s", {{"load", t.load}, {"build", t.build}, {"compile", t.compile}, {"settle", t.settle},
-                         {"render", t.render}, {"total", t.Total()}, {"steps", t.steps}}}};
+  return {
+      {"seed", heap.seed},
+      {"attempt", heap.attempt},
+      {"num_objects", heap.objects.size()},
+      {"target", heap.target},
+      {"target_name", heap.target >= 0 ? heap.objects[static_cast<size_t>(heap.target)].name : ""},
+      {"objects", objects},
+      {"notes", heap.notes},
+      {"timings_s",
+       {{"load", t.load},
+        {"build", t.build},
+        {"compile", t.compile},
+        {"settle", t.settle},
+        {"render", t.render},
+        {"total", t.Total()},
+        {"steps", t.steps}}}};
 }
 
 json CameraToJson(const Camera& c) {
@@ -48,14 +57,17 @@ json CameraToJson(const Camera& c) {
           {"K", {{c.fx, 0.0, c.cx}, {0.0, c.fy, c.cy}, {0.0, 0.0, 1.0}}},
           {"world_from_camera", pose},
           {"frame", "OpenCV: x right, y down, z forward; pixel (u, v) centre at integer u, v"},
-          {"depth", "planar z in the camera frame; depth.png uint16 millimetres, depth.npy float32 metres; 0 = no return"}};
+          {"depth",
+           "planar z in the camera frame; depth.png uint16 millimetres, depth.npy float32 metres; "
+           "0 = no return"}};
 }
 
 void WriteHeapFiles(const std::filesystem::path& dir, HeapScene& scene, Renderer& renderer) {
   std::filesystem::create_directories(dir / "amodal");
   World& world = *scene.world;
   const Camera& cam = scene.spec.camera;
-  Frame frame = renderer.Render(world.model(), world.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
+  Frame frame =
+      renderer.Render(world.model(), world.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
   std::vector<cv::Mat> amodal = renderer.RenderAmodal(world.model(), world.data(), cam);
 
   // images
@@ -72,11 +84,13 @@ void WriteHeapFiles(const std::filesystem::path& dir, HeapScene& scene, Renderer
   WriteFileAtomic(dir / "heap.json", HeapToJson(scene.heap).dump(2) + "\n");
 
   // preview: colour | depth | modal ids, the target outlined (amodal dashed white, modal yellow)
-  cv::Mat colour = frame.rgb.clone(), depth = ColorizeDepth(frame.depth), ids = ColorizeLabels(frame.modal);
+  cv::Mat colour = frame.rgb.clone(), depth = ColorizeDepth(frame.depth),
+          ids = ColorizeLabels(frame.modal);
   if (scene.heap.target >= 0) {
     const int t = scene.heap.target;
     std::vector<std::vector<cv::Point>> amodal_contours, modal_contours;
-    cv::findContours(amodal[static_cast<size_t>(t)].clone(), amodal_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    cv::findContours(amodal[static_cast<size_t>(t)].clone(), amodal_contours, cv::RETR_EXTERNAL,
+                     cv::CHAIN_APPROX_NONE);
     cv::Mat modal_mask = frame.modal == (t + 1);
     cv::findContours(modal_mask, modal_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
     for (cv::Mat* img : {&colour, &depth, &ids}) {
@@ -85,12 +99,17 @@ void WriteHeapFiles(const std::filesystem::path& dir, HeapScene& scene, Renderer
     }
     const HeapObject& o = scene.heap.objects[static_cast<size_t>(t)];
     char label[128];
-    std::snprintf(label, sizeof(label), "target %s: %.0f%% visible", o.name.c_str(), 100 * o.visible_fraction);
-    cv::putText(colour, label, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 2, cv::LINE_AA);
-    cv::putText(colour, label, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    std::snprintf(label, sizeof(label), "target %s: %.0f%% visible", o.name.c_str(),
+                  100 * o.visible_fraction);
+    cv::putText(colour, label, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255),
+                2, cv::LINE_AA);
+    cv::putText(colour, label, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
   }
-  cv::putText(depth, "depth", {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-  cv::putText(ids, "modal masks", {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::putText(depth, "depth", {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
+  cv::putText(ids, "modal masks", {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
   cv::Mat preview;
   cv::hconcat(std::vector<cv::Mat>{colour, depth, ids}, preview);
   WritePng(dir / "preview.png", preview);

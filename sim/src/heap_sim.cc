@@ -44,7 +44,8 @@ HeapSim::HeapSim(HeapScene&& scene) : scene_(std::move(scene)), world_(std::move
       tools_.finger_qpos[s] = m->jnt_qposadr[j];
       tools_.finger_dof[s] = m->jnt_dofadr[j];
       tools_.finger_actuator[s] = Id(m, mjOBJ_ACTUATOR, kFingerActuators[s]);
-      tools_.finger_geom[s] = Id(m, mjOBJ_GEOM, (std::string("finger_") + std::to_string(s)).c_str());
+      tools_.finger_geom[s] =
+          Id(m, mjOBJ_GEOM, (std::string("finger_") + std::to_string(s)).c_str());
     }
   }
   for (int k = 0; k < n; ++k) {
@@ -61,7 +62,8 @@ void HeapSim::HoldParked() {
     mjtNum* q = d->qpos + object_qpos_[k];
     const Eigen::Vector3d p = ObjectParkingSpot(static_cast<int>(k));
     const Eigen::Quaterniond& r = park_rotation_[k];
-    q[0] = p.x(), q[1] = p.y(), q[2] = p.z(), q[3] = r.w(), q[4] = r.x(), q[5] = r.y(), q[6] = r.z();
+    q[0] = p.x(), q[1] = p.y(), q[2] = p.z(), q[3] = r.w(), q[4] = r.x(), q[5] = r.y(),
+    q[6] = r.z();
     mju_zero(d->qvel + object_dof_[k], 6);
   }
 }
@@ -109,7 +111,8 @@ bool HeapSim::InBin(int k) const {
   if (parked(k)) return false;
   const Eigen::Vector3d p = ObjectPosition(k);
   const BinSpec& b = bin();
-  return std::abs(p.x()) < b.InnerHalfX() && std::abs(p.y()) < b.InnerHalfY() && p.z() > -0.01 && p.z() < b.height + 0.05;
+  return std::abs(p.x()) < b.InnerHalfX() && std::abs(p.y()) < b.InnerHalfY() && p.z() > -0.01 &&
+         p.z() < b.height + 0.05;
 }
 
 Eigen::Vector3d HeapSim::ObjectPosition(int k) const {
@@ -148,7 +151,8 @@ void HeapSim::PlaceGripper(const Eigen::Vector3d& position, const Eigen::Quatern
   mjData* d = world_.data();
   mju_copy3(d->mocap_pos + 3 * tools_.palm_mocap, position.data());
   d->mocap_quat[4 * tools_.palm_mocap] = q.w(), d->mocap_quat[4 * tools_.palm_mocap + 1] = q.x();
-  d->mocap_quat[4 * tools_.palm_mocap + 2] = q.y(), d->mocap_quat[4 * tools_.palm_mocap + 3] = q.z();
+  d->mocap_quat[4 * tools_.palm_mocap + 2] = q.y(),
+                                        d->mocap_quat[4 * tools_.palm_mocap + 3] = q.z();
   mjtNum* palm = d->qpos + tools_.palm_qpos;
   palm[0] = position.x(), palm[1] = position.y(), palm[2] = position.z();
   palm[3] = q.w(), palm[4] = q.x(), palm[5] = q.y(), palm[6] = q.z();

@@ -42,8 +42,10 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
     out = image;
   }
   std::vector<unsigned char> bytes;
-  if (!cv::imencode(".png", out, bytes)) throw std::runtime_error(path.string() + ": PNG encoding failed");
-  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  if (!cv::imencode(".png", out, bytes))
+    throw std::runtime_error(path.string() + ": PNG encoding failed");
+  WriteFileAtomic(path,
+                  std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 cv::Mat ReadPng(const std::filesystem::path& path) {
@@ -73,19 +75,24 @@ std::string NpyBytes(const cv::Mat& image) {
   return bytes;
 }
 
-void WriteNpy(const std::filesystem::path& path, const cv::Mat& image) { WriteFileAtomic(path, NpyBytes(image)); }
+void WriteNpy(const std::filesystem::path& path, const cv::Mat& image) {
+  WriteFileAtomic(path, NpyBytes(image));
+}
 
 cv::Mat ReadNpy(const std::filesystem::path& path) {
   std::string bytes = ReadFile(path);
   if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0) {
     throw std::runtime_error(path.string() + ": not a .npy file");
   }
-  const size_t header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+  const size_t header_len =
+      static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
   const std::string header = bytes.substr(10, header_len);
-  if (header.find("'<f4'") == std::string::npos) throw std::runtime_error(path.string() + ": not float32");
+  if (header.find("'<f4'") == std::string::npos)
+    throw std::runtime_error(path.string() + ": not float32");
   int rows = 0, cols = 0;
   size_t shape = header.find("'shape': (");
-  if (shape == std::string::npos || std::sscanf(header.c_str() + shape + 10, "%d, %d", &rows, &cols) != 2) {
+  if (shape == std::string::npos ||
+      std::sscanf(header.c_str() + shape + 10, "%d, %d", &rows, &cols) != 2) {
     throw std::runtime_error(path.string() + ": no 2-D shape in the header");
   }
   const size_t data = 10 + header_len;

@@ -14,7 +14,9 @@ std::string Num(double v) {
   return buf;
 }
 
-std::string Vec(const Eigen::Vector3d& v) { return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z()); }
+std::string Vec(const Eigen::Vector3d& v) {
+  return Num(v.x()) + " " + Num(v.y()) + " " + Num(v.z());
+}
 
 std::string Rgba(const Eigen::Vector4f& c) {
   return Num(c[0]) + " " + Num(c[1]) + " " + Num(c[2]) + " " + Num(c[3]);

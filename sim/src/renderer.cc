@@ -41,10 +41,12 @@ std::vector<int> GeomObjectIndex(const mjModel* m) {
   std::vector<int> body_object(static_cast<size_t>(m->nbody), -1);
   for (int b = 0; b < m->nbody; ++b) {
     const char* name = m->names + m->name_bodyadr[b];
-    if (std::strncmp(name, "obj_", 4) == 0) body_object[static_cast<size_t>(b)] = std::atoi(name + 4);
+    if (std::strncmp(name, "obj_", 4) == 0)
+      body_object[static_cast<size_t>(b)] = std::atoi(name + 4);
   }
   std::vector<int> out(static_cast<size_t>(m->ngeom), -1);
-  for (int g = 0; g < m->ngeom; ++g) out[static_cast<size_t>(g)] = body_object[static_cast<size_t>(m->geom_bodyid[g])];
+  for (int g = 0; g < m->ngeom; ++g)
+    out[static_cast<size_t>(g)] = body_object[static_cast<size_t>(m->geom_bodyid[g])];
   return out;
 }
 
@@ -177,7 +179,9 @@ Frame Renderer::Render(const mjModel* m, mjData* d, const Camera& cam, unsigned 
   s.rgb_buffer.resize(static_cast<size_t>(w) * h * 3);
   s.depth_buffer.resize(static_cast<size_t>(w) * h);
   using Clock = std::chrono::steady_clock;
-  auto ms = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  auto ms = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double, std::milli>(b - a).count();
+  };
   Frame frame;
   auto t0 = Clock::now();
   mjvCamera free_cam;
@@ -248,7 +252,8 @@ std::vector<cv::Mat> Renderer::RenderAmodal(const mjModel* m, mjData* d, const C
   for (int k = 0; k < num_objects; ++k) {
     int n = 0;
     for (const mjvGeom& g : s.all_geoms) {
-      if (g.objtype == mjOBJ_GEOM && g.objid >= 0 && s.geom_object[static_cast<size_t>(g.objid)] == k) {
+      if (g.objtype == mjOBJ_GEOM && g.objid >= 0 &&
+          s.geom_object[static_cast<size_t>(g.objid)] == k) {
         s.scene.geoms[n++] = g;
       }
     }

@@ -28,10 +28,14 @@ World::World(ModelPtr model) : model_(std::move(model)), data_(mj_makeData(model
 }
 
 std::vector<std::string> World::TakeWarnings() {
-  static const char* kNames[mjNWARNING] = {
-      "near-singular inertia matrix", "contact buffer full (nconmax too small)",
-      "constraint buffer full (njmax too small)", "visual geom buffer full",
-      "bad number in qpos", "bad number in qvel", "bad number in qacc", "bad number in ctrl"};
+  static const char* kNames[mjNWARNING] = {"near-singular inertia matrix",
+                                           "contact buffer full (nconmax too small)",
+                                           "constraint buffer full (njmax too small)",
+                                           "visual geom buffer full",
+                                           "bad number in qpos",
+                                           "bad number in qvel",
+                                           "bad number in qacc",
+                                           "bad number in ctrl"};
   std::vector<std::string> out;
   for (int i = 0; i < mjNWARNING; ++i) {
     mjWarningStat& w = data_->warning[i];

@@ -71,21 +71,22 @@ TEST(JsonFields, APartialObjectOverridesOnlyTheKeysItHas) {
 TEST(JsonFields, UnknownKeysAndWrongTypesAreErrorsNamingTheKey) {
   EXPECT_EQ(FailingKey({{"cont", 1}}), "cont");
   EXPECT_EQ(FailingKey({{"inner", {{"gian", 1.0}}}}), "inner.gian");
-  EXPECT_EQ(FailingKey({{"count", 1.5}}), "count");          // not an integer
-  EXPECT_EQ(FailingKey({{"count", "3"}}), "count");          // a string
-  EXPECT_EQ(FailingKey({{"on", 1}}), "on");                  // not a boolean
-  EXPECT_EQ(FailingKey({{"seed", -1}}), "seed");             // unsigned
+  EXPECT_EQ(FailingKey({{"count", 1.5}}), "count");  // not an integer
+  EXPECT_EQ(FailingKey({{"count", "3"}}), "count");  // a string
+  EXPECT_EQ(FailingKey({{"on", 1}}), "on");          // not a boolean
+  EXPECT_EQ(FailingKey({{"seed", -1}}), "seed");     // unsigned
   EXPECT_EQ(FailingKey({{"inner", {{"gain", "big"}}}}), "inner.gain");
   EXPECT_EQ(FailingKey({{"inner", {{"sizes", {1, "b"}}}}}), "inner.sizes[1]");
-  EXPECT_EQ(FailingKey({{"inner", 5}}), "inner");            // not an object
-  EXPECT_EQ(FailingKey(nlohmann::json::array()), "");        // the whole value
+  EXPECT_EQ(FailingKey({{"inner", 5}}), "inner");      // not an object
+  EXPECT_EQ(FailingKey(nlohmann::json::array()), "");  // the whole value
   // an integer is a fine number
   EXPECT_EQ(FailingKey({{"inner", {{"gain", 2}}}}), "(no error)");
   try {
     nlohmann::json({{"inner", {{"gian", 1.0}}}}).get<Outer>();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("'inner.gian'"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("gain"), std::string::npos) << "lists the known keys: " << e.what();
+    EXPECT_NE(std::string(e.what()).find("gain"), std::string::npos)
+        << "lists the known keys: " << e.what();
   }
 }
 

@@ -18,7 +18,7 @@ TEST(Statistics, RocAucRanksPositivesAboveNegatives) {
   EXPECT_DOUBLE_EQ(RocAuc({0.9, 0.8, 0.1, 0.2}, {1, 1, 0, 0}), 1.0);
   EXPECT_DOUBLE_EQ(RocAuc({0.1, 0.2, 0.9, 0.8}, {1, 1, 0, 0}), 0.0);
   EXPECT_DOUBLE_EQ(RocAuc({0.5, 0.5, 0.5}, {1, 0, 1}), 0.5);  // ties count one half
-  EXPECT_EQ(RocAuc({0.3, 0.4}, {1, 1}), -1);                   // no negatives
+  EXPECT_EQ(RocAuc({0.3, 0.4}, {1, 1}), -1);                  // no negatives
 }
 
 }  // namespace

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <numbers>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "../support/test_meshes.h"
 
@@ -23,9 +23,6 @@ using testing::Torus;
 TriMesh Box(double sx, double sy, double sz) {
   return testing::Box({sx, sy, sz}, {sx / 2, sy / 2, sz / 2});
 }
-
-
-
 
 double HullsVolume(const std::vector<std::vector<Eigen::Vector3d>>& hulls) {
   double v = 0.0;

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "../support/test_meshes.h"
 
@@ -24,17 +24,15 @@
 namespace mechsearch {
 namespace {
 
-using testing::LShape;
 using testing::Box;
+using testing::LShape;
 using testing::Torus;
 
 namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------- shapes
 
-
 TriMesh Cube(double side) { return Box(Eigen::Vector3d::Constant(side)); }
-
 
 // closed cylinder along z, radius r, height h, n segments
 TriMesh Cylinder(double r, double h, int n) {
@@ -58,7 +56,6 @@ TriMesh Cylinder(double r, double h, int n) {
   return m;
 }
 
-
 // ---------------------------------------------------------------- writers
 
 void WriteText(const fs::path& path, const std::string& text) {
@@ -70,8 +67,10 @@ void WriteObj(const fs::path& path, const TriMesh& m) {
   std::ostringstream s;
   s.precision(17);
   s << "# test mesh\no part\n";
-  for (const Eigen::Vector3d& v : m.vertices) s << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
-  for (const Eigen::Vector3i& f : m.faces) s << "f " << f[0] + 1 << ' ' << f[1] + 1 << ' ' << f[2] + 1 << '\n';
+  for (const Eigen::Vector3d& v : m.vertices)
+    s << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  for (const Eigen::Vector3i& f : m.faces)
+    s << "f " << f[0] + 1 << ' ' << f[1] + 1 << ' ' << f[2] + 1 << '\n';
   WriteText(path, s.str());
 }
 
@@ -81,8 +80,11 @@ void WriteBinaryStl(const fs::path& path, const TriMesh& m) {
   uint32_t count = static_cast<uint32_t>(m.faces.size());
   put(&count, 4);
   for (const Eigen::Vector3i& f : m.faces) {
-    Eigen::Vector3d n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]).normalized();
-    float data[12] = {static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z())};
+    Eigen::Vector3d n = (m.vertices[f[1]] - m.vertices[f[0]])
+                            .cross(m.vertices[f[2]] - m.vertices[f[0]])
+                            .normalized();
+    float data[12] = {static_cast<float>(n.x()), static_cast<float>(n.y()),
+                      static_cast<float>(n.z())};
     for (int k = 0; k < 3; ++k) {
       for (int c = 0; c < 3; ++c) data[3 + 3 * k + c] = static_cast<float>(m.vertices[f[k]][c]);
     }
@@ -156,8 +158,8 @@ void WriteGltf(const fs::path& path, const TriMesh& m) {
     << R"("buffers":[{"byteLength":)" << buffer.size()
     << R"(,"uri":"data:application/octet-stream;base64,)" << Base64(buffer) << R"("}],)"
     << R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":)" << index_offset
-    << R"(},{"buffer":0,"byteOffset":)" << index_offset
-    << R"(,"byteLength":)" << buffer.size() - index_offset << "}],"
+    << R"(},{"buffer":0,"byteOffset":)" << index_offset << R"(,"byteLength":)"
+    << buffer.size() - index_offset << "}],"
     << R"("accessors":[{"bufferView":0,"componentType":5126,"count":)" << m.vertices.size()
     << R"(,"type":"VEC3","min":[)" << lo.x() << ',' << lo.y() << ',' << lo.z() << "],\"max\":["
     << hi.x() << ',' << hi.y() << ',' << hi.z() << "]},"
@@ -315,8 +317,9 @@ TEST_F(MeshImportTest, OpenMeshIsRepaired) {
   EXPECT_TRUE(report_.repaired);
 
   // two overlapping boxes (closed but self-intersecting): wrapped into one solid
-  WriteObj(Path("overlap.obj"), ConcatenateMeshes({Cube(0.04), Box(Eigen::Vector3d::Constant(0.04),
-                                                                   Eigen::Vector3d::Constant(0.02))}));
+  WriteObj(Path("overlap.obj"),
+           ConcatenateMeshes({Cube(0.04), Box(Eigen::Vector3d::Constant(0.04),
+                                              Eigen::Vector3d::Constant(0.02))}));
   o = Import(Path("overlap.obj"));
   ASSERT_TRUE(report_.ok) << report_.error;
   EXPECT_TRUE(report_.repaired);
@@ -353,11 +356,13 @@ TEST_F(MeshImportTest, NanVertex) {
 
 TEST_F(MeshImportTest, DegenerateFaces) {
   // every triangle has collinear corners
-  WriteText(Path("needles.obj"), "v 0 0 0\nv 0.01 0 0\nv 0.02 0 0\nv 0 0.01 0\nv 0 0.02 0\n"
-                                 "f 1 2 3\nf 1 4 5\nf 3 2 1\n");
+  WriteText(Path("needles.obj"),
+            "v 0 0 0\nv 0.01 0 0\nv 0.02 0 0\nv 0 0.01 0\nv 0 0.02 0\n"
+            "f 1 2 3\nf 1 4 5\nf 3 2 1\n");
   ExpectRejected(Path("needles.obj"), "degenerate");
   // triangles with area, all in one plane
-  WriteText(Path("sheet.obj"), "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nf 1 2 3\nf 1 3 4\n");
+  WriteText(Path("sheet.obj"),
+            "v 0 0 0\nv 0.05 0 0\nv 0.05 0.05 0\nv 0 0.05 0\nf 1 2 3\nf 1 3 4\n");
   ExpectRejected(Path("sheet.obj"), "flat");
 }
 
@@ -374,8 +379,8 @@ TEST_F(MeshImportTest, BatchGoesOnPastBadFiles) {
   WriteOff(Path("c_ell.off"), LShape(0.02, 0.02));
   WriteObj(Path("d_huge.obj"), Cube(50.0));
   WritePly(Path("e_can.ply"), Cylinder(0.02, 0.05, 24));
-  std::vector<fs::path> files = {Path("a_cube.obj"), Path("b_empty.obj"), Path("c_ell.off"),
-                                 Path("missing.stl"), Path("d_huge.obj"), Path("e_can.ply")};
+  std::vector<fs::path> files = {Path("a_cube.obj"),  Path("b_empty.obj"), Path("c_ell.off"),
+                                 Path("missing.stl"), Path("d_huge.obj"),  Path("e_can.ply")};
   int ok = 0, bad = 0;
   for (const fs::path& f : files) {
     ImportReport r;

@@ -10,9 +10,11 @@
 namespace mechsearch {
 namespace {
 
-std::vector<Eigen::Vector3d> BoxCorners(double a, double b, double c, const Eigen::Vector3d& offset) {
+std::vector<Eigen::Vector3d> BoxCorners(double a, double b, double c,
+                                        const Eigen::Vector3d& offset) {
   std::vector<Eigen::Vector3d> pts;
-  for (int i = 0; i < 8; ++i) pts.push_back(offset + Eigen::Vector3d(i & 1 ? a : 0, i & 2 ? b : 0, i & 4 ? c : 0));
+  for (int i = 0; i < 8; ++i)
+    pts.push_back(offset + Eigen::Vector3d(i & 1 ? a : 0, i & 2 ? b : 0, i & 4 ? c : 0));
   return pts;
 }
 
@@ -29,9 +31,11 @@ TEST(MassProperties, BoxMatchesClosedForm) {
 }
 
 TEST(MassProperties, TwoHalvesCombineToTheWhole) {
-  MassProperties whole = ComputeMassProperties(ConvexHullMesh(BoxCorners(0.2, 0.1, 0.1, {0, 0, 0})));
+  MassProperties whole =
+      ComputeMassProperties(ConvexHullMesh(BoxCorners(0.2, 0.1, 0.1, {0, 0, 0})));
   MassProperties left = ComputeMassProperties(ConvexHullMesh(BoxCorners(0.1, 0.1, 0.1, {0, 0, 0})));
-  MassProperties right = ComputeMassProperties(ConvexHullMesh(BoxCorners(0.1, 0.1, 0.1, {0.1, 0, 0})));
+  MassProperties right =
+      ComputeMassProperties(ConvexHullMesh(BoxCorners(0.1, 0.1, 0.1, {0.1, 0, 0})));
   MassProperties sum = CombineMassProperties({left, right});
   EXPECT_NEAR(sum.volume, whole.volume, 1e-12);
   EXPECT_TRUE(sum.centroid.isApprox(whole.centroid, 1e-9));

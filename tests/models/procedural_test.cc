@@ -1,8 +1,8 @@
 // Contracts of the built-in object set: deterministic, varied, household-sized, physical.
 #include <set>
 
-#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "../support/mujoco_test.h"
 #include "mechsearch/base/io.h"
@@ -15,7 +15,8 @@ TEST(Procedural, SameSeedSameObjectBitForBit) {
   for (int i = 0; i < 26; ++i) {
     ObjectModel a = GenerateObject(7, i), b = GenerateObject(7, i);
     ASSERT_EQ(a.visual.vertices.size(), b.visual.vertices.size());
-    for (size_t v = 0; v < a.visual.vertices.size(); ++v) EXPECT_EQ(a.visual.vertices[v], b.visual.vertices[v]);
+    for (size_t v = 0; v < a.visual.vertices.size(); ++v)
+      EXPECT_EQ(a.visual.vertices[v], b.visual.vertices[v]);
     EXPECT_EQ(a.mass, b.mass);
     EXPECT_EQ(a.inertia, b.inertia);
   }
@@ -30,7 +31,8 @@ TEST(Procedural, SetFilesIdenticalForOneAndTwoWorkers) {
   GenerateObjectSet(one, 40, 3, 1);
   GenerateObjectSet(two, 40, 3, 2);
   for (const auto& entry : std::filesystem::directory_iterator(one / "objects")) {
-    EXPECT_EQ(ReadFile(entry.path()), ReadFile(two / "objects" / entry.path().filename())) << entry.path();
+    EXPECT_EQ(ReadFile(entry.path()), ReadFile(two / "objects" / entry.path().filename()))
+        << entry.path();
   }
   EXPECT_EQ(ReadFile(one / "objects.json"), ReadFile(two / "objects.json"));
 }
@@ -74,7 +76,8 @@ TEST(Procedural, ColoursTellObjectsApart) {
   std::set<std::tuple<int, int, int>> colours;
   for (int i = 0; i < 100; ++i) {
     Eigen::Vector4f c = GenerateObject(0, i).rgba;
-    colours.insert({static_cast<int>(c[0] * 255), static_cast<int>(c[1] * 255), static_cast<int>(c[2] * 255)});
+    colours.insert(
+        {static_cast<int>(c[0] * 255), static_cast<int>(c[1] * 255), static_cast<int>(c[2] * 255)});
   }
   EXPECT_GE(colours.size(), 95u);
 }

@@ -37,7 +37,8 @@ ObjectModel Plate(double sx, double sy, double sz, const Eigen::Vector4f& rgba) 
   o.family = "box";
   std::vector<Eigen::Vector3d> corners;
   for (int i = 0; i < 8; ++i) {
-    corners.emplace_back((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy, (i & 4 ? 0.5 : -0.5) * sz);
+    corners.emplace_back((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy,
+                         (i & 4 ? 0.5 : -0.5) * sz);
   }
   o.hulls = {corners};
   o.visual = ConvexHullMesh(corners);
@@ -63,16 +64,22 @@ class PerceptionTest : public testing::MujocoTest {
   void DropApart(const std::vector<Eigen::Vector2d>& xy, int parked = 0) {
     spec_.objects.clear();
     for (size_t k = 0; k < models_.size(); ++k) {
-      const Eigen::Vector3d p = k < xy.size() ? Eigen::Vector3d(xy[k].x(), xy[k].y(), models_[k].BoundingRadius() + 0.01)
-                                              : Eigen::Vector3d(3.0 + static_cast<double>(k), 3.0, 0.5);
-      spec_.objects.push_back({&models_[k], p, Eigen::Quaterniond(Eigen::AngleAxisd(0.3 + static_cast<double>(k), Eigen::Vector3d(1, 1, 0).normalized()))});
+      const Eigen::Vector3d p =
+          k < xy.size() ? Eigen::Vector3d(xy[k].x(), xy[k].y(), models_[k].BoundingRadius() + 0.01)
+                        : Eigen::Vector3d(3.0 + static_cast<double>(k), 3.0, 0.5);
+      spec_.objects.push_back(
+          {&models_[k], p,
+           Eigen::Quaterniond(Eigen::AngleAxisd(0.3 + static_cast<double>(k),
+                                                Eigen::Vector3d(1, 1, 0).normalized()))});
     }
     world_.emplace(World::FromXml(BuildMjcf(spec_)));
     mjModel* m = world_->model();
     mjData* d = world_->data();
     for (int s = 0; s < 500; ++s) {
       mj_step(m, d);
-      for (int k = static_cast<int>(models_.size()) - parked; k < static_cast<int>(models_.size()); ++k) Hold(k, spec_.objects[static_cast<size_t>(k)].position);
+      for (int k = static_cast<int>(models_.size()) - parked; k < static_cast<int>(models_.size());
+           ++k)
+        Hold(k, spec_.objects[static_cast<size_t>(k)].position);
     }
     mju_zero(d->qvel, m->nv);
     mj_forward(m, d);
@@ -85,7 +92,8 @@ class PerceptionTest : public testing::MujocoTest {
     mju_zero(world_->data()->qvel + ObjectDofAddress(world_->model(), k), 6);
   }
   Frame RenderAll() {
-    return renderer_.Render(world_->model(), world_->data(), spec_.camera, kRenderDepth | kRenderModal | kRenderRgb);
+    return renderer_.Render(world_->model(), world_->data(), spec_.camera,
+                            kRenderDepth | kRenderModal | kRenderRgb);
   }
 
   SceneSpec spec_;
@@ -95,7 +103,8 @@ class PerceptionTest : public testing::MujocoTest {
 };
 
 TEST_F(PerceptionTest, SegmentationRecoversIsolatedObjects) {
-  for (const char* family : {"box", "cylinder", "polytope", "cup", "ellipsoid"}) models_.push_back(FirstOfFamily(family));
+  for (const char* family : {"box", "cylinder", "polytope", "cup", "ellipsoid"})
+    models_.push_back(FirstOfFamily(family));
   DropApart({{-0.17, 0.09}, {0.0, 0.1}, {0.17, 0.09}, {-0.12, -0.1}, {0.12, -0.1}});
   const Frame f = RenderAll();
   const Segmentation seg = SegmentDepth(f.depth, spec_.camera, spec_.bin);
@@ -131,11 +140,14 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
     double zmin = 1;
     for (int r = 0; r < alone.depth.rows; ++r)
       for (int c = 0; c < alone.depth.cols; ++c)
-        if (amodal.at<unsigned char>(r, c)) zmin = std::min(zmin, static_cast<double>(alone.depth.at<float>(r, c)));
+        if (amodal.at<unsigned char>(r, c))
+          zmin = std::min(zmin, static_cast<double>(alone.depth.at<float>(r, c)));
     return zmin;
   }();
   const double split_u = box.x + box.width / 2.0;
-  const Eigen::Vector3d split = spec_.camera.world_from_camera * spec_.camera.Deproject(split_u, box.y + box.height / 2.0, 0.8 - top);
+  const Eigen::Vector3d split =
+      spec_.camera.world_from_camera *
+      spec_.camera.Deproject(split_u, box.y + box.height / 2.0, 0.8 - top);
   Hold(2, {split.x() - 0.15, split.y(), top + 0.03});
   mj_forward(world_->model(), world_->data());
   const Frame f = RenderAll();
@@ -153,12 +165,15 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
   EXPECT_EQ(on_gt.target, 1);
   RecordProperty("visible_fraction", std::to_string(visible));
   RecordProperty("target_confidence", std::to_string(on_gt.confidences[0]));
-  RecordProperty("other_confidences", std::to_string(on_gt.confidences[1]) + " " + std::to_string(on_gt.confidences[2]));
+  RecordProperty("other_confidences",
+                 std::to_string(on_gt.confidences[1]) + " " + std::to_string(on_gt.confidences[2]));
   // on our own segmentation, through the policy-facing call
   const Perception p = Perceive(f.depth, f.rgb, spec_.camera, spec_.bin, recognizer);
   ASSERT_GT(p.recognition.target, 0);
   const cv::Mat chosen = p.segmentation.Mask(p.recognition.target);
-  EXPECT_GT(static_cast<double>(cv::countNonZero(chosen & modal)) / cv::countNonZero(chosen | modal), 0.7);
+  EXPECT_GT(
+      static_cast<double>(cv::countNonZero(chosen & modal)) / cv::countNonZero(chosen | modal),
+      0.7);
   EXPECT_GT(p.recognition.best, 0.9);
 }
 
@@ -172,23 +187,30 @@ TEST_F(PerceptionTest, EmptyBinGivesNoMasks) {
   DepthNoiseParams np;
   np.sigma = 0.001;
   const cv::Mat noisy = ApplyDepthNoise(f.depth, spec_.camera, np, 1);
-  EXPECT_EQ(SegmentDepth(noisy, spec_.camera, spec_.bin, SegmentationParamsForNoise(0.001)).count, 0);
-  EXPECT_EQ(ClusterEuclidean(noisy, spec_.camera, spec_.bin, ClusteringParamsForNoise(0.001)).count, 0);
+  EXPECT_EQ(SegmentDepth(noisy, spec_.camera, spec_.bin, SegmentationParamsForNoise(0.001)).count,
+            0);
+  EXPECT_EQ(ClusterEuclidean(noisy, spec_.camera, spec_.bin, ClusteringParamsForNoise(0.001)).count,
+            0);
 }
 
 TEST_F(PerceptionTest, HolesAndNanInDepthAreHandled) {
-  for (const char* family : {"box", "ellipsoid", "polytope"}) models_.push_back(FirstOfFamily(family));
+  for (const char* family : {"box", "ellipsoid", "polytope"})
+    models_.push_back(FirstOfFamily(family));
   DropApart({{-0.12, 0.05}, {0.1, 0.08}, {0.0, -0.1}});
   const Frame f = RenderAll();
   cv::Mat depth = f.depth.clone();
   // a hole through the middle of each object, NaN and inf speckle, negative returns
   for (int k = 1; k <= 3; ++k) {
     const cv::Rect b = cv::boundingRect(f.modal == k);
-    depth(cv::Rect(b.x + b.width / 3, b.y + b.height / 3, std::max(1, b.width / 6), std::max(1, b.height / 6))).setTo(0.0f);
+    depth(cv::Rect(b.x + b.width / 3, b.y + b.height / 3, std::max(1, b.width / 6),
+                   std::max(1, b.height / 6)))
+        .setTo(0.0f);
   }
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   for (int r = 0; r < depth.rows; r += 7) {
-    for (int c = (r * 3) % 11; c < depth.cols; c += 11) depth.at<float>(r, c) = (r + c) % 3 == 0 ? nan : (r + c) % 3 == 1 ? inf : -1.0f;
+    for (int c = (r * 3) % 11; c < depth.cols; c += 11)
+      depth.at<float>(r, c) = (r + c) % 3 == 0 ? nan : (r + c) % 3 == 1 ? inf : -1.0f;
   }
   const Segmentation seg = SegmentDepth(depth, spec_.camera, spec_.bin);
   EXPECT_EQ(seg.count, 3);
@@ -201,7 +223,9 @@ TEST_F(PerceptionTest, HolesAndNanInDepthAreHandled) {
   EXPECT_EQ(ClusterEuclidean(all_nan, spec_.camera, spec_.bin).count, 0);
   DepthNoiseParams np;
   const cv::Mat noisy = ApplyDepthNoise(depth, spec_.camera, np, 3);
-  EXPECT_EQ(SegmentDepth(noisy, spec_.camera, spec_.bin, SegmentationParamsForNoise(np.sigma)).labels.size(), depth.size());
+  EXPECT_EQ(SegmentDepth(noisy, spec_.camera, spec_.bin, SegmentationParamsForNoise(np.sigma))
+                .labels.size(),
+            depth.size());
   // recognition on a mask without depth still scores (colour only)
   const TargetRecognizer rec({TargetView{f.rgb, f.modal == 1, cv::Mat(), 552.5}});
   const Recognition r = RecognizeTarget(rec, f.rgb, all_nan, spec_.camera, seg.labels, seg.count);

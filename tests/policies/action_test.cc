@@ -82,13 +82,15 @@ TEST_F(ActionTest, SqueezedFingersStopAtTheObjectsSides) {
   mjData* d = sim.data();
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = -ExecutionConfig{}.grip_force;
   for (int i = 0; i < 150; ++i) sim.Step();
-  for (int s = 0; s < 2; ++s) EXPECT_NEAR(d->qpos[t.finger_qpos[s]], 0.015, 0.001) << "finger " << s;
+  for (int s = 0; s < 2; ++s)
+    EXPECT_NEAR(d->qpos[t.finger_qpos[s]], 0.015, 0.001) << "finger " << s;
 }
 
 TEST_F(ActionTest, ParallelJawOpenFingersClearNeighbours) {
   // a narrow box between two tall ones 12 mm from its sides: the open fingers (2.5 cm
   // from the centre) would come down on the neighbours
-  HeapSim sim = Scene({Box("goal", {0.016, 0.10, 0.04}), Box("left", {0.02, 0.10, 0.08}), Box("right", {0.02, 0.10, 0.08})},
+  HeapSim sim = Scene({Box("goal", {0.016, 0.10, 0.04}), Box("left", {0.02, 0.10, 0.08}),
+                       Box("right", {0.02, 0.10, 0.08})},
                       {{0.0, 0.0, 0.0205}, {-0.030, 0.0, 0.0405}, {0.030, 0.0, 0.0405}});
   Observation obs = OracleObservation(sim, renderer_);
   Action a = MakeParallelJawPlanner()->Plan(obs, obs.Mask(1), 3);
@@ -115,7 +117,8 @@ TEST_F(ActionTest, BuriedObjectScoresLowOrFailsPhysically) {
       sim.Restore(start);
       failed = !Execute(sim, a, 0).success;
     }
-    EXPECT_TRUE(scored_low || failed) << PrimitiveName(p) << " q=" << a.quality << " lifted the buried box";
+    EXPECT_TRUE(scored_low || failed)
+        << PrimitiveName(p) << " q=" << a.quality << " lifted the buried box";
   }
 }
 
@@ -138,13 +141,15 @@ TEST_F(ActionTest, PushWithNoCollisionFreeStartScoresZero) {
   std::vector<Eigen::Vector3d> at = {{0, 0, 0.0151}};
   const Eigen::Vector3d offsets[4] = {{0.051, 0, 0}, {-0.051, 0, 0}, {0, 0.051, 0}, {0, -0.051, 0}};
   for (int i = 0; i < 4; ++i) {
-    models.push_back(Box("wall" + std::to_string(i), {i < 2 ? 0.05 : 0.152, i < 2 ? 0.152 : 0.05, 0.08}));
+    models.push_back(
+        Box("wall" + std::to_string(i), {i < 2 ? 0.05 : 0.152, i < 2 ? 0.152 : 0.05, 0.08}));
     at.push_back(offsets[i] * (i < 2 ? 1.0 : 1.0) + Eigen::Vector3d(0, 0, 0.0401));
   }
   // the two long walls sit further out so the four do not overlap
   at[1].x() = -0.051;
   at[3].y() = -0.051;
-  HeapSim sim(SceneFromPoses(std::move(models), at, std::vector<Eigen::Quaterniond>(5, Eigen::Quaterniond::Identity())));
+  HeapSim sim(SceneFromPoses(std::move(models), at,
+                             std::vector<Eigen::Quaterniond>(5, Eigen::Quaterniond::Identity())));
   Observation obs = OracleObservation(sim, renderer_);
   Action a = MakePushPlanner()->Plan(obs, obs.Mask(1), 0);
   EXPECT_FALSE(a.valid);
@@ -194,14 +199,16 @@ TEST_F(ActionTest, BadInputsGiveNoActionWithAReason) {
   no_depth.depth = cv::Mat(obs.depth.size(), CV_32FC1, cv::Scalar(0));
   for (Primitive p : {Primitive::kSuction, Primitive::kParallelJaw, Primitive::kPush}) {
     auto planner = MakePlanner(p);
-    for (const auto& [o, m, why] : std::vector<std::tuple<const Observation*, cv::Mat, std::string>>{
+    for (const auto& [o, m, why] :
+         std::vector<std::tuple<const Observation*, cv::Mat, std::string>>{
              {&obs, empty, "empty mask"},
              {&obs, wrong_size, "mask size"},
              {&obs, border, "image border"},
              {&no_depth, obs.Mask(1), "no valid depth"}}) {
       Action a = planner->Plan(*o, m, 0);
       EXPECT_FALSE(a.valid) << PrimitiveName(p) << " " << why;
-      EXPECT_NE(a.reason.find(why), std::string::npos) << PrimitiveName(p) << " " << why << ": " << a.reason;
+      EXPECT_NE(a.reason.find(why), std::string::npos)
+          << PrimitiveName(p) << " " << why << ": " << a.reason;
     }
   }
   // and executing "no action" moves nothing

@@ -12,20 +12,23 @@ namespace {
 TEST(Config, TheDefaultsRoundTripThroughJsonExactly) {
   const nlohmann::json defaults = SimulationConfig{};
   // every group is there
-  for (const char* path : {"/heap/bin", "/heap/camera", "/heap/physics", "/heap/tools", "/trial/perception/segmentation",
-                           "/trial/perception/recognition", "/trial/search", "/trial/planner", "/trial/execution"}) {
+  for (const char* path : {"/heap/bin", "/heap/camera", "/heap/physics", "/heap/tools",
+                           "/trial/perception/segmentation", "/trial/perception/recognition",
+                           "/trial/search", "/trial/planner", "/trial/execution"}) {
     EXPECT_TRUE(defaults.contains(nlohmann::json::json_pointer(path))) << path;
   }
   // text and back gives the same values, bit for bit
   const SimulationConfig back = ConfigFromJson(nlohmann::json::parse(defaults.dump()));
   EXPECT_EQ(nlohmann::json(back), defaults);
   EXPECT_EQ(back.heap.tools.finger_damping, ToolSpec{}.finger_damping);
-  EXPECT_EQ(back.heap.camera.world_from_camera.matrix(), OverheadCamera().world_from_camera.matrix());
+  EXPECT_EQ(back.heap.camera.world_from_camera.matrix(),
+            OverheadCamera().world_from_camera.matrix());
 }
 
 TEST(Config, APartialFileOverridesTheDefaultsAndNothingElse) {
   const auto dir = testing::TempDir("config_partial");
-  WriteFileAtomic(dir / "c.json", R"({"heap": {"tools": {"finger_damping": 100}, "physics": {"cone": "elliptic"}},
+  WriteFileAtomic(dir / "c.json",
+                  R"({"heap": {"tools": {"finger_damping": 100}, "physics": {"cone": "elliptic"}},
                                       "trial": {"perception": {"mode": "rgbd"}, "search": {"t_high": 0.5}}})");
   const SimulationConfig c = LoadConfig(dir / "c.json");
   EXPECT_EQ(c.heap.tools.finger_damping, 100.0);
@@ -54,16 +57,20 @@ std::string LoadError(const std::string& name, const std::string& text) {
 }
 
 TEST(Config, BadFilesAreOneErrorNamingTheFileAndTheKey) {
-  const std::string unknown = LoadError("unknown.json", R"({"heap": {"tools": {"finger_dampnig": 1}}})");
+  const std::string unknown =
+      LoadError("unknown.json", R"({"heap": {"tools": {"finger_dampnig": 1}}})");
   EXPECT_NE(unknown.find("unknown.json"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("'heap.tools.finger_dampnig'"), std::string::npos) << unknown;
   const std::string type = LoadError("type.json", R"({"trial": {"planner": {"samples": "many"}}})");
   EXPECT_NE(type.find("'trial.planner.samples'"), std::string::npos) << type;
   EXPECT_NE(type.find("expected an integer"), std::string::npos) << type;
-  const std::string mode = LoadError("mode.json", R"({"trial": {"perception": {"mode": "lidar"}}})");
+  const std::string mode =
+      LoadError("mode.json", R"({"trial": {"perception": {"mode": "lidar"}}})");
   EXPECT_NE(mode.find("'trial.perception.mode'"), std::string::npos) << mode;
   EXPECT_NE(mode.find("oracle, rgbd"), std::string::npos) << mode;
-  const std::string pose = LoadError("pose.json", R"({"heap": {"camera": {"world_from_camera": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}})");
+  const std::string pose = LoadError(
+      "pose.json",
+      R"({"heap": {"camera": {"world_from_camera": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}})");
   EXPECT_NE(pose.find("'heap.camera.world_from_camera'"), std::string::npos) << pose;
   EXPECT_NE(LoadError("broken.json", "{\"heap\": ").find("not valid JSON"), std::string::npos);
   EXPECT_THROW(LoadConfig(testing::TempDir("config_missing") / "none.json"), std::invalid_argument);

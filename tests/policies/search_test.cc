@@ -34,7 +34,8 @@ Observation Rectangles(const std::vector<int>& widths, int target_label) {
 // a planner that returns fixed qualities per label (absent: no action)
 class FakePlanner final : public ActionPlanner {
  public:
-  FakePlanner(Primitive p, std::map<int, double> quality, Action proto = {}) : p_(p), quality_(std::move(quality)), proto_(proto) {}
+  FakePlanner(Primitive p, std::map<int, double> quality, Action proto = {})
+      : p_(p), quality_(std::move(quality)), proto_(proto) {}
   Primitive primitive() const override { return p_; }
   Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t) const override {
     std::vector<cv::Point> pts;
@@ -57,15 +58,16 @@ class FakePlanner final : public ActionPlanner {
 
 TEST(SearchPolicy, RegistryHasTheFiveSeedPoliciesAndRejectsUnknownNames) {
   const std::vector<std::string> all = ExpandPolicyNames({"all"});
-  EXPECT_EQ(all, (std::vector<std::string>{"random", "preempted-random", "preempted-random-push", "largest-first",
-                                           "largest-first-push"}));
+  EXPECT_EQ(all, (std::vector<std::string>{"random", "preempted-random", "preempted-random-push",
+                                           "largest-first", "largest-first-push"}));
   EXPECT_EQ(ExpandPolicyNames({"largest-first", "all", "random"}).size(), 5u);  // no duplicates
   try {
     MakeSearchPolicy("largest-last");
     FAIL() << "no error for an unknown policy";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("largest-last"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("largest-first-push"), std::string::npos);  // lists the known ones
+    EXPECT_NE(std::string(e.what()).find("largest-first-push"),
+              std::string::npos);  // lists the known ones
   }
   EXPECT_FALSE(MakeSearchPolicy("largest-first")->pushes());
   EXPECT_TRUE(MakeSearchPolicy("preempted-random-push")->pushes());
@@ -172,9 +174,11 @@ TEST(PolicyRegistry, FindOfAnUnknownNameNamesTheKnownOnes) {
 TEST(SearchPolicy, LargestFirstPutsTheTargetFirstThenTheLargestVisibleArea) {
   Rng rng(1);
   const auto policy = MakeSearchPolicy("largest-first");
-  EXPECT_EQ(policy->Prioritize(Rectangles({10, 40, 5, 40}, 3), rng), (std::vector<int>{3, 2, 4, 1}));
+  EXPECT_EQ(policy->Prioritize(Rectangles({10, 40, 5, 40}, 3), rng),
+            (std::vector<int>{3, 2, 4, 1}));
   // no target visible: by area alone, ties to the lower label
-  EXPECT_EQ(policy->Prioritize(Rectangles({10, 40, 5, 40}, 0), rng), (std::vector<int>{2, 4, 1, 3}));
+  EXPECT_EQ(policy->Prioritize(Rectangles({10, 40, 5, 40}, 0), rng),
+            (std::vector<int>{2, 4, 1, 3}));
 }
 
 TEST(SearchPolicy, PreemptedRandomPutsTheTargetFirstAndShufflesTheRest) {
@@ -222,19 +226,22 @@ TEST(SearchPolicy, SelectionTakesTheBetterGraspOfTheFirstObjectAboveItsThreshold
   const FakePlanner push(Primitive::kPush, {{1, 1.0}, {2, 1.0}});
   const SearchConfig cfg;
   // without pushing: label 1 is below 0.15, label 2's jaw grasp (0.28) beats its suction
-  Decision d = SelectAction(*MakeSearchPolicy("largest-first"), cfg, obs, {1, 2, 3}, {&suction, &jaw, &push}, 0, 1);
+  Decision d = SelectAction(*MakeSearchPolicy("largest-first"), cfg, obs, {1, 2, 3},
+                            {&suction, &jaw, &push}, 0, 1);
   ASSERT_TRUE(d.act);
   EXPECT_EQ(d.label, 2);
   EXPECT_EQ(d.action.primitive, Primitive::kParallelJaw);
   EXPECT_DOUBLE_EQ(d.action.quality, 0.28);
   // with pushing, non-targets need 0.3: nothing qualifies, so the first valid push
-  d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {2, 1, 3}, {&suction, &jaw, &push}, 0, 1);
+  d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {2, 1, 3},
+                   {&suction, &jaw, &push}, 0, 1);
   ASSERT_TRUE(d.act);
   EXPECT_EQ(d.action.primitive, Primitive::kPush);
   EXPECT_EQ(d.label, 2);
   // the target needs only t_thresh even when pushing
   const FakePlanner target_ok(Primitive::kSuction, {{3, 0.2}});
-  d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {3, 1}, {&target_ok, &jaw, &push}, 0, 1);
+  d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {3, 1},
+                   {&target_ok, &jaw, &push}, 0, 1);
   ASSERT_TRUE(d.act);
   EXPECT_EQ(d.label, 3);
   EXPECT_EQ(d.action.primitive, Primitive::kSuction);
@@ -242,10 +249,12 @@ TEST(SearchPolicy, SelectionTakesTheBetterGraspOfTheFirstObjectAboveItsThreshold
 
 TEST(SearchPolicy, NoQualifyingGraspStopsAPolicyWithoutPushing) {
   const Observation obs = Rectangles({10, 10}, 0);
-  const FakePlanner low(Primitive::kSuction, {{1, 0.15}, {2, 0.1}});  // 0.15 does not exceed t_thresh
+  const FakePlanner low(Primitive::kSuction,
+                        {{1, 0.15}, {2, 0.1}});  // 0.15 does not exceed t_thresh
   const FakePlanner none(Primitive::kParallelJaw, {});
   const FakePlanner push(Primitive::kPush, {{1, 1.0}});
-  const Decision d = SelectAction(*MakeSearchPolicy("preempted-random"), SearchConfig{}, obs, {1, 2}, {&low, &none, &push}, 0, 1);
+  const Decision d = SelectAction(*MakeSearchPolicy("preempted-random"), SearchConfig{}, obs,
+                                  {1, 2}, {&low, &none, &push}, 0, 1);
   EXPECT_FALSE(d.act);
   EXPECT_EQ(d.stop, StopReason::kNoAction);
   EXPECT_FALSE(d.reason.empty());
@@ -257,17 +266,20 @@ TEST(SearchPolicy, AFourthConsecutivePushStopsThePolicy) {
   const FakePlanner push(Primitive::kPush, {{2, 1.0}});
   const auto policy = MakeSearchPolicy("preempted-random-push");
   EXPECT_TRUE(SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &push}, 2, 1).act);
-  const Decision d = SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &push}, 3, 1);
+  const Decision d =
+      SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &push}, 3, 1);
   EXPECT_FALSE(d.act);
   EXPECT_EQ(d.stop, StopReason::kPushLimit);
   // no valid push at all: no action
   const FakePlanner no_push(Primitive::kPush, {});
-  EXPECT_EQ(SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &no_push}, 0, 1).stop, StopReason::kNoAction);
+  EXPECT_EQ(SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &no_push}, 0, 1).stop,
+            StopReason::kNoAction);
 }
 
 TEST(SearchPolicy, TrialEndsAndRecordsRoundTripThroughJson) {
-  for (TrialEnd e : {TrialEnd::kSuccess, TrialEnd::kNoAction, TrialEnd::kPushLimit, TrialEnd::kTargetRemoved,
-                     TrialEnd::kStepLimit, TrialEnd::kSimError, TrialEnd::kHeapFailed}) {
+  for (TrialEnd e :
+       {TrialEnd::kSuccess, TrialEnd::kNoAction, TrialEnd::kPushLimit, TrialEnd::kTargetRemoved,
+        TrialEnd::kStepLimit, TrialEnd::kSimError, TrialEnd::kHeapFailed}) {
     EXPECT_EQ(ParseTrialEnd(TrialEndName(e)), e);
   }
   TrialRecord t;
@@ -297,7 +309,9 @@ TEST(SearchPolicy, TrialEndsAndRecordsRoundTripThroughJson) {
 class TrialTest : public testing::MujocoTest {
  protected:
   HeapSim Scene(std::vector<ObjectModel> models, std::vector<Eigen::Vector3d> at, int target) {
-    HeapScene scene = SceneFromPoses(std::move(models), at, std::vector<Eigen::Quaterniond>(at.size(), Eigen::Quaterniond::Identity()));
+    HeapScene scene =
+        SceneFromPoses(std::move(models), at,
+                       std::vector<Eigen::Quaterniond>(at.size(), Eigen::Quaterniond::Identity()));
     scene.heap.target = target;
     HeapSim sim(std::move(scene));
     sim.Settle(1.0);
@@ -320,7 +334,8 @@ TEST_F(TrialTest, TheStepObserverSeesEveryStepAndChangesNothing) {
 
 TEST_F(TrialTest, GraspingTheTargetEndsInSuccess) {
   HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
-  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
+  const TrialRecord t =
+      RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kSuccess) << t.reason;
   EXPECT_TRUE(t.success);
   ASSERT_EQ(t.num_actions(), 1);
@@ -331,16 +346,18 @@ TEST_F(TrialTest, GraspingTheTargetEndsInSuccess) {
 TEST_F(TrialTest, NoActionEndsTheTrialBeforeAnyAction) {
   HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
   const FakePlanner none(Primitive::kSuction, {});
-  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), {&none, &none, &none}, TrialConfig{}, 1);
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"),
+                                 {&none, &none, &none}, TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kNoAction);
   EXPECT_EQ(t.num_actions(), 0);
 }
 
 TEST_F(TrialTest, MoreThanThreeConsecutivePushesEndTheTrial) {
   // three objects: 2N = 6 actions would allow more than the three pushes
-  HeapSim sim = Scene({testing::BoxObject("target", {0.06, 0.06, 0.04}), testing::BoxObject("b", {0.05, 0.05, 0.03}),
-                       testing::BoxObject("c", {0.05, 0.05, 0.03})},
-                      {{0.0, 0.0, 0.021}, {-0.15, 0.0, 0.016}, {-0.15, -0.12, 0.016}}, 0);
+  HeapSim sim = Scene(
+      {testing::BoxObject("target", {0.06, 0.06, 0.04}),
+       testing::BoxObject("b", {0.05, 0.05, 0.03}), testing::BoxObject("c", {0.05, 0.05, 0.03})},
+      {{0.0, 0.0, 0.021}, {-0.15, 0.0, 0.016}, {-0.15, -0.12, 0.016}}, 0);
   // a push through empty floor far from the boxes
   Action proto;
   proto.position = Eigen::Vector3d(0.2, 0.12, 0.012);
@@ -348,14 +365,16 @@ TEST_F(TrialTest, MoreThanThreeConsecutivePushesEndTheTrial) {
   proto.direction = Eigen::Vector3d::UnitX();
   const FakePlanner none(Primitive::kSuction, {});
   const FakePlanner push(Primitive::kPush, {{1, 1.0}}, proto);
-  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first-push"), {&none, &none, &push}, TrialConfig{}, 1);
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first-push"),
+                                 {&none, &none, &push}, TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kPushLimit) << t.reason;
   ASSERT_EQ(t.num_actions(), 3);
   for (const ActionRecord& a : t.actions) EXPECT_TRUE(a.success) << a.reason;  // executed
 }
 
 TEST_F(TrialTest, TwoNActionsWithoutExtractionHitTheStepLimit) {
-  HeapSim sim = Scene({testing::BoxObject("target", {0.06, 0.06, 0.04}), testing::BoxObject("other", {0.05, 0.05, 0.03})},
+  HeapSim sim = Scene({testing::BoxObject("target", {0.06, 0.06, 0.04}),
+                       testing::BoxObject("other", {0.05, 0.05, 0.03})},
                       {{0.0, 0.0, 0.021}, {0.12, 0.0, 0.016}}, 0);
   // a high-quality suction grasp that lands on bare floor: it fails physically every time
   Action proto;
@@ -363,7 +382,8 @@ TEST_F(TrialTest, TwoNActionsWithoutExtractionHitTheStepLimit) {
   proto.direction = Eigen::Vector3d(0, 0, -1);
   const FakePlanner floor(Primitive::kSuction, {{1, 0.9}}, proto);
   const FakePlanner none(Primitive::kParallelJaw, {});
-  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), {&floor, &none, &none}, TrialConfig{}, 1);
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"),
+                                 {&floor, &none, &none}, TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kStepLimit) << t.reason;
   EXPECT_EQ(t.num_actions(), 4);  // 2N with N = 2
   for (const ActionRecord& a : t.actions) EXPECT_FALSE(a.success);
@@ -371,7 +391,8 @@ TEST_F(TrialTest, TwoNActionsWithoutExtractionHitTheStepLimit) {
 
 TEST_F(TrialTest, TheTargetLeavingWithAnotherObjectEndsTheTrial) {
   // the target rides on top of a wide box; the suction grasp on the wide box carries it out
-  HeapSim sim = Scene({testing::BoxObject("base", {0.14, 0.10, 0.04}, 150), testing::BoxObject("target", {0.04, 0.04, 0.02}, 200)},
+  HeapSim sim = Scene({testing::BoxObject("base", {0.14, 0.10, 0.04}, 150),
+                       testing::BoxObject("target", {0.04, 0.04, 0.02}, 200)},
                       {{0.0, 0.0, 0.0201}, {0.04, 0.0, 0.0502}}, 1);
   Action proto;
   proto.position = Eigen::Vector3d(-0.02, 0.0, 0.04);
@@ -379,8 +400,10 @@ TEST_F(TrialTest, TheTargetLeavingWithAnotherObjectEndsTheTrial) {
   const FakePlanner base(Primitive::kSuction, {{1, 0.9}}, proto);
   const FakePlanner none(Primitive::kParallelJaw, {});
   // the target (label 2) gets no grasp, so the policy grasps the base
-  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("preempted-random"), {&base, &none, &none}, TrialConfig{}, 1);
-  EXPECT_EQ(t.end, TrialEnd::kTargetRemoved) << t.reason << " first action: " << (t.actions.empty() ? "" : t.actions[0].reason);
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("preempted-random"),
+                                 {&base, &none, &none}, TrialConfig{}, 1);
+  EXPECT_EQ(t.end, TrialEnd::kTargetRemoved)
+      << t.reason << " first action: " << (t.actions.empty() ? "" : t.actions[0].reason);
   ASSERT_EQ(t.num_actions(), 1);
   EXPECT_TRUE(t.actions[0].success) << t.actions[0].reason;
   EXPECT_EQ(t.actions[0].removed, (std::vector<int>{0, 1}));
@@ -388,24 +411,29 @@ TEST_F(TrialTest, TheTargetLeavingWithAnotherObjectEndsTheTrial) {
 }
 
 TEST_F(TrialTest, ATargetAlreadyOutOfTheBinEndsTheTrialAtOnce) {
-  HeapSim sim = Scene({testing::BoxObject("in", {0.06, 0.06, 0.04}), testing::BoxObject("target", {0.05, 0.05, 0.03})},
+  HeapSim sim = Scene({testing::BoxObject("in", {0.06, 0.06, 0.04}),
+                       testing::BoxObject("target", {0.05, 0.05, 0.03})},
                       {{0.0, 0.0, 0.021}, {0.12, 0.0, 0.016}}, 1);
   sim.Park(1);  // taken out of play, as an object that left the bin is
-  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
+  const TrialRecord t =
+      RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kTargetRemoved);
   EXPECT_EQ(t.num_actions(), 0);
 }
 
 TEST_F(TrialTest, RgbdPerceptionSegmentsRecognisesAndExtractsALoneTarget) {
   const ObjectModel target = testing::BoxObject("target", {0.10, 0.07, 0.04});
-  HeapSim sim = Scene({target, testing::BoxObject("other", {0.05, 0.05, 0.03})}, {{0.0, 0.0, 0.021}, {0.15, 0.08, 0.016}}, 0);
-  sim.world().model()->geom_rgba[4 * (sim.model()->ngeom - 1)] = 0.1f;  // tell the two apart by colour
+  HeapSim sim = Scene({target, testing::BoxObject("other", {0.05, 0.05, 0.03})},
+                      {{0.0, 0.0, 0.021}, {0.15, 0.08, 0.016}}, 0);
+  sim.world().model()->geom_rgba[4 * (sim.model()->ngeom - 1)] =
+      0.1f;  // tell the two apart by colour
   TargetViewParams params;
   params.k = 4;
   const TargetRecognizer recognizer(RenderTargetViews(target, params, renderer_));
   TrialConfig config;
   config.perception.mode = PerceptionMode::kRgbd;
-  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), config, 1, {}, &recognizer);
+  const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(),
+                                 config, 1, {}, &recognizer);
   EXPECT_EQ(t.end, TrialEnd::kSuccess) << t.reason;
   EXPECT_GE(t.views_target_recognised, 1);
   EXPECT_EQ(t.views_wrong_target, 0);
@@ -413,7 +441,9 @@ TEST_F(TrialTest, RgbdPerceptionSegmentsRecognisesAndExtractsALoneTarget) {
   EXPECT_TRUE(t.actions.back().on_target);
   EXPECT_GT(t.actions.back().perceive_ms, 0.0);
   // without a recogniser RGB-D perception is refused
-  EXPECT_THROW(RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), config, 1), std::invalid_argument);
+  EXPECT_THROW(
+      RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), config, 1),
+      std::invalid_argument);
   EXPECT_EQ(ParsePerceptionMode(PerceptionModeName(PerceptionMode::kRgbd)), PerceptionMode::kRgbd);
   EXPECT_THROW(ParsePerceptionMode("lidar"), std::invalid_argument);
 }

@@ -86,14 +86,16 @@ TEST_F(SettledHeap, ModalMasksInsideAmodalAndIdsMapToBodies) {
     std::vector<Eigen::Vector3d> pts = DeprojectToWorld(f.depth, cam, modal);
     const double radius = scene_.models[k].BoundingRadius();
     for (const Eigen::Vector3d& p : pts) {
-      ASSERT_LT((p - o.position).norm(), radius + 0.003) << "pixel labelled " << k + 1 << " is not on its body";
+      ASSERT_LT((p - o.position).norm(), radius + 0.003)
+          << "pixel labelled " << k + 1 << " is not on its body";
     }
   }
 }
 
 TEST_F(SettledHeap, TargetIsTheLeastVisibleObject) {
   ASSERT_GE(scene_.heap.target, 0);
-  const double target_fraction = scene_.heap.objects[static_cast<size_t>(scene_.heap.target)].visible_fraction;
+  const double target_fraction =
+      scene_.heap.objects[static_cast<size_t>(scene_.heap.target)].visible_fraction;
   for (const HeapObject& o : scene_.heap.objects) {
     if (o.in_bin && o.amodal_pixels > 0) {
       EXPECT_GE(o.visible_fraction, target_fraction);
@@ -104,8 +106,8 @@ TEST_F(SettledHeap, TargetIsTheLeastVisibleObject) {
 TEST_F(SettledHeap, WritesEveryOutputFile) {
   auto dir = testing::TempDir("heapfiles");
   WriteHeapFiles(dir, scene_, renderer_);
-  for (const char* f : {"heap.json", "depth.png", "depth.npy", "rgb.png", "modal.png", "camera.json", "preview.png",
-                        "amodal/obj_01.png"}) {
+  for (const char* f : {"heap.json", "depth.png", "depth.npy", "rgb.png", "modal.png",
+                        "camera.json", "preview.png", "amodal/obj_01.png"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   }
 }

@@ -18,7 +18,9 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
   SceneSpec scene;
   scene.tools.include = false;  // objects only: the counts below are the objects'
   for (size_t i = 0; i < models.size(); ++i) {
-    scene.objects.push_back({&models[i], Eigen::Vector3d(0.0, 0.0, 0.1 + 0.2 * static_cast<double>(i)), Eigen::Quaterniond::Identity()});
+    scene.objects.push_back({&models[i],
+                             Eigen::Vector3d(0.0, 0.0, 0.1 + 0.2 * static_cast<double>(i)),
+                             Eigen::Quaterniond::Identity()});
   }
   World world = World::FromXml(BuildMjcf(scene));
   const mjModel* m = world.model();
@@ -54,9 +56,11 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
     const int mesh = m->geom_dataid[g];
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
     for (int v = m->mesh_vertadr[mesh]; v < m->mesh_vertadr[mesh] + m->mesh_vertnum[mesh]; ++v) {
-      mjtNum local[3] = {m->mesh_vert[3 * v], m->mesh_vert[3 * v + 1], m->mesh_vert[3 * v + 2]}, world_pt[3];
+      mjtNum local[3] = {m->mesh_vert[3 * v], m->mesh_vert[3 * v + 1], m->mesh_vert[3 * v + 2]},
+             world_pt[3];
       mju_rotVecMat(world_pt, local, world.data()->geom_xmat + 9 * g);
-      Eigen::Vector3d p(world_pt[0] + world.data()->geom_xpos[3 * g], world_pt[1] + world.data()->geom_xpos[3 * g + 1],
+      Eigen::Vector3d p(world_pt[0] + world.data()->geom_xpos[3 * g],
+                        world_pt[1] + world.data()->geom_xpos[3 * g + 1],
                         world_pt[2] + world.data()->geom_xpos[3 * g + 2]);
       lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
     }
@@ -76,9 +80,10 @@ TEST_F(MjcfTest, BadXmlIsAnErrorWithMujocosReason) {
 }
 
 TEST_F(MjcfTest, WarningsAreReportedAndCleared) {
-  World world = World::FromXml("<mujoco><size nconmax='1'/><worldbody><geom type='plane' size='1 1 1'/>"
-                               "<body pos='0 0 0.01'><freejoint/><geom type='box' size='.1 .1 .1'/></body>"
-                               "</worldbody></mujoco>");
+  World world = World::FromXml(
+      "<mujoco><size nconmax='1'/><worldbody><geom type='plane' size='1 1 1'/>"
+      "<body pos='0 0 0.01'><freejoint/><geom type='box' size='.1 .1 .1'/></body>"
+      "</worldbody></mujoco>");
   mj_step(world.model(), world.data());
   std::vector<std::string> w = world.TakeWarnings();
   ASSERT_EQ(w.size(), 1u);

@@ -18,7 +18,8 @@ ObjectModel BoxObject(const Eigen::Vector3d& size) {
   o.family = "box";
   std::vector<Eigen::Vector3d> corners;
   for (int i = 0; i < 8; ++i) {
-    corners.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(), (i & 4 ? 0.5 : -0.5) * size.z());
+    corners.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(),
+                         (i & 4 ? 0.5 : -0.5) * size.z());
   }
   o.hulls = {corners};
   o.visual = ConvexHullMesh(corners);
@@ -27,7 +28,8 @@ ObjectModel BoxObject(const Eigen::Vector3d& size) {
 }
 
 // distance from a world point to the surface of a box of the given pose and size
-double DistanceToBoxSurface(const Eigen::Vector3d& p, const Eigen::Isometry3d& pose, const Eigen::Vector3d& size) {
+double DistanceToBoxSurface(const Eigen::Vector3d& p, const Eigen::Isometry3d& pose,
+                            const Eigen::Vector3d& size) {
   Eigen::Vector3d q = pose.inverse() * p;
   Eigen::Vector3d h = size / 2;
   Eigen::Vector3d outside = (q.cwiseAbs() - h).cwiseMax(0.0);
@@ -56,22 +58,27 @@ class RenderTest : public testing::MujocoTest {
 
 TEST_F(RenderTest, BoxTopDepthWithinOneMillimetre) {
   Build(OverheadCamera(0.8));
-  Frame f = renderer_.Render(world_->model(), world_->data(), scene_.camera, kRenderDepth | kRenderModal);
+  Frame f =
+      renderer_.Render(world_->model(), world_->data(), scene_.camera, kRenderDepth | kRenderModal);
   // the box's top face projects around its centre
-  Eigen::Vector3d top = scene_.camera.world_from_camera.inverse() * Eigen::Vector3d(0.05, -0.03, 0.05);
+  Eigen::Vector3d top =
+      scene_.camera.world_from_camera.inverse() * Eigen::Vector3d(0.05, -0.03, 0.05);
   Eigen::Vector2d uv = scene_.camera.Project(top);
   int checked = 0;
   for (int dv = -10; dv <= 10; ++dv) {
     for (int du = -10; du <= 10; ++du) {
-      const float z = f.depth.at<float>(static_cast<int>(uv.y()) + dv, static_cast<int>(uv.x()) + du);
+      const float z =
+          f.depth.at<float>(static_cast<int>(uv.y()) + dv, static_cast<int>(uv.x()) + du);
       EXPECT_NEAR(z, 0.75, 1e-3);
       ++checked;
     }
   }
   EXPECT_EQ(checked, 441);
   // the bare floor far from the box reads the camera height
-  Eigen::Vector2d floor_uv = scene_.camera.Project(scene_.camera.world_from_camera.inverse() * Eigen::Vector3d(-0.2, 0.15, 0));
-  EXPECT_NEAR(f.depth.at<float>(static_cast<int>(floor_uv.y()), static_cast<int>(floor_uv.x())), 0.8, 1e-3);
+  Eigen::Vector2d floor_uv = scene_.camera.Project(scene_.camera.world_from_camera.inverse() *
+                                                   Eigen::Vector3d(-0.2, 0.15, 0));
+  EXPECT_NEAR(f.depth.at<float>(static_cast<int>(floor_uv.y()), static_cast<int>(floor_uv.x())),
+              0.8, 1e-3);
 }
 
 TEST_F(RenderTest, DeprojectedPixelsLandOnTheBoxFromAnObliqueCamera) {
@@ -85,14 +92,17 @@ TEST_F(RenderTest, DeprojectedPixelsLandOnTheBoxFromAnObliqueCamera) {
   std::vector<Eigen::Vector3d> pts = DeprojectToWorld(f.depth, cam, mask);
   ASSERT_GT(pts.size(), 1000u);
   double worst = 0;
-  for (const Eigen::Vector3d& p : pts) worst = std::max(worst, DistanceToBoxSurface(p, pose_, {0.10, 0.08, 0.05}));
+  for (const Eigen::Vector3d& p : pts)
+    worst = std::max(worst, DistanceToBoxSurface(p, pose_, {0.10, 0.08, 0.05}));
   EXPECT_LT(worst, 2e-3) << "a box pixel deprojects " << worst * 1000 << " mm off the surface";
 }
 
 TEST_F(RenderTest, ModalInsideAmodalAndIdsMapToTheBody) {
   Build(OverheadCamera());
-  Frame f = renderer_.Render(world_->model(), world_->data(), scene_.camera, kRenderModal | kRenderRgb);
-  std::vector<cv::Mat> amodal = renderer_.RenderAmodal(world_->model(), world_->data(), scene_.camera);
+  Frame f =
+      renderer_.Render(world_->model(), world_->data(), scene_.camera, kRenderModal | kRenderRgb);
+  std::vector<cv::Mat> amodal =
+      renderer_.RenderAmodal(world_->model(), world_->data(), scene_.camera);
   ASSERT_EQ(amodal.size(), 1u);
   cv::Mat modal = f.modal == 1;
   EXPECT_GT(cv::countNonZero(modal), 4000);  // about 74 x 59 px at 0.75 m
@@ -106,10 +116,12 @@ TEST_F(RenderTest, RejectsNonSquarePixelsAndOversizedImages) {
   Build(OverheadCamera());
   Camera bad = scene_.camera;
   bad.fy = 500;
-  EXPECT_THROW(renderer_.Render(world_->model(), world_->data(), bad, kRenderDepth), std::invalid_argument);
+  EXPECT_THROW(renderer_.Render(world_->model(), world_->data(), bad, kRenderDepth),
+               std::invalid_argument);
   bad = scene_.camera;
   bad.width = 4096;
-  EXPECT_THROW(renderer_.Render(world_->model(), world_->data(), bad, kRenderDepth), std::invalid_argument);
+  EXPECT_THROW(renderer_.Render(world_->model(), world_->data(), bad, kRenderDepth),
+               std::invalid_argument);
 }
 
 TEST(DepthImages, MillimetrePngRoundTrip) {

@@ -11,13 +11,15 @@
 namespace mechsearch::testing {
 
 // a box object (one hull) with sides `size`, mass from `density` (kg/m^3)
-inline ObjectModel BoxObject(const std::string& name, const Eigen::Vector3d& size, double density = 400) {
+inline ObjectModel BoxObject(const std::string& name, const Eigen::Vector3d& size,
+                             double density = 400) {
   ObjectModel o;
   o.name = name;
   o.family = "box";
   std::vector<Eigen::Vector3d> c;
   for (int i = 0; i < 8; ++i) {
-    c.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(), (i & 4 ? 0.5 : -0.5) * size.z());
+    c.emplace_back((i & 1 ? 0.5 : -0.5) * size.x(), (i & 2 ? 0.5 : -0.5) * size.y(),
+                   (i & 4 ? 0.5 : -0.5) * size.z());
   }
   o.hulls = {c};
   o.visual = ConvexHullMesh(c);
@@ -34,7 +36,8 @@ inline ObjectModel LyingCylinder(double radius, double length) {
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < 20; ++i) {
     const double a = 2 * M_PI * i / 20;
-    for (double x : {-length / 2, length / 2}) pts.emplace_back(x, radius * std::cos(a), radius * std::sin(a));
+    for (double x : {-length / 2, length / 2})
+      pts.emplace_back(x, radius * std::cos(a), radius * std::sin(a));
   }
   o.hulls = {pts};
   o.visual = ConvexHullMesh(pts);

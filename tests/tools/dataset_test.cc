@@ -83,10 +83,13 @@ TEST(CocoRle, RoundTripOfRandomMasksAreaAndBox) {
     // blobs, single pixels, and sometimes an empty or full mask
     if (trial == 1) mask.setTo(255);
     for (int b = 0; trial > 1 && b < static_cast<int>(rng.Index(5)); ++b) {
-      cv::circle(mask, {static_cast<int>(rng.Index(static_cast<uint64_t>(w))), static_cast<int>(rng.Index(static_cast<uint64_t>(h)))},
+      cv::circle(mask,
+                 {static_cast<int>(rng.Index(static_cast<uint64_t>(w))),
+                  static_cast<int>(rng.Index(static_cast<uint64_t>(h)))},
                  static_cast<int>(rng.Index(20)), cv::Scalar(255), -1);
     }
-    if (trial > 1 && rng.Index(2)) mask.at<uint8_t>(static_cast<int>(rng.Index(static_cast<uint64_t>(h))), 0) = 7;
+    if (trial > 1 && rng.Index(2))
+      mask.at<uint8_t>(static_cast<int>(rng.Index(static_cast<uint64_t>(h))), 0) = 7;
     SCOPED_TRACE("trial " + std::to_string(trial));
     const Rle rle = EncodeRle(mask);
     const Rle back = RleFromString(RleToString(rle), h, w);
@@ -102,13 +105,15 @@ TEST(CocoRle, RoundTripOfRandomMasksAreaAndBox) {
         x0 = std::min(x0, c), y0 = std::min(y0, r), x1 = std::max(x1, c), y1 = std::max(y1, r);
       }
     }
-    const std::vector<int> box = x1 < 0 ? std::vector<int>{0, 0, 0, 0} : std::vector<int>{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+    const std::vector<int> box =
+        x1 < 0 ? std::vector<int>{0, 0, 0, 0} : std::vector<int>{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
     EXPECT_EQ(RleBox(rle), box);
   }
   // a full-size image mask with long runs (multi-character counts)
   cv::Mat big(384, 512, CV_8UC1, cv::Scalar(0));
   cv::rectangle(big, {100, 50, 300, 200}, cv::Scalar(255), -1);
-  EXPECT_EQ(cv::countNonZero(DecodeRle(RleFromString(RleToString(EncodeRle(big)), 384, 512)) != big), 0);
+  EXPECT_EQ(
+      cv::countNonZero(DecodeRle(RleFromString(RleToString(EncodeRle(big)), 384, 512)) != big), 0);
 }
 
 // ---------------------------------------------------------------- cameras
@@ -148,7 +153,8 @@ class DatasetTest : public testing::MujocoTest {
     c.test_every = 2;  // heap 1 is the test split
     return c;
   }
-  static DatasetRunStats Render(const fs::path& dir, int jobs = 1, int shard = 0, int shards = 1, bool resume = false) {
+  static DatasetRunStats Render(const fs::path& dir, int jobs = 1, int shard = 0, int shards = 1,
+                                bool resume = false) {
     DatasetRunOptions o;
     o.jobs = jobs;
     o.shard_index = shard;
@@ -175,12 +181,14 @@ class DatasetTest : public testing::MujocoTest {
 
 TEST_F(DatasetTest, WritesEveryFileAndVerifiesClean) {
   const fs::path& dir = Reference();
-  for (const char* f : {"dataset.json", "camera.json", "coco/instances_train.json", "coco/instances_test.json",
-                        "splits/train.txt", "splits/test.txt", "scenes/000001/scene_gt_info.json",
-                        "scenes/000001/mask_visib/000001_000004.png", "scenes/000000/depth_m/000001.npy"}) {
+  for (const char* f :
+       {"dataset.json", "camera.json", "coco/instances_train.json", "coco/instances_test.json",
+        "splits/train.txt", "splits/test.txt", "scenes/000001/scene_gt_info.json",
+        "scenes/000001/mask_visib/000001_000004.png", "scenes/000000/depth_m/000001.npy"}) {
     EXPECT_TRUE(fs::is_regular_file(dir / f)) << f;
   }
-  EXPECT_EQ(ReadFile(dir / "splits/test.txt"), "scenes/000001/rgb/000000.png\nscenes/000001/rgb/000001.png\n");
+  EXPECT_EQ(ReadFile(dir / "splits/test.txt"),
+            "scenes/000001/rgb/000000.png\nscenes/000001/rgb/000001.png\n");
   const nlohmann::json coco = nlohmann::json::parse(ReadFile(dir / "coco/instances_train.json"));
   ASSERT_EQ(coco.at("images").size(), 2u);
   EXPECT_GT(coco.at("annotations").size(), 4u);
@@ -207,10 +215,12 @@ TEST_F(DatasetTest, DepthPngToMetresAndBack) {
   EXPECT_LT(cv::mean(metres, metres > 0)[0], 1.0);
   // the written intrinsics put the deprojected floor at world z = 0
   const nlohmann::json cam = nlohmann::json::parse(ReadFile(scene / "scene_camera.json")).at("0");
-  const double fx = cam["cam_K"][0], cx = cam["cam_K"][2], fy = cam["cam_K"][4], cy = cam["cam_K"][5];
+  const double fx = cam["cam_K"][0], cx = cam["cam_K"][2], fy = cam["cam_K"][4],
+               cy = cam["cam_K"][5];
   Eigen::Matrix3d r_w2c;
   for (int i = 0; i < 9; ++i) r_w2c(i / 3, i % 3) = cam["cam_R_w2c"][static_cast<size_t>(i)];
-  const Eigen::Vector3d t_w2c(cam["cam_t_w2c"][0].get<double>() / 1000, cam["cam_t_w2c"][1].get<double>() / 1000,
+  const Eigen::Vector3d t_w2c(cam["cam_t_w2c"][0].get<double>() / 1000,
+                              cam["cam_t_w2c"][1].get<double>() / 1000,
                               cam["cam_t_w2c"][2].get<double>() / 1000);
   const cv::Mat modal = ReadPng(scene / "modal/000000.png");
   int floor = 0, on_plane = 0;
@@ -281,7 +291,8 @@ TEST_F(DatasetTest, VerifyCatchesACorruptedMask) {
   WritePng(mask, m);
   const VerifyReport r = VerifyDataset(dir);
   EXPECT_FALSE(r.ok());
-  EXPECT_TRUE(Mentions(r, "mask_visib/000001_000002.png", "COCO RLE")) << ::testing::PrintToString(r.problems);
+  EXPECT_TRUE(Mentions(r, "mask_visib/000001_000002.png", "COCO RLE"))
+      << ::testing::PrintToString(r.problems);
   EXPECT_TRUE(Mentions(r, "mask_visib/000001_000002.png", "modal"));
 }
 

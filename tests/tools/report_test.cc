@@ -5,15 +5,16 @@
 
 #include "../support/mujoco_test.h"
 #include "mechsearch/base/io.h"
-#include "mechsearch/report/plot.h"
 #include "mechsearch/profile/profile.h"
+#include "mechsearch/report/plot.h"
 #include "mechsearch/report/report.h"
 #include "mechsearch/sim/image_io.h"
 
 namespace mechsearch {
 namespace {
 
-TrialRecord Trial(const std::string& policy, int n, int heap, bool success, int actions, TrialEnd end = TrialEnd::kSuccess) {
+TrialRecord Trial(const std::string& policy, int n, int heap, bool success, int actions,
+                  TrialEnd end = TrialEnd::kSuccess) {
   TrialRecord t;
   t.policy = policy;
   t.num_objects = n;
@@ -29,18 +30,24 @@ TrialRecord Trial(const std::string& policy, int n, int heap, bool success, int 
 }
 
 // a run folder with the given trials
-std::filesystem::path RunFolder(const std::string& name, const std::vector<TrialRecord>& trials, int heaps) {
+std::filesystem::path RunFolder(const std::string& name, const std::vector<TrialRecord>& trials,
+                                int heaps) {
   const auto dir = testing::TempDir(name);
   const nlohmann::json manifest = {{"policies", {"random", "largest-first"}},
                                    {"sizes", {10, 15, 20}},
                                    {"heaps", heaps},
                                    {"shard", {{"index", 0}, {"count", 1}}},
-                                   {"search", {{"t_thresh", 0.15}, {"t_high", 0.3}, {"max_consecutive_pushes", 3}, {"actions_per_object", 2}}}};
+                                   {"search",
+                                    {{"t_thresh", 0.15},
+                                     {"t_high", 0.3},
+                                     {"max_consecutive_pushes", 3},
+                                     {"actions_per_object", 2}}}};
   WriteFileAtomic(dir / "run.json", manifest.dump());
   std::string lines;
   for (const TrialRecord& t : trials) lines += TrialToJson(t).dump() + "\n";
   WriteFileAtomic(dir / "trials.jsonl", lines);
-  WriteFileAtomic(dir / "sessions.jsonl", R"({"wall_s": 10.0, "workers": 2, "code_version": "abc"})" "\n");
+  WriteFileAtomic(dir / "sessions.jsonl", R"({"wall_s": 10.0, "workers": 2, "code_version": "abc"})"
+                                          "\n");
   return dir;
 }
 
@@ -106,7 +113,8 @@ TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
 }
 
 TEST(StudyReport, ARestrictionToSomeHeapsCountsOnlyTheirTrials) {
-  const std::vector<TrialRecord> trials = {Trial("random", 10, 0, true, 2), Trial("random", 10, 1, true, 8),
+  const std::vector<TrialRecord> trials = {Trial("random", 10, 0, true, 2),
+                                           Trial("random", 10, 1, true, 8),
                                            Trial("random", 15, 0, true, 5)};
   const auto dir = RunFolder("report_filter", trials, 2);
   const std::set<std::pair<int, int>> only = {{10, 1}};
@@ -144,7 +152,8 @@ TEST(LinePlot, TicksAreRoundAndCoverTheRange) {
 TEST(LinePlot, DrawsSeriesAndRejectsMismatchedSizes) {
   PlotSpec spec;
   spec.title = "t";
-  const cv::Mat img = DrawLinePlot(spec, {{"a", {1, 2, 3}, {1, 4, 9}, {}, true, false}, {"b", {1, 2, 3}, {2, 3, 4}, {}, true, false}});
+  const cv::Mat img = DrawLinePlot(spec, {{"a", {1, 2, 3}, {1, 4, 9}, {}, true, false},
+                                          {"b", {1, 2, 3}, {2, 3, 4}, {}, true, false}});
   EXPECT_EQ(img.size(), cv::Size(960, 620));
   // something other than white, grey and black was drawn: the second series' colour
   cv::Mat channels[3];
@@ -177,8 +186,8 @@ TEST_F(ProfileTest, EveryPhaseIsTimedAndMujocoTimersSplitTheStep) {
     if (p.name == "heap: mj_step (all)") step = p.total_ms;
     if (p.group == "mujoco" && p.name.rfind("heap:  ", 0) == 0) parts += p.total_ms;
   }
-  for (const char* n : {"heap: model compile", "heap: drop + settle steps", "heap:   collision (broad + narrow)",
-                        "heap:   constraint solve"}) {
+  for (const char* n : {"heap: model compile", "heap: drop + settle steps",
+                        "heap:   collision (broad + narrow)", "heap:   constraint solve"}) {
     EXPECT_TRUE(names.count(n)) << n;
   }
   // MuJoCo's sub-timers add up to no more than the step (their sum is most of it)

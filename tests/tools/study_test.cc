@@ -32,7 +32,8 @@ class BenchTest : public testing::MujocoTest {
     std::map<std::string, nlohmann::json> out;
     for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {
       const nlohmann::json j = TrialOutcomeJson(t);
-      const std::string key = std::to_string(t.num_objects) + "/" + std::to_string(t.heap_index) + "/" + t.policy;
+      const std::string key =
+          std::to_string(t.num_objects) + "/" + std::to_string(t.heap_index) + "/" + t.policy;
       EXPECT_EQ(out.count(key), 0u) << "trial repeated: " << key;
       out[key] = j;
     }
@@ -104,7 +105,8 @@ TEST_F(BenchTest, ShardsMergeIntoTheSameTrialsAsOneRun) {
   other.seed = 4;
   const auto stranger = testing::TempDir("bench_stranger");
   RunBench(set, other, stranger, false);
-  EXPECT_THROW(MergeRuns({shards[0], stranger}, testing::TempDir("bench_bad_merge")), std::invalid_argument);
+  EXPECT_THROW(MergeRuns({shards[0], stranger}, testing::TempDir("bench_bad_merge")),
+               std::invalid_argument);
 }
 
 TEST_F(BenchTest, BadConfigurationsGiveAClearError) {
@@ -144,7 +146,8 @@ TEST_F(BenchTest, BadConfigurationsGiveAClearError) {
 }
 
 // the first difference a refused resume names
-std::string RefusalOf(const ObjectSet& set, const BenchConfig& c, const std::filesystem::path& dir) {
+std::string RefusalOf(const ObjectSet& set, const BenchConfig& c,
+                      const std::filesystem::path& dir) {
   try {
     RunBench(set, c, dir, true);
   } catch (const std::runtime_error& e) {
@@ -170,7 +173,8 @@ TEST_F(BenchTest, ResumeAndMergeRefuseAnotherConfigurationOrCodeVersionNamingThe
   BenchConfig tools = c;
   tools.heap.tools.finger_damping = 100;
   const std::string refusal = RefusalOf(set, tools, dir);
-  EXPECT_NE(refusal.find("'config.heap.tools.finger_damping' (150.0 in the folder, 100.0 now)"), std::string::npos)
+  EXPECT_NE(refusal.find("'config.heap.tools.finger_damping' (150.0 in the folder, 100.0 now)"),
+            std::string::npos)
       << refusal;
   // a planner parameter and the code version likewise
   BenchConfig planner = c;
@@ -191,7 +195,8 @@ TEST_F(BenchTest, ResumeAndMergeRefuseAnotherConfigurationOrCodeVersionNamingThe
     MergeRuns({dir, other}, testing::TempDir("bench_tools_merge"));
     FAIL() << "merged two configurations";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("config.heap.tools.finger_damping"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("config.heap.tools.finger_damping"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -62,7 +62,8 @@ BENCHMARK(BM_PhysicsStep15Objects)->Unit(benchmark::kMicrosecond);
 void BM_RenderDepthAndMasks(benchmark::State& state) {
   Fixture& f = Fixture::Get();
   for (auto _ : state) {
-    Frame frame = f.renderer.Render(f.sim->model(), f.sim->data(), f.sim->scene().spec.camera, kRenderDepth | kRenderModal);
+    Frame frame = f.renderer.Render(f.sim->model(), f.sim->data(), f.sim->scene().spec.camera,
+                                    kRenderDepth | kRenderModal);
     benchmark::DoNotOptimize(frame.depth.data);
   }
 }
@@ -71,7 +72,8 @@ BENCHMARK(BM_RenderDepthAndMasks)->Unit(benchmark::kMillisecond);
 void BM_DeprojectAndNormals(benchmark::State& state) {
   Fixture& f = Fixture::Get();
   for (auto _ : state) {
-    Observation o = MakeObservation(f.obs.depth, f.obs.rgb, f.obs.labels, f.obs.camera, f.obs.bin, f.obs.target_label);
+    Observation o = MakeObservation(f.obs.depth, f.obs.rgb, f.obs.labels, f.obs.camera, f.obs.bin,
+                                    f.obs.target_label);
     benchmark::DoNotOptimize(o.normals.data);
   }
 }
@@ -88,7 +90,8 @@ BENCHMARK(BM_MaskExtraction)->Unit(benchmark::kMicrosecond);
 
 void BM_Planner(benchmark::State& state) {
   Fixture& f = Fixture::Get();
-  const std::unique_ptr<ActionPlanner> planner = MakePlanner(static_cast<Primitive>(state.range(0)));
+  const std::unique_ptr<ActionPlanner> planner =
+      MakePlanner(static_cast<Primitive>(state.range(0)));
   const cv::Mat mask = f.obs.Mask(f.label);
   uint64_t seed = 0;
   for (auto _ : state) {

@@ -47,7 +47,8 @@ std::string PolicyNameList();
 // throws std::invalid_argument for unknown policies
 BenchConfig StudyConfig(const StudyArgs& args);
 // runs a study with a progress bar and prints its summary line
-BenchResult RunStudy(const ObjectSet& set, const BenchConfig& config, const std::string& out, bool resume);
+BenchResult RunStudy(const ObjectSet& set, const BenchConfig& config, const std::string& out,
+                     bool resume);
 
 // the --objects folder, or the built-in set (generated once into the cache)
 ObjectSet OpenObjectSet(const std::string& dir);

@@ -45,7 +45,8 @@ std::vector<int> ParseSizes(const std::string& text) {
       used = 0;
     }
     if (s.empty() || used != s.size()) throw bad("expected N, a list N1,N2,... or a range MIN-MAX");
-    if (v < 1 || v > kMaxHeapObjects) throw bad("sizes must lie in 1-" + std::to_string(kMaxHeapObjects));
+    if (v < 1 || v > kMaxHeapObjects)
+      throw bad("sizes must lie in 1-" + std::to_string(kMaxHeapObjects));
     return v;
   };
   std::vector<int> sizes;
@@ -62,7 +63,8 @@ std::vector<int> ParseSizes(const std::string& text) {
   size_t start = 0;
   while (true) {
     const size_t comma = text.find(',', start);
-    const int n = number(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    const int n =
+        number(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (!seen.insert(n).second) throw bad("size " + std::to_string(n) + " is listed twice");
     sizes.push_back(n);
     if (comma == std::string::npos) break;
@@ -73,8 +75,9 @@ std::vector<int> ParseSizes(const std::string& text) {
 
 CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string& what) {
   return cmd
-      ->add_option("--num-objects", text, "Heap sizes: N, a list N1,N2,... or a range MIN-MAX (1-" +
-                                              std::to_string(kMaxHeapObjects) + "); " + what)
+      ->add_option("--num-objects", text,
+                   "Heap sizes: N, a list N1,N2,... or a range MIN-MAX (1-" +
+                       std::to_string(kMaxHeapObjects) + "); " + what)
       ->check([](const std::string& s) {
         try {
           ParseSizes(s);
@@ -94,13 +97,16 @@ int DrawSize(const std::vector<int>& sizes, uint64_t seed) {
 
 int SingleSize(const std::string& text, const std::string& command) {
   const std::vector<int> sizes = ParseSizes(text);
-  if (sizes.size() != 1) throw CLI::ValidationError("--num-objects", command + " takes one heap size, got '" + text + "'");
+  if (sizes.size() != 1)
+    throw CLI::ValidationError("--num-objects",
+                               command + " takes one heap size, got '" + text + "'");
   return sizes[0];
 }
 
 void AddConfigOption(CLI::App* cmd, std::string& file) {
   cmd->add_option("--config", file,
-                  "Configuration file (JSON): any part of `mechsearch config`, overriding the defaults; an unknown key or a "
+                  "Configuration file (JSON): any part of `mechsearch config`, overriding the "
+                  "defaults; an unknown key or a "
                   "wrong type is an error")
       ->check(CLI::ExistingFile);
 }
@@ -125,8 +131,8 @@ void PrintProgress(const std::string& label, int done, int total, double elapsed
   const double eta = rate > 0 ? (total - done) / rate : 0.0;
   std::string bar(static_cast<size_t>(filled), '#');
   bar.append(static_cast<size_t>(width - filled), '.');
-  std::fprintf(stderr, "%s%s [%s] %d/%d  %.1f/s  ETA %.0fs %s", tty ? "\r" : "", label.c_str(), bar.c_str(), done, total,
-               rate, eta, tty && done < total ? "" : "\n");
+  std::fprintf(stderr, "%s%s [%s] %d/%d  %.1f/s  ETA %.0fs %s", tty ? "\r" : "", label.c_str(),
+               bar.c_str(), done, total, rate, eta, tty && done < total ? "" : "\n");
   std::fflush(stderr);
 }
 
@@ -137,14 +143,19 @@ namespace mechsearch::cli {
 void RegisterRenamedCommands(CLI::App& app) {
   // the 0.1 names: each says where it went, and fails
   const std::pair<const char*, const char*> renamed[] = {
-      {"bench", "study run"},          {"merge", "study merge"},           {"report", "study report"},
-      {"reproduce", "study reproduce"}, {"benchmark", "scaling"},          {"grasp-eval", "eval grasps"},
+      {"bench", "study run"},
+      {"merge", "study merge"},
+      {"report", "study report"},
+      {"reproduce", "study reproduce"},
+      {"benchmark", "scaling"},
+      {"grasp-eval", "eval grasps"},
       {"perception-eval", "eval perception"},
   };
   for (const auto& [old_name, new_name] : renamed) {
     CLI::App* cmd = app.add_subcommand(old_name, "")->group("");  // hidden from --help
     cmd->allow_extras();
-    const std::string message = std::string("'mechsearch ") + old_name + "' is now 'mechsearch " + new_name +
+    const std::string message = std::string("'mechsearch ") + old_name + "' is now 'mechsearch " +
+                                new_name +
                                 "' (benchmark's --sizes is now --num-objects; see --help)";
     cmd->callback([message] { throw CLI::ValidationError(message); });
   }

@@ -14,7 +14,8 @@ void RegisterConfigCommand(CLI::App& app) {
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "config",
-      "Print the full configuration as JSON: every parameter that can change a result, with its default (or with "
+      "Print the full configuration as JSON: every parameter that can change a result, with its "
+      "default (or with "
       "--config FILE applied); save it, edit any part, and pass it to any command with --config");
   AddConfigOption(cmd, a->config);
   cmd->add_option("--out", a->out, "Write it to this file instead of stdout");

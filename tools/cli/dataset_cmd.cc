@@ -15,18 +15,22 @@ namespace {
 // "i/n" to a shard
 void ParseShard(const std::string& text, int& index, int& count) {
   char extra = 0;
-  if (std::sscanf(text.c_str(), "%d/%d%c", &index, &count, &extra) != 2 || count < 1 || index < 0 || index >= count) {
+  if (std::sscanf(text.c_str(), "%d/%d%c", &index, &count, &extra) != 2 || count < 1 || index < 0 ||
+      index >= count) {
     throw CLI::ValidationError("--shard", "expected i/n with 0 <= i < n, got '" + text + "'");
   }
 }
 
 void PrintAssembly(const AssembleResult& a, const std::string& dir) {
   if (a.written) {
-    std::printf("global files written: %d scenes (%d failed heaps), %d images, %d annotations -> %s\n", a.scenes, a.failed,
-                a.images, a.annotations, dir.c_str());
+    std::printf(
+        "global files written: %d scenes (%d failed heaps), %d images, %d annotations -> %s\n",
+        a.scenes, a.failed, a.images, a.annotations, dir.c_str());
   } else {
-    std::printf("%d of %d scenes not complete yet: global files not written (run the other shards, then "
-                "`mechsearch dataset merge %s`)\n", a.missing, a.scenes, dir.c_str());
+    std::printf(
+        "%d of %d scenes not complete yet: global files not written (run the other shards, then "
+        "`mechsearch dataset merge %s`)\n",
+        a.missing, a.scenes, dir.c_str());
   }
 }
 
@@ -52,41 +56,57 @@ void RegisterDatasetCommand(CLI::App& app) {
     std::string merge_out;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* dataset = app.add_subcommand(
-      "dataset", "Synthetic RGB-D datasets of heaps (BOP-style scenes, COCO annotations); see docs/dataset_format.md");
+  CLI::App* dataset = app.add_subcommand("dataset",
+                                         "Synthetic RGB-D datasets of heaps (BOP-style scenes, "
+                                         "COCO annotations); see docs/dataset_format.md");
   dataset->require_subcommand(1);
-  CLI::App* cmd = dataset->add_subcommand("generate", "Render a dataset (or a shard of one) into --out");
-  cmd->add_option("--heaps", a->heaps, "Heaps (scenes)")->check(CLI::Range(0, 10000000))->capture_default_str();
-  cmd->add_option("--views", a->views, "Random camera views (images) per heap")->check(CLI::Range(1, 1000))->capture_default_str();
+  CLI::App* cmd =
+      dataset->add_subcommand("generate", "Render a dataset (or a shard of one) into --out");
+  cmd->add_option("--heaps", a->heaps, "Heaps (scenes)")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  cmd->add_option("--views", a->views, "Random camera views (images) per heap")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "Dataset folder")->required();
-  AddSizesOption(cmd, a->num_objects, "each heap's size is drawn uniformly from a range MIN-MAX (or is N)");
-  cmd->add_option("--seed", a->seed, "Dataset seed (same seed and settings, same bytes)")->capture_default_str();
+  AddSizesOption(cmd, a->num_objects,
+                 "each heap's size is drawn uniformly from a range MIN-MAX (or is N)");
+  cmd->add_option("--seed", a->seed, "Dataset seed (same seed and settings, same bytes)")
+      ->capture_default_str();
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
   AddJobsOption(cmd, a->jobs);
-  cmd->add_option("--shard", a->shard, "Render only heaps i with i % n == this i, as i/n")->capture_default_str();
+  cmd->add_option("--shard", a->shard, "Render only heaps i with i % n == this i, as i/n")
+      ->capture_default_str();
   cmd->add_flag("--resume", a->resume, "Keep scenes completed by an earlier run; redo torn ones");
-  cmd->add_option("--test-every", a->test_every, "Heap i is a test heap when i % K == K-1 (0: no test split)")
-      ->check(CLI::Range(0, 1000000))->capture_default_str();
+  cmd->add_option("--test-every", a->test_every,
+                  "Heap i is a test heap when i % K == K-1 (0: no test split)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
 
-  CLI::App* verify = dataset->add_subcommand("verify", "Check a dataset: files, masks against COCO RLE, depth units, poses against masks");
+  CLI::App* verify = dataset->add_subcommand(
+      "verify", "Check a dataset: files, masks against COCO RLE, depth units, poses against masks");
   verify->add_option("dir", a->verify_dir, "Dataset folder")->required();
   AddJobsOption(verify, a->verify_jobs);
-  verify->add_option("--max-lines", a->max_lines, "Print at most this many problems")->capture_default_str();
+  verify->add_option("--max-lines", a->max_lines, "Print at most this many problems")
+      ->capture_default_str();
   verify->callback([a] {
     const VerifyReport r = VerifyDataset(a->verify_dir, ResolveJobs(a->verify_jobs));
-    for (size_t i = 0; i < r.problems.size() && static_cast<int>(i) < a->max_lines; ++i) std::printf("%s\n", r.problems[i].c_str());
+    for (size_t i = 0; i < r.problems.size() && static_cast<int>(i) < a->max_lines; ++i)
+      std::printf("%s\n", r.problems[i].c_str());
     if (static_cast<int>(r.problems.size()) > a->max_lines) {
       std::printf("... and %zu more\n", r.problems.size() - static_cast<size_t>(a->max_lines));
     }
-    std::printf("verify %s: %d scenes, %d images, %d annotations checked: %s\n", a->verify_dir.c_str(), r.scenes, r.images,
-                r.annotations, r.ok() ? "OK" : (std::to_string(r.problems.size()) + " problems").c_str());
+    std::printf("verify %s: %d scenes, %d images, %d annotations checked: %s\n",
+                a->verify_dir.c_str(), r.scenes, r.images, r.annotations,
+                r.ok() ? "OK" : (std::to_string(r.problems.size()) + " problems").c_str());
     if (!r.ok()) throw CLI::RuntimeError(1);
   });
 
-  CLI::App* merge = dataset->add_subcommand(
-      "merge", "Merge dataset folders (shards) and rebuild the global files; with one folder, just rebuild them");
+  CLI::App* merge = dataset->add_subcommand("merge",
+                                            "Merge dataset folders (shards) and rebuild the global "
+                                            "files; with one folder, just rebuild them");
   merge->add_option("dirs", a->merge_dirs, "Dataset folders")->required();
   merge->add_option("--out", a->merge_out, "Merged folder (default: the first folder)");
   merge->callback([a] {
@@ -106,8 +126,10 @@ void RegisterDatasetCommand(CLI::App& app) {
     const std::vector<int> sizes = ParseSizes(a->num_objects);
     for (size_t i = 1; i < sizes.size(); ++i) {
       if (sizes[i] != sizes[i - 1] + 1) {
-        throw CLI::ValidationError("--num-objects", "dataset draws each heap's size from a range: give MIN-MAX or N, got '" +
-                                                        a->num_objects + "'");
+        throw CLI::ValidationError(
+            "--num-objects",
+            "dataset draws each heap's size from a range: give MIN-MAX or N, got '" +
+                a->num_objects + "'");
       }
     }
     config.min_objects = sizes.front();
@@ -137,12 +159,15 @@ void RegisterDatasetCommand(CLI::App& app) {
     if (!s.renderer.empty()) std::fprintf(stderr, "renderer: %s\n", s.renderer.c_str());
     for (const std::string& note : s.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
     const double rate = s.wall_s > 0 ? s.images / s.wall_s : 0.0;
-    std::printf("dataset shard %d/%d: %d heaps (%d rendered, %d skipped, %d failed), %d images, %d annotations in %.1f s: "
-                "%.2f images/s on %d workers; generate %.1f s, render %.1f s, write %.1f s (summed over workers); "
-                "peak RSS %.0f MB\n",
-                options.shard_index, options.shard_count, s.heaps_in_shard, s.heaps_rendered, s.heaps_skipped, s.heaps_failed,
-                s.images, s.annotations, s.wall_s, rate, options.jobs, s.generate_s, s.render_s, s.write_s,
-                s.peak_rss_kb / 1024.0);
+    std::printf(
+        "dataset shard %d/%d: %d heaps (%d rendered, %d skipped, %d failed), %d images, %d "
+        "annotations in %.1f s: "
+        "%.2f images/s on %d workers; generate %.1f s, render %.1f s, write %.1f s (summed over "
+        "workers); "
+        "peak RSS %.0f MB\n",
+        options.shard_index, options.shard_count, s.heaps_in_shard, s.heaps_rendered,
+        s.heaps_skipped, s.heaps_failed, s.images, s.annotations, s.wall_s, rate, options.jobs,
+        s.generate_s, s.render_s, s.write_s, s.peak_rss_kb / 1024.0);
     AssembleResult assembled;
     assembled.written = s.assembled;
     assembled.missing = s.scenes_missing;

@@ -26,11 +26,16 @@ void RegisterGraspEval(CLI::App* eval) {
     int show_limit = 60;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = eval->add_subcommand("grasps",
-                                     "Plan actions on random objects of random heaps, execute each physically from the same "
-                                     "saved heap, and report success by quality decile and ROC AUC per primitive");
-  AddSizesOption(cmd, a->sizes, "each size is evaluated on --heaps heaps (JSON: one object, or a list of one per size)");
-  cmd->add_option("--heaps", a->heaps, "Heaps per size")->check(CLI::Range(1, 1000000))->capture_default_str();
+  CLI::App* cmd = eval->add_subcommand(
+      "grasps",
+      "Plan actions on random objects of random heaps, execute each physically from the same "
+      "saved heap, and report success by quality decile and ROC AUC per primitive");
+  AddSizesOption(
+      cmd, a->sizes,
+      "each size is evaluated on --heaps heaps (JSON: one object, or a list of one per size)");
+  cmd->add_option("--heaps", a->heaps, "Heaps per size")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Base seed of the heaps")->capture_default_str();
   cmd->add_option("--primitive", a->primitives, "Primitives to evaluate (suction, jaw, push)")
       ->delimiter(',')
@@ -44,48 +49,56 @@ void RegisterGraspEval(CLI::App* eval) {
   AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->add_option("--show", a->show, "Write a picture of each planned action into this folder");
-  cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")->capture_default_str();
+  cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")
+      ->capture_default_str();
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
     const SimulationConfig config = LoadCommandConfig(a->config);
     nlohmann::json per_size = nlohmann::json::array();
     for (const int size : ParseSizes(a->sizes)) {
-    GraspEvalConfig cfg;
-    cfg.heap = config.heap;
-    cfg.planner = config.trial.planner;
-    cfg.execution = config.trial.execution;
-    cfg.heap.num_objects = size;
-    cfg.heaps = a->heaps;
-    cfg.seed = a->seed;
-    cfg.primitives.clear();
-    for (const std::string& p : a->primitives) cfg.primitives.push_back(ParsePrimitive(p));
-    cfg.objects_per_heap = a->objects_per_heap;
-    cfg.workers = ResolveJobs(a->jobs);
-    cfg.show_dir = a->show;
-    cfg.show_limit = a->show_limit;
-    const auto start = std::chrono::steady_clock::now();
-    GraspEvalResult r = RunGraspEval(set, cfg, [&](int done, int total) {
-      PrintProgress("heaps", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-    });
-    std::printf("eval grasps: %d heaps of %d objects, %d objects per heap, %.1f s wall (%d heaps failed)\n", cfg.heaps,
-                cfg.heap.num_objects, cfg.objects_per_heap, r.wall_seconds, r.heaps_failed);
-    std::printf("%-8s %7s %9s %8s %8s %7s %10s %10s %9s\n", "prim", "planned", "no_action", "success", "rate", "AUC",
-                "plan_ms", "plan_p95", "exec_s");
-    for (const PrimitiveSummary& s : r.summaries) {
-      std::printf("%-8s %7d %9d %8d %8.3f %7.3f %10.2f %10.2f %9.3f\n", PrimitiveName(s.primitive), s.planned, s.no_action,
-                  s.succeeded, s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0, s.auc, s.plan_ms_median,
-                  s.plan_ms_p95, s.execute_s_median);
-    }
-    std::printf("success rate by quality decile (trials in brackets):\n");
-    for (const PrimitiveSummary& s : r.summaries) {
-      std::printf("  %-8s", PrimitiveName(s.primitive));
-      for (int d = 0; d < 10; ++d) {
-        const int n = s.decile_trials[static_cast<size_t>(d)];
-        if (n) std::printf(" %.1f:%.2f(%d)", d / 10.0, static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n, n);
+      GraspEvalConfig cfg;
+      cfg.heap = config.heap;
+      cfg.planner = config.trial.planner;
+      cfg.execution = config.trial.execution;
+      cfg.heap.num_objects = size;
+      cfg.heaps = a->heaps;
+      cfg.seed = a->seed;
+      cfg.primitives.clear();
+      for (const std::string& p : a->primitives) cfg.primitives.push_back(ParsePrimitive(p));
+      cfg.objects_per_heap = a->objects_per_heap;
+      cfg.workers = ResolveJobs(a->jobs);
+      cfg.show_dir = a->show;
+      cfg.show_limit = a->show_limit;
+      const auto start = std::chrono::steady_clock::now();
+      GraspEvalResult r = RunGraspEval(set, cfg, [&](int done, int total) {
+        PrintProgress(
+            "heaps", done, total,
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      });
+      std::printf(
+          "eval grasps: %d heaps of %d objects, %d objects per heap, %.1f s wall (%d heaps "
+          "failed)\n",
+          cfg.heaps, cfg.heap.num_objects, cfg.objects_per_heap, r.wall_seconds, r.heaps_failed);
+      std::printf("%-8s %7s %9s %8s %8s %7s %10s %10s %9s\n", "prim", "planned", "no_action",
+                  "success", "rate", "AUC", "plan_ms", "plan_p95", "exec_s");
+      for (const PrimitiveSummary& s : r.summaries) {
+        std::printf("%-8s %7d %9d %8d %8.3f %7.3f %10.2f %10.2f %9.3f\n",
+                    PrimitiveName(s.primitive), s.planned, s.no_action, s.succeeded,
+                    s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0, s.auc,
+                    s.plan_ms_median, s.plan_ms_p95, s.execute_s_median);
       }
-      std::printf("\n");
-    }
-    per_size.push_back(GraspEvalToJson(r, cfg));
+      std::printf("success rate by quality decile (trials in brackets):\n");
+      for (const PrimitiveSummary& s : r.summaries) {
+        std::printf("  %-8s", PrimitiveName(s.primitive));
+        for (int d = 0; d < 10; ++d) {
+          const int n = s.decile_trials[static_cast<size_t>(d)];
+          if (n)
+            std::printf(" %.1f:%.2f(%d)", d / 10.0,
+                        static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n, n);
+        }
+        std::printf("\n");
+      }
+      per_size.push_back(GraspEvalToJson(r, cfg));
     }
     if (!a->json.empty()) {
       const nlohmann::json out = per_size.size() == 1 ? per_size[0] : per_size;
@@ -97,7 +110,9 @@ void RegisterGraspEval(CLI::App* eval) {
 }  // namespace
 
 void RegisterEvalCommands(CLI::App& app) {
-  CLI::App* eval = app.add_subcommand("eval", "Evaluations: grasp quality against physical success, perception against ground truth");
+  CLI::App* eval = app.add_subcommand(
+      "eval",
+      "Evaluations: grasp quality against physical success, perception against ground truth");
   eval->require_subcommand(1);
   RegisterGraspEval(eval);
   RegisterPerceptionEvalCommands(app, eval);

@@ -15,9 +15,11 @@ void RegisterHeapCommand(CLI::App& app) {
     std::string out, objects, save_mjcf, config;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("heap", "Drop a heap into the bin, settle it, render it and write its files");
+  CLI::App* cmd = app.add_subcommand(
+      "heap", "Drop a heap into the bin, settle it, render it and write its files");
   AddSizesOption(cmd, a->sizes, "with several, the seed draws the heap's size from them");
-  cmd->add_option("--seed", a->seed, "Heap seed (same set and seed, same heap)")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Heap seed (same set and seed, same heap)")
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder")->required();
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
@@ -45,12 +47,14 @@ void RegisterHeapCommand(CLI::App& app) {
     for (const std::string& note : h.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
     int in_bin = 0;
     for (const HeapObject& o : h.objects) in_bin += o.in_bin;
-    std::printf("heap seed %llu: %d objects, %d in the bin, target %s (%.0f%% visible); %d steps; "
-                "%.3f s (compile %.3f, settle %.3f, render %.3f) -> %s\n",
-                static_cast<unsigned long long>(h.seed), static_cast<int>(h.objects.size()), in_bin,
-                h.target >= 0 ? h.objects[static_cast<size_t>(h.target)].name.c_str() : "none",
-                h.target >= 0 ? 100 * h.objects[static_cast<size_t>(h.target)].visible_fraction : 0.0, h.timings.steps,
-                h.timings.Total(), h.timings.compile, h.timings.settle, h.timings.render, a->out.c_str());
+    std::printf(
+        "heap seed %llu: %d objects, %d in the bin, target %s (%.0f%% visible); %d steps; "
+        "%.3f s (compile %.3f, settle %.3f, render %.3f) -> %s\n",
+        static_cast<unsigned long long>(h.seed), static_cast<int>(h.objects.size()), in_bin,
+        h.target >= 0 ? h.objects[static_cast<size_t>(h.target)].name.c_str() : "none",
+        h.target >= 0 ? 100 * h.objects[static_cast<size_t>(h.target)].visible_fraction : 0.0,
+        h.timings.steps, h.timings.Total(), h.timings.compile, h.timings.settle, h.timings.render,
+        a->out.c_str());
   });
 }
 

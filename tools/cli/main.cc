@@ -17,8 +17,9 @@ int main(int argc, char** argv) {
   CLI::App app{"mechsearch: simulate robotic mechanical search (MuJoCo + EGL + OpenCV)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Every command's options");
-  app.set_version_flag("--version", std::string("mechsearch ") + mechsearch::ProjectVersion() + " (commit " + mechsearch::GitCommit() +
-                                        ", MuJoCo " + mj_versionString() + ")");
+  app.set_version_flag("--version", std::string("mechsearch ") + mechsearch::ProjectVersion() +
+                                        " (commit " + mechsearch::GitCommit() + ", MuJoCo " +
+                                        mj_versionString() + ")");
   // the commands, grouped as the data flows: configuration, objects, heaps, the study and
   // its evaluations, datasets, measurements
   mechsearch::cli::RegisterConfigCommand(app);

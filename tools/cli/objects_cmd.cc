@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <map>
 #include <memory>
-#include <tuple>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "commands.h"
 #include "mechsearch/models/mesh_import.h"
@@ -40,7 +40,8 @@ std::vector<std::filesystem::path> ExpandPaths(const std::vector<std::string>& p
       for (const auto& e : std::filesystem::recursive_directory_iterator(p)) {
         std::string ext = e.path().extension().string();
         for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-        if (e.is_regular_file() && std::find(kExt.begin(), kExt.end(), ext) != kExt.end()) found.push_back(e.path());
+        if (e.is_regular_file() && std::find(kExt.begin(), kExt.end(), ext) != kExt.end())
+          found.push_back(e.path());
       }
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());
@@ -53,12 +54,15 @@ std::vector<std::filesystem::path> ExpandPaths(const std::vector<std::string>& p
 
 int RunImport(const ImportArgs& a) {
   ImportOptions opt;
-  opt.units = a.units == "mm" ? LengthUnit::kMillimetre : a.units == "cm" ? LengthUnit::kCentimetre : LengthUnit::kMetre;
+  opt.units = a.units == "mm"   ? LengthUnit::kMillimetre
+              : a.units == "cm" ? LengthUnit::kCentimetre
+                                : LengthUnit::kMetre;
   opt.scale = a.scale;
   opt.density = a.density;
   opt.max_hulls = a.max_hulls;
   if (!a.no_cache) {
-    opt.cache_dir = a.cache.empty() ? BuiltinObjectSetDir(1).parent_path() / "import-cache" : std::filesystem::path(a.cache);
+    opt.cache_dir = a.cache.empty() ? BuiltinObjectSetDir(1).parent_path() / "import-cache"
+                                    : std::filesystem::path(a.cache);
   }
   const std::vector<std::filesystem::path> files = ExpandPaths(a.paths);
   if (files.empty()) throw std::runtime_error("no mesh files found in the given paths");
@@ -86,9 +90,9 @@ int RunImport(const ImportArgs& a) {
       std::lock_guard<std::mutex> lock(print_mutex);
       const ImportReport& r = reports[i];
       if (r.ok) {
-        std::printf("ok    %s: %d hulls, hull/mesh volume %.3f, mass %.3f kg%s%s (%.2f s)\n", files[i].string().c_str(),
-                    r.hull_count, r.hull_volume_ratio, r.mass, r.repaired ? ", repaired" : "",
-                    r.cached ? ", cached" : "", r.seconds);
+        std::printf("ok    %s: %d hulls, hull/mesh volume %.3f, mass %.3f kg%s%s (%.2f s)\n",
+                    files[i].string().c_str(), r.hull_count, r.hull_volume_ratio, r.mass,
+                    r.repaired ? ", repaired" : "", r.cached ? ", cached" : "", r.seconds);
       } else {
         std::printf("FAIL  %s: %s\n", files[i].string().c_str(), r.error.c_str());
       }
@@ -114,8 +118,8 @@ int RunImport(const ImportArgs& a) {
   }
   if (!index.empty()) WriteIndex(a.out, index);
   const int failed = static_cast<int>(files.size()) - good;
-  std::printf("imported %d of %zu files into %s, %d failed (%.1f s)\n", good, files.size(), a.out.c_str(), failed,
-              std::chrono::duration<double>(Clock::now() - start).count());
+  std::printf("imported %d of %zu files into %s, %d failed (%.1f s)\n", good, files.size(),
+              a.out.c_str(), failed, std::chrono::duration<double>(Clock::now() - start).count());
   return failed == 0 ? 0 : 1;
 }
 
@@ -127,16 +131,22 @@ void RegisterObjectsCommand(CLI::App& app) {
 
   // generate
   auto gen = std::make_shared<std::tuple<int, uint64_t, std::string, int>>(1600, 0, "", 0);
-  CLI::App* g = objects->add_subcommand("generate", "Generate the procedural object set (13 shape families)");
-  g->add_option("--count", std::get<0>(*gen), "Number of objects")->check(CLI::Range(1, 100000))->capture_default_str();
-  g->add_option("--seed", std::get<1>(*gen), "Random seed (same seed, same objects)")->capture_default_str();
+  CLI::App* g =
+      objects->add_subcommand("generate", "Generate the procedural object set (13 shape families)");
+  g->add_option("--count", std::get<0>(*gen), "Number of objects")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  g->add_option("--seed", std::get<1>(*gen), "Random seed (same seed, same objects)")
+      ->capture_default_str();
   g->add_option("--out", std::get<2>(*gen), "Output folder")->required();
-  g->add_option("--jobs", std::get<3>(*gen), "Worker threads (0 = all cores)")->capture_default_str();
+  g->add_option("--jobs", std::get<3>(*gen), "Worker threads (0 = all cores)")
+      ->capture_default_str();
   g->callback([gen] {
     auto [count, seed, out, jobs] = *gen;
     const auto start = Clock::now();
     GenerateObjectSet(out, count, seed, ResolveJobs(jobs), [&](int done, int total) {
-      PrintProgress("objects", done, total, std::chrono::duration<double>(Clock::now() - start).count());
+      PrintProgress("objects", done, total,
+                    std::chrono::duration<double>(Clock::now() - start).count());
     });
     ObjectSet set = ObjectSet::Open(out);
     std::map<std::string, int> families;
@@ -149,13 +159,22 @@ void RegisterObjectsCommand(CLI::App& app) {
 
   // import
   auto args = std::make_shared<ImportArgs>();
-  CLI::App* im = objects->add_subcommand("import", "Import meshes (OBJ, STL, PLY, OFF, glTF/GLB): repair, decompose, add mass");
+  CLI::App* im = objects->add_subcommand(
+      "import", "Import meshes (OBJ, STL, PLY, OFF, glTF/GLB): repair, decompose, add mass");
   im->add_option("paths", args->paths, "Mesh files or folders (searched recursively)")->required();
   im->add_option("--out", args->out, "Object set folder to write into")->required();
-  im->add_option("--units", args->units, "Length unit of the files")->check(CLI::IsMember({"mm", "cm", "m"}))->capture_default_str();
-  im->add_option("--scale", args->scale, "Extra scale factor after the unit conversion")->check(CLI::PositiveNumber)->capture_default_str();
-  im->add_option("--density", args->density, "Density, kg/m^3")->check(CLI::Range(1.0, 30000.0))->capture_default_str();
-  im->add_option("--max-hulls", args->max_hulls, "Convex parts per object at most")->check(CLI::Range(1, 64))->capture_default_str();
+  im->add_option("--units", args->units, "Length unit of the files")
+      ->check(CLI::IsMember({"mm", "cm", "m"}))
+      ->capture_default_str();
+  im->add_option("--scale", args->scale, "Extra scale factor after the unit conversion")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  im->add_option("--density", args->density, "Density, kg/m^3")
+      ->check(CLI::Range(1.0, 30000.0))
+      ->capture_default_str();
+  im->add_option("--max-hulls", args->max_hulls, "Convex parts per object at most")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   im->add_option("--jobs", args->jobs, "Worker threads (0 = all cores)")->capture_default_str();
   im->add_option("--cache", args->cache, "Cache folder (default: the user cache)");
   im->add_flag("--no-cache", args->no_cache, "Do not read or write the cache");
@@ -170,10 +189,11 @@ void RegisterObjectsCommand(CLI::App& app) {
   ls->add_option("dir", *list_dir, "Object set folder (default: the built-in set)");
   ls->callback([list_dir] {
     ObjectSet set = OpenObjectSet(*list_dir);
-    std::printf("%-24s %-12s %8s %9s %5s %10s\n", "name", "family", "mass_kg", "longest_m", "hulls", "hull/mesh");
+    std::printf("%-24s %-12s %8s %9s %5s %10s\n", "name", "family", "mass_kg", "longest_m", "hulls",
+                "hull/mesh");
     for (const ObjectSummary& s : set.summaries()) {
-      std::printf("%-24s %-12s %8.3f %9.3f %5d %10.3f\n", s.name.c_str(), s.family.c_str(), s.mass, s.longest_side,
-                  s.hull_count, s.hull_volume_ratio);
+      std::printf("%-24s %-12s %8.3f %9.3f %5d %10.3f\n", s.name.c_str(), s.family.c_str(), s.mass,
+                  s.longest_side, s.hull_count, s.hull_volume_ratio);
     }
     std::printf("%zu objects in %s\n", set.size(), set.dir().c_str());
   });

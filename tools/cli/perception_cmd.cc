@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "mechsearch/base/statistics.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/statistics.h"
 #include "mechsearch/evaluation/perception_eval.h"
 #include "mechsearch/perception/target_views.h"
 
@@ -17,20 +17,31 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 nlohmann::json ApJson(const ApSummary& s) {
-  return {{"ap", s.ap}, {"ap50", s.ap50}, {"ap75", s.ap75}, {"ar", s.ar}, {"images", s.images}, {"gt", s.gt},
+  return {{"ap", s.ap},
+          {"ap50", s.ap50},
+          {"ap75", s.ap75},
+          {"ar", s.ar},
+          {"images", s.images},
+          {"gt", s.gt},
           {"detections", s.detections}};
 }
 
 nlohmann::json RecJson(const RecognitionSummary& s) {
-  return {{"heaps", s.heaps}, {"target_visible", s.target_visible}, {"chosen", s.chosen}, {"correct", s.correct},
-          {"precision", s.precision}, {"recall", s.recall}, {"roc_auc", s.auc},
-          {"half_visible", s.half_visible}, {"recall_half_visible", s.recall_half_visible}};
+  return {{"heaps", s.heaps},
+          {"target_visible", s.target_visible},
+          {"chosen", s.chosen},
+          {"correct", s.correct},
+          {"precision", s.precision},
+          {"recall", s.recall},
+          {"roc_auc", s.auc},
+          {"half_visible", s.half_visible},
+          {"recall_half_visible", s.recall_half_visible}};
 }
 
 // target confidence (-1: no mask is the target) and the best other confidence
-std::pair<double, double> TargetAndRest(const std::vector<double>& conf, const std::vector<char>& is_target) {
+std::pair<double, double> TargetAndRest(const std::vector<double>& conf,
+                                        const std::vector<char>& is_target) {
   double target = -1, rest = 0;
   for (size_t i = 0; i < conf.size(); ++i) {
     double& slot = is_target[i] ? target : rest;
@@ -47,10 +58,13 @@ nlohmann::json HeapJson(const HeapPerception& h) {
   }
   const auto [gt_t, gt_r] = TargetAndRest(h.gt_conf, h.gt_is_target);
   const auto [pr_t, pr_r] = TargetAndRest(h.pred_conf, h.pred_is_target);
-  j.update({{"target_visible_fraction", h.target_visible}, {"masks", h.pred_conf.size()},
+  j.update({{"target_visible_fraction", h.target_visible},
+            {"masks", h.pred_conf.size()},
             {"gt_masks", {{"target_conf", gt_t}, {"best_other_conf", gt_r}}},
             {"our_masks", {{"target_conf", pr_t}, {"best_other_conf", pr_r}}},
-            {"segment_ms", h.segment_ms}, {"recognize_ms", h.recognize_ms}, {"cluster_ms", h.cluster_ms}});
+            {"segment_ms", h.segment_ms},
+            {"recognize_ms", h.recognize_ms},
+            {"cluster_ms", h.cluster_ms}});
   return j;
 }
 
@@ -67,11 +81,13 @@ void RegisterTargetImages(CLI::App& app) {
     std::string objects, config;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "target-images", "Render k views of one object alone (stable resting poses, several yaws), cropped RGB + mask + depth");
+  CLI::App* cmd = app.add_subcommand("target-images",
+                                     "Render k views of one object alone (stable resting poses, "
+                                     "several yaws), cropped RGB + mask + depth");
   cmd->add_option("--object", a->object, "Object name (as in `objects list`)")->required();
   cmd->add_option("--k", a->k, "Views")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Seed of the drop orientations and yaws")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Seed of the drop orientations and yaws")
+      ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder")->required();
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
@@ -79,8 +95,10 @@ void RegisterTargetImages(CLI::App& app) {
     const SimulationConfig config = LoadCommandConfig(a->config);
     ObjectSet set = OpenObjectSet(a->objects);
     const auto& s = set.summaries();
-    const auto it = std::find_if(s.begin(), s.end(), [&](const ObjectSummary& o) { return o.name == a->object; });
-    if (it == s.end()) throw std::runtime_error("no object named '" + a->object + "' in " + set.dir().string());
+    const auto it = std::find_if(s.begin(), s.end(),
+                                 [&](const ObjectSummary& o) { return o.name == a->object; });
+    if (it == s.end())
+      throw std::runtime_error("no object named '" + a->object + "' in " + set.dir().string());
     const ObjectModel model = set.Load(static_cast<size_t>(it - s.begin()));
     Renderer renderer;
     // the heap's bin, camera and physics; the settle time and margin of trial.perception
@@ -95,7 +113,8 @@ void RegisterTargetImages(CLI::App& app) {
     const auto t0 = Clock::now();
     const std::vector<TargetView> views = RenderTargetViews(model, p, renderer);
     WriteTargetViews(a->out, model.name, views);
-    std::printf("%s: %d views in %.2f s -> %s\n", model.name.c_str(), static_cast<int>(views.size()),
+    std::printf("%s: %d views in %.2f s -> %s\n", model.name.c_str(),
+                static_cast<int>(views.size()),
                 std::chrono::duration<double>(Clock::now() - t0).count(), a->out.c_str());
   });
 }
@@ -110,22 +129,37 @@ void RegisterPerceptionEval(CLI::App* eval) {
   };
   auto a = std::make_shared<Args>();
   PerceptionEvalConfig& c = a->config;
-  CLI::App* cmd = eval->add_subcommand(
-      "perception",
-      "Segment rendered heaps from depth (ours vs Euclidean clustering) and recognise the target; COCO mask AP/AR, "
-      "recognition precision/recall/ROC AUC and per-frame times against the renderer's ground truth");
-  cmd->add_option("--heaps", c.heaps, "Heaps in all, sizes assigned round-robin")->check(CLI::Range(1, 1000000))->capture_default_str();
+  CLI::App* cmd = eval->add_subcommand("perception",
+                                       "Segment rendered heaps from depth (ours vs Euclidean "
+                                       "clustering) and recognise the target; COCO mask AP/AR, "
+                                       "recognition precision/recall/ROC AUC and per-frame times "
+                                       "against the renderer's ground truth");
+  cmd->add_option("--heaps", c.heaps, "Heaps in all, sizes assigned round-robin")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   a->cmd = cmd;
   AddSizesOption(cmd, a->sizes, "heaps take the sizes round-robin, and each size is reported");
-  cmd->add_option("--seed", c.first_seed, "First heap seed (heap i has seed + i)")->capture_default_str();
+  cmd->add_option("--seed", c.first_seed, "First heap seed (heap i has seed + i)")
+      ->capture_default_str();
   AddJobsOption(cmd, a->jobs);
-  cmd->add_option("--k", c.k_views, "Target images per heap")->check(CLI::Range(1, 100))->capture_default_str();
-  cmd->add_option("--threshold", c.recognition.threshold, "Recognition threshold t_r (overrides trial.perception.recognition.threshold)")->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--noise", c.noise_sigma, "Depth noise sigma, m (> 0 also drops returns at steep angles and edges)")
-      ->check(CLI::Range(0.0, 0.05))->capture_default_str();
-  cmd->add_option("--noise-sweep", c.noise_sweep, "Extra noise sigmas (m) for AP vs noise, e.g. 0.0005,0.001,0.002")
-      ->delimiter(',')->check(CLI::Range(0.0, 0.05));
-  cmd->add_option("--min-area", c.min_gt_area, "Ground-truth masks under this many pixels are ignored")->capture_default_str();
+  cmd->add_option("--k", c.k_views, "Target images per heap")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--threshold", c.recognition.threshold,
+                  "Recognition threshold t_r (overrides trial.perception.recognition.threshold)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--noise", c.noise_sigma,
+                  "Depth noise sigma, m (> 0 also drops returns at steep angles and edges)")
+      ->check(CLI::Range(0.0, 0.05))
+      ->capture_default_str();
+  cmd->add_option("--noise-sweep", c.noise_sweep,
+                  "Extra noise sigmas (m) for AP vs noise, e.g. 0.0005,0.001,0.002")
+      ->delimiter(',')
+      ->check(CLI::Range(0.0, 0.05));
+  cmd->add_option("--min-area", c.min_gt_area,
+                  "Ground-truth masks under this many pixels are ignored")
+      ->capture_default_str();
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config_file);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
@@ -139,9 +173,11 @@ void RegisterPerceptionEval(CLI::App* eval) {
     config.heap = file.heap;
     if (a->cmd->count("--threshold") == 0) config.recognition = file.trial.perception.recognition;
     const auto t0 = Clock::now();
-    const std::vector<HeapPerception> results = EvaluatePerception(set, config, [&](int done, int total) {
-      PrintProgress("eval perception", done, total, std::chrono::duration<double>(Clock::now() - t0).count());
-    });
+    const std::vector<HeapPerception> results =
+        EvaluatePerception(set, config, [&](int done, int total) {
+          PrintProgress("eval perception", done, total,
+                        std::chrono::duration<double>(Clock::now() - t0).count());
+        });
     const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
     std::vector<double> levels = {config.noise_sigma};
     levels.insert(levels.end(), config.noise_sweep.begin(), config.noise_sweep.end());
@@ -151,18 +187,29 @@ void RegisterPerceptionEval(CLI::App* eval) {
     for (const HeapPerception& h : results) {
       if (!h.error.empty()) {
         ++failed;
-        std::fprintf(stderr, "note: heap seed %llu: %s\n", static_cast<unsigned long long>(h.seed), h.error.c_str());
+        std::fprintf(stderr, "note: heap seed %llu: %s\n", static_cast<unsigned long long>(h.seed),
+                     h.error.c_str());
       }
     }
     std::vector<int> groups = config.sizes;
     groups.push_back(0);
-    nlohmann::json out = {{"heaps", config.heaps}, {"failed", failed}, {"jobs", config.jobs}, {"first_seed", config.first_seed},
-                          {"k_views", config.k_views}, {"threshold", config.recognition.threshold},
-                          {"min_gt_area", config.min_gt_area}, {"noise_sigma_m", config.noise_sigma},
-                          {"wall_s", wall}, {"groups", nlohmann::json::array()}, {"noise_sweep", nlohmann::json::array()}};
-    std::printf("\nmask AP/AR (COCO, IoU .50:.05:.95; ground truth under %d px ignored), noise sigma %.4f m\n",
-                config.min_gt_area, config.noise_sigma);
-    std::printf("%6s %6s | %-28s | %-28s\n", "N", "heaps", "ours: AP  AP50  AP75   AR", "clustering: AP AP50 AP75 AR");
+    nlohmann::json out = {{"heaps", config.heaps},
+                          {"failed", failed},
+                          {"jobs", config.jobs},
+                          {"first_seed", config.first_seed},
+                          {"k_views", config.k_views},
+                          {"threshold", config.recognition.threshold},
+                          {"min_gt_area", config.min_gt_area},
+                          {"noise_sigma_m", config.noise_sigma},
+                          {"wall_s", wall},
+                          {"groups", nlohmann::json::array()},
+                          {"noise_sweep", nlohmann::json::array()}};
+    std::printf(
+        "\nmask AP/AR (COCO, IoU .50:.05:.95; ground truth under %d px ignored), noise sigma %.4f "
+        "m\n",
+        config.min_gt_area, config.noise_sigma);
+    std::printf("%6s %6s | %-28s | %-28s\n", "N", "heaps", "ours: AP  AP50  AP75   AR",
+                "clustering: AP AP50 AP75 AR");
     for (int g : groups) {
       std::vector<const HeapPerception*> hs;
       std::vector<const ImageMatches*> ours, base;
@@ -176,19 +223,27 @@ void RegisterPerceptionEval(CLI::App* eval) {
       const RecognitionSummary rg = SummarizeRecognition(hs, true, config.recognition.threshold);
       const RecognitionSummary rp = SummarizeRecognition(hs, false, config.recognition.threshold);
       std::printf("%6s %6zu | %5.1f %5.1f %5.1f %5.1f       | %5.1f %5.1f %5.1f %5.1f\n",
-                  g == 0 ? "all" : std::to_string(g).c_str(), hs.size(), so.ap, so.ap50, so.ap75, so.ar, sb.ap, sb.ap50,
-                  sb.ap75, sb.ar);
-      std::printf("       recognition, ground-truth masks: P %.3f R %.3f AUC %.3f (R on >= half visible %.3f, %d heaps)\n",
-                  rg.precision, rg.recall, rg.auc, rg.recall_half_visible, rg.half_visible);
-      std::printf("       recognition, our masks:          P %.3f R %.3f AUC %.3f (R on >= half visible %.3f, %d heaps)\n",
-                  rp.precision, rp.recall, rp.auc, rp.recall_half_visible, rp.half_visible);
-      out["groups"].push_back({{"num_objects", g == 0 ? "all" : std::to_string(g)}, {"heaps", hs.size()},
-                               {"ours", ApJson(so)}, {"clustering", ApJson(sb)},
-                               {"recognition_gt_masks", RecJson(rg)}, {"recognition_our_masks", RecJson(rp)}});
+                  g == 0 ? "all" : std::to_string(g).c_str(), hs.size(), so.ap, so.ap50, so.ap75,
+                  so.ar, sb.ap, sb.ap50, sb.ap75, sb.ar);
+      std::printf(
+          "       recognition, ground-truth masks: P %.3f R %.3f AUC %.3f (R on >= half visible "
+          "%.3f, %d heaps)\n",
+          rg.precision, rg.recall, rg.auc, rg.recall_half_visible, rg.half_visible);
+      std::printf(
+          "       recognition, our masks:          P %.3f R %.3f AUC %.3f (R on >= half visible "
+          "%.3f, %d heaps)\n",
+          rp.precision, rp.recall, rp.auc, rp.recall_half_visible, rp.half_visible);
+      out["groups"].push_back({{"num_objects", g == 0 ? "all" : std::to_string(g)},
+                               {"heaps", hs.size()},
+                               {"ours", ApJson(so)},
+                               {"clustering", ApJson(sb)},
+                               {"recognition_gt_masks", RecJson(rg)},
+                               {"recognition_our_masks", RecJson(rp)}});
     }
     // AP against the noise level
     if (levels.size() > 1) {
-      std::printf("\nAP vs depth noise (all sizes)\n%10s %8s %8s %8s %8s\n", "sigma_m", "ours_AP", "ours_AR", "clus_AP", "clus_AR");
+      std::printf("\nAP vs depth noise (all sizes)\n%10s %8s %8s %8s %8s\n", "sigma_m", "ours_AP",
+                  "ours_AR", "clus_AP", "clus_AR");
       for (size_t l = 0; l < levels.size(); ++l) {
         std::vector<const ImageMatches*> ours, base;
         for (const HeapPerception& h : results) {
@@ -198,7 +253,8 @@ void RegisterPerceptionEval(CLI::App* eval) {
         }
         const ApSummary so = CocoMaskAp(ours), sb = CocoMaskAp(base);
         std::printf("%10.4f %8.1f %8.1f %8.1f %8.1f\n", levels[l], so.ap, so.ar, sb.ap, sb.ar);
-        out["noise_sweep"].push_back({{"sigma_m", levels[l]}, {"ours", ApJson(so)}, {"clustering", ApJson(sb)}});
+        out["noise_sweep"].push_back(
+            {{"sigma_m", levels[l]}, {"ours", ApJson(so)}, {"clustering", ApJson(sb)}});
       }
     }
     // per-frame times (each measured on one worker thread)
@@ -208,14 +264,21 @@ void RegisterPerceptionEval(CLI::App* eval) {
       seg.push_back(h.segment_ms), clus.push_back(h.cluster_ms), rec.push_back(h.recognize_ms);
       both.push_back(h.segment_ms + h.recognize_ms);
     }
-    std::printf("\nper %dx%d frame, one thread each (%d workers): median / p95 ms\n", 512, 384, config.jobs);
-    std::printf("  segmentation (ours)      %7.2f / %7.2f\n", Quantile(seg, 0.5), Quantile(seg, 0.95));
-    std::printf("  recognition (our masks)  %7.2f / %7.2f\n", Quantile(rec, 0.5), Quantile(rec, 0.95));
-    std::printf("  segmentation+recognition %7.2f / %7.2f\n", Quantile(both, 0.5), Quantile(both, 0.95));
-    std::printf("  clustering baseline      %7.2f / %7.2f\n", Quantile(clus, 0.5), Quantile(clus, 0.95));
+    std::printf("\nper %dx%d frame, one thread each (%d workers): median / p95 ms\n", 512, 384,
+                config.jobs);
+    std::printf("  segmentation (ours)      %7.2f / %7.2f\n", Quantile(seg, 0.5),
+                Quantile(seg, 0.95));
+    std::printf("  recognition (our masks)  %7.2f / %7.2f\n", Quantile(rec, 0.5),
+                Quantile(rec, 0.95));
+    std::printf("  segmentation+recognition %7.2f / %7.2f\n", Quantile(both, 0.5),
+                Quantile(both, 0.95));
+    std::printf("  clustering baseline      %7.2f / %7.2f\n", Quantile(clus, 0.5),
+                Quantile(clus, 0.95));
     std::printf("%d heaps (%d failed) in %.1f s\n", config.heaps, failed, wall);
-    out["timing"] = {{"segmentation", TimeJson(seg)}, {"recognition", TimeJson(rec)},
-                     {"segmentation_plus_recognition", TimeJson(both)}, {"clustering", TimeJson(clus)}};
+    out["timing"] = {{"segmentation", TimeJson(seg)},
+                     {"recognition", TimeJson(rec)},
+                     {"segmentation_plus_recognition", TimeJson(both)},
+                     {"clustering", TimeJson(clus)}};
     out["per_heap"] = nlohmann::json::array();
     for (const HeapPerception& h : results) out["per_heap"].push_back(HeapJson(h));
     if (!a->json.empty()) WriteFileAtomic(a->json, out.dump(2) + "\n");

@@ -1,8 +1,8 @@
 // mechsearch physics-sweep: the speed/stability trade-off of each physics setting, measured
 #include <chrono>
-#include <map>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -35,8 +35,10 @@ std::vector<Setting> Settings() {
       {"impratio 1", [](HeapConfig& c) { c.physics.impratio = 1.0; }},
       {"multiccd off", [](HeapConfig& c) { c.physics.multiccd = false; }},
       {"condim 4 (torsional friction)", [](HeapConfig& c) { c.physics.condim = 4; }},
-      {"rest thresholds x2 (0.01 m/s, 0.2 rad/s)", [](HeapConfig& c) { c.rest_linear = 0.01, c.rest_angular = 0.2; }},
-      {"rest thresholds /2 (2.5 mm/s, 0.05 rad/s)", [](HeapConfig& c) { c.rest_linear = 0.0025, c.rest_angular = 0.05; }},
+      {"rest thresholds x2 (0.01 m/s, 0.2 rad/s)",
+       [](HeapConfig& c) { c.rest_linear = 0.01, c.rest_angular = 0.2; }},
+      {"rest thresholds /2 (2.5 mm/s, 0.05 rad/s)",
+       [](HeapConfig& c) { c.rest_linear = 0.0025, c.rest_angular = 0.05; }},
   };
 }
 
@@ -50,13 +52,16 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
     std::string objects, json, only, config;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "physics-sweep",
-      "Generate the same heaps under each physics setting (one core) and report heaps/s, resting penetration, blow-ups "
-      "per 1000 heaps and settle-cap hits side by side");
+  CLI::App* cmd = app.add_subcommand("physics-sweep",
+                                     "Generate the same heaps under each physics setting (one "
+                                     "core) and report heaps/s, resting penetration, blow-ups "
+                                     "per 1000 heaps and settle-cap hits side by side");
   AddSizesOption(cmd, a->sizes, "with several, each heap's seed draws its size from them");
-  cmd->add_option("--heaps", a->heaps, "Heaps per setting")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Base seed (the same heaps for every setting)")->capture_default_str();
+  cmd->add_option("--heaps", a->heaps, "Heaps per setting")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--seed", a->seed, "Base seed (the same heaps for every setting)")
+      ->capture_default_str();
   cmd->add_option("--only", a->only, "Run only the settings whose name contains this text");
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
@@ -66,9 +71,13 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
     const std::vector<int> sizes = ParseSizes(a->sizes);
     const HeapConfig base = LoadCommandConfig(a->config).heap;
     Renderer renderer;
-    nlohmann::json out = {{"num_objects", sizes.size() == 1 ? nlohmann::json(sizes[0]) : nlohmann::json(sizes)}, {"heaps", a->heaps}, {"seed", a->seed}, {"settings", nlohmann::json::array()}};
-    std::printf("%-58s %8s %9s %9s %10s %10s %9s %9s\n", "setting", "heaps/s", "ms med", "steps", "pen med mm", "pen max mm",
-                "blowups/k", "cap hits");
+    nlohmann::json out = {
+        {"num_objects", sizes.size() == 1 ? nlohmann::json(sizes[0]) : nlohmann::json(sizes)},
+        {"heaps", a->heaps},
+        {"seed", a->seed},
+        {"settings", nlohmann::json::array()}};
+    std::printf("%-58s %8s %9s %9s %10s %10s %9s %9s\n", "setting", "heaps/s", "ms med", "steps",
+                "pen med mm", "pen max mm", "blowups/k", "cap hits");
     for (const Setting& s : Settings()) {
       if (!a->only.empty() && s.name.find(a->only) == std::string::npos) continue;
       // each setting over the configuration given, one generator per size
@@ -107,20 +116,24 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
       }
       const double wall = std::chrono::duration<double>(Clock::now() - start).count();
       const double per_k = 1000.0 * blowups / a->heaps;
-      std::printf("%-58s %8.2f %9.1f %9.0f %10.2f %10.2f %9.0f %9d\n", s.name.c_str(), a->heaps / wall, Median(ms), Median(steps),
-                  Median(penetration), penetration.empty() ? 0.0 : *std::max_element(penetration.begin(), penetration.end()),
-                  per_k, capped);
+      std::printf(
+          "%-58s %8.2f %9.1f %9.0f %10.2f %10.2f %9.0f %9d\n", s.name.c_str(), a->heaps / wall,
+          Median(ms), Median(steps), Median(penetration),
+          penetration.empty() ? 0.0 : *std::max_element(penetration.begin(), penetration.end()),
+          per_k, capped);
       std::fflush(stdout);
-      out["settings"].push_back({{"setting", s.name},
-                                 {"heaps_per_s", a->heaps / wall},
-                                 {"median_ms", Median(ms)},
-                                 {"median_steps", Median(steps)},
-                                 {"median_penetration_mm", Median(penetration)},
-                                 {"max_penetration_mm", penetration.empty() ? 0.0 : *std::max_element(penetration.begin(), penetration.end())},
-                                 {"blowups_per_1000_heaps", per_k},
-                                 {"failed_heaps", failed},
-                                 {"settle_cap_hits", capped},
-                                 {"objects_removed", removed}});
+      out["settings"].push_back(
+          {{"setting", s.name},
+           {"heaps_per_s", a->heaps / wall},
+           {"median_ms", Median(ms)},
+           {"median_steps", Median(steps)},
+           {"median_penetration_mm", Median(penetration)},
+           {"max_penetration_mm",
+            penetration.empty() ? 0.0 : *std::max_element(penetration.begin(), penetration.end())},
+           {"blowups_per_1000_heaps", per_k},
+           {"failed_heaps", failed},
+           {"settle_cap_hits", capped},
+           {"objects_removed", removed}});
     }
     if (!a->json.empty()) WriteFileAtomic(a->json, out.dump(2) + "\n");
   });

@@ -17,15 +17,20 @@ void RegisterProfileCommand(CLI::App& app) {
     CLI::App* cmd = nullptr;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "profile", "Per-phase cost table of heap generation and a policy rollout (one worker), with MuJoCo's step timers");
+  CLI::App* cmd = app.add_subcommand("profile",
+                                     "Per-phase cost table of heap generation and a policy rollout "
+                                     "(one worker), with MuJoCo's step timers");
   a->cmd = cmd;
   AddSizesOption(cmd, a->sizes, "one size: every heap has it");
-  cmd->add_option("--heaps", a->config.heaps, "Heaps")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--heaps", a->config.heaps, "Heaps")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   cmd->add_option("--seed", a->config.seed, "Base seed")->capture_default_str();
-  cmd->add_option("--policy", a->config.policy, "Policy for the rollouts: " + PolicyNameList())->capture_default_str();
+  cmd->add_option("--policy", a->config.policy, "Policy for the rollouts: " + PolicyNameList())
+      ->capture_default_str();
   cmd->add_option("--perception", a->perception,
-                  "What the policy sees: oracle masks, or rgbd (segmentation + recognition); overrides trial.perception.mode")
+                  "What the policy sees: oracle masks, or rgbd (segmentation + recognition); "
+                  "overrides trial.perception.mode")
       ->check(CLI::IsMember({"oracle", "rgbd"}))
       ->capture_default_str();
   AddObjectsOption(cmd, a->objects);
@@ -37,19 +42,26 @@ void RegisterProfileCommand(CLI::App& app) {
     a->config.heap = config.heap;
     a->config.trial = config.trial;
     a->config.num_objects = SingleSize(a->sizes, "profile");
-    if (a->cmd->count("--perception") > 0) a->config.trial.perception.mode = ParsePerceptionMode(a->perception);
+    if (a->cmd->count("--perception") > 0)
+      a->config.trial.perception.mode = ParsePerceptionMode(a->perception);
     const ObjectSet set = OpenObjectSet(a->objects);
     const auto start = std::chrono::steady_clock::now();
     const ProfileResult r = RunProfile(set, a->config, [&](int done, int total) {
-      PrintProgress("heaps", done, total, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      PrintProgress(
+          "heaps", done, total,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     });
-    std::printf("profile: %d heaps of %d objects, policy %s: %d actions, %ld steps generating, %ld steps acting, %.1f s wall, "
-                "peak RSS %.0f MB (one worker)\n",
-                r.heaps, a->config.num_objects, a->config.policy.c_str(), r.actions, r.steps_heap, r.steps_rollout, r.wall_s,
-                r.peak_rss_kb / 1024.0);
+    std::printf(
+        "profile: %d heaps of %d objects, policy %s: %d actions, %ld steps generating, %ld steps "
+        "acting, %.1f s wall, "
+        "peak RSS %.0f MB (one worker)\n",
+        r.heaps, a->config.num_objects, a->config.policy.c_str(), r.actions, r.steps_heap,
+        r.steps_rollout, r.wall_s, r.peak_rss_kb / 1024.0);
     std::printf("%s", ProfileTable(r).c_str());
-    std::printf("(heap and rollout phases: ms per heap / per action; details re-time parts of an action on the same "
-                "observation; MuJoCo timers: ms per step, shares of mj_step)\n");
+    std::printf(
+        "(heap and rollout phases: ms per heap / per action; details re-time parts of an action on "
+        "the same "
+        "observation; MuJoCo timers: ms per step, shares of mj_step)\n");
     if (!a->json.empty()) WriteFileAtomic(a->json, ProfileToJson(r, a->config).dump(2) + "\n");
   });
 }

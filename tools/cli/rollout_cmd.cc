@@ -9,8 +9,8 @@
 #include "commands.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/evaluation/grasp_eval.h"
-#include "mechsearch/study/study.h"
 #include "mechsearch/sim/image_io.h"
+#include "mechsearch/study/study.h"
 
 namespace mechsearch::cli {
 
@@ -24,9 +24,10 @@ void RegisterRolloutCommand(CLI::App& app) {
     int video_every = 5;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "rollout", "Run one policy on one heap of the study and write a picture of every action (what study run runs, shown; oracle "
-      "perception)");
+  CLI::App* cmd = app.add_subcommand("rollout",
+                                     "Run one policy on one heap of the study and write a picture "
+                                     "of every action (what study run runs, shown; oracle "
+                                     "perception)");
   cmd->add_option("--policy", a->policy, "Policy: " + PolicyNameList())->capture_default_str();
   AddSizesOption(cmd, a->sizes, "one size: the study's N of the trial");
   cmd->add_option("--heap", a->heap, "Heap index within the study (a trial's heap_index)")
@@ -36,8 +37,11 @@ void RegisterRolloutCommand(CLI::App& app) {
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
   cmd->add_option("--out", a->out, "Folder for action_NN.png and trial.json")->required();
-  cmd->add_option("--video", a->video, "Also write the executed motion, seen by the overhead camera, to this .avi (MJPEG)");
-  cmd->add_option("--video-every", a->video_every, "Simulated steps per video frame (5 = 50 frames/s of simulated time)")
+  cmd->add_option(
+      "--video", a->video,
+      "Also write the executed motion, seen by the overhead camera, to this .avi (MJPEG)");
+  cmd->add_option("--video-every", a->video_every,
+                  "Simulated steps per video frame (5 = 50 frames/s of simulated time)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->callback([a] {
@@ -45,7 +49,8 @@ void RegisterRolloutCommand(CLI::App& app) {
     const int num_objects = SingleSize(a->sizes, "rollout");
     SimulationConfig config = LoadCommandConfig(a->config);
     if (config.trial.perception.mode != PerceptionMode::kOracle) {
-      throw CLI::ValidationError("--config", "rollout shows oracle trials: set trial.perception.mode to oracle");
+      throw CLI::ValidationError(
+          "--config", "rollout shows oracle trials: set trial.perception.mode to oracle");
     }
     const ObjectSet set = OpenObjectSet(a->objects);
     HeapConfig hc = config.heap;
@@ -64,7 +69,8 @@ void RegisterRolloutCommand(CLI::App& app) {
     const Camera& cam = sim.scene().spec.camera;
     if (!a->video.empty()) {
       const double fps = 1.0 / (a->video_every * sim.model()->opt.timestep);
-      if (!video.open(a->video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(cam.width, cam.height))) {
+      if (!video.open(a->video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
+                      cv::Size(cam.width, cam.height))) {
         throw std::runtime_error(a->video + ": cannot open a video writer (MJPEG AVI)");
       }
       sim.set_step_observer([&, every = a->video_every] {
@@ -76,24 +82,28 @@ void RegisterRolloutCommand(CLI::App& app) {
       });
     }
     int step = 0;
-    std::printf("%4s %-8s %6s %7s %8s %6s  %s\n", "act", "prim", "object", "quality", "outcome", "steps", "removed / reason");
-    TrialRecord t = RunTrial(sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, a->policy),
-                             [&](const Observation& obs, const Decision& d, const ActionRecord& r) {
-                               ++step;
-                               std::string removed;
-                               for (size_t i = 0; i < r.removed.size(); ++i) {
-                                 removed += std::to_string(r.removed[i]) + ":" + r.removal[i] + " ";
-                               }
-                               std::printf("%4d %-8s %6d%s %7.2f %8s %6d  %s%s\n", step, PrimitiveName(r.primitive), r.object,
-                                           r.on_target ? "*" : " ", r.quality, r.success ? "ok" : "failed", r.sim_steps,
-                                           removed.c_str(), r.reason.c_str());
-                               char caption[200], name[64];
-                               std::snprintf(caption, sizeof(caption), "%s action %d: %s on object %d%s q=%.2f -> %s", a->policy.c_str(),
-                                             step, PrimitiveName(r.primitive), r.object, r.on_target ? " (target)" : "", r.quality,
-                                             r.success ? "ok" : (r.reason.empty() ? "failed" : r.reason.c_str()));
-                               std::snprintf(name, sizeof(name), "action_%02d.png", step);
-                               WritePng(std::filesystem::path(a->out) / name, DrawAction(obs, obs.Mask(d.label), d.action, caption));
-                             });
+    std::printf("%4s %-8s %6s %7s %8s %6s  %s\n", "act", "prim", "object", "quality", "outcome",
+                "steps", "removed / reason");
+    TrialRecord t = RunTrial(
+        sim, renderer, *policy, planners.view(), config.trial, TrialSeed(heap_seed, a->policy),
+        [&](const Observation& obs, const Decision& d, const ActionRecord& r) {
+          ++step;
+          std::string removed;
+          for (size_t i = 0; i < r.removed.size(); ++i) {
+            removed += std::to_string(r.removed[i]) + ":" + r.removal[i] + " ";
+          }
+          std::printf("%4d %-8s %6d%s %7.2f %8s %6d  %s%s\n", step, PrimitiveName(r.primitive),
+                      r.object, r.on_target ? "*" : " ", r.quality, r.success ? "ok" : "failed",
+                      r.sim_steps, removed.c_str(), r.reason.c_str());
+          char caption[200], name[64];
+          std::snprintf(caption, sizeof(caption), "%s action %d: %s on object %d%s q=%.2f -> %s",
+                        a->policy.c_str(), step, PrimitiveName(r.primitive), r.object,
+                        r.on_target ? " (target)" : "", r.quality,
+                        r.success ? "ok" : (r.reason.empty() ? "failed" : r.reason.c_str()));
+          std::snprintf(name, sizeof(name), "action_%02d.png", step);
+          WritePng(std::filesystem::path(a->out) / name,
+                   DrawAction(obs, obs.Mask(d.label), d.action, caption));
+        });
     sim.set_step_observer({});
     if (video.isOpened()) video.release();
     t.policy = a->policy;
@@ -101,8 +111,8 @@ void RegisterRolloutCommand(CLI::App& app) {
     t.heap_index = a->heap;
     t.heap_seed = heap_seed;
     WriteFileAtomic(std::filesystem::path(a->out) / "trial.json", TrialToJson(t).dump(2) + "\n");
-    std::printf("rollout: %s after %d actions (%s) target %d, %.2f s wall\n", TrialEndName(t.end), t.num_actions(),
-                t.reason.c_str(), t.target, t.wall_s);
+    std::printf("rollout: %s after %d actions (%s) target %d, %.2f s wall\n", TrialEndName(t.end),
+                t.num_actions(), t.reason.c_str(), t.target, t.wall_s);
   });
 }
 

@@ -3,15 +3,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <memory>
 #include <map>
+#include <memory>
 #include <numeric>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "mechsearch/base/statistics.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/statistics.h"
 #include "mechsearch/report/plot.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/image_io.h"
@@ -20,7 +20,6 @@ namespace mechsearch::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
 
 }  // namespace
 
@@ -34,30 +33,41 @@ void RegisterScalingCommand(CLI::App& app) {
     std::string json, plot;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "scaling",
-      "Cost by heap size and by hulls per object: heap generation (compile, drop-and-settle, render), depth+mask frames/s "
-      "and step cost, one core (docs/scaling.md)");
+  CLI::App* cmd = app.add_subcommand("scaling",
+                                     "Cost by heap size and by hulls per object: heap generation "
+                                     "(compile, drop-and-settle, render), depth+mask frames/s "
+                                     "and step cost, one core (docs/scaling.md)");
   AddSizesOption(cmd, a->sizes, "each size is measured");
-  cmd->add_option("--heaps", a->heaps, "Heaps per size")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--frames", a->frames, "Frames for the render rate")->check(CLI::Range(1, 1000000))->capture_default_str();
+  cmd->add_option("--heaps", a->heaps, "Heaps per size")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--frames", a->frames, "Frames for the render rate")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "First heap seed")->capture_default_str();
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
-  cmd->add_option("--plot", a->plot, "Write the scaling plots to FILE_heap_size.png and FILE_hulls.png");
+  cmd->add_option("--plot", a->plot,
+                  "Write the scaling plots to FILE_heap_size.png and FILE_hulls.png");
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
     const HeapConfig base = LoadCommandConfig(a->config).heap;
     Renderer renderer;
     // scaling: per size the median phases; per heap its hulls per object and step cost
-    PlotSeries total_series{"total", {}, {}, {}, true, false}, settle_series{"drop + settle", {}, {}, {}, true, false},
-        compile_series{"compile", {}, {}, {}, true, false}, render_series{"render (masks)", {}, {}, {}, true, false};
-    std::map<int, std::vector<std::pair<double, double>>> hulls_vs_step;  // per size: (hulls per object, ms per step)
-    std::printf("renderer: %s (%s)\n", renderer.context().renderer().c_str(), renderer.context().platform().c_str());
-    nlohmann::json out = {{"renderer", renderer.context().renderer()}, {"heaps_per_size", a->heaps}, {"sizes", nlohmann::json::array()}};
-    std::printf("%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps", "total_ms", "p95_ms", "build_ms", "compile", "settle",
-                "render", "steps");
+    PlotSeries total_series{"total", {}, {}, {}, true, false},
+        settle_series{"drop + settle", {}, {}, {}, true, false},
+        compile_series{"compile", {}, {}, {}, true, false},
+        render_series{"render (masks)", {}, {}, {}, true, false};
+    std::map<int, std::vector<std::pair<double, double>>>
+        hulls_vs_step;  // per size: (hulls per object, ms per step)
+    std::printf("renderer: %s (%s)\n", renderer.context().renderer().c_str(),
+                renderer.context().platform().c_str());
+    nlohmann::json out = {{"renderer", renderer.context().renderer()},
+                          {"heaps_per_size", a->heaps},
+                          {"sizes", nlohmann::json::array()}};
+    std::printf("%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps", "total_ms", "p95_ms",
+                "build_ms", "compile", "settle", "render", "steps");
     for (int n : ParseSizes(a->sizes)) {
       HeapConfig config = base;
       config.num_objects = n;
@@ -78,20 +88,25 @@ void RegisterScalingCommand(CLI::App& app) {
         if (t.steps > 0 && !scene.models.empty()) {
           double hulls = 0;
           for (const ObjectModel& m : scene.models) hulls += static_cast<double>(m.hulls.size());
-          hulls_vs_step[n].emplace_back(hulls / static_cast<double>(scene.models.size()), 1e3 * t.settle / t.steps);
+          hulls_vs_step[n].emplace_back(hulls / static_cast<double>(scene.models.size()),
+                                        1e3 * t.settle / t.steps);
         }
         last = std::move(scene);
       }
-      std::printf("%5d %6d %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %7.0f\n", n, a->heaps, Median(total), Quantile(total, 0.95),
-                  Median(build), Median(compile), Median(settle), Median(render), Median(steps));
+      std::printf("%5d %6d %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %7.0f\n", n, a->heaps, Median(total),
+                  Quantile(total, 0.95), Median(build), Median(compile), Median(settle),
+                  Median(render), Median(steps));
       // frame rate of one depth + modal-mask render of the last heap
       const auto t0 = Clock::now();
       for (int f = 0; f < a->frames; ++f) {
-        renderer.Render(last.world->model(), last.world->data(), config.camera, kRenderDepth | kRenderModal);
+        renderer.Render(last.world->model(), last.world->data(), config.camera,
+                        kRenderDepth | kRenderModal);
       }
       const double fps = a->frames / std::chrono::duration<double>(Clock::now() - t0).count();
-      std::printf("      depth+mask render %dx%d: %.0f frames/s\n", config.camera.width, config.camera.height, fps);
-      for (auto* series : {&total_series, &settle_series, &compile_series, &render_series}) series->x.push_back(n);
+      std::printf("      depth+mask render %dx%d: %.0f frames/s\n", config.camera.width,
+                  config.camera.height, fps);
+      for (auto* series : {&total_series, &settle_series, &compile_series, &render_series})
+        series->x.push_back(n);
       total_series.y.push_back(Median(total));
       settle_series.y.push_back(Median(settle));
       compile_series.y.push_back(Median(compile));
@@ -114,12 +129,16 @@ void RegisterScalingCommand(CLI::App& app) {
     std::printf("    N  hulls per object  heaps  ms/step (median)\n");
     for (const auto& [n, samples] : hulls_vs_step) {
       std::map<int, std::vector<double>> by_hulls;
-      for (const auto& [hulls, ms] : samples) by_hulls[static_cast<int>(std::floor(hulls))].push_back(ms);
+      for (const auto& [hulls, ms] : samples)
+        by_hulls[static_cast<int>(std::floor(hulls))].push_back(ms);
       PlotSeries series{"N = " + std::to_string(n), {}, {}, {}, true, false};
       for (const auto& [h, ms] : by_hulls) {
         std::printf("%5d  %d-%d %15zu %10.3f\n", n, h, h + 1, ms.size(), Median(ms));
-        out["step_ms_by_hulls_per_object"].push_back(
-            {{"num_objects", n}, {"hulls_from", h}, {"hulls_to", h + 1}, {"heaps", ms.size()}, {"median_step_ms", Median(ms)}});
+        out["step_ms_by_hulls_per_object"].push_back({{"num_objects", n},
+                                                      {"hulls_from", h},
+                                                      {"hulls_to", h + 1},
+                                                      {"heaps", ms.size()},
+                                                      {"median_step_ms", Median(ms)}});
         if (ms.size() < 3) continue;
         series.x.push_back(h + 0.5);
         series.y.push_back(Median(ms));
@@ -128,13 +147,15 @@ void RegisterScalingCommand(CLI::App& app) {
     }
     if (!a->plot.empty()) {
       PlotSpec spec;
-      spec.title = "Heap generation cost by heap size (median over " + std::to_string(a->heaps) + " heaps, one core)";
+      spec.title = "Heap generation cost by heap size (median over " + std::to_string(a->heaps) +
+                   " heaps, one core)";
       spec.x_label = "heap size N (objects)";
       spec.y_label = "wall time per heap (ms)";
       const std::vector<int> sizes = ParseSizes(a->sizes);
       spec.x_ticks.assign(sizes.begin(), sizes.end());
       std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
-      WritePng(a->plot + "_heap_size.png", DrawLinePlot(spec, {total_series, settle_series, compile_series, render_series}));
+      WritePng(a->plot + "_heap_size.png",
+               DrawLinePlot(spec, {total_series, settle_series, compile_series, render_series}));
       PlotSpec hs;
       hs.title = "Physics step cost by hulls per object (drop and settle; bins of >= 3 heaps)";
       hs.x_label = "mean convex hulls per object in the heap";

@@ -51,7 +51,8 @@ std::string MachineDescription() {
   return std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " + model;
 }
 
-void Report(const std::string& run_dir, const std::string& out, const std::string& command, const std::string& compare = "") {
+void Report(const std::string& run_dir, const std::string& out, const std::string& command,
+            const std::string& compare = "") {
   StudyReport r = SummarizeStudy(run_dir);
   std::optional<StudyReport> other, same_heaps;
   if (!compare.empty()) {
@@ -60,16 +61,20 @@ void Report(const std::string& run_dir, const std::string& out, const std::strin
     same_heaps = SummarizeStudy(run_dir, &other->heaps);
   }
   std::printf("%s", FormatTableI(r).c_str());
-  for (const Finding& f : r.findings) std::printf("  [%s] %s\n", f.holds ? "holds" : "does not hold", f.claim.c_str());
-  std::vector<std::string> provenance = {"machine: " + MachineDescription(), "run folder: `" + run_dir + "`"};
+  for (const Finding& f : r.findings)
+    std::printf("  [%s] %s\n", f.holds ? "holds" : "does not hold", f.claim.c_str());
+  std::vector<std::string> provenance = {"machine: " + MachineDescription(),
+                                         "run folder: `" + run_dir + "`"};
   if (!command.empty()) provenance.insert(provenance.begin(), "command: `" + command + "`");
   if (other) {
-    provenance.push_back("compared with: `" + compare + "` (" + other->perception + " perception, " +
-                         std::to_string(other->heaps.size()) + " heaps; the side-by-side table uses only those heaps of this run)");
+    provenance.push_back("compared with: `" + compare + "` (" + other->perception +
+                         " perception, " + std::to_string(other->heaps.size()) +
+                         " heaps; the side-by-side table uses only those heaps of this run)");
   }
-  WriteStudyReport(r, out, provenance, other ? &*other : nullptr, same_heaps ? &*same_heaps : nullptr);
-  std::printf("report: %d of %d trials, %.0f s wall -> %s/report.md\n", r.trials_present, r.trials_expected, r.wall_s,
-              out.c_str());
+  WriteStudyReport(r, out, provenance, other ? &*other : nullptr,
+                   same_heaps ? &*same_heaps : nullptr);
+  std::printf("report: %d of %d trials, %.0f s wall -> %s/report.md\n", r.trials_present,
+              r.trials_expected, r.wall_s, out.c_str());
 }
 
 }  // namespace
@@ -87,22 +92,28 @@ void AddStudyOptions(CLI::App* cmd, StudyArgs& a) {
   AddJobsOption(cmd, a.jobs);
   AddObjectsOption(cmd, a.objects);
   AddConfigOption(cmd, a.config);
-  cmd->add_option("--t-thresh", a.t_thresh, "Grasp threshold on the target (overrides trial.search.t_thresh)")
+  cmd->add_option("--t-thresh", a.t_thresh,
+                  "Grasp threshold on the target (overrides trial.search.t_thresh)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--t-high", a.t_high, "Grasp threshold on other objects, policies that push (overrides trial.search.t_high)")
+  cmd->add_option(
+         "--t-high", a.t_high,
+         "Grasp threshold on other objects, policies that push (overrides trial.search.t_high)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--perception", a.perception,
-                  "oracle: ground-truth masks and target identity (the seed's simulation); rgbd: depth-only segmentation "
-                  "and RGB recognition of the target from images of it (overrides trial.perception.mode)")
+  cmd->add_option(
+         "--perception", a.perception,
+         "oracle: ground-truth masks and target identity (the seed's simulation); rgbd: depth-only "
+         "segmentation "
+         "and RGB recognition of the target from images of it (overrides trial.perception.mode)")
       ->check(CLI::IsMember({"oracle", "rgbd"}))
       ->capture_default_str();
 }
 
 std::string PolicyNameList() {
   std::string names;
-  for (const SearchPolicyEntry& e : SearchPolicies()) names += (names.empty() ? "" : ", ") + std::string(e.name);
+  for (const SearchPolicyEntry& e : SearchPolicies())
+    names += (names.empty() ? "" : ", ") + std::string(e.name);
   return names;
 }
 
@@ -124,27 +135,34 @@ BenchConfig StudyConfig(const StudyArgs& a) {
   return c;
 }
 
-BenchResult RunStudy(const ObjectSet& set, const BenchConfig& c, const std::string& out, bool resume) {
+BenchResult RunStudy(const ObjectSet& set, const BenchConfig& c, const std::string& out,
+                     bool resume) {
   std::printf("study: %zu policies x N in {", c.policies.size());
   for (size_t i = 0; i < c.sizes.size(); ++i) std::printf("%s%d", i ? ", " : "", c.sizes[i]);
-  std::printf("} x %d heaps, shard %d/%d, %d workers -> %s\n", c.heaps, c.shard_index, c.shard_count, c.workers, out.c_str());
+  std::printf("} x %d heaps, shard %d/%d, %d workers -> %s\n", c.heaps, c.shard_index,
+              c.shard_count, c.workers, out.c_str());
   std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
   // rate and ETA over this invocation's trials (a resumed run starts with some done)
   int already = -1;
   BenchResult r = RunBench(set, c, out, resume, [&](int done, int total) {
     if (already < 0) already = done;
-    PrintProgress(already > 0 ? "trials (" + std::to_string(already) + " done before)" : std::string("trials"), done - already,
-                  total - already, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    PrintProgress(already > 0 ? "trials (" + std::to_string(already) + " done before)"
+                              : std::string("trials"),
+                  done - already, total - already,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   });
-  std::printf("study: %d trials run, %d already done, %d of %d in this shard; %d heaps failed; %.1f s wall, %.2f trials/s\n",
-              r.trials_run, r.trials_skipped, r.trials_run + r.trials_skipped, r.trials_total, r.heaps_failed, r.wall_s,
-              r.wall_s > 0 ? r.trials_run / r.wall_s : 0.0);
+  std::printf(
+      "study: %d trials run, %d already done, %d of %d in this shard; %d heaps failed; %.1f s "
+      "wall, %.2f trials/s\n",
+      r.trials_run, r.trials_skipped, r.trials_run + r.trials_skipped, r.trials_total,
+      r.heaps_failed, r.wall_s, r.wall_s > 0 ? r.trials_run / r.wall_s : 0.0);
   return r;
 }
 
 void RegisterStudyCommands(CLI::App& app) {
-  CLI::App* study = app.add_subcommand("study", "The search-policy study: run, merge shards, report, reproduce the seed's");
+  CLI::App* study = app.add_subcommand(
+      "study", "The search-policy study: run, merge shards, report, reproduce the seed's");
   study->require_subcommand(1);
   {
     struct Args {
@@ -153,16 +171,20 @@ void RegisterStudyCommands(CLI::App& app) {
       bool resume = false;
     };
     auto a = std::make_shared<Args>();
-    CLI::App* cmd = study->add_subcommand(
-        "run", "Run search policies on the same heaps (oracle or --perception rgbd), one JSON line per finished trial in "
-               "OUT/trials.jsonl");
+    CLI::App* cmd = study->add_subcommand("run",
+                                          "Run search policies on the same heaps (oracle or "
+                                          "--perception rgbd), one JSON line per finished trial in "
+                                          "OUT/trials.jsonl");
     AddStudyOptions(cmd, a->study);
-    cmd->add_option("--out", a->out, "Run folder (run.json, trials.jsonl, sessions.jsonl)")->required();
+    cmd->add_option("--out", a->out, "Run folder (run.json, trials.jsonl, sessions.jsonl)")
+        ->required();
     cmd->add_flag("--resume", a->resume,
-                  "Continue a killed or partial run in --out: only missing trials run; refused when the folder's run.json "
+                  "Continue a killed or partial run in --out: only missing trials run; refused "
+                  "when the folder's run.json "
                   "(configuration, object set, code version) differs");
     cmd->add_option("--shard", a->shard,
-                    "Run the deterministic slice i of n (every n-th heap of the study from the i-th); join with study merge")
+                    "Run the deterministic slice i of n (every n-th heap of the study from the "
+                    "i-th); join with study merge")
         ->capture_default_str();
     cmd->callback([a] {
       BenchConfig c = StudyConfig(a->study);
@@ -177,16 +199,22 @@ void RegisterStudyCommands(CLI::App& app) {
       std::string out;
     };
     auto a = std::make_shared<Args>();
-    CLI::App* cmd = study->add_subcommand(
-        "merge", "Join the run folders of study shards into one run folder (refused when their run.json differ but for the shard)");
-    cmd->add_option("inputs", a->inputs, "Run folders of the shards")->required()->check(CLI::ExistingDirectory);
+    CLI::App* cmd =
+        study->add_subcommand("merge",
+                              "Join the run folders of study shards into one run folder (refused "
+                              "when their run.json differ but for the shard)");
+    cmd->add_option("inputs", a->inputs, "Run folders of the shards")
+        ->required()
+        ->check(CLI::ExistingDirectory);
     cmd->add_option("--out", a->out, "Merged run folder")->required();
     cmd->callback([a] {
       std::vector<std::filesystem::path> inputs(a->inputs.begin(), a->inputs.end());
       const MergeResult r = MergeRuns(inputs, a->out);
-      std::printf("merge: %d folders, %d trials (%d duplicates dropped), %d missing -> %s\n", r.runs, r.trials, r.duplicates,
-                  r.missing, a->out.c_str());
-      if (r.missing > 0) std::fprintf(stderr, "merge: warning: %d trials of the study are in no folder\n", r.missing);
+      std::printf("merge: %d folders, %d trials (%d duplicates dropped), %d missing -> %s\n",
+                  r.runs, r.trials, r.duplicates, r.missing, a->out.c_str());
+      if (r.missing > 0)
+        std::fprintf(stderr, "merge: warning: %d trials of the study are in no folder\n",
+                     r.missing);
     });
   }
   {
@@ -194,12 +222,17 @@ void RegisterStudyCommands(CLI::App& app) {
       std::string run, out, command, compare;
     };
     auto a = std::make_shared<Args>();
-    CLI::App* cmd = study->add_subcommand(
-        "report", "Tables I and II, failure modes, Fig. 4 plots and the seed's findings from a study run folder");
+    CLI::App* cmd = study->add_subcommand("report",
+                                          "Tables I and II, failure modes, Fig. 4 plots and the "
+                                          "seed's findings from a study run folder");
     cmd->add_option("run", a->run, "Study run folder")->required()->check(CLI::ExistingDirectory);
-    cmd->add_option("--out", a->out, "Report folder (report.md, report.json, PNG plots)")->required();
-    cmd->add_option("--command", a->command, "The command line that made the run, for the page's provenance");
-    cmd->add_option("--compare", a->compare, "A second run folder of the same heaps (e.g. --perception rgbd): Table I side by side")
+    cmd->add_option("--out", a->out, "Report folder (report.md, report.json, PNG plots)")
+        ->required();
+    cmd->add_option("--command", a->command,
+                    "The command line that made the run, for the page's provenance");
+    cmd->add_option(
+           "--compare", a->compare,
+           "A second run folder of the same heaps (e.g. --perception rgbd): Table I side by side")
         ->check(CLI::ExistingDirectory);
     cmd->callback([a] { Report(a->run, a->out, a->command, a->compare); });
   }
@@ -210,8 +243,9 @@ void RegisterStudyCommands(CLI::App& app) {
       bool resume = false;
     };
     auto a = std::make_shared<Args>();
-    CLI::App* cmd = study->add_subcommand(
-        "reproduce", "The seed's simulation study: every policy x N = 10, 15, 20 x --heaps heaps, then the report");
+    CLI::App* cmd = study->add_subcommand("reproduce",
+                                          "The seed's simulation study: every policy x N = 10, 15, "
+                                          "20 x --heaps heaps, then the report");
     AddStudyOptions(cmd, a->study);
     cmd->add_option("--out", a->out, "Run folder")->capture_default_str();
     cmd->add_option("--report", a->report, "Report folder (default: OUT/report)");
@@ -221,8 +255,8 @@ void RegisterStudyCommands(CLI::App& app) {
       const ObjectSet set = OpenObjectSet(a->study.objects);
       RunStudy(set, c, a->out, a->resume);
       Report(a->out, a->report.empty() ? a->out + "/report" : a->report,
-             "mechsearch study reproduce --heaps " + std::to_string(c.heaps) + " --jobs " + std::to_string(c.workers) +
-                 " --out " + a->out);
+             "mechsearch study reproduce --heaps " + std::to_string(c.heaps) + " --jobs " +
+                 std::to_string(c.workers) + " --out " + a->out);
     });
   }
 }

@@ -189,9 +189,11 @@ void PrepareDatasetDir(const fs::path& dir, const json& config) {
   if (fs::exists(file, ec)) {
     const json existing = ReadJson(file);
     if (existing != config) {
-      throw std::runtime_error(dir.string() + ": holds a dataset made with other settings or code: the first difference is " +
-                               DescribeDifference(existing, config) +
-                               "; choose another folder or the same settings and code version");
+      throw std::runtime_error(
+          dir.string() +
+          ": holds a dataset made with other settings or code: the first difference is " +
+          DescribeDifference(existing, config) +
+          "; choose another folder or the same settings and code version");
     }
     return;
   }
@@ -201,7 +203,6 @@ void PrepareDatasetDir(const fs::path& dir, const json& config) {
 }  // namespace dataset
 
 // ---------------------------------------------------------------- public
-
 
 template <class V>
 void Fields(V& v, ViewRanges& r) {

@@ -20,7 +20,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-
 // distance from object k to the nearest other object in the bin (centres, xy)
 double NearestNeighbour(const HeapSim& sim, int k) {
   double best = 1e9;
@@ -32,8 +31,9 @@ double NearestNeighbour(const HeapSim& sim, int k) {
 }
 
 // every trial of one heap
-std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& renderer, const GraspEvalConfig& cfg,
-                                     int heap_index, int& picture_budget, std::mutex& picture_mutex) {
+std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& renderer,
+                                     const GraspEvalConfig& cfg, int heap_index,
+                                     int& picture_budget, std::mutex& picture_mutex) {
   const uint64_t heap_seed = DeriveSeed(cfg.seed, static_cast<uint64_t>(heap_index));
   HeapSim sim(generator.Generate(heap_seed, renderer));
   const SimSnapshot start = sim.Save();
@@ -41,10 +41,12 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
   // random visible objects
   std::vector<int> visible;
   for (int label : obs.Labels()) {
-    if (cv::countNonZero(obs.labels == label) >= cfg.min_visible_pixels) visible.push_back(label - 1);
+    if (cv::countNonZero(obs.labels == label) >= cfg.min_visible_pixels)
+      visible.push_back(label - 1);
   }
   Rng rng(DeriveSeed(heap_seed, 77));
-  for (size_t i = 0; i + 1 < visible.size(); ++i) std::swap(visible[i], visible[i + rng.Index(visible.size() - i)]);
+  for (size_t i = 0; i + 1 < visible.size(); ++i)
+    std::swap(visible[i], visible[i + rng.Index(visible.size() - i)]);
   visible.resize(std::min(visible.size(), static_cast<size_t>(cfg.objects_per_heap)));
 
   std::vector<GraspTrial> trials;
@@ -59,7 +61,10 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
       t.primitive = p;
       const cv::Mat mask = obs.Mask(object + 1);
       const auto t0 = Clock::now();
-      const Action action = planner->Plan(obs, mask, DeriveSeed(heap_seed, 1000 + 10 * static_cast<uint64_t>(object) + static_cast<uint64_t>(p)));
+      const Action action =
+          planner->Plan(obs, mask,
+                        DeriveSeed(heap_seed, 1000 + 10 * static_cast<uint64_t>(object) +
+                                                  static_cast<uint64_t>(p)));
       t.plan_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       t.planned = action.valid;
       t.quality = action.valid ? action.quality : 0.0;
@@ -88,10 +93,12 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
         if (picture_budget > 0) {
           --picture_budget;
           char caption[256];
-          std::snprintf(caption, sizeof(caption), "heap %d obj %d %s q=%.2f: %s", heap_index, object + 1, PrimitiveName(p),
-                        t.quality, t.success ? "SUCCESS" : (t.reason.empty() ? "failed" : t.reason.c_str()));
+          std::snprintf(caption, sizeof(caption), "heap %d obj %d %s q=%.2f: %s", heap_index,
+                        object + 1, PrimitiveName(p), t.quality,
+                        t.success ? "SUCCESS" : (t.reason.empty() ? "failed" : t.reason.c_str()));
           char name[96];
-          std::snprintf(name, sizeof(name), "heap%04d_obj%02d_%s.png", heap_index, object + 1, PrimitiveName(p));
+          std::snprintf(name, sizeof(name), "heap%04d_obj%02d_%s.png", heap_index, object + 1,
+                        PrimitiveName(p));
           WritePng(cfg.show_dir / name, DrawAction(obs, mask, action, caption));
         }
       }
@@ -102,7 +109,6 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
 }
 
 }  // namespace
-
 
 GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cfg,
                              const std::function<void(int, int)>& progress) {
@@ -119,7 +125,8 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
     Renderer renderer;
     for (int h = next++; h < cfg.heaps; h = next++) {
       try {
-        per_heap[static_cast<size_t>(h)] = EvaluateHeap(generator, renderer, cfg, h, picture_budget, picture_mutex);
+        per_heap[static_cast<size_t>(h)] =
+            EvaluateHeap(generator, renderer, cfg, h, picture_budget, picture_mutex);
       } catch (const std::runtime_error&) {
         failed[static_cast<size_t>(h)] = 1;
       }
@@ -181,23 +188,26 @@ nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& 
     nlohmann::json deciles = nlohmann::json::array();
     for (int d = 0; d < 10; ++d) {
       const int n = s.decile_trials[static_cast<size_t>(d)];
-      deciles.push_back({{"quality_from", d / 10.0},
-                         {"quality_to", (d + 1) / 10.0},
-                         {"trials", n},
-                         {"success_rate", n ? nlohmann::json(static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n)
-                                            : nlohmann::json()}});
+      deciles.push_back(
+          {{"quality_from", d / 10.0},
+           {"quality_to", (d + 1) / 10.0},
+           {"trials", n},
+           {"success_rate",
+            n ? nlohmann::json(static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n)
+              : nlohmann::json()}});
     }
-    prims.push_back({{"primitive", PrimitiveName(s.primitive)},
-                     {"planned", s.planned},
-                     {"no_action", s.no_action},
-                     {"succeeded", s.succeeded},
-                     {"success_rate", s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0},
-                     {"roc_auc", s.auc},
-                     {"deciles", deciles},
-                     {"plan_ms_median", s.plan_ms_median},
-                     {"plan_ms_p95", s.plan_ms_p95},
-                     {"execution_steps_median", s.steps_median},
-                     {"execution_seconds_median", s.execute_s_median}});
+    prims.push_back(
+        {{"primitive", PrimitiveName(s.primitive)},
+         {"planned", s.planned},
+         {"no_action", s.no_action},
+         {"succeeded", s.succeeded},
+         {"success_rate", s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0},
+         {"roc_auc", s.auc},
+         {"deciles", deciles},
+         {"plan_ms_median", s.plan_ms_median},
+         {"plan_ms_p95", s.plan_ms_p95},
+         {"execution_steps_median", s.steps_median},
+         {"execution_seconds_median", s.execute_s_median}});
   }
   nlohmann::json trials = nlohmann::json::array();
   for (const GraspTrial& t : r.trials) {
@@ -224,7 +234,8 @@ nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& 
           {"trials", trials}};
 }
 
-cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Action& a, const std::string& caption) {
+cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Action& a,
+                   const std::string& caption) {
   cv::Mat img = ColorizeDepth(obs.depth);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(goal_mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
@@ -237,9 +248,13 @@ cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Actio
   if (a.valid) {
     switch (a.primitive) {
       case Primitive::kSuction: {
-        const int r = std::max(2, static_cast<int>(0.0075 * obs.camera.fx / std::max(0.3, obs.camera.world_from_camera.translation().z() - a.position.z())));
+        const int r = std::max(
+            2, static_cast<int>(
+                   0.0075 * obs.camera.fx /
+                   std::max(0.3, obs.camera.world_from_camera.translation().z() - a.position.z())));
         cv::circle(img, px(a.position), r, ink, 2, cv::LINE_AA);
-        cv::arrowedLine(img, px(a.position - 0.05 * a.direction), px(a.position), ink, 1, cv::LINE_AA);
+        cv::arrowedLine(img, px(a.position - 0.05 * a.direction), px(a.position), ink, 1,
+                        cv::LINE_AA);
         break;
       }
       case Primitive::kParallelJaw: {
@@ -258,7 +273,8 @@ cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Actio
     }
   }
   cv::rectangle(img, {0, 0, img.cols, 22}, cv::Scalar(0, 0, 0), cv::FILLED);
-  cv::putText(img, caption, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  cv::putText(img, caption, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
+              cv::LINE_AA);
   return img;
 }
 

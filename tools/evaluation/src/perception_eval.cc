@@ -18,7 +18,9 @@ namespace mechsearch {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
 
 // a ground-truth id image as CV_32SC1
 cv::Mat ToLabels32(const cv::Mat& gt) {
@@ -31,8 +33,9 @@ cv::Mat ToLabels32(const cv::Mat& gt) {
 
 }  // namespace
 
-std::vector<std::vector<double>> MaskIous(const cv::Mat& pred_labels, int pred_count, const cv::Mat& gt_labels,
-                                          int gt_count, std::vector<int>* gt_areas) {
+std::vector<std::vector<double>> MaskIous(const cv::Mat& pred_labels, int pred_count,
+                                          const cv::Mat& gt_labels, int gt_count,
+                                          std::vector<int>* gt_areas) {
   const cv::Mat gt = ToLabels32(gt_labels);
   CV_Assert(pred_labels.type() == CV_32SC1 && pred_labels.size() == gt.size());
   // joint histogram of (prediction, ground truth) labels
@@ -49,22 +52,27 @@ std::vector<std::vector<double>> MaskIous(const cv::Mat& pred_labels, int pred_c
   }
   std::vector<int> parea(np, 0), garea(ng, 0);
   for (size_t pi = 0; pi < np; ++pi) {
-    for (size_t gi = 0; gi < ng; ++gi) parea[pi] += joint[pi * ng + gi], garea[gi] += joint[pi * ng + gi];
+    for (size_t gi = 0; gi < ng; ++gi)
+      parea[pi] += joint[pi * ng + gi], garea[gi] += joint[pi * ng + gi];
   }
-  std::vector<std::vector<double>> iou(static_cast<size_t>(pred_count), std::vector<double>(static_cast<size_t>(gt_count), 0.0));
+  std::vector<std::vector<double>> iou(static_cast<size_t>(pred_count),
+                                       std::vector<double>(static_cast<size_t>(gt_count), 0.0));
   for (size_t pi = 1; pi < np; ++pi) {
     for (size_t gi = 1; gi < ng; ++gi) {
       const int inter = joint[pi * ng + gi];
-      if (inter > 0) iou[pi - 1][gi - 1] = static_cast<double>(inter) / (parea[pi] + garea[gi] - inter);
+      if (inter > 0)
+        iou[pi - 1][gi - 1] = static_cast<double>(inter) / (parea[pi] + garea[gi] - inter);
     }
   }
   if (gt_areas) gt_areas->assign(garea.begin() + 1, garea.end());
   return iou;
 }
 
-ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, int gt_count, int min_gt_area) {
+ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, int gt_count,
+                            int min_gt_area) {
   std::vector<int> gt_area;
-  const std::vector<std::vector<double>> iou = MaskIous(pred.labels, pred.count, gt_labels, gt_count, &gt_area);
+  const std::vector<std::vector<double>> iou =
+      MaskIous(pred.labels, pred.count, gt_labels, gt_count, &gt_area);
   ImageMatches out;
   // ground truth: visible instances, the small ones ignored; absent ones do not exist
   std::vector<int> gts;
@@ -79,7 +87,8 @@ ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, 
   // non-ignored ground truth first, as COCO sorts them
   std::vector<size_t> gorder(gts.size());
   std::iota(gorder.begin(), gorder.end(), 0);
-  std::stable_sort(gorder.begin(), gorder.end(), [&](size_t a, size_t b) { return ignored[a] < ignored[b]; });
+  std::stable_sort(gorder.begin(), gorder.end(),
+                   [&](size_t a, size_t b) { return ignored[a] < ignored[b]; });
   // detections by descending score (stable)
   std::vector<int> dorder(static_cast<size_t>(pred.count));
   std::iota(dorder.begin(), dorder.end(), 0);
@@ -87,7 +96,8 @@ ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, 
     return pred.scores[static_cast<size_t>(a)] > pred.scores[static_cast<size_t>(b)];
   });
   out.scores.resize(static_cast<size_t>(pred.count));
-  for (int d = 0; d < pred.count; ++d) out.scores[static_cast<size_t>(d)] = pred.scores[static_cast<size_t>(d)];
+  for (int d = 0; d < pred.count; ++d)
+    out.scores[static_cast<size_t>(d)] = pred.scores[static_cast<size_t>(d)];
   out.status.assign(kIouThresholds, std::vector<signed char>(static_cast<size_t>(pred.count), 0));
   for (int t = 0; t < kIouThresholds; ++t) {
     std::vector<char> taken(gts.size(), 0);
@@ -119,7 +129,8 @@ ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, 
 ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_dets) {
   ApSummary out;
   out.images = static_cast<int>(images.size());
-  for (const ImageMatches* im : images) out.gt += im->num_gt, out.detections += static_cast<int>(im->scores.size());
+  for (const ImageMatches* im : images)
+    out.gt += im->num_gt, out.detections += static_cast<int>(im->scores.size());
   if (out.gt == 0) {
     out.ap = out.ap50 = out.ap75 = out.ar = -1;
     return out;
@@ -159,7 +170,8 @@ ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_det
       recall.push_back(tp / out.gt);
     }
     // precision envelope, then 101 recall points
-    for (size_t i = precision.size(); i-- > 1;) precision[i - 1] = std::max(precision[i - 1], precision[i]);
+    for (size_t i = precision.size(); i-- > 1;)
+      precision[i - 1] = std::max(precision[i - 1], precision[i]);
     double ap = 0;
     for (int k = 0; k <= 100; ++k) {
       const double r = k / 100.0;
@@ -176,7 +188,6 @@ ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_det
   out.ar = 100 * ar_sum / kIouThresholds;
   return out;
 }
-
 
 SegmentationParams SegmentationParamsForNoise(double sigma) {
   SegmentationParams p;
@@ -198,7 +209,8 @@ ClusteringParams ClusteringParamsForNoise(double sigma) {
   return p;
 }
 
-std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const PerceptionEvalConfig& config,
+std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
+                                               const PerceptionEvalConfig& config,
                                                const std::function<void(int, int)>& progress) {
   const int total = std::max(0, config.heaps);
   std::vector<HeapPerception> results(static_cast<size_t>(total));
@@ -224,7 +236,8 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
     HeapScene scene = gen.Generate(out.seed, renderer);
     const Camera& cam = gen.config().camera;
     const BinSpec& bin = gen.config().bin;
-    Frame f = renderer.Render(scene.world->model(), scene.world->data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
+    Frame f = renderer.Render(scene.world->model(), scene.world->data(), cam,
+                              kRenderDepth | kRenderModal | kRenderRgb);
     const int gt_count = static_cast<int>(scene.heap.objects.size());
     const int target = scene.heap.target;
     if (target < 0) throw std::runtime_error("heap without a target");
@@ -237,8 +250,9 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
     vp.bin = bin;
     vp.camera = cam;
     vp.physics = gen.config().physics;
-    const TargetRecognizer recognizer(RenderTargetViews(scene.models[static_cast<size_t>(target)], vp, renderer),
-                                      config.recognition);
+    const TargetRecognizer recognizer(
+        RenderTargetViews(scene.models[static_cast<size_t>(target)], vp, renderer),
+        config.recognition);
 
     cv::Mat depth0;
     for (size_t l = 0; l < levels.size(); ++l) {
@@ -262,10 +276,12 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
       // recognition on our masks: a mask "is" the target when most of it lies on the target
       // (a target cut in two by an occluder gives two such masks; either is a right choice)
       const auto t3 = Clock::now();
-      const Recognition rec = RecognizeTarget(recognizer, f.rgb, depth, cam, ours.labels, ours.count);
+      const Recognition rec =
+          RecognizeTarget(recognizer, f.rgb, depth, cam, ours.labels, ours.count);
       out.recognize_ms = Ms(t3, Clock::now());
       std::vector<int> gt_area;
-      const std::vector<std::vector<double>> iou = MaskIous(ours.labels, ours.count, f.modal, gt_count, &gt_area);
+      const std::vector<std::vector<double>> iou =
+          MaskIous(ours.labels, ours.count, f.modal, gt_count, &gt_area);
       out.pred_conf = rec.confidences;
       out.pred_is_target.assign(static_cast<size_t>(ours.count), 0);
       for (int p = 0; p < ours.count; ++p) {
@@ -277,7 +293,8 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
     }
     // recognition on the ground-truth masks of at least min_gt_area pixels
     const cv::Mat gt = ToLabels32(f.modal);
-    const std::vector<MaskDescriptor> desc = recognizer.Describe(f.rgb, depth0, cam.fx, gt, gt_count);
+    const std::vector<MaskDescriptor> desc =
+        recognizer.Describe(f.rgb, depth0, cam.fx, gt, gt_count);
     for (int g = 0; g < gt_count; ++g) {
       if (desc[static_cast<size_t>(g)].pixels < config.min_gt_area) continue;
       out.gt_conf.push_back(recognizer.Confidence(desc[static_cast<size_t>(g)]));
@@ -319,8 +336,8 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const P
   return results;
 }
 
-RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps, bool ground_truth_masks,
-                                        double threshold) {
+RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps,
+                                        bool ground_truth_masks, double threshold) {
   RecognitionSummary s;
   std::vector<double> all_scores;
   std::vector<char> all_pos;
@@ -336,7 +353,8 @@ RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>
     const bool half = visible && h->target_visible >= 0.5;
     s.half_visible += half;
     if (conf.empty()) continue;
-    const size_t best = static_cast<size_t>(std::max_element(conf.begin(), conf.end()) - conf.begin());
+    const size_t best =
+        static_cast<size_t>(std::max_element(conf.begin(), conf.end()) - conf.begin());
     if (conf[best] <= threshold) continue;
     ++s.chosen;
     if (pos[best]) {

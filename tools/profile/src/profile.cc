@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <optional>
 #include <cstdio>
+#include <optional>
 
 #include "mechsearch/base/statistics.h"
 #include "mechsearch/perception/recognition.h"
@@ -17,11 +17,14 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
 
 // MuJoCo's timers in microseconds of the steady clock
 mjtNum MicrosecondsNow() {
-  return static_cast<mjtNum>(std::chrono::duration<double, std::micro>(Clock::now().time_since_epoch()).count());
+  return static_cast<mjtNum>(
+      std::chrono::duration<double, std::micro>(Clock::now().time_since_epoch()).count());
 }
 
 // MuJoCo's step timers (their sum is the step's time; collision holds broad and narrow
@@ -59,7 +62,8 @@ std::vector<mjTimerStat> Timers(const mjData* d) { return {d->timer, d->timer + 
 
 }  // namespace
 
-ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, const std::function<void(int, int)>& progress) {
+ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
+                         const std::function<void(int, int)>& progress) {
   const auto start = Clock::now();
   const mjfTime previous_timer = mjcb_time;
   mjcb_time = MicrosecondsNow;
@@ -92,15 +96,18 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
     add("heap: render masks (target choice)", "heap", 1e3 * t.render);
     r.steps_heap += t.steps;
     HeapSim sim(std::move(scene));
-    AddMujocoTimers(sim.data(), std::vector<mjTimerStat>(mjNTIMER, mjTimerStat{0, 0}), "heap", phases, order);
+    AddMujocoTimers(sim.data(), std::vector<mjTimerStat>(mjNTIMER, mjTimerStat{0, 0}), "heap",
+                    phases, order);
     // the target's images for recognition (perception details, and the policy under rgbd)
     std::optional<TargetRecognizer> recognizer;
     if (sim.scene().heap.target >= 0) {
       const auto v0 = Clock::now();
-      recognizer.emplace(MakeTargetRecognizer(sim.scene().models[static_cast<size_t>(sim.scene().heap.target)],
-                                              cfg.trial.perception, cfg.heap, DeriveSeed(seed, 55), renderer));
-      add("heap: target images (k = " + std::to_string(cfg.trial.perception.target_views) + ", for recognition)", "heap",
-          Ms(v0, Clock::now()));
+      recognizer.emplace(
+          MakeTargetRecognizer(sim.scene().models[static_cast<size_t>(sim.scene().heap.target)],
+                               cfg.trial.perception, cfg.heap, DeriveSeed(seed, 55), renderer));
+      add("heap: target images (k = " + std::to_string(cfg.trial.perception.target_views) +
+              ", for recognition)",
+          "heap", Ms(v0, Clock::now()));
     }
     sim.Restore(sim.Save());
     const std::vector<mjTimerStat> before = Timers(sim.data());
@@ -112,33 +119,42 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
           const cv::Mat mask = obs.Mask(d.label);
           auto t1 = Clock::now();
           add("  detail: mask extraction (one label)", "detail", Ms(t0, t1));
-          const Observation again = MakeObservation(obs.depth, obs.rgb, obs.labels, obs.camera, obs.bin, obs.target_label);
+          const Observation again = MakeObservation(obs.depth, obs.rgb, obs.labels, obs.camera,
+                                                    obs.bin, obs.target_label);
           auto t2 = Clock::now();
           add("  detail: deproject + normals", "detail", Ms(t1, t2));
           // the render again, split into its stages
-          const Frame f = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera, kRenderDepth | kRenderModal);
+          const Frame f = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera,
+                                          kRenderDepth | kRenderModal);
           add("  detail: render: scene update", "detail", f.timings.scene);
           add("  detail: render: draw (depth + ids)", "detail", f.timings.draw);
           add("  detail: render: readback", "detail", f.timings.readback);
           add("  detail: render: decode depth + ids", "detail", f.timings.decode);
           // perception on a colour render of the same state
           if (recognizer) {
-            const Frame c = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera, kRenderDepth | kRenderRgb);
-            const Perception p = Perceive(c.depth, c.rgb, sim.scene().spec.camera, sim.bin(), *recognizer);
+            const Frame c = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera,
+                                            kRenderDepth | kRenderRgb);
+            const Perception p =
+                Perceive(c.depth, c.rgb, sim.scene().spec.camera, sim.bin(), *recognizer);
             add("  detail: perception: segment depth", "detail", p.segment_ms);
             add("  detail: perception: recognise target", "detail", p.recognize_ms);
           }
-          for (const ActionPlanner* p : {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
+          for (const ActionPlanner* p :
+               {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
             auto p0 = Clock::now();
             (void)p->Plan(again, mask, 7);
-            add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)", "detail", Ms(p0, Clock::now()));
+            add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)",
+                "detail", Ms(p0, Clock::now()));
           }
-          add(cfg.trial.perception.mode == PerceptionMode::kRgbd ? "rollout: observe (render depth + colour + ids, deproject)"
-                                                             : "rollout: observe (render depth + masks, deproject)",
+          add(cfg.trial.perception.mode == PerceptionMode::kRgbd
+                  ? "rollout: observe (render depth + colour + ids, deproject)"
+                  : "rollout: observe (render depth + masks, deproject)",
               "rollout", a.render_ms);
-          if (cfg.trial.perception.mode == PerceptionMode::kRgbd) add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
+          if (cfg.trial.perception.mode == PerceptionMode::kRgbd)
+            add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
           add("rollout: select (all planner calls)", "rollout", d.plan_ms);
-          add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)", "rollout", a.execute_ms);
+          add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)",
+              "rollout", a.execute_ms);
           ++r.actions;
         },
         recognizer ? &*recognizer : nullptr);
@@ -154,7 +170,8 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg, con
       if (phases[name].group == group) r.phases.push_back(phases[name]);
     }
     for (auto& [name, p] : phases) {
-      if (p.group == group && std::find(order.begin(), order.end(), name) == order.end()) r.phases.push_back(p);
+      if (p.group == group && std::find(order.begin(), order.end(), name) == order.end())
+        r.phases.push_back(p);
     }
   }
   rusage usage{};
@@ -174,9 +191,15 @@ nlohmann::json ProfileToJson(const ProfileResult& r, const ProfileConfig& cfg) {
                       {"p95_ms", Quantile(p.ms, 0.95)},
                       {"total_ms", p.total_ms}});
   }
-  return {{"num_objects", cfg.num_objects}, {"heaps", r.heaps},          {"policy", cfg.policy},
-          {"actions", r.actions},           {"steps_heap", r.steps_heap}, {"steps_rollout", r.steps_rollout},
-          {"wall_s", r.wall_s},             {"peak_rss_kb", r.peak_rss_kb}, {"phases", phases}};
+  return {{"num_objects", cfg.num_objects},
+          {"heaps", r.heaps},
+          {"policy", cfg.policy},
+          {"actions", r.actions},
+          {"steps_heap", r.steps_heap},
+          {"steps_rollout", r.steps_rollout},
+          {"wall_s", r.wall_s},
+          {"peak_rss_kb", r.peak_rss_kb},
+          {"phases", phases}};
 }
 
 std::string ProfileTable(const ProfileResult& r) {
@@ -184,21 +207,26 @@ std::string ProfileTable(const ProfileResult& r) {
   for (const PhaseCost& p : r.phases) {
     // shares: heap and rollout phases of the wall time; MuJoCo timers of mj_step
     if (p.group == "mujoco") {
-      if (p.name.find("mj_step") != std::string::npos) group_total["mujoco " + p.name.substr(0, p.name.find(':'))] = p.total_ms;
+      if (p.name.find("mj_step") != std::string::npos)
+        group_total["mujoco " + p.name.substr(0, p.name.find(':'))] = p.total_ms;
     } else if (p.group != "detail") {
       group_total[p.group] += p.total_ms;
     }
   }
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof(line), "%-52s %7s %10s %10s %9s %7s\n", "phase", "calls", "median_ms", "p95_ms", "total_s", "share");
+  std::snprintf(line, sizeof(line), "%-52s %7s %10s %10s %9s %7s\n", "phase", "calls", "median_ms",
+                "p95_ms", "total_s", "share");
   out += line;
   for (const PhaseCost& p : r.phases) {
     // details are shares of the rollout they are part of
-    const std::string key = p.group == "mujoco" ? "mujoco " + p.name.substr(0, p.name.find(':')) : p.group == "detail" ? "rollout" : p.group;
+    const std::string key = p.group == "mujoco"   ? "mujoco " + p.name.substr(0, p.name.find(':'))
+                            : p.group == "detail" ? "rollout"
+                                                  : p.group;
     const double total = group_total[key];
-    std::snprintf(line, sizeof(line), "%-52s %7zu %10.3f %10.3f %9.2f %6.1f%%\n", p.name.c_str(), p.ms.size(), Median(p.ms),
-                  Quantile(p.ms, 0.95), p.total_ms / 1000.0, total > 0 ? 100.0 * p.total_ms / total : 0.0);
+    std::snprintf(line, sizeof(line), "%-52s %7zu %10.3f %10.3f %9.2f %6.1f%%\n", p.name.c_str(),
+                  p.ms.size(), Median(p.ms), Quantile(p.ms, 0.95), p.total_ms / 1000.0,
+                  total > 0 ? 100.0 * p.total_ms / total : 0.0);
     out += line;
   }
   return out;

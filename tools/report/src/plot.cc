@@ -11,8 +11,8 @@ namespace mechsearch {
 namespace {
 
 // colour-blind-friendly palette (Okabe-Ito), RGB like every image here
-const cv::Scalar kColors[] = {{0, 0, 0}, {230, 159, 0}, {86, 180, 233}, {0, 158, 115}, {213, 94, 0},
-                              {204, 121, 167}, {0, 114, 178}};
+const cv::Scalar kColors[] = {{0, 0, 0},    {230, 159, 0},   {86, 180, 233}, {0, 158, 115},
+                              {213, 94, 0}, {204, 121, 167}, {0, 114, 178}};
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
 std::string TickText(double v, double step) {
@@ -34,15 +34,21 @@ cv::Size TextSize(const std::string& s, double scale, int thickness = 1) {
 
 void Marker(cv::Mat& img, cv::Point p, int kind, cv::Scalar c) {
   switch (kind % 4) {
-    case 0: cv::circle(img, p, 5, c, cv::FILLED, cv::LINE_AA); break;
-    case 1: cv::rectangle(img, p - cv::Point(4, 4), p + cv::Point(4, 4), c, cv::FILLED, cv::LINE_AA); break;
+    case 0:
+      cv::circle(img, p, 5, c, cv::FILLED, cv::LINE_AA);
+      break;
+    case 1:
+      cv::rectangle(img, p - cv::Point(4, 4), p + cv::Point(4, 4), c, cv::FILLED, cv::LINE_AA);
+      break;
     case 2: {
-      const std::vector<cv::Point> tri = {p + cv::Point(0, -6), p + cv::Point(5, 4), p + cv::Point(-5, 4)};
+      const std::vector<cv::Point> tri = {p + cv::Point(0, -6), p + cv::Point(5, 4),
+                                          p + cv::Point(-5, 4)};
       cv::fillConvexPoly(img, tri, c, cv::LINE_AA);
       break;
     }
     default: {
-      const std::vector<cv::Point> dia = {p + cv::Point(0, -6), p + cv::Point(6, 0), p + cv::Point(0, 6), p + cv::Point(-6, 0)};
+      const std::vector<cv::Point> dia = {p + cv::Point(0, -6), p + cv::Point(6, 0),
+                                          p + cv::Point(0, 6), p + cv::Point(-6, 0)};
       cv::fillConvexPoly(img, dia, c, cv::LINE_AA);
     }
   }
@@ -95,8 +101,9 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   const cv::Rect area(90, 56, spec.width - 90 - 30, spec.height - 56 - 80);
   const double xpad = 0.03 * (x1 - x0);
   auto px = [&](double x, double y) {
-    return cv::Point(static_cast<int>(std::lround(area.x + (x - x0 + xpad) / (x1 - x0 + 2 * xpad) * area.width)),
-                     static_cast<int>(std::lround(area.y + area.height - (y - y0) / (y1 - y0) * area.height)));
+    return cv::Point(
+        static_cast<int>(std::lround(area.x + (x - x0 + xpad) / (x1 - x0 + 2 * xpad) * area.width)),
+        static_cast<int>(std::lround(area.y + area.height - (y - y0) / (y1 - y0) * area.height)));
   };
   // grid, ticks and their labels
   for (double v : yt) {
@@ -108,14 +115,16 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   for (double v : xt) {
     const cv::Point p = px(v, y0);
     cv::line(img, {p.x, area.y}, {p.x, area.y + area.height}, cv::Scalar(236, 236, 236), 1);
-    cv::line(img, {p.x, area.y + area.height}, {p.x, area.y + area.height + 5}, cv::Scalar(60, 60, 60), 1);
+    cv::line(img, {p.x, area.y + area.height}, {p.x, area.y + area.height + 5},
+             cv::Scalar(60, 60, 60), 1);
     const std::string s = TickText(v, xt.size() > 1 ? xt[1] - xt[0] : 1);
     Text(img, s, {p.x - TextSize(s, 0.5).width / 2, area.y + area.height + 24}, 0.5);
   }
   cv::rectangle(img, area, cv::Scalar(60, 60, 60), 1);
   // titles
   Text(img, spec.title, {(spec.width - TextSize(spec.title, 0.7, 2).width) / 2, 34}, 0.7, 2);
-  Text(img, spec.x_label, {area.x + (area.width - TextSize(spec.x_label, 0.6).width) / 2, spec.height - 22}, 0.6);
+  Text(img, spec.x_label,
+       {area.x + (area.width - TextSize(spec.x_label, 0.6).width) / 2, spec.height - 22}, 0.6);
   {
     // the y title, rotated
     const cv::Size ts = TextSize(spec.y_label, 0.6);
@@ -124,7 +133,8 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
     cv::Mat rotated;
     cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
     const int top = std::max(0, area.y + (area.height - rotated.rows) / 2);
-    if (top + rotated.rows <= img.rows && 14 + rotated.cols <= img.cols) rotated.copyTo(img(cv::Rect(14, top, rotated.cols, rotated.rows)));
+    if (top + rotated.rows <= img.rows && 14 + rotated.cols <= img.cols)
+      rotated.copyTo(img(cv::Rect(14, top, rotated.cols, rotated.rows)));
   }
   // series
   for (size_t k = 0; k < series.size(); ++k) {
@@ -155,7 +165,8 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   const int row = 22;
   const cv::Size box_size(widest + 60, row * static_cast<int>(series.size()) + 10);
   const cv::Point corner = spec.legend_bottom_right
-                               ? cv::Point(area.x + area.width - 12 - box_size.width, area.y + area.height - 12 - box_size.height)
+                               ? cv::Point(area.x + area.width - 12 - box_size.width,
+                                           area.y + area.height - 12 - box_size.height)
                                : cv::Point(area.x + 12, area.y + 12);
   const cv::Rect box(corner, box_size);
   if (!series.empty()) {

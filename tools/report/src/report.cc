@@ -9,10 +9,10 @@
 #include <stdexcept>
 
 #include "mechsearch/base/io.h"
-#include "mechsearch/report/plot.h"
-#include "mechsearch/study/study.h"
 #include "mechsearch/policies/search_policy.h"
+#include "mechsearch/report/plot.h"
 #include "mechsearch/sim/image_io.h"
+#include "mechsearch/study/study.h"
 
 namespace mechsearch {
 namespace {
@@ -33,31 +33,39 @@ std::string TitleOf(const std::string& name) {
 }
 
 // least-squares line y = a + b x and its R^2
-void FitLine(const std::vector<double>& x, const std::vector<double>& y, double& slope, double& r2) {
+void FitLine(const std::vector<double>& x, const std::vector<double>& y, double& slope,
+             double& r2) {
   const double n = static_cast<double>(x.size());
-  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n, my = std::accumulate(y.begin(), y.end(), 0.0) / n;
+  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n,
+               my = std::accumulate(y.begin(), y.end(), 0.0) / n;
   double sxx = 0, sxy = 0, syy = 0;
   for (size_t i = 0; i < x.size(); ++i) {
-    sxx += (x[i] - mx) * (x[i] - mx), sxy += (x[i] - mx) * (y[i] - my), syy += (y[i] - my) * (y[i] - my);
+    sxx += (x[i] - mx) * (x[i] - mx), sxy += (x[i] - mx) * (y[i] - my),
+        syy += (y[i] - my) * (y[i] - my);
   }
   slope = sxx > 0 ? sxy / sxx : 0;
   r2 = sxx > 0 && syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
 }
 
-const char* kEnds[] = {"no_action", "push_limit", "target_removed", "step_limit", "sim_error", "wrong_target"};
+const char* kEnds[] = {"no_action",  "push_limit", "target_removed",
+                       "step_limit", "sim_error",  "wrong_target"};
 
 void CheckFindings(StudyReport& r) {
   auto stats = [&](const std::string& p, int n) { return r.Find(p, n); };
-  auto has = [&](const std::string& p) { return std::find(r.policies.begin(), r.policies.end(), p) != r.policies.end(); };
+  auto has = [&](const std::string& p) {
+    return std::find(r.policies.begin(), r.policies.end(), p) != r.policies.end();
+  };
   // 1: mean actions Random > Preempted Random > Largest-First
   if (has("random") && has("preempted-random") && has("largest-first")) {
     Finding f{"Mean actions are ordered Random > Preempted Random > Largest-First", true, ""};
     for (int n : r.sizes) {
-      const PolicyStats *a = stats("random", n), *b = stats("preempted-random", n), *c = stats("largest-first", n);
+      const PolicyStats *a = stats("random", n), *b = stats("preempted-random", n),
+                        *c = stats("largest-first", n);
       if (!a || !b || !c || !a->successes || !b->successes || !c->successes) continue;
       const bool ok = a->mean_actions > b->mean_actions && b->mean_actions > c->mean_actions;
       f.holds = f.holds && ok;
-      f.evidence += Fmt("N=%.0f: %.2f", n, a->mean_actions) + Fmt(" > %.2f > %.2f", b->mean_actions, c->mean_actions) +
+      f.evidence += Fmt("N=%.0f: %.2f", n, a->mean_actions) +
+                    Fmt(" > %.2f > %.2f", b->mean_actions, c->mean_actions) +
                     (ok ? " (holds); " : " (does not hold); ");
     }
     r.findings.push_back(f);
@@ -75,14 +83,17 @@ void CheckFindings(StudyReport& r) {
         outside += s.title + Fmt(" N=%.0f: %.1f%%; ", s.num_objects, 100 * s.success_rate);
       }
     }
-    f.evidence = Fmt("range %.1f%% to %.1f%%", 100 * lo, 100 * hi) + (outside.empty() ? "" : "; outside: " + outside);
+    f.evidence = Fmt("range %.1f%% to %.1f%%", 100 * lo, 100 * hi) +
+                 (outside.empty() ? "" : "; outside: " + outside);
     r.findings.push_back(f);
   }
   // 3: pushing raises success
   {
-    Finding f{"Pushing raises success (each policy + Pushing against the same policy without)", true, ""};
+    Finding f{"Pushing raises success (each policy + Pushing against the same policy without)",
+              true, ""};
     int compared = 0;
-    for (const auto& [base, pushing] : {std::pair{"preempted-random", "preempted-random-push"}, std::pair{"largest-first", "largest-first-push"}}) {
+    for (const auto& [base, pushing] : {std::pair{"preempted-random", "preempted-random-push"},
+                                        std::pair{"largest-first", "largest-first-push"}}) {
       if (!has(base) || !has(pushing)) continue;
       for (int n : r.sizes) {
         const PolicyStats *a = stats(base, n), *b = stats(pushing, n);
@@ -90,15 +101,19 @@ void CheckFindings(StudyReport& r) {
         ++compared;
         const bool ok = b->success_rate > a->success_rate;
         f.holds = f.holds && ok;
-        f.evidence += TitleOf(pushing) + Fmt(" N=%.0f: %.1f%% vs %.1f%%", n, 100 * b->success_rate, 100 * a->success_rate) +
-                      (ok ? "; " : " (not higher); ");
+        f.evidence +=
+            TitleOf(pushing) +
+            Fmt(" N=%.0f: %.1f%% vs %.1f%%", n, 100 * b->success_rate, 100 * a->success_rate) +
+            (ok ? "; " : " (not higher); ");
       }
     }
     if (compared) r.findings.push_back(f);
   }
   // 4: mean actions grow about linearly with heap size
   if (r.sizes.size() >= 3) {
-    Finding f{"Mean actions grow about linearly with heap size (line fit R^2 >= 0.95, positive slope)", true, ""};
+    Finding f{
+        "Mean actions grow about linearly with heap size (line fit R^2 >= 0.95, positive slope)",
+        true, ""};
     for (const std::string& p : r.policies) {
       std::vector<double> x, y;
       for (int n : r.sizes) {
@@ -117,14 +132,16 @@ void CheckFindings(StudyReport& r) {
   // 5: suction chosen more often than parallel jaw; pushes a few percent
   {
     Finding f{"Suction is chosen more often than parallel-jaw grasps", true, ""};
-    Finding g{"Pushes are a few percent (1-10%) of the actions of the policies that push", true, ""};
+    Finding g{"Pushes are a few percent (1-10%) of the actions of the policies that push", true,
+              ""};
     int pushers = 0;
     for (const PolicyStats& s : r.stats) {
       const int all = s.suction + s.jaw + s.push;
       if (!all) continue;
       if (s.suction <= s.jaw) {
         f.holds = false;
-        f.evidence += s.title + Fmt(" N=%.0f: %.0f suction vs %.0f jaw; ", s.num_objects, s.suction, s.jaw);
+        f.evidence +=
+            s.title + Fmt(" N=%.0f: %.0f suction vs %.0f jaw; ", s.num_objects, s.suction, s.jaw);
       }
       if (s.policy.find("push") != std::string::npos) {
         ++pushers;
@@ -134,14 +151,19 @@ void CheckFindings(StudyReport& r) {
       }
     }
     double suction = 0, jaw = 0, all = 0;
-    for (const PolicyStats& s : r.stats) suction += s.suction, jaw += s.jaw, all += s.suction + s.jaw + s.push;
-    if (all > 0) f.evidence = Fmt("over all trials %.1f%% suction, %.1f%% parallel jaw; ", 100 * suction / all, 100 * jaw / all) + f.evidence;
+    for (const PolicyStats& s : r.stats)
+      suction += s.suction, jaw += s.jaw, all += s.suction + s.jaw + s.push;
+    if (all > 0)
+      f.evidence = Fmt("over all trials %.1f%% suction, %.1f%% parallel jaw; ", 100 * suction / all,
+                       100 * jaw / all) +
+                   f.evidence;
     r.findings.push_back(f);
     if (pushers) r.findings.push_back(g);
   }
   // evidence lists end without their last separator
   for (Finding& f : r.findings) {
-    while (!f.evidence.empty() && (f.evidence.back() == ' ' || f.evidence.back() == ';')) f.evidence.pop_back();
+    while (!f.evidence.empty() && (f.evidence.back() == ' ' || f.evidence.back() == ';'))
+      f.evidence.pop_back();
   }
 }
 
@@ -172,13 +194,16 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
     r.manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
     r.policies = r.manifest.at("policies").get<std::vector<std::string>>();
     // run.json before mechsearch-study-2 kept the perception mode and search thresholds at the top
-    r.perception = r.manifest.contains("config") ? r.manifest["config"]["trial"]["perception"]["mode"].get<std::string>()
-                                                 : r.manifest.value("perception", "oracle");
+    r.perception = r.manifest.contains("config")
+                       ? r.manifest["config"]["trial"]["perception"]["mode"].get<std::string>()
+                       : r.manifest.value("perception", "oracle");
     r.sizes = r.manifest.at("sizes").get<std::vector<int>>();
-    r.trials_expected = static_cast<int>(r.policies.size() * r.sizes.size()) * r.manifest.at("heaps").get<int>() /
+    r.trials_expected = static_cast<int>(r.policies.size() * r.sizes.size()) *
+                        r.manifest.at("heaps").get<int>() /
                         r.manifest.at("shard").at("count").get<int>();
   } catch (const std::exception& e) {
-    throw std::invalid_argument((dir / "run.json").string() + ": not a bench run (" + e.what() + ")");
+    throw std::invalid_argument((dir / "run.json").string() + ": not a bench run (" + e.what() +
+                                ")");
   }
   std::vector<TrialRecord> trials = ReadTrials(dir / "trials.jsonl");
   SortTrials(trials, r.policies);
@@ -196,8 +221,9 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
     if (only_heaps && !only_heaps->count({t.num_objects, t.heap_index})) continue;
     ++r.trials_present;
     r.heaps.insert({t.num_objects, t.heap_index});
-    auto it = std::find_if(r.stats.begin(), r.stats.end(),
-                           [&](const PolicyStats& s) { return s.policy == t.policy && s.num_objects == t.num_objects; });
+    auto it = std::find_if(r.stats.begin(), r.stats.end(), [&](const PolicyStats& s) {
+      return s.policy == t.policy && s.num_objects == t.num_objects;
+    });
     if (it == r.stats.end()) continue;
     if (t.end == TrialEnd::kHeapFailed) {
       failed_heaps.insert({t.num_objects, t.heap_index});
@@ -227,7 +253,8 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
     std::sort(s.success_actions.begin(), s.success_actions.end());
     s.success_rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0.0;
     const double k = static_cast<double>(s.success_actions.size());
-    if (k > 0) s.mean_actions = std::accumulate(s.success_actions.begin(), s.success_actions.end(), 0.0) / k;
+    if (k > 0)
+      s.mean_actions = std::accumulate(s.success_actions.begin(), s.success_actions.end(), 0.0) / k;
     if (k > 1) {
       double ss = 0;
       for (int a : s.success_actions) ss += (a - s.mean_actions) * (a - s.mean_actions);
@@ -276,14 +303,18 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
 std::string FormatTableI(const StudyReport& r) {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof(line), "%-28s %4s %7s %9s %16s  %s\n", "policy", "N", "trials", "success", "mean actions",
-                "failures (no action / push limit / target removed / step limit / sim error / wrong target)");
+  std::snprintf(
+      line, sizeof(line), "%-28s %4s %7s %9s %16s  %s\n", "policy", "N", "trials", "success",
+      "mean actions",
+      "failures (no action / push limit / target removed / step limit / sim error / wrong target)");
   out += line;
   for (const PolicyStats& s : r.stats) {
     auto end = [&](const char* e) { return s.ends.count(e) ? s.ends.at(e) : 0; };
-    std::snprintf(line, sizeof(line), "%-28s %4d %7d %8.1f%% %9.2f +- %4.2f  %d / %d / %d / %d / %d / %d\n", s.title.c_str(),
-                  s.num_objects, s.trials, 100 * s.success_rate, s.mean_actions, s.se_actions, end("no_action"),
-                  end("push_limit"), end("target_removed"), end("step_limit"), end("sim_error"), end("wrong_target"));
+    std::snprintf(line, sizeof(line),
+                  "%-28s %4d %7d %8.1f%% %9.2f +- %4.2f  %d / %d / %d / %d / %d / %d\n",
+                  s.title.c_str(), s.num_objects, s.trials, 100 * s.success_rate, s.mean_actions,
+                  s.se_actions, end("no_action"), end("push_limit"), end("target_removed"),
+                  end("step_limit"), end("sim_error"), end("wrong_target"));
     out += line;
   }
   return out;
@@ -332,8 +363,8 @@ void DrawFig4b(const StudyReport& r, int n_mid, const fs::path& file) {
   }
   PlotSpec spec;
   const PolicyStats* any = r.Find(r.policies.front(), n_mid);
-  spec.title = "Cumulative successful extractions, N = " + std::to_string(n_mid) + " (" + std::to_string(any ? any->trials : 0) +
-               " heaps per policy)";
+  spec.title = "Cumulative successful extractions, N = " + std::to_string(n_mid) + " (" +
+               std::to_string(any ? any->trials : 0) + " heaps per policy)";
   spec.x_label = "number of actions";
   spec.y_label = "successful extractions";
   spec.legend_bottom_right = true;
@@ -346,23 +377,32 @@ std::string ProvenanceSection(const StudyReport& r, const std::vector<std::strin
   std::string md;
   md += "# Mechanical search: the five policies in simulation\n\n";
   for (const std::string& line : provenance) md += "- " + line + "\n";
-  md += "- run: " + std::to_string(r.trials_present) + " of " + std::to_string(r.trials_expected) + " trials present (" +
-        std::to_string(heaps) + " heaps per size and policy asked), " + std::to_string(r.heaps_failed) +
-        " heaps failed to generate, " + std::to_string(r.sim_errors) + " trials ended by an unstable simulation step\n";
+  md += "- run: " + std::to_string(r.trials_present) + " of " + std::to_string(r.trials_expected) +
+        " trials present (" + std::to_string(heaps) + " heaps per size and policy asked), " +
+        std::to_string(r.heaps_failed) + " heaps failed to generate, " +
+        std::to_string(r.sim_errors) + " trials ended by an unstable simulation step\n";
   if (r.trials_present < r.trials_expected) {
-    md += "- **partial**: the figures below are over the trials present; `mechsearch study run --resume` on the same folder "
-          "completes the study\n";
+    md +=
+        "- **partial**: the figures below are over the trials present; `mechsearch study run "
+        "--resume` on the same folder "
+        "completes the study\n";
   }
-  md += Fmt("- wall time %.0f s over ", r.wall_s) + std::to_string(r.sessions) + " invocation(s), workers ";
-  for (size_t i = 0; i < r.workers.size(); ++i) md += (i ? ", " : "") + std::to_string(r.workers[i]);
+  md += Fmt("- wall time %.0f s over ", r.wall_s) + std::to_string(r.sessions) +
+        " invocation(s), workers ";
+  for (size_t i = 0; i < r.workers.size(); ++i)
+    md += (i ? ", " : "") + std::to_string(r.workers[i]);
   md += Fmt("; throughput %.2f trials/s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0) + "\n";
   md += "- code: ";
-  for (size_t i = 0; i < r.code_versions.size(); ++i) md += (i ? ", " : "") + std::string("`") + r.code_versions[i] + "`";
-  const nlohmann::json& search = r.manifest.contains("config") ? r.manifest["config"]["trial"]["search"] : r.manifest["search"];
+  for (size_t i = 0; i < r.code_versions.size(); ++i)
+    md += (i ? ", " : "") + std::string("`") + r.code_versions[i] + "`";
+  const nlohmann::json& search = r.manifest.contains("config")
+                                     ? r.manifest["config"]["trial"]["search"]
+                                     : r.manifest["search"];
   md += "\n- seed parameters: t_thresh = " + Fmt("%.2f", search["t_thresh"].get<double>()) +
         ", t_high = " + Fmt("%.2f", search["t_high"].get<double>()) + ", at most " +
         std::to_string(search["max_consecutive_pushes"].get<int>()) + " consecutive pushes, " +
-        std::to_string(search["actions_per_object"].get<int>()) + "N actions; oracle masks and target identity, planning on rendered depth\n\n";
+        std::to_string(search["actions_per_object"].get<int>()) +
+        "N actions; oracle masks and target identity, planning on rendered depth\n\n";
 
   return md;
 }
@@ -372,7 +412,8 @@ std::string TableI(const StudyReport& r) {
   std::string md;
   md += "## Table I: success rate and mean actions (over successes, +- standard error)\n\n";
   md += "| policy |";
-  for (int n : r.sizes) md += " N=" + std::to_string(n) + " success | N=" + std::to_string(n) + " mean actions |";
+  for (int n : r.sizes)
+    md += " N=" + std::to_string(n) + " success | N=" + std::to_string(n) + " mean actions |";
   md += " seed N=15 success | seed N=15 mean actions |\n|---|";
   for (size_t i = 0; i < r.sizes.size(); ++i) md += "---|---|";
   md += "---|---|\n";
@@ -380,13 +421,15 @@ std::string TableI(const StudyReport& r) {
     md += "| " + TitleOf(p) + " |";
     for (int n : r.sizes) {
       const PolicyStats* s = r.Find(p, n);
-      md += s && s->trials ? Fmt(" %.1f%% |", 100 * s->success_rate) + Fmt(" %.2f +- %.2f |", s->mean_actions, s->se_actions)
+      md += s && s->trials ? Fmt(" %.1f%% |", 100 * s->success_rate) +
+                                 Fmt(" %.2f +- %.2f |", s->mean_actions, s->se_actions)
                            : std::string(" - | - |");
     }
     bool found = false;
     for (const SeedRow& row : SeedSimulationTables()) {
       if (TitleOf(p) == row.title) {
-        md += Fmt(" %.1f%% |", 100 * row.success_rate) + Fmt(" %.2f +- %.2f |", row.mean_actions, row.se_actions);
+        md += Fmt(" %.1f%% |", 100 * row.success_rate) +
+              Fmt(" %.2f +- %.2f |", row.mean_actions, row.se_actions);
         found = true;
       }
     }
@@ -398,15 +441,19 @@ std::string TableI(const StudyReport& r) {
 // Table II: actions by primitive beside the seed's
 std::string TableII(const StudyReport& r) {
   std::string md;
-  md += "\n## Table II: actions by primitive (all trials)\n\n| policy | N | suction | parallel jaw | push | push share |\n|---|---|---|---|---|---|\n";
+  md +=
+      "\n## Table II: actions by primitive (all trials)\n\n| policy | N | suction | parallel jaw | "
+      "push | push share |\n|---|---|---|---|---|---|\n";
   for (const PolicyStats& s : r.stats) {
     const int all = s.suction + s.jaw + s.push;
-    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.suction) + " | " + std::to_string(s.jaw) +
-          " | " + std::to_string(s.push) + " | " + Fmt("%.1f%%", all ? 100.0 * s.push / all : 0.0) + " |\n";
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " +
+          std::to_string(s.suction) + " | " + std::to_string(s.jaw) + " | " +
+          std::to_string(s.push) + " | " + Fmt("%.1f%%", all ? 100.0 * s.push / all : 0.0) + " |\n";
   }
   md += "\nThe seed's Table II (N = 15, 1000 trials each): ";
   for (const SeedRow& row : SeedSimulationTables()) {
-    md += std::string(row.title) + " " + std::to_string(row.suction) + " / " + std::to_string(row.jaw) + " / " + std::to_string(row.push) + "; ";
+    md += std::string(row.title) + " " + std::to_string(row.suction) + " / " +
+          std::to_string(row.jaw) + " / " + std::to_string(row.push) + "; ";
   }
   md += "(suction / parallel jaw / push).\n\n";
   return md;
@@ -415,9 +462,12 @@ std::string TableII(const StudyReport& r) {
 // how the trials that failed ended
 std::string FailureModes(const StudyReport& r) {
   std::string md;
-  md += "## Failure modes\n\n| policy | N | trials | no action | push limit | target removed | step limit | sim error | wrong target |\n|---|---|---|---|---|---|---|---|---|\n";
+  md +=
+      "## Failure modes\n\n| policy | N | trials | no action | push limit | target removed | step "
+      "limit | sim error | wrong target |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const PolicyStats& s : r.stats) {
-    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |";
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " +
+          std::to_string(s.trials) + " |";
     for (const char* e : kEnds) {
       md += ' ';
       md += std::to_string(s.ends.count(e) ? s.ends.at(e) : 0);
@@ -425,84 +475,115 @@ std::string FailureModes(const StudyReport& r) {
     }
     md += "\n";
   }
-  md += "\nThe seed's modes: (1) no action above threshold (85-90% of its failures; its \"more than three consecutive "
-        "pushes\" is listed here apart as push limit), (2) the target removed by another action, (3) the 2N step limit "
-        "(never reached in the seed). A sim error is a trial ended by an unstable physics step.\n\n";
+  md +=
+      "\nThe seed's modes: (1) no action above threshold (85-90% of its failures; its \"more than "
+      "three consecutive "
+      "pushes\" is listed here apart as push limit), (2) the target removed by another action, (3) "
+      "the 2N step limit "
+      "(never reached in the seed). A sim error is a trial ended by an unstable physics step.\n\n";
   return md;
 }
 
 // two runs' Table I side by side on the same heaps, and perception's own failure causes
-std::string PerceptionComparison(const StudyReport& r, const StudyReport* compare, const StudyReport* same_heaps) {
+std::string PerceptionComparison(const StudyReport& r, const StudyReport* compare,
+                                 const StudyReport* same_heaps) {
   std::string md;
-if (compare) {
-  md += "## Table I, " + r.perception + " and " + compare->perception + " perception side by side (the same heaps)\n\n";
-  md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " + r.perception + " mean actions | " +
-        compare->perception + " trials | " + compare->perception + " success | " + compare->perception + " mean actions |\n|---|---|---|---|---|---|---|---|\n";
-  const StudyReport& left = same_heaps ? *same_heaps : r;
-  for (const PolicyStats& s : left.stats) {
-    const PolicyStats* c = compare->Find(s.policy, s.num_objects);
-    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " + std::to_string(s.trials) + " |" +
-          Fmt(" %.1f%% |", 100 * s.success_rate) + Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
-    md += c && c->trials ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
-                               Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
-                         : std::string(" 0 | - | - |\n");
+  if (compare) {
+    md += "## Table I, " + r.perception + " and " + compare->perception +
+          " perception side by side (the same heaps)\n\n";
+    md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " +
+          r.perception + " mean actions | " + compare->perception + " trials | " +
+          compare->perception + " success | " + compare->perception +
+          " mean actions |\n|---|---|---|---|---|---|---|---|\n";
+    const StudyReport& left = same_heaps ? *same_heaps : r;
+    for (const PolicyStats& s : left.stats) {
+      const PolicyStats* c = compare->Find(s.policy, s.num_objects);
+      md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " +
+            std::to_string(s.trials) + " |" + Fmt(" %.1f%% |", 100 * s.success_rate) +
+            Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
+      md += c && c->trials
+                ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
+                      Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
+                : std::string(" 0 | - | - |\n");
+    }
+    const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
+    md += "\nPerception's own failure causes (" + p.perception +
+          " run, over every observation a policy acted on): the target was visible in " +
+          std::to_string(p.views_target_visible) +
+          " observations; a mask was taken for the target in " +
+          std::to_string(p.views_target_recognised) +
+          " (no mask matched: " + std::to_string(p.views_target_missed) +
+          " observations with the target visible but not recognised), and that mask was another "
+          "object in " +
+          std::to_string(p.views_wrong_target) +
+          " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
+    int wrong = 0;
+    for (const PolicyStats& s : p.stats)
+      wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
+    md += std::to_string(wrong) + ".\n\n";
+    return md;
   }
-  const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
-  md += "\nPerception's own failure causes (" + p.perception + " run, over every observation a policy acted on): the target was visible in " +
-        std::to_string(p.views_target_visible) + " observations; a mask was taken for the target in " +
-        std::to_string(p.views_target_recognised) + " (no mask matched: " +
-        std::to_string(p.views_target_missed) +
-        " observations with the target visible but not recognised), and that mask was another object in " +
-        std::to_string(p.views_wrong_target) + " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
-  int wrong = 0;
-  for (const PolicyStats& s : p.stats) wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
-  md += std::to_string(wrong) + ".\n\n";
-  return md;
-}
 
-// the plots and the seed's findings checked
-std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
-  std::string md;
-  md += "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative successful extractions](" + fig4b + ")\n\n";
-  md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
-  for (const Finding& f : r.findings) md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence + " |\n";
-  md += "\n";
+  // the plots and the seed's findings checked
+  std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
+    std::string md;
+    md +=
+        "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative "
+        "successful extractions](" +
+        fig4b + ")\n\n";
+    md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
+    for (const Finding& f : r.findings)
+      md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence +
+            " |\n";
+    md += "\n";
 
-  return md;
-}
-
-// the same figures for scripts
-nlohmann::json ReportJson(const StudyReport& r) {
-  nlohmann::json stats = nlohmann::json::array();
-  for (const PolicyStats& s : r.stats) {
-    stats.push_back({{"policy", s.policy},         {"title", s.title},           {"num_objects", s.num_objects},
-                     {"trials", s.trials},         {"successes", s.successes},   {"success_rate", s.success_rate},
-                     {"mean_actions", s.mean_actions}, {"se_actions", s.se_actions}, {"ends", s.ends},
-                     {"suction", s.suction},       {"jaw", s.jaw},               {"push", s.push}});
+    return md;
   }
-  nlohmann::json findings = nlohmann::json::array();
-  for (const Finding& f : r.findings) findings.push_back({{"claim", f.claim}, {"holds", f.holds}, {"evidence", f.evidence}});
-  return {{"manifest", r.manifest},
-                            {"trials_present", r.trials_present},
-                            {"trials_expected", r.trials_expected},
-                            {"heaps_failed", r.heaps_failed},
-                            {"sim_errors", r.sim_errors},
-                            {"spin_limited_object_steps", r.spin_limited},
-                            {"wall_s", r.wall_s},
-                            {"trials_per_s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0},
-                            {"code_versions", r.code_versions},
-                            {"stats", stats},
-                            {"findings", findings}};
-}
+
+  // the same figures for scripts
+  nlohmann::json ReportJson(const StudyReport& r) {
+    nlohmann::json stats = nlohmann::json::array();
+    for (const PolicyStats& s : r.stats) {
+      stats.push_back({{"policy", s.policy},
+                       {"title", s.title},
+                       {"num_objects", s.num_objects},
+                       {"trials", s.trials},
+                       {"successes", s.successes},
+                       {"success_rate", s.success_rate},
+                       {"mean_actions", s.mean_actions},
+                       {"se_actions", s.se_actions},
+                       {"ends", s.ends},
+                       {"suction", s.suction},
+                       {"jaw", s.jaw},
+                       {"push", s.push}});
+    }
+    nlohmann::json findings = nlohmann::json::array();
+    for (const Finding& f : r.findings)
+      findings.push_back({{"claim", f.claim}, {"holds", f.holds}, {"evidence", f.evidence}});
+    return {{"manifest", r.manifest},
+            {"trials_present", r.trials_present},
+            {"trials_expected", r.trials_expected},
+            {"heaps_failed", r.heaps_failed},
+            {"sim_errors", r.sim_errors},
+            {"spin_limited_object_steps", r.spin_limited},
+            {"wall_s", r.wall_s},
+            {"trials_per_s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0},
+            {"code_versions", r.code_versions},
+            {"stats", stats},
+            {"findings", findings}};
+  }
 
 }  // namespace
 
-void WriteStudyReport(const StudyReport& r, const fs::path& out_dir, const std::vector<std::string>& provenance,
-                      const StudyReport* compare, const StudyReport* same_heaps) {
+void WriteStudyReport(const StudyReport& r, const fs::path& out_dir,
+                      const std::vector<std::string>& provenance, const StudyReport* compare,
+                      const StudyReport* same_heaps) {
   fs::create_directories(out_dir);
   // the plots
   DrawFig4a(r, out_dir / "fig4a_mean_actions.png");
-  const int n_mid = std::find(r.sizes.begin(), r.sizes.end(), 15) != r.sizes.end() ? 15 : r.sizes[r.sizes.size() / 2];
+  const int n_mid = std::find(r.sizes.begin(), r.sizes.end(), 15) != r.sizes.end()
+                        ? 15
+                        : r.sizes[r.sizes.size() / 2];
   const std::string fig4b = "fig4b_cumulative_n" + std::to_string(n_mid) + ".png";
   DrawFig4b(r, n_mid, out_dir / fig4b);
   // the page, section by section

@@ -20,8 +20,8 @@
 
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/json_fields.h"
-#include "mechsearch/policies/config.h"
 #include "mechsearch/perception/target_views.h"
+#include "mechsearch/policies/config.h"
 
 namespace mechsearch {
 namespace {
@@ -44,7 +44,9 @@ class LineAppender {
  public:
   explicit LineAppender(const fs::path& file) : file_(file) {
     fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(file.string() + ": cannot open for appending: " + std::strerror(errno));
+    if (fd_ < 0)
+      throw std::runtime_error(file.string() +
+                               ": cannot open for appending: " + std::strerror(errno));
   }
   ~LineAppender() { ::close(fd_); }
   LineAppender(const LineAppender&) = delete;
@@ -57,7 +59,8 @@ class LineAppender {
     while (done < bytes.size()) {
       const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
       if (n < 0 && errno == EINTR) continue;
-      if (n < 0) throw std::runtime_error(file_.string() + ": write failed: " + std::strerror(errno));
+      if (n < 0)
+        throw std::runtime_error(file_.string() + ": write failed: " + std::strerror(errno));
       done += static_cast<size_t>(n);
     }
     ::fdatasync(fd_);
@@ -107,14 +110,14 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects,
   if (c.sizes.empty()) throw std::invalid_argument("no heap sizes given");
   for (int n : c.sizes) {
     if (n < 1 || n > kMaxHeapObjects) {
-      throw std::invalid_argument("heap size " + std::to_string(n) + " is outside 1-" + std::to_string(kMaxHeapObjects) +
-                                  " objects");
+      throw std::invalid_argument("heap size " + std::to_string(n) + " is outside 1-" +
+                                  std::to_string(kMaxHeapObjects) + " objects");
     }
   }
   if (c.heaps < 1) throw std::invalid_argument("--heaps must be at least 1");
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) {
-    throw std::invalid_argument("shard " + std::to_string(c.shard_index) + "/" + std::to_string(c.shard_count) +
-                                " is not i/n with 0 <= i < n");
+    throw std::invalid_argument("shard " + std::to_string(c.shard_index) + "/" +
+                                std::to_string(c.shard_count) + " is not i/n with 0 <= i < n");
   }
   // the study's own parameters, then every parameter of the simulation, the object set's
   // content and the code: equal manifests (shards aside) make the same trials
@@ -133,7 +136,9 @@ std::string ManifestDifference(const nlohmann::json& folder, const nlohmann::jso
   nlohmann::json was, is;
   const std::string path = FirstDifference(folder, now, &was, &is);
   if (path.empty()) return "";
-  auto show = [](const nlohmann::json& v) { return v.is_null() ? std::string("absent") : v.dump(); };
+  auto show = [](const nlohmann::json& v) {
+    return v.is_null() ? std::string("absent") : v.dump();
+  };
   return "'" + path + "' (" + show(was) + " in the folder, " + show(is) + " now)";
 }
 
@@ -159,7 +164,8 @@ std::vector<TrialRecord> ReadTrials(const fs::path& file, int* torn) {
     try {
       out.push_back(TrialFromJson(nlohmann::json::parse(line)));
     } catch (const std::exception& e) {
-      throw std::invalid_argument(file.string() + ":" + std::to_string(line_number) + ": " + e.what());
+      throw std::invalid_argument(file.string() + ":" + std::to_string(line_number) + ": " +
+                                  e.what());
     }
   }
   return out;
@@ -168,7 +174,8 @@ std::vector<TrialRecord> ReadTrials(const fs::path& file, int* torn) {
 void SortTrials(std::vector<TrialRecord>& trials, const std::vector<std::string>& policy_order) {
   auto rank = [&](const std::string& p) {
     const auto it = std::find(policy_order.begin(), policy_order.end(), p);
-    return it == policy_order.end() ? policy_order.size() : static_cast<size_t>(it - policy_order.begin());
+    return it == policy_order.end() ? policy_order.size()
+                                    : static_cast<size_t>(it - policy_order.begin());
   };
   std::stable_sort(trials.begin(), trials.end(), [&](const TrialRecord& a, const TrialRecord& b) {
     return std::make_tuple(a.num_objects, a.heap_index, rank(a.policy)) <
@@ -185,8 +192,9 @@ void PrepareRunFolder(const fs::path& out_dir, const nlohmann::json& manifest, b
   std::error_code ec;
   const bool has_trials = fs::exists(trials_file, ec) && fs::file_size(trials_file, ec) > 0;
   if (has_trials && !resume) {
-    throw std::runtime_error(out_dir.string() +
-                             " already holds trials: pass --resume to continue that run, or choose another --out");
+    throw std::runtime_error(
+        out_dir.string() +
+        " already holds trials: pass --resume to continue that run, or choose another --out");
   }
   if (resume && fs::exists(manifest_file, ec)) {
     nlohmann::json old;
@@ -198,18 +206,22 @@ void PrepareRunFolder(const fs::path& out_dir, const nlohmann::json& manifest, b
     // every parameter, the object set and the code version must match: no mixed runs
     const std::string diff = ManifestDifference(old, manifest);
     if (!diff.empty()) {
-      throw std::runtime_error(manifest_file.string() + " describes another run: the first difference is " + diff +
-                               "; resume with the same configuration, object set and code version, or choose another --out");
+      throw std::runtime_error(manifest_file.string() +
+                               " describes another run: the first difference is " + diff +
+                               "; resume with the same configuration, object set and code version, "
+                               "or choose another --out");
     }
   } else if (has_trials) {
-    throw std::runtime_error(out_dir.string() + " has trials but no run.json: it is not a study run folder");
+    throw std::runtime_error(out_dir.string() +
+                             " has trials but no run.json: it is not a study run folder");
   }
   WriteFileAtomic(manifest_file, manifest.dump(2) + "\n");
 }
 
 // this shard's heaps with the trials not yet in `done`, heap-major so that a partial run
 // covers every size and policy evenly; counts the shard's trials into `result`
-std::vector<HeapUnit> PendingUnits(const BenchConfig& config, const std::set<TrialKey>& done, BenchResult& result) {
+std::vector<HeapUnit> PendingUnits(const BenchConfig& config, const std::set<TrialKey>& done,
+                                   BenchResult& result) {
   std::vector<HeapUnit> units;
   int unit_number = 0;
   for (int h = 0; h < config.heaps; ++h) {
@@ -252,8 +264,9 @@ struct Worker {
 
 // one heap: generated once, then every pending policy from the same settled state; each
 // finished trial is appended (and counted in `finished`) as soon as it ends
-void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig& config, const PolicyRegistry& registry,
-                 Worker& w, LineAppender& appender, std::atomic<int>& finished, std::atomic<int>& heaps_failed) {
+void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig& config,
+                 const PolicyRegistry& registry, Worker& w, LineAppender& appender,
+                 std::atomic<int>& finished, std::atomic<int>& heaps_failed) {
   const uint64_t heap_seed = BenchHeapSeed(config.seed, u.size, u.index);
   auto gen = w.generators.find(u.size);
   if (gen == w.generators.end()) {
@@ -295,8 +308,9 @@ void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig&
   // RGB-D perception recognises the target from k images of it alone, made once per heap
   std::optional<TargetRecognizer> recognizer;
   if (config.trial.perception.mode == PerceptionMode::kRgbd && sim->scene().heap.target >= 0) {
-    recognizer.emplace(MakeTargetRecognizer(sim->scene().models[static_cast<size_t>(sim->scene().heap.target)],
-                                            config.trial.perception, config.heap, DeriveSeed(heap_seed, 55), w.renderer));
+    recognizer.emplace(MakeTargetRecognizer(
+        sim->scene().models[static_cast<size_t>(sim->scene().heap.target)], config.trial.perception,
+        config.heap, DeriveSeed(heap_seed, 55), w.renderer));
   }
   for (const std::string& p : u.policies) {
     // every policy starts from the same settled heap
@@ -304,8 +318,8 @@ void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig&
     const std::unique_ptr<SearchPolicy> policy = registry.Make(p);
     TrialRecord t;
     try {
-      t = RunTrial(*sim, w.renderer, *policy, w.planners.view(), config.trial, TrialSeed(heap_seed, p), {},
-                   recognizer ? &*recognizer : nullptr);
+      t = RunTrial(*sim, w.renderer, *policy, w.planners.view(), config.trial,
+                   TrialSeed(heap_seed, p), {}, recognizer ? &*recognizer : nullptr);
     } catch (const std::runtime_error& e) {
       t.end = TrialEnd::kSimError;
       t.reason = e.what();
@@ -318,8 +332,9 @@ void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig&
 
 }  // namespace
 
-BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const fs::path& out_dir, bool resume,
-                     const std::function<void(int, int)>& progress, const PolicyRegistry& registry) {
+BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const fs::path& out_dir,
+                     bool resume, const std::function<void(int, int)>& progress,
+                     const PolicyRegistry& registry) {
   const auto start = Clock::now();
   PrepareRunFolder(out_dir, BenchManifest(config, objects, registry), resume);
 
@@ -410,7 +425,8 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
     if (identity.is_null()) {
       identity = StudyIdentity(m);
       first = m;
-    } else if (const std::string diff = ManifestDifference(identity, StudyIdentity(m)); !diff.empty()) {
+    } else if (const std::string diff = ManifestDifference(identity, StudyIdentity(m));
+               !diff.empty()) {
       throw std::invalid_argument(dir.string() + ": another run than " + inputs[0].string() +
                                   " (only --shard may differ): the first difference is " + diff);
     }
@@ -421,8 +437,10 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
       ++r.duplicates;
       // equal up to wall-clock figures: the same trial run twice
       if (TrialOutcomeJson(it->second) != TrialOutcomeJson(t)) {
-        throw std::invalid_argument(dir.string() + ": trial " + t.policy + " N=" + std::to_string(t.num_objects) + " heap " +
-                                    std::to_string(t.heap_index) + " differs from the same trial in another folder");
+        throw std::invalid_argument(dir.string() + ": trial " + t.policy +
+                                    " N=" + std::to_string(t.num_objects) + " heap " +
+                                    std::to_string(t.heap_index) +
+                                    " differs from the same trial in another folder");
       }
     }
     std::error_code ec;
@@ -432,8 +450,9 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
   // the merged run is shard 0 of 1
   nlohmann::json merged = first;
   merged["shard"] = {{"index", 0}, {"count", 1}};
-  const int expected = static_cast<int>(identity.at("policies").size() * identity.at("sizes").size()) *
-                       identity.at("heaps").get<int>();
+  const int expected =
+      static_cast<int>(identity.at("policies").size() * identity.at("sizes").size()) *
+      identity.at("heaps").get<int>();
   r.trials = static_cast<int>(trials.size());
   r.missing = expected - r.trials;
   std::vector<TrialRecord> sorted;

@@ -68,7 +68,8 @@ void ReadValue(const nlohmann::json& j, T& value) {
   } else if constexpr (std::is_integral_v<T>) {
     if (!j.is_number_integer()) wrong("an integer");
     if constexpr (std::is_unsigned_v<T>) {
-      if (j.is_number_integer() && !j.is_number_unsigned() && j.get<int64_t>() < 0) wrong("a non-negative integer");
+      if (j.is_number_integer() && !j.is_number_unsigned() && j.get<int64_t>() < 0)
+        wrong("a non-negative integer");
     }
     value = j.get<T>();
   } else if constexpr (std::is_floating_point_v<T>) {
@@ -122,7 +123,8 @@ class Reader {
       ReadValue(*it, value);
     } catch (const ConfigError& e) {
       const bool index = !e.key().empty() && e.key()[0] == '[';
-      throw ConfigError(e.key().empty() ? key : std::string(key) + (index ? "" : ".") + e.key(), e.reason());
+      throw ConfigError(e.key().empty() ? key : std::string(key) + (index ? "" : ".") + e.key(),
+                        e.reason());
     } catch (const std::invalid_argument& e) {
       throw ConfigError(key, e.what());
     } catch (const nlohmann::json::exception& e) {
@@ -150,24 +152,24 @@ class Reader {
 // objects are compared element by element, so the path names the innermost difference;
 // "(the whole value)" when a and b are unequal values that are not both objects or lists.
 // The values found there go to *a_value and *b_value (null for a key that one side lacks).
-std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b, nlohmann::json* a_value = nullptr,
-                            nlohmann::json* b_value = nullptr);
+std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b,
+                            nlohmann::json* a_value = nullptr, nlohmann::json* b_value = nullptr);
 
 }  // namespace mechsearch
 
 // declares to_json and from_json of TYPE (in TYPE's namespace, next to its definition)
-#define MECHSEARCH_DECLARE_JSON(TYPE)                       \
+#define MECHSEARCH_DECLARE_JSON(TYPE)                 \
   void to_json(nlohmann::json& j, const TYPE& value); \
   void from_json(const nlohmann::json& j, TYPE& value)
 
 // defines them in a .cc from `template <class V> void Fields(V&, TYPE&)`
-#define MECHSEARCH_JSON_FIELDS(TYPE)                            \
-  void to_json(nlohmann::json& j, const TYPE& value) {          \
-    ::mechsearch::json_fields::Writer w(j);                     \
-    Fields(w, const_cast<TYPE&>(value));                        \
-  }                                                             \
-  void from_json(const nlohmann::json& j, TYPE& value) {        \
-    ::mechsearch::json_fields::Reader r(j);                     \
-    Fields(r, value);                                           \
-    r.Finish();                                                 \
+#define MECHSEARCH_JSON_FIELDS(TYPE)                     \
+  void to_json(nlohmann::json& j, const TYPE& value) {   \
+    ::mechsearch::json_fields::Writer w(j);              \
+    Fields(w, const_cast<TYPE&>(value));                 \
+  }                                                      \
+  void from_json(const nlohmann::json& j, TYPE& value) { \
+    ::mechsearch::json_fields::Reader r(j);              \
+    Fields(r, value);                                    \
+    r.Finish();                                          \
   }

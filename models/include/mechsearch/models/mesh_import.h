@@ -13,10 +13,10 @@ enum class LengthUnit { kMillimetre, kCentimetre, kMetre };
 // options for ImportMesh; the cache key covers the file content and every field here.
 struct ImportOptions {
   LengthUnit units = LengthUnit::kMetre;
-  double scale = 1.0;            // applied after the unit conversion
-  double density = 500.0;        // kg/m^3
-  int max_hulls = 16;            // convex parts per object at most
-  int max_hull_vertices = 32;    // vertices per convex part at most
+  double scale = 1.0;               // applied after the unit conversion
+  double density = 500.0;           // kg/m^3
+  int max_hulls = 16;               // convex parts per object at most
+  int max_hull_vertices = 32;       // vertices per convex part at most
   double min_longest_side = 0.005;  // m; smaller is rejected as absurd
   double max_longest_side = 1.0;    // m; larger is rejected as absurd
   std::filesystem::path cache_dir;  // empty: no cache
@@ -27,8 +27,8 @@ struct ImportReport {
   std::string file;
   bool ok = false;
   bool cached = false;
-  bool repaired = false;   // the mesh went through alpha wrapping
-  std::string error;       // one line: the reason, when !ok
+  bool repaired = false;  // the mesh went through alpha wrapping
+  std::string error;      // one line: the reason, when !ok
   int hull_count = 0;
   double hull_volume_ratio = 0.0;  // summed hull volume / repaired mesh volume
   double mass = 0.0;

@@ -20,8 +20,8 @@ struct ObjectModel {
   TriMesh visual;                                   // render mesh
   std::vector<std::vector<Eigen::Vector3d>> hulls;  // convex collision parts (vertices)
 
-  double density = 0.0;  // kg/m^3
-  double mass = 0.0;     // kg
+  double density = 0.0;                               // kg/m^3
+  double mass = 0.0;                                  // kg
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // about the origin (= centre of mass)
   Eigen::Vector4f rgba = Eigen::Vector4f(0.5f, 0.5f, 0.5f, 1.0f);
 

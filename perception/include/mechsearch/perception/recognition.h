@@ -20,17 +20,19 @@ namespace mechsearch {
 
 // one image of the target alone, cropped around it. Value type.
 struct TargetView {
-  cv::Mat rgb;    // CV_8UC3, RGB order
-  cv::Mat mask;   // CV_8UC1, 255 on the object
-  cv::Mat depth;  // CV_32FC1 metres (0 = none); may be empty (then no size cue)
+  cv::Mat rgb;        // CV_8UC3, RGB order
+  cv::Mat mask;       // CV_8UC1, 255 on the object
+  cv::Mat depth;      // CV_32FC1 metres (0 = none); may be empty (then no size cue)
   double fx = 552.5;  // focal length the view was taken with, px (for metric size)
 };
 
 struct RecognitionParams {
-  double threshold = 0.9;   // t_r: the best mask is the target above this confidence
-  int min_pixels = 25;      // masks with fewer pixels score 0
-  double colour_scale = 0.77;  // Bhattacharyya distance at which the colour cue falls to 1/e (0.9 at 0.25)
-  double size_slack = 1.25;    // a mask may look this much bigger than the target's views (pose, height)
+  double threshold = 0.9;  // t_r: the best mask is the target above this confidence
+  int min_pixels = 25;     // masks with fewer pixels score 0
+  double colour_scale =
+      0.77;  // Bhattacharyya distance at which the colour cue falls to 1/e (0.9 at 0.25)
+  double size_slack =
+      1.25;  // a mask may look this much bigger than the target's views (pose, height)
 };
 MECHSEARCH_DECLARE_JSON(RecognitionParams);
 
@@ -51,8 +53,8 @@ class TargetRecognizer {
 
   // descriptors of every instance of a label image in one pass (index k-1);
   // depth may be empty (no size cue)
-  std::vector<MaskDescriptor> Describe(const cv::Mat& rgb, const cv::Mat& depth, double fx, const cv::Mat& labels,
-                                       int count) const;
+  std::vector<MaskDescriptor> Describe(const cv::Mat& rgb, const cv::Mat& depth, double fx,
+                                       const cv::Mat& labels, int count) const;
   // confidence in [0, 1] that a descriptor is the target: the best over the views
   double Confidence(const MaskDescriptor& d) const;
 
@@ -72,8 +74,9 @@ struct Recognition {
 };
 
 // scores every instance of `labels` (CV_32SC1, 1..count) and picks the target
-Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& rgb, const cv::Mat& depth,
-                            const Camera& camera, const cv::Mat& labels, int count);
+Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& rgb,
+                            const cv::Mat& depth, const Camera& camera, const cv::Mat& labels,
+                            int count);
 
 // the perception step a policy loop calls: segment the depth image, recognise the target
 struct Perception {
@@ -81,7 +84,8 @@ struct Perception {
   Recognition recognition;
   double segment_ms = 0, recognize_ms = 0;
 };
-Perception Perceive(const cv::Mat& depth_m, const cv::Mat& rgb, const Camera& camera, const BinSpec& bin,
-                    const TargetRecognizer& recognizer, const SegmentationParams& params = {});
+Perception Perceive(const cv::Mat& depth_m, const cv::Mat& rgb, const Camera& camera,
+                    const BinSpec& bin, const TargetRecognizer& recognizer,
+                    const SegmentationParams& params = {});
 
 }  // namespace mechsearch

@@ -34,8 +34,9 @@ MECHSEARCH_DECLARE_JSON(ForegroundParams);
 // parameters of the edge-and-grow segmenter (defaults for a 512x384 overhead view at ~0.8 m)
 struct SegmentationParams {
   ForegroundParams foreground;
-  int smooth = 0;              // median filter aperture on depth before edges (0: none; 3 or 5)
-  double jump = 0.004;         // m: a neighbour farther than this (plus `jump_rel` x depth) is another surface
+  int smooth = 0;  // median filter aperture on depth before edges (0: none; 3 or 5)
+  double jump =
+      0.004;  // m: a neighbour farther than this (plus `jump_rel` x depth) is another surface
   double jump_rel = 0.0;       // relative part of the jump threshold
   double slope_ratio = 2.5;    // ... and the step must exceed this times the slope beside it
   int crease_step = 2;         // px: second differences over +-step
@@ -44,9 +45,10 @@ struct SegmentationParams {
   int min_area = 80;           // px: final instances smaller than this are dropped
   int hole_fill = 4;           // px: invalid pixels (holes, NaN) this close to an instance join it
   bool merge_cavities = true;  // merge a region seen through another's opening into it ...
-  double cavity_enclosed = 0.8;  // ... when this share of its boundary with regions touches that one ...
-  double cavity_open = 0.5;      // ... at most this share of its boundary is background ...
-  double cavity_depth = 0.004;   // ... and it lies this much deeper there on average (m)
+  double cavity_enclosed =
+      0.8;  // ... when this share of its boundary with regions touches that one ...
+  double cavity_open = 0.5;     // ... at most this share of its boundary is background ...
+  double cavity_depth = 0.004;  // ... and it lies this much deeper there on average (m)
 };
 MECHSEARCH_DECLARE_JSON(SegmentationParams);
 

@@ -15,8 +15,8 @@
 namespace mechsearch {
 
 struct TargetViewParams {
-  int k = 8;            // views
-  uint64_t seed = 0;    // drop orientations and yaws
+  int k = 8;          // views
+  uint64_t seed = 0;  // drop orientations and yaws
   BinSpec bin;
   Camera camera = OverheadCamera();
   PhysicsOptions physics;

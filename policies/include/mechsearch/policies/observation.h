@@ -17,7 +17,7 @@ struct Observation {
   cv::Mat rgb;     // CV_8UC3 (optional)
   cv::Mat labels;  // CV_16UC1 instance ids from perception or the oracle; 0 = none
   Camera camera;
-  BinSpec bin;     // the bin's known geometry (floor at z = 0, centred at the origin)
+  BinSpec bin;           // the bin's known geometry (floor at z = 0, centred at the origin)
   int target_label = 0;  // label recognised as the target; 0 = not visible
   // derived once from depth: world point and normal of every pixel (CV_32FC3, NaN = none)
   cv::Mat points;

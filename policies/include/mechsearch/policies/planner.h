@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <memory>
 
-#include "mechsearch/policies/observation.h"
 #include "mechsearch/base/json_fields.h"
+#include "mechsearch/policies/observation.h"
 #include "mechsearch/sim/action.h"
 #include "mechsearch/sim/scene.h"
 
@@ -60,10 +60,10 @@ struct PlannerConfig {
   double max_approach_angle = 30.0;  // degrees from the camera axis
   double seal_tolerance = 0.003;     // m, ring points off the plane
   double friction = 0.8;
-  double push_height = 0.012;        // pusher bottom above the floor, m
-  double push_length = 0.12;         // m, at most
-  int samples = 64;                  // candidates per call
-  JawQualityParams jaw;              // the parallel-jaw planner's grasp model
+  double push_height = 0.012;  // pusher bottom above the floor, m
+  double push_length = 0.12;   // m, at most
+  int samples = 64;            // candidates per call
+  JawQualityParams jaw;        // the parallel-jaw planner's grasp model
 };
 MECHSEARCH_DECLARE_JSON(PlannerConfig);
 
@@ -78,9 +78,13 @@ class ActionPlanner {
   virtual Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t seed) const = 0;
 };
 
-std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const ToolSpec& tools = {}, const PlannerConfig& config = {});
-std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const ToolSpec& tools = {}, const PlannerConfig& config = {});
-std::unique_ptr<ActionPlanner> MakePushPlanner(const ToolSpec& tools = {}, const PlannerConfig& config = {});
-std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const ToolSpec& tools = {}, const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakeSuctionPlanner(const ToolSpec& tools = {},
+                                                  const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakeParallelJawPlanner(const ToolSpec& tools = {},
+                                                      const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakePushPlanner(const ToolSpec& tools = {},
+                                               const PlannerConfig& config = {});
+std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const ToolSpec& tools = {},
+                                           const PlannerConfig& config = {});
 
 }  // namespace mechsearch

@@ -17,8 +17,8 @@ namespace mechsearch {
 
 // the seed's action-execution criteria; defaults are its simulation parameters (IX-D)
 struct SearchConfig {
-  double t_thresh = 0.15;          // grasp threshold on the target (and all objects without pushing)
-  double t_high = 0.3;             // grasp threshold on other objects, policies that push
+  double t_thresh = 0.15;  // grasp threshold on the target (and all objects without pushing)
+  double t_high = 0.3;     // grasp threshold on other objects, policies that push
   int max_consecutive_pushes = 3;  // selecting one more push in a row ends the trial
   int actions_per_object = 2;      // at most this x N actions (the seed's 2N)
 };
@@ -54,25 +54,26 @@ enum class StopReason { kNone, kNoAction, kPushLimit };
 
 // one decision of a policy. Value type.
 struct Decision {
-  bool act = false;          // false: the policy stops, see stop and reason
+  bool act = false;  // false: the policy stops, see stop and reason
   StopReason stop = StopReason::kNone;
   std::string reason;
-  Action action;             // the action to execute
-  int label = 0;             // the object it acts on
+  Action action;  // the action to execute
+  int label = 0;  // the object it acts on
   int planner_calls = 0;
-  double plan_ms = 0;        // wall time spent in the planners
+  double plan_ms = 0;  // wall time spent in the planners
 };
 
 // the grasp threshold t(o) of an object
-double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs, int label);
+double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config,
+                      const Observation& obs, int label);
 
 // the seed's rule: walk the priority list, plan suction and parallel jaw on each object and
 // execute the better of the two if its quality exceeds t(o); failing that, a policy that
 // pushes executes the first valid push along the list, unless that would be push number
 // max_consecutive_pushes + 1 in a row. A pure function of its inputs and seed.
-Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config, const Observation& obs,
-                      const std::vector<int>& priority, const PlannerSet& planners, int consecutive_pushes,
-                      uint64_t seed);
+Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,
+                      const Observation& obs, const std::vector<int>& priority,
+                      const PlannerSet& planners, int consecutive_pushes, uint64_t seed);
 
 // one registered policy: its names and how to make it
 struct SearchPolicyEntry {

@@ -22,7 +22,16 @@ namespace mechsearch {
 // (3) step limit; push limit is its "more than three consecutive pushes"; a simulation
 // error (an unstable step) or a heap that could not be generated are ours, and so is
 // wrong target: with RGB-D perception, the policy lifted out an object it took for the target.
-enum class TrialEnd { kSuccess, kNoAction, kPushLimit, kTargetRemoved, kStepLimit, kSimError, kHeapFailed, kWrongTarget };
+enum class TrialEnd {
+  kSuccess,
+  kNoAction,
+  kPushLimit,
+  kTargetRemoved,
+  kStepLimit,
+  kSimError,
+  kHeapFailed,
+  kWrongTarget
+};
 const char* TrialEndName(TrialEnd end);
 // throws std::invalid_argument for an unknown name
 TrialEnd ParseTrialEnd(const std::string& name);
@@ -44,9 +53,9 @@ void from_json(const nlohmann::json& j, PerceptionMode& mode);
 // images of it alone, dropped onto the empty bin of the heap's bin, camera and physics.
 struct PerceptionConfig {
   PerceptionMode mode = PerceptionMode::kOracle;
-  SegmentationParams segmentation;  // the depth-only segmenter (rgbd)
-  RecognitionParams recognition;    // the target comparator (rgbd)
-  int target_views = 8;             // images of the target per heap (rgbd)
+  SegmentationParams segmentation;       // the depth-only segmenter (rgbd)
+  RecognitionParams recognition;         // the target comparator (rgbd)
+  int target_views = 8;                  // images of the target per heap (rgbd)
   double target_view_settle_time = 2.0;  // s simulated per target drop at most
   int target_view_margin = 4;            // px around the target in its crops
 };
@@ -64,23 +73,23 @@ MECHSEARCH_DECLARE_JSON(TrialConfig);
 // one executed action. Value type.
 struct ActionRecord {
   Primitive primitive = Primitive::kSuction;
-  int object = -1;          // object index in the heap
+  int object = -1;  // object index in the heap
   bool on_target = false;
   double quality = 0;
-  bool success = false;     // grasps: lifted out; pushes: executed
-  std::string reason;       // the outcome's failure cause, if any
-  std::vector<int> removed; // objects that left the bin
+  bool success = false;              // grasps: lifted out; pushes: executed
+  std::string reason;                // the outcome's failure cause, if any
+  std::vector<int> removed;          // objects that left the bin
   std::vector<std::string> removal;  // how (grasped, dragged, pushed_out, fell)
   int sim_steps = 0;
-  int settle_steps = 0;     // of sim_steps, settling after the action
+  int settle_steps = 0;  // of sim_steps, settling after the action
   double plan_ms = 0, render_ms = 0, execute_ms = 0;
-  double perceive_ms = 0;   // RGB-D: segmentation and recognition
+  double perceive_ms = 0;  // RGB-D: segmentation and recognition
 };
 
 // a whole trial. Value type.
 struct TrialRecord {
   std::string policy;
-  int num_objects = 0;      // N, objects in the heap at the start
+  int num_objects = 0;  // N, objects in the heap at the start
   int heap_index = 0;
   uint64_t heap_seed = 0;
   int target = -1;
@@ -89,26 +98,28 @@ struct TrialRecord {
   std::string reason;
   std::vector<ActionRecord> actions;
   int sim_steps = 0;
-  long spin_limited = 0;    // object-steps slowed by HeapSim's angular-speed cap
+  long spin_limited = 0;  // object-steps slowed by HeapSim's angular-speed cap
   // RGB-D perception, over the observations of the trial: the target was visible (ground
   // truth), a mask was taken for the target, and that mask was really another object
   int views_target_visible = 0, views_target_recognised = 0, views_wrong_target = 0;
   int views_target_missed = 0;  // visible, yet no mask taken for the target (no mask matched)
   double wall_s = 0;
-  double heap_s = 0;        // wall time of generating the heap (shared by its trials)
+  double heap_s = 0;  // wall time of generating the heap (shared by its trials)
 
   int num_actions() const { return static_cast<int>(actions.size()); }
 };
 
 // called after each executed action with what the policy saw and did (for pictures)
-using ActionObserver = std::function<void(const Observation&, const Decision&, const ActionRecord&)>;
+using ActionObserver =
+    std::function<void(const Observation&, const Decision&, const ActionRecord&)>;
 
 // the policy acts on the heap from its current state until the trial ends; renders with
 // the oracle (ground-truth masks and target identity, planning on rendered depth).
 // A pure function of the heap state, policy, config and seed.
 // With PerceptionMode::kRgbd a recogniser built from the target's images is required.
-TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy, const PlannerSet& planners,
-                     const TrialConfig& config, uint64_t seed, const ActionObserver& observer = {},
+TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy,
+                     const PlannerSet& planners, const TrialConfig& config, uint64_t seed,
+                     const ActionObserver& observer = {},
                      const TargetRecognizer* recognizer = nullptr);
 
 // the RGB-D recogniser of a heap's target: config.target_views images of it alone in the

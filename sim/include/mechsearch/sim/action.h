@@ -17,16 +17,16 @@ Primitive ParsePrimitive(const std::string& name);
 // a planned action in world coordinates. Value type.
 struct Action {
   Primitive primitive = Primitive::kSuction;
-  bool valid = false;        // false: no action, see reason
-  std::string reason;        // why there is no action (or a note on the chosen one)
-  double quality = 0.0;      // in [0, 1]
+  bool valid = false;    // false: no action, see reason
+  std::string reason;    // why there is no action (or a note on the chosen one)
+  double quality = 0.0;  // in [0, 1]
   // suction: contact point; jaw: grasp centre (fingertip height); push: start point
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   // suction: approach direction (unit, into the surface); jaw: grasp axis in the table
   // plane (unit); push: direction of motion (unit)
   Eigen::Vector3d direction = Eigen::Vector3d(0, 0, -1);
   Eigen::Vector3d end = Eigen::Vector3d::Zero();  // push: end point
-  double width = 0.0;  // jaw: measured object width across the jaws, m
+  double width = 0.0;                             // jaw: measured object width across the jaws, m
   int pixel_u = -1, pixel_v = -1;  // where it was planned in the image (for pictures)
 };
 
@@ -36,13 +36,13 @@ const char* RemovalName(Removal r);
 
 // what executing an action did. Value type.
 struct ActionOutcome {
-  bool executed = false;   // false: aborted before moving anything (reason says why)
-  bool success = false;    // grasp: the goal object was lifted out of the bin
-  std::string reason;      // a failure cause, e.g. "no seal on the object", "start in collision"
-  std::vector<int> removed;            // objects that left the bin, in index order
-  std::vector<Removal> removal_kind;   // parallel to removed
-  int steps = 0;                       // simulated steps (action and settling)
-  int settle_steps = 0;                // of which settling afterwards
+  bool executed = false;     // false: aborted before moving anything (reason says why)
+  bool success = false;      // grasp: the goal object was lifted out of the bin
+  std::string reason;        // a failure cause, e.g. "no seal on the object", "start in collision"
+  std::vector<int> removed;  // objects that left the bin, in index order
+  std::vector<Removal> removal_kind;  // parallel to removed
+  int steps = 0;                      // simulated steps (action and settling)
+  int settle_steps = 0;               // of which settling afterwards
   double wall_seconds = 0.0;
 };
 

@@ -9,25 +9,26 @@
 namespace mechsearch {
 
 struct ExecutionConfig {
-  double speed = 0.3;              // lift speed, m/s (average of a minimum-jerk move)
-  double approach_speed = 0.5;     // approach (and withdrawal) speed, m/s
-  double approach_distance = 0.12; // start this far back along the approach, m
-  double lift_clearance = 0.08;    // lift until the object's centre is this far above the rim, m
-  double suction_force = 12.0;     // maximum vacuum force of the cup, N
-  double seal_tolerance = 0.003;   // ring points must lie this close to the centre's plane, m
-  double seal_break = 0.008;       // the seal breaks when the contact point drifts this far, m
-  double grip_force = 25.0;        // squeezing force per finger, N
-  double close_time = 0.3;         // s to close the jaws
-  double push_speed = 0.15;        // m/s
-  double settle_time = 1.0;        // s at most for the heap to settle afterwards
-  double settle_linear = 0.01;     // m/s: at rest enough to look again (2x the heap's final test)
-  double settle_angular = 0.2;     // rad/s
+  double speed = 0.3;               // lift speed, m/s (average of a minimum-jerk move)
+  double approach_speed = 0.5;      // approach (and withdrawal) speed, m/s
+  double approach_distance = 0.12;  // start this far back along the approach, m
+  double lift_clearance = 0.08;     // lift until the object's centre is this far above the rim, m
+  double suction_force = 12.0;      // maximum vacuum force of the cup, N
+  double seal_tolerance = 0.003;    // ring points must lie this close to the centre's plane, m
+  double seal_break = 0.008;        // the seal breaks when the contact point drifts this far, m
+  double grip_force = 25.0;         // squeezing force per finger, N
+  double close_time = 0.3;          // s to close the jaws
+  double push_speed = 0.15;         // m/s
+  double settle_time = 1.0;         // s at most for the heap to settle afterwards
+  double settle_linear = 0.01;      // m/s: at rest enough to look again (2x the heap's final test)
+  double settle_angular = 0.2;      // rad/s
 };
 MECHSEARCH_DECLARE_JSON(ExecutionConfig);
 
 // runs `action` on object `goal` of the heap, then lets the heap settle. Objects that
 // left the bin are taken out of play and listed in the outcome. Deterministic: the same
 // state and action give the same outcome.
-ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const ExecutionConfig& config = {});
+ActionOutcome Execute(HeapSim& sim, const Action& action, int goal,
+                      const ExecutionConfig& config = {});
 
 }  // namespace mechsearch

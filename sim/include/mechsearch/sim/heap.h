@@ -28,19 +28,19 @@ struct HeapConfig {
   BinSpec bin;
   Camera camera = OverheadCamera();
   PhysicsOptions physics;
-  ToolSpec tools;                // the robot's tools, compiled into every heap's scene
-  double drop_height = 0.2;      // m above the bin floor (raised to clear the heap)
-  double center_range = 0.1;     // heap centre uniform within +-range of the bin centre, m
-  double offset_range = 0.025;   // per-object planar offset within +-range, m
-  double rest_linear = 0.005;    // m/s: at rest below this
-  double rest_angular = 0.1;     // rad/s
-  double min_drop_time = 0.1;    // s simulated after a drop before the next may follow
-  double max_drop_time = 0.15;   // s simulated at most between two drops
-  double quiet_factor = 10.0;    // the next drop waits until speeds < factor x rest thresholds
-  double max_settle_time = 3.0;  // s simulated for the final settle
-  double max_speed = 10.0;       // m/s: faster is a blow-up
-  double max_penetration = 0.01; // m: deeper resting contact is a blow-up
-  int max_attempts = 4;          // a blown-up heap is retried with a derived seed
+  ToolSpec tools;                 // the robot's tools, compiled into every heap's scene
+  double drop_height = 0.2;       // m above the bin floor (raised to clear the heap)
+  double center_range = 0.1;      // heap centre uniform within +-range of the bin centre, m
+  double offset_range = 0.025;    // per-object planar offset within +-range, m
+  double rest_linear = 0.005;     // m/s: at rest below this
+  double rest_angular = 0.1;      // rad/s
+  double min_drop_time = 0.1;     // s simulated after a drop before the next may follow
+  double max_drop_time = 0.15;    // s simulated at most between two drops
+  double quiet_factor = 10.0;     // the next drop waits until speeds < factor x rest thresholds
+  double max_settle_time = 3.0;   // s simulated for the final settle
+  double max_speed = 10.0;        // m/s: faster is a blow-up
+  double max_penetration = 0.01;  // m: deeper resting contact is a blow-up
+  int max_attempts = 4;           // a blown-up heap is retried with a derived seed
 };
 MECHSEARCH_DECLARE_JSON(HeapConfig);
 
@@ -50,7 +50,7 @@ struct HeapObject {
   std::string name;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-  bool in_bin = true;          // false: it left the workspace and was removed
+  bool in_bin = true;  // false: it left the workspace and was removed
   int modal_pixels = 0;
   int amodal_pixels = 0;
   double visible_fraction = 0;  // modal / amodal pixels
@@ -92,7 +92,8 @@ struct HeapDropPlan {
 // the sampling of HeapGenerator, a pure function of its arguments: N distinct objects, a
 // heap centre, offsets and uniform orientations; attempt > 0 draws from a derived seed.
 // Other engines drop the same plan (issue 7). Throws std::invalid_argument on a bad N.
-HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, uint64_t seed, int attempt);
+HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, uint64_t seed,
+                          int attempt);
 
 // spawn height of an object of bounding radius `radius` over a heap whose highest point
 // is `heap_top` (m above the floor): the drop height, raised to clear the heap
@@ -131,8 +132,10 @@ class HeapGenerator {
 
 // a scene of given objects at given poses (no drop, no settling): for hand-made test
 // scenes and for restoring a saved heap. Positions and orientations must match models.
-HeapScene SceneFromPoses(std::vector<ObjectModel> models, const std::vector<Eigen::Vector3d>& positions,
-                         const std::vector<Eigen::Quaterniond>& orientations, const HeapConfig& config = {});
+HeapScene SceneFromPoses(std::vector<ObjectModel> models,
+                         const std::vector<Eigen::Vector3d>& positions,
+                         const std::vector<Eigen::Quaterniond>& orientations,
+                         const HeapConfig& config = {});
 
 // generates one heap per seed on `workers` threads, each with its own generator, MuJoCo
 // data and GL context. The result is in seed order and identical for any worker count.

@@ -33,24 +33,24 @@ struct PhysicsOptions {
   int iterations = 20;
   std::string cone = "pyramidal";
   double friction = 0.8;
-  double impratio = 10.0;       // stiff friction relative to normal force: grasps hold
-  int condim = 3;               // 3 sliding; 4 adds torsional, 6 rolling friction
-  int floor_condim = 3;         // the bin floor (6 adds rolling friction; measured slower)
+  double impratio = 10.0;            // stiff friction relative to normal force: grasps hold
+  int condim = 3;                    // 3 sliding; 4 adds torsional, 6 rolling friction
+  int floor_condim = 3;              // the bin floor (6 adds rolling friction; measured slower)
   double rolling_friction = 0.0001;  // m, with condim 6
-  bool multiccd = true;  // several contact points per convex pair (stable stacking)
-  int nconmax = 0;  // 0: sized from the scene
-  int njmax = 0;    // 0: sized from the scene
+  bool multiccd = true;              // several contact points per convex pair (stable stacking)
+  int nconmax = 0;                   // 0: sized from the scene
+  int njmax = 0;                     // 0: sized from the scene
 };
 MECHSEARCH_DECLARE_JSON(PhysicsOptions);
 
 // the robot's tools, driven kinematically (mocap bodies); parked far away when idle.
 struct ToolSpec {
   bool include = true;
-  double cup_radius = 0.0075;     // suction cup, m (Dex-Net 3.0: 15 mm diameter)
-  double jaw_opening = 0.05;      // parallel-jaw maximum opening, m
-  double finger_length = 0.06;    // m
+  double cup_radius = 0.0075;   // suction cup, m (Dex-Net 3.0: 15 mm diameter)
+  double jaw_opening = 0.05;    // parallel-jaw maximum opening, m
+  double finger_length = 0.06;  // m
   double finger_thickness = 0.008;
-  double finger_width = 0.02;     // m, across the grasp axis
+  double finger_width = 0.02;  // m, across the grasp axis
   // the finger drive: a geared motor's reflected inertia and damping. Light, fast fingers
   // (0.06 kg, 1.25 m/s) passed through objects: MuJoCo's soft contacts scale with the
   // effective mass, so a squeezed object sank 8 mm and more into them (jaw grasps held 36%)

@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "mechsearch/models/object_set.h"
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/version.h"
+#include "mechsearch/models/object_set.h"
 #include "mechsearch/sim/camera.h"
 #include "mechsearch/sim/heap.h"
 
@@ -29,14 +29,14 @@ inline constexpr int kDatasetFormatVersion = 1;
 struct ViewRanges {
   int width = 512;
   int height = 384;
-  double focal_min = 535.0;        // px; fx = fy (MuJoCo renders square pixels)
+  double focal_min = 535.0;  // px; fx = fy (MuJoCo renders square pixels)
   double focal_max = 560.0;
-  double principal_offset = 2.5;   // px: cx, cy within +-offset of the image centre
-  double target_range = 0.05;      // m: look-at point within +-range of the bin centre in x, y
-  double height_min = 0.7;         // m: camera above the bin floor
+  double principal_offset = 2.5;  // px: cx, cy within +-offset of the image centre
+  double target_range = 0.05;     // m: look-at point within +-range of the bin centre in x, y
+  double height_min = 0.7;        // m: camera above the bin floor
   double height_max = 0.9;
-  double max_tilt_deg = 10.0;      // optical axis up to this far from straight down
-  double max_rotation_deg = 180.0; // image rotation about the optical axis within +-
+  double max_tilt_deg = 10.0;       // optical axis up to this far from straight down
+  double max_rotation_deg = 180.0;  // image rotation about the optical axis within +-
 };
 MECHSEARCH_DECLARE_JSON(ViewRanges);
 
@@ -52,8 +52,9 @@ struct DatasetConfig {
   uint64_t seed = 0;
   int test_every = 10;  // heap i is a test heap when i % test_every == test_every - 1 (0: none)
   ViewRanges camera;
-  HeapConfig heap;      // drop protocol; num_objects is drawn per heap
-  std::string code_version = CodeVersion();  // recorded in dataset.json: a dataset never mixes code versions
+  HeapConfig heap;  // drop protocol; num_objects is drawn per heap
+  std::string code_version =
+      CodeVersion();  // recorded in dataset.json: a dataset never mixes code versions
 };
 
 // the seed of heap i, and the seed of its own draws (object count, cameras)
@@ -89,13 +90,13 @@ struct DatasetRunStats {
   int images = 0;         // images rendered by this run
   int annotations = 0;    // COCO annotations written by this run
   double wall_s = 0;
-  double generate_s = 0;  // heap drop and settle, summed over workers
-  double render_s = 0;    // all renders, summed over workers
-  double write_s = 0;     // encoding and writing, summed over workers
-  long peak_rss_kb = 0;   // getrusage ru_maxrss at the end
-  std::string renderer;   // GL_RENDERER of the workers (llvmpipe: software)
-  bool assembled = false; // the global files were rebuilt (every scene complete)
-  int scenes_missing = 0; // scenes of the dataset not complete yet (other shards)
+  double generate_s = 0;           // heap drop and settle, summed over workers
+  double render_s = 0;             // all renders, summed over workers
+  double write_s = 0;              // encoding and writing, summed over workers
+  long peak_rss_kb = 0;            // getrusage ru_maxrss at the end
+  std::string renderer;            // GL_RENDERER of the workers (llvmpipe: software)
+  bool assembled = false;          // the global files were rebuilt (every scene complete)
+  int scenes_missing = 0;          // scenes of the dataset not complete yet (other shards)
   std::vector<std::string> notes;  // failed heaps and physics notes, in heap order
 };
 
@@ -111,7 +112,7 @@ struct AssembleResult {
   int scenes = 0;    // heaps of the dataset
   int complete = 0;  // scenes with their marker (failed heaps included)
   int failed = 0;
-  int missing = 0;   // scenes without a marker
+  int missing = 0;  // scenes without a marker
   int images = 0;
   int annotations = 0;
   bool written = false;  // global files rebuilt (only when nothing is missing)
@@ -124,7 +125,8 @@ AssembleResult AssembleDataset(const std::filesystem::path& dir);
 // copies the complete scenes of every source into out (created; may be one of the
 // sources) and assembles. Every dataset.json must agree; a scene complete in two sources
 // must be identical.
-AssembleResult MergeDatasets(const std::vector<std::filesystem::path>& sources, const std::filesystem::path& out);
+AssembleResult MergeDatasets(const std::vector<std::filesystem::path>& sources,
+                             const std::filesystem::path& out);
 
 // the result of a dataset check: one line per problem
 struct VerifyReport {

@@ -20,16 +20,18 @@
 namespace mechsearch {
 
 struct GraspEvalConfig {
-  HeapConfig heap;                  // heap.num_objects objects per heap
+  HeapConfig heap;  // heap.num_objects objects per heap
   int heaps = 200;
   uint64_t seed = 0;
-  std::vector<Primitive> primitives = {Primitive::kSuction, Primitive::kParallelJaw, Primitive::kPush};
-  int objects_per_heap = 8;         // random visible objects planned on per heap (8: ~250 jaw trials per 200 heaps)
+  std::vector<Primitive> primitives = {Primitive::kSuction, Primitive::kParallelJaw,
+                                       Primitive::kPush};
+  int objects_per_heap =
+      8;  // random visible objects planned on per heap (8: ~250 jaw trials per 200 heaps)
   int min_visible_pixels = 150;
   int workers = 1;
   PlannerConfig planner;
   ExecutionConfig execution;
-  std::filesystem::path show_dir;   // non-empty: one picture per trial here
+  std::filesystem::path show_dir;  // non-empty: one picture per trial here
   int show_limit = 60;
 };
 
@@ -38,22 +40,22 @@ struct GraspTrial {
   uint64_t heap_seed = 0;
   int heap_index = 0;
   int object = -1;
-  std::string object_name;      // the object model's name in the set
+  std::string object_name;  // the object model's name in the set
   Primitive primitive = Primitive::kSuction;
   bool planned = false;
   double quality = 0;
-  bool success = false;         // grasps: lifted out; pushes: moved toward free space
-  std::string reason;           // no action, or the failure cause
+  bool success = false;  // grasps: lifted out; pushes: moved toward free space
+  std::string reason;    // no action, or the failure cause
   double plan_ms = 0;
   int steps = 0;
   double execute_s = 0;
-  double push_gain = 0;         // pushes: gain in distance to the nearest other object, m
+  double push_gain = 0;  // pushes: gain in distance to the nearest other object, m
 };
 
 struct PrimitiveSummary {
   Primitive primitive = Primitive::kSuction;
   int planned = 0, executed = 0, succeeded = 0, no_action = 0;
-  double auc = -1;                        // ROC AUC of quality predicting success (-1: one class empty)
+  double auc = -1;  // ROC AUC of quality predicting success (-1: one class empty)
   std::vector<int> decile_trials = std::vector<int>(10, 0);
   std::vector<int> decile_successes = std::vector<int>(10, 0);
   double plan_ms_median = 0, plan_ms_p95 = 0;
@@ -76,6 +78,7 @@ nlohmann::json GraspEvalToJson(const GraspEvalResult& result, const GraspEvalCon
 
 // a picture of a planned action: depth in false colour, the goal mask outlined, the
 // action drawn (suction cup circle and approach, jaw axis and fingers, push arrow)
-cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Action& action, const std::string& caption);
+cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Action& action,
+                   const std::string& caption);
 
 }  // namespace mechsearch

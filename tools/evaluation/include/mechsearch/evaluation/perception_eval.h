@@ -12,10 +12,10 @@
 #include <opencv2/core.hpp>
 
 #include "mechsearch/models/object_set.h"
-#include "mechsearch/sim/heap.h"
 #include "mechsearch/perception/recognition.h"
 #include "mechsearch/perception/segmentation.h"
 #include "mechsearch/perception/sensor_noise.h"
+#include "mechsearch/sim/heap.h"
 
 namespace mechsearch {
 
@@ -25,20 +25,22 @@ inline double IouThreshold(int t) { return 0.5 + 0.05 * t; }
 
 // the outcome of matching one image's detections to its ground truth, per IoU threshold
 struct ImageMatches {
-  int num_gt = 0;                    // ground-truth instances not ignored
-  std::vector<double> scores;        // per detection
+  int num_gt = 0;                                // ground-truth instances not ignored
+  std::vector<double> scores;                    // per detection
   std::vector<std::vector<signed char>> status;  // [threshold][detection]: 1 TP, 0 FP, -1 ignored
 };
 
 // IoU of every prediction with every ground-truth instance: iou[p][g] (p, g 0-based)
-std::vector<std::vector<double>> MaskIous(const cv::Mat& pred_labels, int pred_count, const cv::Mat& gt_labels,
-                                          int gt_count, std::vector<int>* gt_areas = nullptr);
+std::vector<std::vector<double>> MaskIous(const cv::Mat& pred_labels, int pred_count,
+                                          const cv::Mat& gt_labels, int gt_count,
+                                          std::vector<int>* gt_areas = nullptr);
 
 // COCO's per-image greedy matching (detections by descending score, each to the unmatched
 // ground truth of highest IoU). Ground-truth instances smaller than min_gt_area pixels are
 // "ignored" (COCO's area-range rule): a detection matched to one counts neither way.
 // gt_labels: CV_16UC1 or CV_32SC1 ids 1..gt_count (the renderer's modal image).
-ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, int gt_count, int min_gt_area);
+ImageMatches MatchInstances(const Segmentation& pred, const cv::Mat& gt_labels, int gt_count,
+                            int min_gt_area);
 
 struct ApSummary {
   double ap = 0, ap50 = 0, ap75 = 0;  // percent; -1 when there is no ground truth
@@ -55,18 +57,18 @@ SegmentationParams SegmentationParamsForNoise(double sigma);
 ClusteringParams ClusteringParamsForNoise(double sigma);
 
 struct PerceptionEvalConfig {
-  HeapConfig heap;                         // drop protocol, bin, camera (num_objects from sizes)
+  HeapConfig heap;                        // drop protocol, bin, camera (num_objects from sizes)
   std::vector<int> sizes = {10, 15, 20};  // heap sizes, assigned round-robin
-  int heaps = 500;                         // in all
+  int heaps = 500;                        // in all
   uint64_t first_seed = 0;
   int jobs = 1;
-  int k_views = 8;                         // target images per heap
-  double noise_sigma = 0.0;                // m; > 0 also turns on dropout at steep angles and edges
-  std::vector<double> noise_sweep;         // m; extra noise levels for AP vs noise
-  DepthNoiseParams noise;                  // shape of the noise (sigma is taken from the levels)
+  int k_views = 8;                  // target images per heap
+  double noise_sigma = 0.0;         // m; > 0 also turns on dropout at steep angles and edges
+  std::vector<double> noise_sweep;  // m; extra noise levels for AP vs noise
+  DepthNoiseParams noise;           // shape of the noise (sigma is taken from the levels)
   RecognitionParams recognition;
-  int min_gt_area = 100;                   // px: smaller ground-truth masks are ignored
-  double target_share = 0.5;               // a predicted mask "is" the target when this share of it lies on it
+  int min_gt_area = 100;      // px: smaller ground-truth masks are ignored
+  double target_share = 0.5;  // a predicted mask "is" the target when this share of it lies on it
 };
 
 // everything measured on one heap
@@ -90,7 +92,8 @@ struct HeapPerception {
 
 // generates, renders and evaluates config.heaps heaps on config.jobs threads (one renderer
 // each); the result is in heap order and identical for any number of jobs (timings aside).
-std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects, const PerceptionEvalConfig& config,
+std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
+                                               const PerceptionEvalConfig& config,
                                                const std::function<void(int, int)>& progress = {});
 
 // the recogniser's decision figures at threshold t: the best mask is chosen when above t
@@ -103,7 +106,7 @@ struct RecognitionSummary {
   double recall_half_visible = 0;    // recall on heaps whose target is at least half visible
   int half_visible = 0;
 };
-RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps, bool ground_truth_masks,
-                                        double threshold);
+RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps,
+                                        bool ground_truth_masks, double threshold);
 
 }  // namespace mechsearch

@@ -28,8 +28,8 @@ struct ProfileConfig {
 // one phase: its samples (ms per call) and how many calls made them
 struct PhaseCost {
   std::string name;
-  std::string group;          // "heap", "rollout", "detail" (re-timed parts of the rollout) or "mujoco"
-  std::vector<double> ms;     // one sample per heap (heap phases) or per call
+  std::string group;  // "heap", "rollout", "detail" (re-timed parts of the rollout) or "mujoco"
+  std::vector<double> ms;  // one sample per heap (heap phases) or per call
   double total_ms = 0;
 };
 
@@ -38,7 +38,7 @@ struct ProfileResult {
   int heaps = 0, actions = 0;
   long steps_heap = 0, steps_rollout = 0;
   double wall_s = 0;
-  long peak_rss_kb = 0;           // of this process (one worker)
+  long peak_rss_kb = 0;  // of this process (one worker)
 };
 
 // profiles on the calling thread (one worker). Installs MuJoCo's timer callback for the

@@ -15,7 +15,7 @@ struct PlotSeries {
   std::vector<double> x, y;
   std::vector<double> error;  // optional: +- error bar per point
   bool markers = true;
-  bool steps = false;         // a staircase (cumulative counts) instead of straight segments
+  bool steps = false;  // a staircase (cumulative counts) instead of straight segments
 };
 
 struct PlotSpec {
@@ -23,10 +23,11 @@ struct PlotSpec {
   int width = 960, height = 620;
   bool y_from_zero = true;
   bool legend_bottom_right = false;  // default: top left
-  std::vector<double> x_ticks;  // empty: chosen automatically
+  std::vector<double> x_ticks;       // empty: chosen automatically
 };
 
-// draws the plot as an RGB image (for WritePng); throws std::invalid_argument for series whose sizes differ
+// draws the plot as an RGB image (for WritePng); throws std::invalid_argument for series whose
+// sizes differ
 cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series);
 
 // round tick positions covering [lo, hi], about `count` of them (1, 2 or 5 x 10^k apart)

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <map>
 #include <set>
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -20,12 +20,12 @@ namespace mechsearch {
 struct PolicyStats {
   std::string policy, title;
   int num_objects = 0;
-  int trials = 0;                // trials with a heap (heap failures excluded)
+  int trials = 0;  // trials with a heap (heap failures excluded)
   int successes = 0;
   double success_rate = 0;
-  double mean_actions = 0;       // over successes
-  double se_actions = 0;         // standard error of that mean
-  std::map<std::string, int> ends;  // trials by how they ended
+  double mean_actions = 0;             // over successes
+  double se_actions = 0;               // standard error of that mean
+  std::map<std::string, int> ends;     // trials by how they ended
   int suction = 0, jaw = 0, push = 0;  // actions by primitive, all trials
   std::vector<int> success_actions;    // actions of each success, ascending
 };
@@ -49,14 +49,15 @@ struct StudyReport {
   nlohmann::json manifest;
   std::vector<std::string> policies;  // names, manifest order
   std::vector<int> sizes;
-  std::vector<PolicyStats> stats;     // per policy and size
+  std::vector<PolicyStats> stats;  // per policy and size
   int trials_present = 0, trials_expected = 0, heaps_failed = 0, sim_errors = 0;
   long spin_limited = 0;              // object-steps slowed by the angular-speed cap
   std::string perception = "oracle";  // the run's perception mode
   // RGB-D perception over all observations: target visible (ground truth), a mask taken for
   // the target, and that mask really another object
-  long views_target_visible = 0, views_target_recognised = 0, views_wrong_target = 0, views_target_missed = 0;
-  double wall_s = 0;                  // all invocations together
+  long views_target_visible = 0, views_target_recognised = 0, views_wrong_target = 0,
+       views_target_missed = 0;
+  double wall_s = 0;  // all invocations together
   int sessions = 0;
   std::vector<std::string> code_versions;
   std::vector<int> workers;
@@ -70,7 +71,8 @@ struct StudyReport {
 // std::invalid_argument naming the file for a folder that is not a bench run
 // only_heaps: when given, only trials on these (N, heap index) count (a like-for-like
 // comparison with another run over fewer heaps)
-StudyReport SummarizeStudy(const std::filesystem::path& run_dir, const std::set<std::pair<int, int>>* only_heaps = nullptr);
+StudyReport SummarizeStudy(const std::filesystem::path& run_dir,
+                           const std::set<std::pair<int, int>>* only_heaps = nullptr);
 
 // Table I as text (the terminal's summary)
 std::string FormatTableI(const StudyReport& report);
@@ -79,9 +81,11 @@ std::string FormatTableI(const StudyReport& report);
 // `provenance` lines (command, machine) go at the top of the page.
 // `compare`, when given, is a second run of the same heaps (e.g. RGB-D perception against the
 // oracle): its Table I goes beside this one's, with its perception failure causes.
-// `same_heaps` is this run restricted to the heaps of `compare` (the side-by-side table's left half).
+// `same_heaps` is this run restricted to the heaps of `compare` (the side-by-side table's left
+// half).
 void WriteStudyReport(const StudyReport& report, const std::filesystem::path& out_dir,
-                      const std::vector<std::string>& provenance, const StudyReport* compare = nullptr,
+                      const std::vector<std::string>& provenance,
+                      const StudyReport* compare = nullptr,
                       const StudyReport* same_heaps = nullptr);
 
 }  // namespace mechsearch

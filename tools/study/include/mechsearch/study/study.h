@@ -24,13 +24,14 @@ namespace mechsearch {
 struct BenchConfig {
   std::vector<std::string> policies;  // names in the run's policy registry, in report order
   std::vector<int> sizes = {10, 15, 20};
-  int heaps = 1000;                   // per size
+  int heaps = 1000;  // per size
   uint64_t seed = 0;
-  int workers = 1;                    // results do not depend on it
+  int workers = 1;  // results do not depend on it
   int shard_index = 0, shard_count = 1;
-  HeapConfig heap;                    // num_objects is set per size
+  HeapConfig heap;  // num_objects is set per size
   TrialConfig trial;
-  std::string code_version = CodeVersion();  // recorded in run.json: a run never mixes code versions
+  std::string code_version =
+      CodeVersion();  // recorded in run.json: a run never mixes code versions
 };
 
 // the format of run.json this code writes
@@ -65,8 +66,9 @@ struct BenchResult {
 // policies are made from `registry` (a program's own policies: a copy of Builtin() with
 // them added). Throws std::runtime_error for an unusable folder, std::invalid_argument
 // for bad input.
-BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const std::filesystem::path& out_dir,
-                     bool resume, const std::function<void(int, int)>& progress = {},
+BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config,
+                     const std::filesystem::path& out_dir, bool resume,
+                     const std::function<void(int, int)>& progress = {},
                      const PolicyRegistry& registry = PolicyRegistry::Builtin());
 
 // the complete trial lines of a trials.jsonl. A torn last line (no newline: a killed writer)
@@ -84,6 +86,7 @@ struct MergeResult {
 // joins the run folders of shards (equal manifests but for the shard) into out_dir: trials
 // sorted, identical duplicates dropped, conflicting duplicates an error, sessions kept.
 // Throws std::invalid_argument naming the folder when manifests disagree.
-MergeResult MergeRuns(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& out_dir);
+MergeResult MergeRuns(const std::vector<std::filesystem::path>& inputs,
+                      const std::filesystem::path& out_dir);
 
 }  // namespace mechsearch
