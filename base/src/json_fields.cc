@@ -6,6 +6,15 @@
 namespace mechsearch {
 namespace {
 
+// "outer.inner", or "outer[i]" when the inner path starts with an index
+std::string JoinPath(const std::string& outer, const std::string& inner) {
+  std::string path = outer;
+  if (inner.empty()) return path;
+  if (inner.front() != '[') path.push_back('.');
+  path.append(inner);
+  return path;
+}
+
 // the path below a and b of their first difference; "" when they differ as a whole
 std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::json& a_value,
                   nlohmann::json& b_value) {
@@ -24,7 +33,7 @@ std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::js
       }
       if (a[k] == b[k]) continue;
       const std::string inner = Below(a[k], b[k], a_value, b_value);
-      return inner.empty() ? k : k + (inner[0] == '[' ? "" : ".") + inner;
+      return JoinPath(k, inner);
     }
     return "";
   }
@@ -34,7 +43,7 @@ std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::js
       if (a[i] == b[i]) continue;
       const std::string index = "[" + std::to_string(i) + "]";
       const std::string inner = Below(a[i], b[i], a_value, b_value);
-      return inner.empty() ? index : index + (inner[0] == '[' ? "" : ".") + inner;
+      return JoinPath(index, inner);
     }
   }
   return "";

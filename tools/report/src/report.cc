@@ -488,90 +488,89 @@ std::string FailureModes(const StudyReport& r) {
 std::string PerceptionComparison(const StudyReport& r, const StudyReport* compare,
                                  const StudyReport* same_heaps) {
   std::string md;
-  if (compare) {
-    md += "## Table I, " + r.perception + " and " + compare->perception +
-          " perception side by side (the same heaps)\n\n";
-    md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " +
-          r.perception + " mean actions | " + compare->perception + " trials | " +
-          compare->perception + " success | " + compare->perception +
-          " mean actions |\n|---|---|---|---|---|---|---|---|\n";
-    const StudyReport& left = same_heaps ? *same_heaps : r;
-    for (const PolicyStats& s : left.stats) {
-      const PolicyStats* c = compare->Find(s.policy, s.num_objects);
-      md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " +
-            std::to_string(s.trials) + " |" + Fmt(" %.1f%% |", 100 * s.success_rate) +
-            Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
-      md += c && c->trials
-                ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
-                      Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
-                : std::string(" 0 | - | - |\n");
-    }
-    const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
-    md += "\nPerception's own failure causes (" + p.perception +
-          " run, over every observation a policy acted on): the target was visible in " +
-          std::to_string(p.views_target_visible) +
-          " observations; a mask was taken for the target in " +
-          std::to_string(p.views_target_recognised) +
-          " (no mask matched: " + std::to_string(p.views_target_missed) +
-          " observations with the target visible but not recognised), and that mask was another "
-          "object in " +
-          std::to_string(p.views_wrong_target) +
-          " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
-    int wrong = 0;
-    for (const PolicyStats& s : p.stats)
-      wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
-    md += std::to_string(wrong) + ".\n\n";
-    return md;
+  md += "## Table I, " + r.perception + " and " + compare->perception +
+        " perception side by side (the same heaps)\n\n";
+  md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " +
+        r.perception + " mean actions | " + compare->perception + " trials | " +
+        compare->perception + " success | " + compare->perception +
+        " mean actions |\n|---|---|---|---|---|---|---|---|\n";
+  const StudyReport& left = same_heaps ? *same_heaps : r;
+  for (const PolicyStats& s : left.stats) {
+    const PolicyStats* c = compare->Find(s.policy, s.num_objects);
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " +
+          std::to_string(s.trials) + " |" + Fmt(" %.1f%% |", 100 * s.success_rate) +
+          Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
+    md += c && c->trials
+              ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
+                    Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
+              : std::string(" 0 | - | - |\n");
   }
+  const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
+  md += "\nPerception's own failure causes (" + p.perception +
+        " run, over every observation a policy acted on): the target was visible in " +
+        std::to_string(p.views_target_visible) +
+        " observations; a mask was taken for the target in " +
+        std::to_string(p.views_target_recognised) +
+        " (no mask matched: " + std::to_string(p.views_target_missed) +
+        " observations with the target visible but not recognised), and that mask was another "
+        "object in " +
+        std::to_string(p.views_wrong_target) +
+        " (wrong mask chosen). Trials ended by lifting a wrong object taken for the target: ";
+  int wrong = 0;
+  for (const PolicyStats& s : p.stats)
+    wrong += s.ends.count("wrong_target") ? s.ends.at("wrong_target") : 0;
+  md += std::to_string(wrong) + ".\n\n";
+  return md;
+}
 
-  // the plots and the seed's findings checked
-  std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
-    std::string md;
-    md +=
-        "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative "
-        "successful extractions](" +
-        fig4b + ")\n\n";
-    md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
-    for (const Finding& f : r.findings)
-      md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence +
-            " |\n";
-    md += "\n";
+// the plots and the seed's findings checked
+std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
+  std::string md;
+  md +=
+      "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative "
+      "successful extractions](" +
+      fig4b + ")\n\n";
+  md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
+  for (const Finding& f : r.findings)
+    md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence +
+          " |\n";
+  md += "\n";
 
-    return md;
+  return md;
+}
+
+// the same figures for scripts
+nlohmann::json ReportJson(const StudyReport& r) {
+  nlohmann::json stats = nlohmann::json::array();
+  for (const PolicyStats& s : r.stats) {
+    stats.push_back({{"policy", s.policy},
+                     {"title", s.title},
+                     {"num_objects", s.num_objects},
+                     {"trials", s.trials},
+                     {"successes", s.successes},
+                     {"success_rate", s.success_rate},
+                     {"mean_actions", s.mean_actions},
+                     {"se_actions", s.se_actions},
+                     {"ends", s.ends},
+                     {"suction", s.suction},
+                     {"jaw", s.jaw},
+                     {"push", s.push}});
   }
-
-  // the same figures for scripts
-  nlohmann::json ReportJson(const StudyReport& r) {
-    nlohmann::json stats = nlohmann::json::array();
-    for (const PolicyStats& s : r.stats) {
-      stats.push_back({{"policy", s.policy},
-                       {"title", s.title},
-                       {"num_objects", s.num_objects},
-                       {"trials", s.trials},
-                       {"successes", s.successes},
-                       {"success_rate", s.success_rate},
-                       {"mean_actions", s.mean_actions},
-                       {"se_actions", s.se_actions},
-                       {"ends", s.ends},
-                       {"suction", s.suction},
-                       {"jaw", s.jaw},
-                       {"push", s.push}});
-    }
-    nlohmann::json findings = nlohmann::json::array();
-    for (const Finding& f : r.findings)
-      findings.push_back({{"claim", f.claim}, {"holds", f.holds}, {"evidence", f.evidence}});
-    return {{"manifest", r.manifest},
-            {"trials_present", r.trials_present},
-            {"trials_expected", r.trials_expected},
-            {"heaps_failed", r.heaps_failed},
-            {"sim_errors", r.sim_errors},
-            {"spin_limited_object_steps", r.spin_limited},
-            {"wall_s", r.wall_s},
-            {"trials_per_s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0},
-            {"code_versions", r.code_versions},
-            {"stats", stats},
-            {"findings", findings}};
-  }
+  nlohmann::json findings = nlohmann::json::array();
+  for (const Finding& f : r.findings)
+    findings.push_back({{"claim", f.claim}, {"holds", f.holds}, {"evidence", f.evidence}});
+  return {{"manifest", r.manifest},
+          {"trials_present", r.trials_present},
+          {"trials_expected", r.trials_expected},
+          {"heaps_failed", r.heaps_failed},
+          {"sim_errors", r.sim_errors},
+          {"spin_limited_object_steps", r.spin_limited},
+          {"wall_s", r.wall_s},
+          {"trials_per_s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0},
+          {"code_versions", r.code_versions},
+          {"stats", stats},
+          {"findings", findings}};
+}
 
 }  // namespace
 
