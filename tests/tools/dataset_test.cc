@@ -328,17 +328,33 @@ TEST_F(DatasetTest, UnwritableOutputGivesAClearError) {
   }
 }
 
-TEST_F(DatasetTest, RefusesAFolderOfOtherSettings) {
-  const fs::path dir = CopyOf(Reference(), "dataset_other");
-  DatasetConfig c = SmallConfig();
-  c.views = 3;
-  try {
-    RenderDataset(testing::SmallObjectSet(), c, dir, {});
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("views differs"), std::string::npos) << e.what();
-  }
-  ExpectSameTree(Reference(), dir);
+TEST_F(DatasetTest, RefusesAFolderOfOtherSettingsOrCodeNamingTheFirstDifference) {
+  // the error of rendering `c` into a copy of the reference, which must stay as it was
+  auto RefusalOf = [](const DatasetConfig& c, const std::string& name) {
+    const fs::path dir = CopyOf(Reference(), name);
+    std::string what = "(no error)";
+    try {
+      RenderDataset(testing::SmallObjectSet(), c, dir, {});
+    } catch (const std::runtime_error& e) {
+      what = e.what();
+    }
+    ExpectSameTree(Reference(), dir);
+    return what;
+  };
+  DatasetConfig views = SmallConfig();
+  views.views = 3;
+  const std::string what = RefusalOf(views, "dataset_other_views");
+  EXPECT_NE(what.find("'views' (2 there, 3 now)"), std::string::npos) << what;
+  // a tool parameter of the heap configuration, and the code version
+  DatasetConfig tools = SmallConfig();
+  tools.heap.tools.finger_damping = 100;
+  const std::string tools_what = RefusalOf(tools, "dataset_other_tools");
+  EXPECT_NE(tools_what.find("'config.heap.tools.finger_damping' (150.0 there, 100.0 now)"),
+            std::string::npos)
+      << tools_what;
+  DatasetConfig code = SmallConfig();
+  code.code_version = "0.0.0+other";
+  EXPECT_NE(RefusalOf(code, "dataset_other_code").find("'code_version'"), std::string::npos);
 }
 
 }  // namespace
