@@ -41,7 +41,9 @@ std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::js
   if (a.is_array() && b.is_array() && a.size() == b.size()) {
     for (size_t i = 0; i < a.size(); ++i) {
       if (a[i] == b[i]) continue;
-      const std::string index = "[" + std::to_string(i) + "]";
+      std::string index = std::to_string(i);
+      index.insert(index.begin(), '[');
+      index.push_back(']');
       const std::string inner = Below(a[i], b[i], a_value, b_value);
       return JoinPath(index, inner);
     }

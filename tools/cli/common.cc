@@ -82,7 +82,9 @@ CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string&
         try {
           ParseSizes(s);
         } catch (const CLI::ValidationError& e) {
-          return std::string(e.what());
+          // the reason only: CLI11 names the option itself
+          const std::string message = e.what(), prefix = "--num-objects: ";
+          return message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message;
         }
         return std::string();
       })

@@ -85,7 +85,9 @@ void ReadValue(const nlohmann::json& j, T& value) {
       try {
         ReadValue(j[i], out[i]);
       } catch (const ConfigError& e) {
-        const std::string index = "[" + std::to_string(i) + "]";
+        std::string index = std::to_string(i);
+        index.insert(index.begin(), '[');
+        index.push_back(']');
         throw ConfigError(e.key().empty() ? index : index + "." + e.key(), e.reason());
       }
     }
