@@ -7,6 +7,11 @@
 
 namespace mechsearch {
 
+using json_fields::InRange;
+using json_fields::NonNegative;
+using json_fields::OneOf;
+using json_fields::Positive;
+
 template <class V>
 void Fields(V& v, ForegroundParams& f) {
   v("floor_margin", f.floor_margin);
@@ -24,8 +29,8 @@ void Fields(V& v, SegmentationParams& s) {
   v("slope_ratio", s.slope_ratio);
   v("crease_step", s.crease_step);
   v("crease", s.crease);
-  v("min_seed", s.min_seed);
-  v("min_area", s.min_area);
+  v("min_seed", s.min_seed, NonNegative{});
+  v("min_area", s.min_area, NonNegative{});
   v("hole_fill", s.hole_fill);
   v("merge_cavities", s.merge_cavities);
   v("cavity_enclosed", s.cavity_enclosed);
@@ -36,8 +41,8 @@ MECHSEARCH_JSON_FIELDS(SegmentationParams)
 
 template <class V>
 void Fields(V& v, RecognitionParams& r) {
-  v("threshold", r.threshold);
-  v("min_pixels", r.min_pixels);
+  v("threshold", r.threshold, InRange{0, 1});
+  v("min_pixels", r.min_pixels, NonNegative{});
   v("colour_scale", r.colour_scale);
   v("size_slack", r.size_slack);
 }

@@ -10,6 +10,11 @@
 
 namespace mechsearch {
 
+using json_fields::InRange;
+using json_fields::NonNegative;
+using json_fields::OneOf;
+using json_fields::Positive;
+
 void to_json(nlohmann::json& j, const PerceptionMode& mode) { j = PerceptionModeName(mode); }
 
 void from_json(const nlohmann::json& j, PerceptionMode& mode) {
@@ -60,22 +65,22 @@ MECHSEARCH_JSON_FIELDS(JawQualityParams)
 
 template <class V>
 void Fields(V& v, PlannerConfig& p) {
-  v("max_approach_angle", p.max_approach_angle);
-  v("seal_tolerance", p.seal_tolerance);
-  v("friction", p.friction);
-  v("push_height", p.push_height);
-  v("push_length", p.push_length);
-  v("samples", p.samples);
+  v("max_approach_angle", p.max_approach_angle, InRange{0, 90});
+  v("seal_tolerance", p.seal_tolerance, Positive{});
+  v("friction", p.friction, NonNegative{});
+  v("push_height", p.push_height, NonNegative{});
+  v("push_length", p.push_length, Positive{});
+  v("samples", p.samples, InRange{1, 100000});
   v("jaw", p.jaw);
 }
 MECHSEARCH_JSON_FIELDS(PlannerConfig)
 
 template <class V>
 void Fields(V& v, SearchConfig& s) {
-  v("t_thresh", s.t_thresh);
-  v("t_high", s.t_high);
-  v("max_consecutive_pushes", s.max_consecutive_pushes);
-  v("actions_per_object", s.actions_per_object);
+  v("t_thresh", s.t_thresh, InRange{0, 1});
+  v("t_high", s.t_high, InRange{0, 1});
+  v("max_consecutive_pushes", s.max_consecutive_pushes, NonNegative{});
+  v("actions_per_object", s.actions_per_object, InRange{1, 100});
 }
 MECHSEARCH_JSON_FIELDS(SearchConfig)
 
@@ -84,9 +89,9 @@ void Fields(V& v, PerceptionConfig& p) {
   v("mode", p.mode);
   v("segmentation", p.segmentation);
   v("recognition", p.recognition);
-  v("target_views", p.target_views);
-  v("target_view_settle_time", p.target_view_settle_time);
-  v("target_view_margin", p.target_view_margin);
+  v("target_views", p.target_views, InRange{1, 1000});
+  v("target_view_settle_time", p.target_view_settle_time, Positive{});
+  v("target_view_margin", p.target_view_margin, NonNegative{});
 }
 MECHSEARCH_JSON_FIELDS(PerceptionConfig)
 

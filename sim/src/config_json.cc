@@ -11,6 +11,12 @@
 #include "mechsearch/sim/scene.h"
 
 namespace mechsearch {
+
+using json_fields::InRange;
+using json_fields::NonNegative;
+using json_fields::OneOf;
+using json_fields::Positive;
+
 namespace {
 
 // an RGBA colour as a list of 4 numbers in [0, 1]
@@ -73,10 +79,10 @@ void from_json(const nlohmann::json& j, PoseField& f) {
 
 template <class V>
 void Fields(V& v, BinSpec& b) {
-  v("length", b.length);
-  v("width", b.width);
-  v("height", b.height);
-  v("wall", b.wall);
+  v("length", b.length, Positive{});
+  v("width", b.width, Positive{});
+  v("height", b.height, Positive{});
+  v("wall", b.wall, Positive{});
   RgbaField rgba{b.rgba};
   v("rgba", rgba);
 }
@@ -84,40 +90,40 @@ MECHSEARCH_JSON_FIELDS(BinSpec)
 
 template <class V>
 void Fields(V& v, PhysicsOptions& p) {
-  v("timestep", p.timestep);
-  v("iterations", p.iterations);
-  v("cone", p.cone);
-  v("friction", p.friction);
-  v("impratio", p.impratio);
-  v("condim", p.condim);
-  v("floor_condim", p.floor_condim);
-  v("rolling_friction", p.rolling_friction);
+  v("timestep", p.timestep, InRange{1e-5, 0.1});
+  v("iterations", p.iterations, InRange{1, 1000});
+  v("cone", p.cone, OneOf{{"pyramidal", "elliptic"}});
+  v("friction", p.friction, NonNegative{});
+  v("impratio", p.impratio, Positive{});
+  v("condim", p.condim, OneOf{{1, 3, 4, 6}});
+  v("floor_condim", p.floor_condim, OneOf{{1, 3, 4, 6}});
+  v("rolling_friction", p.rolling_friction, NonNegative{});
   v("multiccd", p.multiccd);
-  v("nconmax", p.nconmax);
-  v("njmax", p.njmax);
+  v("nconmax", p.nconmax, NonNegative{});
+  v("njmax", p.njmax, NonNegative{});
 }
 MECHSEARCH_JSON_FIELDS(PhysicsOptions)
 
 template <class V>
 void Fields(V& v, ToolSpec& t) {
   v("include", t.include);
-  v("cup_radius", t.cup_radius);
-  v("jaw_opening", t.jaw_opening);
-  v("finger_length", t.finger_length);
-  v("finger_thickness", t.finger_thickness);
-  v("finger_width", t.finger_width);
-  v("finger_armature", t.finger_armature);
-  v("finger_damping", t.finger_damping);
-  v("pusher_size", t.pusher_size);
+  v("cup_radius", t.cup_radius, Positive{});
+  v("jaw_opening", t.jaw_opening, Positive{});
+  v("finger_length", t.finger_length, Positive{});
+  v("finger_thickness", t.finger_thickness, Positive{});
+  v("finger_width", t.finger_width, Positive{});
+  v("finger_armature", t.finger_armature, NonNegative{});
+  v("finger_damping", t.finger_damping, NonNegative{});
+  v("pusher_size", t.pusher_size, Positive{});
 }
 MECHSEARCH_JSON_FIELDS(ToolSpec)
 
 template <class V>
 void Fields(V& v, Camera& c) {
-  v("width", c.width);
-  v("height", c.height);
-  v("fx", c.fx);
-  v("fy", c.fy);
+  v("width", c.width, Positive{});
+  v("height", c.height, Positive{});
+  v("fx", c.fx, Positive{});
+  v("fy", c.fy, Positive{});
   v("cx", c.cx);
   v("cy", c.cy);
   PoseField pose{c.world_from_camera};
@@ -127,41 +133,41 @@ MECHSEARCH_JSON_FIELDS(Camera)
 
 template <class V>
 void Fields(V& v, HeapConfig& h) {
-  v("num_objects", h.num_objects);
+  v("num_objects", h.num_objects, InRange{1, kMaxHeapObjects});
   v("bin", h.bin);
   v("camera", h.camera);
   v("physics", h.physics);
   v("tools", h.tools);
-  v("drop_height", h.drop_height);
-  v("center_range", h.center_range);
-  v("offset_range", h.offset_range);
-  v("rest_linear", h.rest_linear);
-  v("rest_angular", h.rest_angular);
-  v("min_drop_time", h.min_drop_time);
-  v("max_drop_time", h.max_drop_time);
-  v("quiet_factor", h.quiet_factor);
-  v("max_settle_time", h.max_settle_time);
-  v("max_speed", h.max_speed);
-  v("max_penetration", h.max_penetration);
-  v("max_attempts", h.max_attempts);
+  v("drop_height", h.drop_height, Positive{});
+  v("center_range", h.center_range, NonNegative{});
+  v("offset_range", h.offset_range, NonNegative{});
+  v("rest_linear", h.rest_linear, Positive{});
+  v("rest_angular", h.rest_angular, Positive{});
+  v("min_drop_time", h.min_drop_time, NonNegative{});
+  v("max_drop_time", h.max_drop_time, Positive{});
+  v("quiet_factor", h.quiet_factor, Positive{});
+  v("max_settle_time", h.max_settle_time, Positive{});
+  v("max_speed", h.max_speed, Positive{});
+  v("max_penetration", h.max_penetration, Positive{});
+  v("max_attempts", h.max_attempts, InRange{1, 100});
 }
 MECHSEARCH_JSON_FIELDS(HeapConfig)
 
 template <class V>
 void Fields(V& v, ExecutionConfig& e) {
-  v("speed", e.speed);
-  v("approach_speed", e.approach_speed);
-  v("approach_distance", e.approach_distance);
-  v("lift_clearance", e.lift_clearance);
-  v("suction_force", e.suction_force);
-  v("seal_tolerance", e.seal_tolerance);
-  v("seal_break", e.seal_break);
-  v("grip_force", e.grip_force);
-  v("close_time", e.close_time);
-  v("push_speed", e.push_speed);
-  v("settle_time", e.settle_time);
-  v("settle_linear", e.settle_linear);
-  v("settle_angular", e.settle_angular);
+  v("speed", e.speed, Positive{});
+  v("approach_speed", e.approach_speed, Positive{});
+  v("approach_distance", e.approach_distance, NonNegative{});
+  v("lift_clearance", e.lift_clearance, NonNegative{});
+  v("suction_force", e.suction_force, NonNegative{});
+  v("seal_tolerance", e.seal_tolerance, Positive{});
+  v("seal_break", e.seal_break, Positive{});
+  v("grip_force", e.grip_force, NonNegative{});
+  v("close_time", e.close_time, Positive{});
+  v("push_speed", e.push_speed, Positive{});
+  v("settle_time", e.settle_time, NonNegative{});
+  v("settle_linear", e.settle_linear, Positive{});
+  v("settle_angular", e.settle_angular, Positive{});
 }
 MECHSEARCH_JSON_FIELDS(ExecutionConfig)
 

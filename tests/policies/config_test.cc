@@ -73,6 +73,20 @@ TEST(Config, BadFilesAreOneErrorNamingTheFileAndTheKey) {
       R"({"heap": {"camera": {"world_from_camera": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}}})");
   EXPECT_NE(pose.find("'heap.camera.world_from_camera'"), std::string::npos) << pose;
   EXPECT_NE(LoadError("broken.json", "{\"heap\": ").find("not valid JSON"), std::string::npos);
+  // values no simulation can run with: named, with what they must be
+  const std::string step = LoadError("step.json", R"({"heap": {"physics": {"timestep": -0.004}}})");
+  EXPECT_NE(step.find("'heap.physics.timestep': must lie in"), std::string::npos) << step;
+  const std::string cone = LoadError("cone.json", R"({"heap": {"physics": {"cone": "round"}}})");
+  EXPECT_NE(cone.find("'heap.physics.cone': must be one of \"pyramidal\", \"elliptic\""),
+            std::string::npos)
+      << cone;
+  const std::string many = LoadError("many.json", R"({"heap": {"num_objects": 61}})");
+  EXPECT_NE(many.find("'heap.num_objects'"), std::string::npos) << many;
+  const std::string cup = LoadError("cup.json", R"({"heap": {"tools": {"cup_radius": 0}}})");
+  EXPECT_NE(cup.find("'heap.tools.cup_radius': must be > 0, got 0"), std::string::npos) << cup;
+  const std::string thresh =
+      LoadError("thresh.json", R"({"trial": {"search": {"t_thresh": 1.5}}})");
+  EXPECT_NE(thresh.find("'trial.search.t_thresh'"), std::string::npos) << thresh;
   EXPECT_THROW(LoadConfig(testing::TempDir("config_missing") / "none.json"), std::invalid_argument);
 }
 

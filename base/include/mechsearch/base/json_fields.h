@@ -97,12 +97,53 @@ void ReadValue(const nlohmann::json& j, T& value) {
   }
 }
 
+// checks a Reader applies to a value it read, each "" when the value is fine or else what
+// it must be; a field list names one as the third argument: v("timestep", p.timestep, Positive{})
+struct Positive {
+  template <class T>
+  std::string operator()(const T& v) const {
+    return v > 0 ? "" : "must be > 0";
+  }
+};
+struct NonNegative {
+  template <class T>
+  std::string operator()(const T& v) const {
+    return v >= 0 ? "" : "must be >= 0";
+  }
+};
+struct InRange {
+  double lo, hi;
+  template <class T>
+  std::string operator()(const T& v) const {
+    const double x = static_cast<double>(v);
+    return x >= lo && x <= hi ? ""
+                              : "must lie in [" + nlohmann::json(lo).dump() + ", " +
+                                    nlohmann::json(hi).dump() + "]";
+  }
+};
+struct OneOf {
+  std::vector<nlohmann::json> allowed;
+  template <class T>
+  std::string operator()(const T& v) const {
+    for (const nlohmann::json& a : allowed) {
+      if (nlohmann::json(v) == a) return "";
+    }
+    std::string list;
+    for (const nlohmann::json& a : allowed) list += (list.empty() ? "" : ", ") + a.dump();
+    return "must be one of " + list;
+  }
+};
+
 // writes the visited fields into an object
 class Writer {
  public:
   explicit Writer(nlohmann::json& out) : out_(out) { out_ = nlohmann::json::object(); }
   template <class T>
   void operator()(const char* key, const T& value) {
+    out_[key] = value;
+  }
+  template <class T, class Check>
+  void operator()(const char* key, const T& value, const Check&) {
     out_[key] = value;
   }
 
@@ -132,6 +173,13 @@ class Reader {
     } catch (const nlohmann::json::exception& e) {
       throw ConfigError(key, e.what());
     }
+  }
+  // reads the key, then refuses a value the check does not accept
+  template <class T, class Check>
+  void operator()(const char* key, T& value, const Check& check) {
+    (*this)(key, value);
+    const std::string why = check(value);
+    if (!why.empty()) throw ConfigError(key, why + ", got " + nlohmann::json(value).dump());
   }
   void Finish() const {
     for (const auto& [key, value] : in_.items()) {
