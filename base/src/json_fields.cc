@@ -6,15 +6,6 @@
 namespace mechsearch {
 namespace {
 
-// "outer.inner", or "outer[i]" when the inner path starts with an index
-std::string JoinPath(const std::string& outer, const std::string& inner) {
-  std::string path = outer;
-  if (inner.empty()) return path;
-  if (inner.front() != '[') path.push_back('.');
-  path.append(inner);
-  return path;
-}
-
 // the path below a and b of their first difference; "" when they differ as a whole
 std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::json& a_value,
                   nlohmann::json& b_value) {
@@ -33,7 +24,7 @@ std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::js
       }
       if (a[k] == b[k]) continue;
       const std::string inner = Below(a[k], b[k], a_value, b_value);
-      return JoinPath(k, inner);
+      return json_fields::JoinPath(k, inner);
     }
     return "";
   }
@@ -45,7 +36,7 @@ std::string Below(const nlohmann::json& a, const nlohmann::json& b, nlohmann::js
       index.insert(index.begin(), '[');
       index.push_back(']');
       const std::string inner = Below(a[i], b[i], a_value, b_value);
-      return JoinPath(index, inner);
+      return json_fields::JoinPath(index, inner);
     }
   }
   return "";
@@ -61,6 +52,17 @@ std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b,
   if (a_value) *a_value = av;
   if (b_value) *b_value = bv;
   return path.empty() ? "(the whole value)" : path;
+}
+
+std::string DescribeDifference(const nlohmann::json& a, const nlohmann::json& now,
+                               const std::string& where_a) {
+  nlohmann::json was, is;
+  const std::string path = FirstDifference(a, now, &was, &is);
+  if (path.empty()) return "";
+  auto show = [](const nlohmann::json& v) {
+    return v.is_null() ? std::string("absent") : v.dump();
+  };
+  return "'" + path + "' (" + show(was) + " " + where_a + ", " + show(is) + " now)";
 }
 
 }  // namespace mechsearch

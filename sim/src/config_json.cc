@@ -27,8 +27,7 @@ void to_json(nlohmann::json& j, const RgbaField& f) {
   // the shortest decimal that reads back as the same float (0.28, not 0.2800000011920929)
   j = nlohmann::json::array();
   for (int i = 0; i < 4; ++i) {
-    char text[32];
-    std::snprintf(text, sizeof(text), "%.9g", static_cast<double>(f.rgba[i]));
+    char text[32] = "";
     for (int digits = 1; digits <= 9; ++digits) {
       std::snprintf(text, sizeof(text), "%.*g", digits, static_cast<double>(f.rgba[i]));
       if (std::strtof(text, nullptr) == f.rgba[i]) break;

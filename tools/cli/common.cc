@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <set>
+#include <stdexcept>
 #include <thread>
 
 #include "commands.h"
@@ -31,9 +32,12 @@ int ResolveJobs(int jobs) {
   return jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
-std::vector<int> ParseSizes(const std::string& text) {
+namespace {
+
+// the sizes of a --num-objects text; throws std::invalid_argument with the text and the reason
+std::vector<int> SizesOf(const std::string& text) {
   auto bad = [&](const std::string& why) {
-    return CLI::ValidationError("--num-objects", "'" + text + "': " + why);
+    return std::invalid_argument("'" + text + "': " + why);
   };
   // one integer, whole
   auto number = [&](const std::string& s) {
@@ -73,18 +77,27 @@ std::vector<int> ParseSizes(const std::string& text) {
   return sizes;
 }
 
+}  // namespace
+
+std::vector<int> ParseSizes(const std::string& text) {
+  try {
+    return SizesOf(text);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--num-objects", e.what());
+  }
+}
+
 CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string& what) {
   return cmd
       ->add_option("--num-objects", text,
                    "Heap sizes: N, a list N1,N2,... or a range MIN-MAX (1-" +
                        std::to_string(kMaxHeapObjects) + "); " + what)
       ->check([](const std::string& s) {
+        // the reason only: CLI11 names the option itself
         try {
-          ParseSizes(s);
-        } catch (const CLI::ValidationError& e) {
-          // the reason only: CLI11 names the option itself
-          const std::string message = e.what(), prefix = "--num-objects: ";
-          return message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message;
+          SizesOf(s);
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what());
         }
         return std::string();
       })

@@ -85,6 +85,8 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
       s.apply(config);
       std::map<int, HeapGenerator> generators;
       auto generator_of = [&](int n) -> HeapGenerator& {
+        auto it = generators.find(n);
+        if (it != generators.end()) return it->second;
         HeapConfig c = config;
         c.num_objects = n;
         return generators.try_emplace(n, set, c).first->second;

@@ -133,8 +133,6 @@ struct DatasetInfo {
 DatasetInfo ReadDatasetInfo(const fs::path& dir);
 
 // first key whose value differs between two objects, for error messages
-// the first key at which two dataset.json differ, with both values
-std::string DescribeDifference(const json& folder, const json& now);
 
 // creates dir and its dataset.json, or checks the one there agrees
 void PrepareDatasetDir(const fs::path& dir, const json& config);

@@ -175,13 +175,6 @@ DatasetInfo ReadDatasetInfo(const fs::path& dir) {
   return info;
 }
 
-std::string DescribeDifference(const json& folder, const json& now) {
-  json was, is;
-  const std::string path = FirstDifference(folder, now, &was, &is);
-  auto show = [](const json& v) { return v.is_null() ? std::string("absent") : v.dump(); };
-  return "'" + path + "' (" + show(was) + " there, " + show(is) + " now)";
-}
-
 void PrepareDatasetDir(const fs::path& dir, const json& config) {
   MakeDirs(dir / "scenes");
   const fs::path file = dir / "dataset.json";
@@ -192,7 +185,7 @@ void PrepareDatasetDir(const fs::path& dir, const json& config) {
       throw std::runtime_error(
           dir.string() +
           ": holds a dataset made with other settings or code: the first difference is " +
-          DescribeDifference(existing, config) +
+          ::mechsearch::DescribeDifference(existing, config, "there") +
           "; choose another folder or the same settings and code version");
     }
     return;

@@ -167,7 +167,7 @@ AssembleResult MergeDatasets(const std::vector<fs::path>& sources, const fs::pat
     if (infos[i].config != infos[0].config) {
       throw std::runtime_error(sources[i].string() + ": dataset settings or code differ from " +
                                sources[0].string() + ": the first difference is " +
-                               dataset::DescribeDifference(infos[0].config, infos[i].config));
+                               DescribeDifference(infos[0].config, infos[i].config, "there"));
     }
   }
   dataset::PrepareDatasetDir(out, infos[0].config);

@@ -132,16 +132,6 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects,
           {"code_version", c.code_version}};
 }
 
-std::string ManifestDifference(const nlohmann::json& folder, const nlohmann::json& now) {
-  nlohmann::json was, is;
-  const std::string path = FirstDifference(folder, now, &was, &is);
-  if (path.empty()) return "";
-  auto show = [](const nlohmann::json& v) {
-    return v.is_null() ? std::string("absent") : v.dump();
-  };
-  return "'" + path + "' (" + show(was) + " in the folder, " + show(is) + " now)";
-}
-
 std::vector<TrialRecord> ReadTrials(const fs::path& file, int* torn) {
   if (torn) *torn = 0;
   std::vector<TrialRecord> out;
@@ -204,7 +194,7 @@ void PrepareRunFolder(const fs::path& out_dir, const nlohmann::json& manifest, b
       throw std::runtime_error(manifest_file.string() + ": not valid JSON (" + e.what() + ")");
     }
     // every parameter, the object set and the code version must match: no mixed runs
-    const std::string diff = ManifestDifference(old, manifest);
+    const std::string diff = DescribeDifference(old, manifest, "in the folder");
     if (!diff.empty()) {
       throw std::runtime_error(manifest_file.string() +
                                " describes another run: the first difference is " + diff +
@@ -425,7 +415,8 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
     if (identity.is_null()) {
       identity = StudyIdentity(m);
       first = m;
-    } else if (const std::string diff = ManifestDifference(identity, StudyIdentity(m));
+    } else if (const std::string diff =
+                   DescribeDifference(identity, StudyIdentity(m), "in the first folder");
                !diff.empty()) {
       throw std::invalid_argument(dir.string() + ": another run than " + inputs[0].string() +
                                   " (only --shard may differ): the first difference is " + diff);

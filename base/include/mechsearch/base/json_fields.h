@@ -40,6 +40,14 @@ class ConfigError : public std::invalid_argument {
 
 namespace json_fields {
 
+// "outer.inner", or "outer[i]" when the inner path starts with an index
+inline std::string JoinPath(std::string outer, const std::string& inner) {
+  if (inner.empty()) return outer;
+  if (inner.front() != '[') outer.push_back('.');
+  outer.append(inner);
+  return outer;
+}
+
 // the JSON type a value has, in words, for error messages
 inline std::string TypeName(const nlohmann::json& j) {
   if (j.is_boolean()) return "true or false";
@@ -88,7 +96,7 @@ void ReadValue(const nlohmann::json& j, T& value) {
         std::string index = std::to_string(i);
         index.insert(index.begin(), '[');
         index.push_back(']');
-        throw ConfigError(e.key().empty() ? index : index + "." + e.key(), e.reason());
+        throw ConfigError(JoinPath(index, e.key()), e.reason());
       }
     }
     value = std::move(out);
@@ -144,7 +152,7 @@ class Writer {
   }
   template <class T, class Check>
   void operator()(const char* key, const T& value, const Check&) {
-    out_[key] = value;
+    (*this)(key, value);
   }
 
  private:
@@ -165,9 +173,7 @@ class Reader {
     try {
       ReadValue(*it, value);
     } catch (const ConfigError& e) {
-      const bool index = !e.key().empty() && e.key()[0] == '[';
-      throw ConfigError(e.key().empty() ? key : std::string(key) + (index ? "" : ".") + e.key(),
-                        e.reason());
+      throw ConfigError(JoinPath(key, e.key()), e.reason());
     } catch (const std::invalid_argument& e) {
       throw ConfigError(key, e.what());
     } catch (const nlohmann::json::exception& e) {
@@ -204,6 +210,12 @@ class Reader {
 // The values found there go to *a_value and *b_value (null for a key that one side lacks).
 std::string FirstDifference(const nlohmann::json& a, const nlohmann::json& b,
                             nlohmann::json* a_value = nullptr, nlohmann::json* b_value = nullptr);
+
+// the first difference in words: "" for equal values, else "'path' (A <where_a>, B now)",
+// with "absent" for a key one side lacks; e.g. "'config.heap.tools.finger_damping' (150.0
+// in the folder, 100.0 now)"
+std::string DescribeDifference(const nlohmann::json& a, const nlohmann::json& now,
+                               const std::string& where_a);
 
 }  // namespace mechsearch
 

@@ -48,10 +48,6 @@ uint64_t BenchHeapSeed(uint64_t seed, int n, int index);
 nlohmann::json BenchManifest(const BenchConfig& config, const ObjectSet& objects,
                              const PolicyRegistry& registry = PolicyRegistry::Builtin());
 
-// "" for equal manifests, else the first differing key with both values, e.g.
-// "'config.heap.tools.finger_damping' (150.0 in the folder, 100.0 now)"
-std::string ManifestDifference(const nlohmann::json& folder, const nlohmann::json& now);
-
 struct BenchResult {
   int trials_total = 0;    // trials of this shard
   int trials_skipped = 0;  // already in trials.jsonl (resume)
