@@ -28,6 +28,7 @@ mechsearch_test(sim_test
   sim/mjcf_test.cc
   sim/render_test.cc
   sim/heap_test.cc
+  sim/heap_statistics_test.cc
   LIBS mechsearch_sim mechsearch_perception)
 mechsearch_test(perception_test perception/perception_test.cc
   LIBS mechsearch_evaluation mechsearch_perception)
@@ -42,7 +43,8 @@ mechsearch_test(tools_test
   tools/study_test.cc
   tools/report_test.cc
   tools/dataset_test.cc
-  LIBS mechsearch_study mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
+  tools/heap_stats_test.cc
+  LIBS mechsearch_study mechsearch_evaluation mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
 
 # the Bullet peer baseline, only when Bullet was found
 if(TARGET mechsearch_peer_bullet)

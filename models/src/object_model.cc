@@ -1,6 +1,11 @@
 #include "mechsearch/models/object_model.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <Eigen/Geometry>
 
 namespace mechsearch {
 
@@ -18,6 +23,41 @@ double ObjectModel::BoundingRadius() const {
     for (const Eigen::Vector3d& p : hull) r = std::max(r, p.norm());
   }
   return r;
+}
+
+double ObjectModel::NarrowestWidth() const {
+  // a Fibonacci lattice of directions over the half sphere, plus the three axes
+  std::vector<Eigen::Vector3d> directions = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                             Eigen::Vector3d::UnitZ()};
+  const int n = 400;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+  }
+  // the face normals of the hull of every collision vertex
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& hull : hulls) points.insert(points.end(), hull.begin(), hull.end());
+  if (points.size() >= 4) {
+    const TriMesh hull = ConvexHullMesh(points);
+    for (const Eigen::Vector3i& f : hull.faces) {
+      const Eigen::Vector3d n = (hull.vertices[static_cast<size_t>(f[1])] - hull.vertices[static_cast<size_t>(f[0])])
+                                    .cross(hull.vertices[static_cast<size_t>(f[2])] - hull.vertices[static_cast<size_t>(f[0])]);
+      if (n.norm() > 1e-12) directions.push_back(n.normalized());
+    }
+  }
+  double narrowest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& d : directions) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& hull : hulls) {
+      for (const Eigen::Vector3d& p : hull) {
+        lo = std::min(lo, p.dot(d));
+        hi = std::max(hi, p.dot(d));
+      }
+    }
+    if (hi >= lo) narrowest = std::min(narrowest, hi - lo);
+  }
+  return std::isfinite(narrowest) ? narrowest : 0.0;
 }
 
 void TranslateObject(ObjectModel& object, const Eigen::Vector3d& offset) {

@@ -209,26 +209,164 @@ std::vector<Part> MakeMug(Rng& rng) {
   return parts;
 }
 
+// ---------------------------------------------------------------- household families
+
+// flat packages and books: a slab
+std::vector<Part> MakeBook(Rng& rng) {
+  double length = rng.Uniform(0.10, 0.19);
+  Eigen::Vector3d size(length, length * rng.Uniform(0.55, 0.85), rng.Uniform(0.012, 0.04));
+  return {BoxPart(-size / 2, size / 2)};
+}
+
+// blister packs and carded goods: a thin card with one to four bumps on one face
+std::vector<Part> MakeBlister(Rng& rng) {
+  const double length = rng.Uniform(0.08, 0.16), width = length * rng.Uniform(0.55, 0.8);
+  const double card = rng.Uniform(0.004, 0.007);
+  std::vector<Part> parts = {BoxPart({-length / 2, -width / 2, 0}, {length / 2, width / 2, card})};
+  const int bumps = 1 + static_cast<int>(rng.Index(4));
+  const double cell = length / bumps;
+  for (int b = 0; b < bumps; ++b) {
+    const double bx = rng.Uniform(0.5, 0.8) * cell / 2, by = rng.Uniform(0.25, 0.4) * width;
+    const double cx = -length / 2 + cell * (b + 0.5), h = rng.Uniform(0.008, 0.02);
+    parts.push_back(BoxPart({cx - bx, -by, card}, {cx + bx, by, card + h}));
+  }
+  return parts;
+}
+
+// plates and saucers: a shallow vessel, wide and low
+std::vector<Part> MakePlate(Rng& rng) {
+  const double top = rng.Uniform(0.06, 0.095);
+  return Vessel(top * rng.Uniform(0.55, 0.7), top, rng.Uniform(0.015, 0.025),
+                rng.Uniform(0.004, 0.006), 10);
+}
+
+// bottles: a revolved body and shoulder, and a neck
+std::vector<Part> MakeBottle(Rng& rng) {
+  const double r = rng.Uniform(0.022, 0.04), h = rng.Uniform(0.10, 0.19);
+  const double neck_r = r * rng.Uniform(0.35, 0.5), neck_h = h * rng.Uniform(0.1, 0.16);
+  const double body_top = -h / 2 + h * rng.Uniform(0.55, 0.7), shoulder_top = h / 2 - neck_h;
+  return {RevolveFull({{r - 0.003, -h / 2}, {r, -h / 2 + 0.003}, {r, body_top}, {neck_r, shoulder_top}}, 20),
+          RevolveFull({{neck_r, shoulder_top - 0.002}, {neck_r, h / 2}}, 12)};
+}
+
+// cans and jars: a cylinder with chamfered rims
+std::vector<Part> MakeCan(Rng& rng) {
+  const double r = rng.Uniform(0.025, 0.045), h = rng.Uniform(0.05, 0.13), c = 0.003;
+  return {RevolveFull({{r - c, -h / 2}, {r, -h / 2 + c}, {r, h / 2 - c}, {r - c, h / 2}}, 20)};
+}
+
+// hand tools: a handle with a head (hammer), a blade (spatula) or a shaft (screwdriver)
+std::vector<Part> MakeTool(Rng& rng) {
+  const double handle = rng.Uniform(0.08, 0.12), hr = rng.Uniform(0.009, 0.016);
+  // the handle lies along x from -handle to 0
+  Part grip;
+  for (int i = 0; i < 10; ++i) {
+    const double a = 2 * kPi * i / 10;
+    for (double x : {-handle, 0.0}) grip.emplace_back(x, hr * std::cos(a), hr * std::sin(a));
+  }
+  std::vector<Part> parts = {grip};
+  switch (rng.Index(3)) {
+    case 0: {  // hammer: a block across the handle's end
+      const double len = rng.Uniform(0.05, 0.09), w = rng.Uniform(0.018, 0.03);
+      parts.push_back(BoxPart({0, -len / 2, -w / 2}, {w * 1.2, len / 2, w / 2}));
+      break;
+    }
+    case 1: {  // spatula: a flat blade
+      const double len = rng.Uniform(0.05, 0.08), w = rng.Uniform(0.04, 0.06);
+      const double t = rng.Uniform(0.005, 0.008);
+      parts.push_back(BoxPart({0, -w / 2, -t / 2}, {len, w / 2, t / 2}));
+      break;
+    }
+    default: {  // screwdriver: a thin shaft
+      const double len = rng.Uniform(0.05, 0.08), r = rng.Uniform(0.004, 0.006);
+      Part shaft;
+      for (int i = 0; i < 8; ++i) {
+        const double a = 2 * kPi * i / 8;
+        for (double x : {0.0, len}) shaft.emplace_back(x, r * std::cos(a), r * std::sin(a));
+      }
+      parts.push_back(shaft);
+      break;
+    }
+  }
+  return parts;
+}
+
+// stones and irregular blobs: two or three overlapping random polytopes
+std::vector<Part> MakeRock(Rng& rng) {
+  std::vector<Part> parts;
+  const int lumps = 2 + static_cast<int>(rng.Index(2));
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int l = 0; l < lumps; ++l) {
+    const Eigen::Vector3d semi(rng.Uniform(0.018, 0.04), rng.Uniform(0.015, 0.035),
+                               rng.Uniform(0.012, 0.03));
+    Part p;
+    const int n = 10 + static_cast<int>(rng.Index(10));
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d d(rng.Normal(), rng.Normal(), rng.Normal());
+      p.push_back(centre + semi.cwiseProduct(d.normalized()));
+    }
+    parts.push_back(std::move(p));
+    // the next lump overlaps this one
+    centre += Eigen::Vector3d(rng.Uniform(0.6, 0.9) * semi.x(), rng.Uniform(-0.5, 0.5) * semi.y(),
+                              rng.Uniform(-0.3, 0.3) * semi.z());
+  }
+  return parts;
+}
+
+// bags and pouches: a flattened, boxy superellipsoid
+std::vector<Part> MakeBag(Rng& rng) {
+  const Eigen::Vector3d semi(rng.Uniform(0.04, 0.09), rng.Uniform(0.03, 0.065),
+                             rng.Uniform(0.012, 0.03));
+  return {Superellipsoid(semi, rng.Uniform(0.25, 0.5), rng.Uniform(0.3, 0.6), 8, 14)};
+}
+
+// ---------------------------------------------------------------- the family table
+
 struct Family {
   const char* name;
   std::vector<Part> (*make)(Rng&);
+  int weight;  // objects per 100 of the set
 };
 
+// the families and their shares. Household and warehouse objects are mostly boxes and
+// packages, then bottles, cans and vessels, tools, bags and irregular items; balls and
+// other rolling solids are few.
 const std::vector<Family>& Families() {
-  static const std::vector<Family> families = {{"box", MakeBox},
-                                               {"cylinder", MakeCylinder},
-                                               {"capsule", MakeCapsule},
-                                               {"ellipsoid", MakeEllipsoid},
-                                               {"polytope", MakePolytope},
-                                               {"superquadric", MakeSuperquadric},
-                                               {"l_shape", MakeLShape},
-                                               {"t_shape", MakeTShape},
-                                               {"cross", MakeCross},
-                                               {"ring", MakeRing},
-                                               {"cup", MakeCup},
-                                               {"bowl", MakeBowl},
-                                               {"mug", MakeMug}};
+  static const std::vector<Family> families = {
+      {"box", MakeBox, 16},          {"book", MakeBook, 8},
+      {"blister", MakeBlister, 4},   {"bag", MakeBag, 8},
+      {"bottle", MakeBottle, 8},     {"can", MakeCan, 6},
+      {"cup", MakeCup, 4},           {"mug", MakeMug, 4},
+      {"bowl", MakeBowl, 3},         {"plate", MakePlate, 3},
+      {"tool", MakeTool, 8},         {"rock", MakeRock, 4},
+      {"polytope", MakePolytope, 4}, {"superquadric", MakeSuperquadric, 3},
+      {"cylinder", MakeCylinder, 3}, {"l_shape", MakeLShape, 3},
+      {"t_shape", MakeTShape, 3},    {"cross", MakeCross, 2},
+      {"ring", MakeRing, 2},         {"capsule", MakeCapsule, 2},
+      {"ellipsoid", MakeEllipsoid, 2}};
   return families;
+}
+
+// the family of each slot of a 100-object block: smooth weighted round robin, so every
+// family appears in every block in its share, spread out rather than in runs
+const std::vector<int>& FamilyBlock() {
+  static const std::vector<int> block = [] {
+    const std::vector<Family>& f = Families();
+    int total = 0;
+    for (const Family& family : f) total += family.weight;
+    std::vector<int> current(f.size(), 0), out;
+    for (int slot = 0; slot < total; ++slot) {
+      size_t best = 0;
+      for (size_t i = 0; i < f.size(); ++i) {
+        current[i] += f[i].weight;
+        if (current[i] > current[best]) best = i;
+      }
+      current[best] -= total;
+      out.push_back(static_cast<int>(best));
+    }
+    return out;
+  }();
+  return block;
 }
 
 // a saturated colour from HSV
@@ -273,6 +411,23 @@ std::filesystem::path CacheRoot() {
 
 }  // namespace
 
+const std::vector<FamilyShare>& ProceduralFamilyShares() {
+  static const std::vector<FamilyShare> shares = [] {
+    std::vector<FamilyShare> out;
+    int total = 0;
+    for (const Family& f : Families()) total += f.weight;
+    for (const Family& f : Families()) out.push_back({f.name, static_cast<double>(f.weight) / total});
+    return out;
+  }();
+  return shares;
+}
+
+const std::string& ProceduralFamilyOf(int index) {
+  const std::vector<int>& block = FamilyBlock();
+  return ProceduralFamilies()[static_cast<size_t>(
+      block[static_cast<size_t>(index) % block.size()])];
+}
+
 const std::vector<std::string>& ProceduralFamilies() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> out;
@@ -283,7 +438,8 @@ const std::vector<std::string>& ProceduralFamilies() {
 }
 
 ObjectModel GenerateObject(uint64_t seed, int index) {
-  const Family& family = Families()[static_cast<size_t>(index) % Families().size()];
+  const std::vector<int>& block = FamilyBlock();
+  const Family& family = Families()[static_cast<size_t>(block[static_cast<size_t>(index) % block.size()])];
   Rng rng(DeriveSeed(seed, static_cast<uint64_t>(index)));
   ObjectModel object;
   char name[64];
@@ -338,7 +494,7 @@ void GenerateObjectSet(const std::filesystem::path& dir, int count, uint64_t see
 }
 
 std::filesystem::path BuiltinObjectSetDir(int workers) {
-  std::filesystem::path dir = CacheRoot() / "builtin-v1-seed0-1600";
+  std::filesystem::path dir = CacheRoot() / "builtin-v2-seed0-1600";
   if (std::filesystem::exists(dir / "objects.json")) return dir;
   // generate into a sibling folder, then rename it into place in one step
   std::filesystem::path tmp = dir;

@@ -98,6 +98,7 @@ void Fields(V& v, PhysicsOptions& p) {
   v("floor_condim", p.floor_condim, OneOf{{1, 3, 4, 6}});
   v("rolling_friction", p.rolling_friction, NonNegative{});
   v("multiccd", p.multiccd);
+  v("object_damping", p.object_damping, NonNegative{});
   v("nconmax", p.nconmax, NonNegative{});
   v("njmax", p.njmax, NonNegative{});
 }
@@ -146,6 +147,7 @@ void Fields(V& v, HeapConfig& h) {
   v("max_drop_time", h.max_drop_time, Positive{});
   v("quiet_factor", h.quiet_factor, Positive{});
   v("max_settle_time", h.max_settle_time, Positive{});
+  v("closed_form_fall", h.closed_form_fall);
   v("max_speed", h.max_speed, Positive{});
   v("max_penetration", h.max_penetration, Positive{});
   v("max_attempts", h.max_attempts, InRange{1, 100});

@@ -147,16 +147,25 @@ bool DropObjects(DropRun& run) {
   const double dt = run.m->opt.timestep;
   bool ok = true;
   for (int k = 0; k < cfg.num_objects && ok; ++k) {
-    const double z =
-        DropHeight(cfg, HeapTop(run, k), run.models[static_cast<size_t>(k)].BoundingRadius());
+    const double radius = run.models[static_cast<size_t>(k)].BoundingRadius();
+    const double top = HeapTop(run, k);
+    const double z = DropHeight(cfg, top, radius);
     const Eigen::Vector2d& xy = run.plan.drops[static_cast<size_t>(k)].xy;
     SetPose(run.m, run.d, k, {xy.x(), xy.y(), z}, run.Rotation(k));
+    // the fall down to just above the heap touches nothing: take it in closed form
+    double fallen = 0.0;  // s of fall skipped
+    const double clear = top + radius + 0.01, g = std::abs(run.m->opt.gravity[2]);
+    if (cfg.closed_form_fall && z > clear && g > 0) {
+      fallen = std::sqrt(2.0 * (z - clear) / g);
+      SetPose(run.m, run.d, k, {xy.x(), xy.y(), clear}, run.Rotation(k));
+      run.d->qvel[ObjectDofAddress(run.m, k) + 2] = -g * fallen;
+    }
     mj_forward(run.m, run.d);
-    const int max_steps = static_cast<int>(std::ceil(cfg.max_drop_time / dt));
+    const int max_steps = static_cast<int>(std::ceil((cfg.max_drop_time - fallen) / dt));
     for (int s = 0; s < max_steps && ok; ++s) {
       ok = StepHoldingParked(run, k + 1);
-      // the next object drops once the heap is quiet (ten times the rest thresholds)
-      if (ok && s * dt > cfg.min_drop_time &&
+      // the next object drops once the heap is quiet (quiet_factor x the rest thresholds)
+      if (ok && fallen + s * dt > cfg.min_drop_time &&
           AllAtRest(run, k + 1, cfg.quiet_factor * cfg.rest_linear,
                     cfg.quiet_factor * cfg.rest_angular)) {
         break;
@@ -380,6 +389,7 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
     HeapObject o;
     o.set_index = drop.set_index;
     o.name = out.models.back().name;
+    o.drop_xy = drop.xy;
     heap.objects.push_back(o);
   }
   auto t1 = Clock::now();

@@ -146,7 +146,8 @@ void AppendObjects(std::ostringstream& x, const SceneSpec& scene) {
     const Eigen::Matrix3d& I = m.inertia;
     x << "    <body name=\"" << ObjectBodyName(static_cast<int>(i)) << "\" pos=\""
       << Vec(p.position) << "\" quat=\"" << Quat(p.orientation) << "\">\n";
-    x << "      <freejoint name=\"" << ObjectBodyName(static_cast<int>(i)) << "_joint\"/>\n";
+    x << "      <joint type=\"free\" name=\"" << ObjectBodyName(static_cast<int>(i))
+      << "_joint\" damping=\"" << Num(scene.physics.object_damping) << "\"/>\n";
     x << "      <inertial pos=\"0 0 0\" mass=\"" << Num(m.mass) << "\" fullinertia=\""
       << Num(I(0, 0)) << " " << Num(I(1, 1)) << " " << Num(I(2, 2)) << " " << Num(I(0, 1)) << " "
       << Num(I(0, 2)) << " " << Num(I(1, 2)) << "\"/>\n";

@@ -1,4 +1,6 @@
 // Contracts of the built-in object set: deterministic, varied, household-sized, physical.
+#include <cmath>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -37,19 +39,55 @@ TEST(Procedural, SetFilesIdenticalForOneAndTwoWorkers) {
   EXPECT_EQ(ReadFile(one / "objects.json"), ReadFile(two / "objects.json"));
 }
 
-TEST(Procedural, AtLeastEightFamiliesWithNonConvexOnes) {
+TEST(Procedural, HouseholdFamiliesWithNonConvexOnes) {
   const auto& families = ProceduralFamilies();
-  EXPECT_GE(families.size(), 8u);
+  EXPECT_GE(families.size(), 20u);
   // non-convex families are built from several convex parts
   std::set<std::string> multi_part;
-  for (int i = 0; i < static_cast<int>(families.size()); ++i) {
+  for (int i = 0; i < 100; ++i) {
     ObjectModel o = GenerateObject(0, i);
-    EXPECT_EQ(o.family, families[static_cast<size_t>(i)]);
+    EXPECT_EQ(o.family, ProceduralFamilyOf(i));
     if (o.hulls.size() > 1) multi_part.insert(o.family);
   }
-  for (const char* f : {"l_shape", "t_shape", "cross", "ring", "cup", "bowl", "mug"}) {
+  for (const char* f : {"l_shape", "t_shape", "cross", "ring", "cup", "bowl", "mug", "plate",
+                        "bottle", "blister", "tool", "rock"}) {
     EXPECT_TRUE(multi_part.count(f)) << f << " should have several convex parts";
   }
+}
+
+TEST(Procedural, EveryHundredObjectsHoldEachFamilyInItsShare) {
+  double total = 0;
+  for (const FamilyShare& s : ProceduralFamilyShares()) total += s.share;
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  for (int block : {0, 7}) {
+    std::map<std::string, int> count;
+    for (int i = 0; i < 100; ++i) ++count[ProceduralFamilyOf(block * 100 + i)];
+    for (const FamilyShare& s : ProceduralFamilyShares()) {
+      EXPECT_EQ(count[s.family], static_cast<int>(std::lround(100 * s.share))) << s.family;
+    }
+  }
+  // spread out: no family fills more than three slots in a row
+  int run = 1;
+  for (int i = 1; i < 100; ++i) {
+    run = ProceduralFamilyOf(i) == ProceduralFamilyOf(i - 1) ? run + 1 : 1;
+    EXPECT_LE(run, 3) << "at " << i;
+  }
+}
+
+TEST(Procedural, NarrowestWidthOfATurnedSlabIsItsThickness) {
+  ObjectModel slab;
+  const Eigen::Quaterniond q = Eigen::Quaterniond(0.3, -0.5, 0.7, 0.2).normalized();
+  std::vector<Eigen::Vector3d> corners;
+  for (int i = 0; i < 8; ++i) {
+    corners.push_back(q * Eigen::Vector3d(i & 1 ? 0.09 : -0.09, i & 2 ? 0.06 : -0.06,
+                                          i & 4 ? 0.006 : -0.006));
+  }
+  slab.hulls = {corners};
+  EXPECT_NEAR(slab.NarrowestWidth(), 0.012, 1e-9);
+  // two parts: the width is over both
+  slab.hulls.push_back({Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d(0.01, 0, 0.05),
+                        Eigen::Vector3d(0, 0.01, 0.05), Eigen::Vector3d(0, 0, 0.06)});
+  EXPECT_GT(slab.NarrowestWidth(), 0.012 + 1e-6);
 }
 
 TEST(Procedural, HouseholdSizesPositiveMassValidInertia) {

@@ -14,6 +14,7 @@ namespace mechsearch::cli {
 void RegisterConfigCommand(CLI::App& app);
 void RegisterObjectsCommand(CLI::App& app);
 void RegisterHeapCommand(CLI::App& app);
+void RegisterHeapStatsCommand(CLI::App& app);
 // study run | merge | report | reproduce
 void RegisterStudyCommands(CLI::App& app);
 void RegisterRolloutCommand(CLI::App& app);

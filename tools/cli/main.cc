@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterConfigCommand(app);
   mechsearch::cli::RegisterObjectsCommand(app);
   mechsearch::cli::RegisterHeapCommand(app);
+  mechsearch::cli::RegisterHeapStatsCommand(app);
   mechsearch::cli::RegisterStudyCommands(app);
   mechsearch::cli::RegisterRolloutCommand(app);
   mechsearch::cli::RegisterEvalCommands(app);

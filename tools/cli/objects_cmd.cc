@@ -1,4 +1,4 @@
-// mechsearch objects generate | import | list
+// mechsearch objects generate | import | list | summary
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -9,7 +9,11 @@
 #include <thread>
 #include <tuple>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "mechsearch/base/io.h"
+#include "mechsearch/base/statistics.h"
 #include "mechsearch/models/mesh_import.h"
 #include "mechsearch/models/procedural.h"
 
@@ -132,7 +136,7 @@ void RegisterObjectsCommand(CLI::App& app) {
   // generate
   auto gen = std::make_shared<std::tuple<int, uint64_t, std::string, int>>(1600, 0, "", 0);
   CLI::App* g =
-      objects->add_subcommand("generate", "Generate the procedural object set (13 shape families)");
+      objects->add_subcommand("generate", "Generate the procedural object set (21 household shape families)");
   g->add_option("--count", std::get<0>(*gen), "Number of objects")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -196,6 +200,61 @@ void RegisterObjectsCommand(CLI::App& app) {
                   s.longest_side, s.hull_count, s.hull_volume_ratio);
     }
     std::printf("%zu objects in %s\n", set.size(), set.dir().c_str());
+  });
+
+  // summary
+  struct SummaryArgs {
+    std::string dir, config, json;
+  };
+  auto sum = std::make_shared<SummaryArgs>();
+  CLI::App* su = objects->add_subcommand(
+      "summary",
+      "Per shape family: objects, share, median size and mass, and the share narrow enough "
+      "for the parallel jaw (a width under its opening)");
+  su->add_option("dir", sum->dir, "Object set folder (default: the built-in set)");
+  AddConfigOption(su, sum->config);
+  su->add_option("--json", sum->json, "Write the figures to this JSON file");
+  su->callback([sum] {
+    const ObjectSet set = OpenObjectSet(sum->dir);
+    const double opening = LoadCommandConfig(sum->config).heap.tools.jaw_opening;
+    // each object's family, size, narrowest width and mass
+    struct Family {
+      std::vector<double> longest, narrowest, mass;
+      int graspable = 0;
+    };
+    std::map<std::string, Family> families;
+    Family all;
+    for (size_t i = 0; i < set.size(); ++i) {
+      const ObjectModel o = set.Load(i);
+      for (Family* f : {&families[o.family], &all}) {
+        f->longest.push_back(o.LongestSide());
+        f->narrowest.push_back(o.NarrowestWidth());
+        f->mass.push_back(o.mass);
+        f->graspable += o.NarrowestWidth() < opening;
+      }
+    }
+    nlohmann::json out = {{"objects", set.size()},
+                          {"content_hash", set.ContentHash()},
+                          {"jaw_opening_m", opening},
+                          {"families", nlohmann::json::object()}};
+    std::printf("%-14s %7s %7s %12s %14s %9s %14s\n", "family", "objects", "share", "longest mm",
+                "narrowest mm", "mass g", "jaw-graspable");
+    auto row = [&](const std::string& name, const Family& f) {
+      const double n = static_cast<double>(f.longest.size());
+      std::printf("%-14s %7.0f %6.1f%% %12.0f %14.0f %9.0f %13.0f%%\n", name.c_str(), n,
+                  100 * n / set.size(), 1000 * Median(f.longest), 1000 * Median(f.narrowest),
+                  1000 * Median(f.mass), 100 * f.graspable / n);
+      return nlohmann::json{{"objects", f.longest.size()},
+                            {"share", n / set.size()},
+                            {"median_longest_m", Median(f.longest)},
+                            {"median_narrowest_m", Median(f.narrowest)},
+                            {"median_mass_kg", Median(f.mass)},
+                            {"jaw_graspable_share", f.graspable / n}};
+    };
+    for (const auto& [name, f] : families) out["families"][name] = row(name, f);
+    out["all"] = row("all", all);
+    std::printf("jaw-graspable: narrowest width under the %.0f mm jaw opening\n", 1000 * opening);
+    if (!sum->json.empty()) WriteFileAtomic(sum->json, out.dump(2) + "\n");
   });
 }
 

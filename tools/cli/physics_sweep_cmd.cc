@@ -11,7 +11,9 @@
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/evaluation/heap_stats.h"
 #include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/heap_statistics.h"
 
 namespace mechsearch::cli {
 namespace {
@@ -26,7 +28,31 @@ struct Setting {
 
 std::vector<Setting> Settings() {
   return {
-      {"defaults (dt 4 ms, Newton 20 it, pyramidal, impratio 10, multiccd)", [](HeapConfig&) {}},
+      {"defaults", [](HeapConfig&) {}},
+      {"all of 0.1 (its drops, stepped fall, no damping)",
+       [](HeapConfig& c) {
+         c.min_drop_time = 0.1, c.max_drop_time = 0.15, c.quiet_factor = 10;
+         c.closed_form_fall = false, c.physics.object_damping = 0;
+       }},
+      // the drop protocol
+      {"drops of 0.1 (next after 0.1-0.15 s, at 10x rest)",
+       [](HeapConfig& c) { c.min_drop_time = 0.1, c.max_drop_time = 0.15, c.quiet_factor = 10; }},
+      {"next drop only at 1x rest (max 1 s)",
+       [](HeapConfig& c) { c.quiet_factor = 1, c.max_drop_time = 1.0; }},
+      {"fall stepped, not closed-form", [](HeapConfig& c) { c.closed_form_fall = false; }},
+      // losses and friction
+      {"object damping 0", [](HeapConfig& c) { c.physics.object_damping = 0; }},
+      {"object damping x2", [](HeapConfig& c) { c.physics.object_damping *= 2; }},
+      {"friction 0.5", [](HeapConfig& c) { c.physics.friction = 0.5; }},
+      {"friction 1.0", [](HeapConfig& c) { c.physics.friction = 1.0; }},
+      {"condim 4 (torsional friction)", [](HeapConfig& c) { c.physics.condim = 4; }},
+      {"floor condim 6 (rolling friction 2 mm on the floor)",
+       [](HeapConfig& c) { c.physics.floor_condim = 6, c.physics.rolling_friction = 0.002; }},
+      {"condim 6 everywhere (rolling friction 2 mm)",
+       [](HeapConfig& c) {
+         c.physics.condim = 6, c.physics.floor_condim = 6, c.physics.rolling_friction = 0.002;
+       }},
+      // the solver
       {"timestep 2 ms", [](HeapConfig& c) { c.physics.timestep = 0.002; }},
       {"timestep 8 ms", [](HeapConfig& c) { c.physics.timestep = 0.008; }},
       {"iterations 10", [](HeapConfig& c) { c.physics.iterations = 10; }},
@@ -34,11 +60,8 @@ std::vector<Setting> Settings() {
       {"elliptic cone", [](HeapConfig& c) { c.physics.cone = "elliptic"; }},
       {"impratio 1", [](HeapConfig& c) { c.physics.impratio = 1.0; }},
       {"multiccd off", [](HeapConfig& c) { c.physics.multiccd = false; }},
-      {"condim 4 (torsional friction)", [](HeapConfig& c) { c.physics.condim = 4; }},
       {"rest thresholds x2 (0.01 m/s, 0.2 rad/s)",
        [](HeapConfig& c) { c.rest_linear = 0.01, c.rest_angular = 0.2; }},
-      {"rest thresholds /2 (2.5 mm/s, 0.05 rad/s)",
-       [](HeapConfig& c) { c.rest_linear = 0.0025, c.rest_angular = 0.05; }},
   };
 }
 
@@ -76,8 +99,11 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
         {"heaps", a->heaps},
         {"seed", a->seed},
         {"settings", nlohmann::json::array()}};
-    std::printf("%-58s %8s %9s %9s %10s %10s %9s %9s\n", "setting", "heaps/s", "ms med", "steps",
-                "pen med mm", "pen max mm", "blowups/k", "cap hits");
+    std::printf("%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n", "setting",
+                "heaps/s", "ms med", "steps", "pen mm", "max mm", "blow/k", "caps", "target",
+                "hidden", "<half", "on obj", "drift", "walls");
+    std::printf("%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n", "", "", "", "med",
+                "med", "", "", "", "vis med", "", "med", "med", "mm med", "");
     for (const Setting& s : Settings()) {
       if (!a->only.empty() && s.name.find(a->only) == std::string::npos) continue;
       // each setting over the configuration given, one generator per size
@@ -92,6 +118,7 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
         return generators.try_emplace(n, set, c).first->second;
       };
       std::vector<double> ms, steps, penetration;
+      std::vector<HeapMeasure> measures;
       int blowups = 0, failed = 0, capped = 0, removed = 0;
       const auto start = Clock::now();
       for (int h = 0; h < a->heaps; ++h) {
@@ -106,6 +133,7 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
             capped += note.find("settle cap") != std::string::npos;
           }
           for (const HeapObject& o : scene.heap.objects) removed += !o.in_bin;
+          measures.push_back(MeasureHeap(scene));
           // deepest resting contact of the settled heap
           double deepest = 0;
           const mjData* d = scene.world->data();
@@ -118,11 +146,14 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
       }
       const double wall = std::chrono::duration<double>(Clock::now() - start).count();
       const double per_k = 1000.0 * blowups / a->heaps;
+      const HeapSizeStats pile = SummarizeHeaps(sizes.front(), measures, ms, failed);
       std::printf(
-          "%-58s %8.2f %9.1f %9.0f %10.2f %10.2f %9.0f %9d\n", s.name.c_str(), a->heaps / wall,
-          Median(ms), Median(steps), Median(penetration),
+          "%-52s %7.2f %7.0f %6.0f %6.2f %6.2f %6.0f %5d %6.2f %5.0f%% %5.0f %5.0f %6.0f %5.0f%%\n",
+          s.name.c_str(), a->heaps / wall, Median(ms), Median(steps), Median(penetration),
           penetration.empty() ? 0.0 : *std::max_element(penetration.begin(), penetration.end()),
-          per_k, capped);
+          per_k, capped, pile.target_visible.median, 100 * pile.target_hidden,
+          pile.under_half_visible.median, pile.on_object.median, 1000 * pile.drift.median,
+          100 * pile.wall_share);
       std::fflush(stdout);
       out["settings"].push_back(
           {{"setting", s.name},
@@ -135,7 +166,14 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
            {"blowups_per_1000_heaps", per_k},
            {"failed_heaps", failed},
            {"settle_cap_hits", capped},
-           {"objects_removed", removed}});
+           {"objects_removed", removed},
+           {"target_visible_median", pile.target_visible.median},
+           {"target_hidden_share", pile.target_hidden},
+           {"under_half_visible_median", pile.under_half_visible.median},
+           {"on_object_median", pile.on_object.median},
+           {"drift_median_m", pile.drift.median},
+           {"drift_p90_m", pile.drift.p90},
+           {"wall_share", pile.wall_share}});
     }
     if (!a->json.empty()) WriteFileAtomic(a->json, out.dump(2) + "\n");
   });

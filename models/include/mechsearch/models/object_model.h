@@ -32,6 +32,11 @@ struct ObjectModel {
   double LongestSide() const;
   // radius of the smallest origin-centred sphere holding every collision vertex, m
   double BoundingRadius() const;
+  // the object's narrowest width: the smallest extent of its collision vertices across the
+  // face normals of their convex hull and 400 directions spread over the sphere (exact
+  // where a hull face lies on the narrowest side, as for boxes and slabs), m. A parallel
+  // jaw can close on the object only across a width under its opening.
+  double NarrowestWidth() const;
 };
 
 // moves every vertex by -offset (used to put the centre of mass at the origin).

@@ -11,11 +11,22 @@
 
 namespace mechsearch {
 
-// the shape families of the built-in set; the last six are non-convex.
+// the shape families of the built-in set (README: Objects lists their sizes and shares)
 const std::vector<std::string>& ProceduralFamilies();
 
-// generates object `index` of the set with `seed`: a pure function of (seed, index).
-// The family cycles through ProceduralFamilies() so every family is represented.
+// a family's share of the built-in set
+struct FamilyShare {
+  std::string family;
+  double share = 0;  // 0..1; the shares sum to 1
+};
+const std::vector<FamilyShare>& ProceduralFamilyShares();
+
+// the family of object `index`: every block of 100 consecutive indices holds each family
+// in its share (100 x share objects), spread through the block
+const std::string& ProceduralFamilyOf(int index);
+
+// generates object `index` of the set with `seed`: a pure function of (seed, index), of
+// family ProceduralFamilyOf(index).
 ObjectModel GenerateObject(uint64_t seed, int index);
 
 // generates `count` objects into DIR (index + object files), using `workers` threads.

@@ -34,10 +34,15 @@ struct HeapConfig {
   double offset_range = 0.025;    // per-object planar offset within +-range, m
   double rest_linear = 0.005;     // m/s: at rest below this
   double rest_angular = 0.1;      // rad/s
-  double min_drop_time = 0.1;     // s simulated after a drop before the next may follow
-  double max_drop_time = 0.15;    // s simulated at most between two drops
-  double quiet_factor = 10.0;     // the next drop waits until speeds < factor x rest thresholds
+  // the drops (docs/physics_settings.md): each object falls, and the next follows once the
+  // heap is quiet or the drop time is up
+  double min_drop_time = 0.1;  // s simulated after a drop before the next may follow
+  double max_drop_time = 0.4;  // s simulated at most between two drops
+  double quiet_factor = 3.0;   // the next drop waits until speeds < factor x rest thresholds
   double max_settle_time = 3.0;   // s simulated for the final settle
+  // the fall from the drop height to just above the heap (its top plus the object's
+  // bounding radius) touches nothing and is set in closed form instead of stepped
+  bool closed_form_fall = true;
   double max_speed = 10.0;        // m/s: faster is a blow-up
   double max_penetration = 0.01;  // m: deeper resting contact is a blow-up
   int max_attempts = 4;           // a blown-up heap is retried with a derived seed
@@ -50,6 +55,7 @@ struct HeapObject {
   std::string name;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Eigen::Vector2d drop_xy = Eigen::Vector2d::Zero();  // where it was dropped, m (bin frame)
   bool in_bin = true;  // false: it left the workspace and was removed
   int modal_pixels = 0;
   int amodal_pixels = 0;

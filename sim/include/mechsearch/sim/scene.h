@@ -38,6 +38,9 @@ struct PhysicsOptions {
   int floor_condim = 3;              // the bin floor (6 adds rolling friction; measured slower)
   double rolling_friction = 0.0001;  // m, with condim 6
   bool multiccd = true;              // several contact points per convex pair (stable stacking)
+  // damping of each object's free joint, per degree of freedom (N s/m and N m s/rad): the
+  // energy real objects lose to deformation and air, which rigid soft contacts do not
+  double object_damping = 0.003;
   int nconmax = 0;                   // 0: sized from the scene
   int njmax = 0;                     // 0: sized from the scene
 };

@@ -1,0 +1,80 @@
+#include "mechsearch/sim/heap_statistics.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include "mechsearch/sim/renderer.h"
+
+namespace mechsearch {
+namespace {
+
+// the bin wall a geom is, or false for every other geom
+bool IsWall(const mjModel* m, int geom) {
+  const char* name = m->names + m->name_geomadr[geom];
+  return std::strncmp(name, "bin_wall", 8) == 0;
+}
+
+// the highest point of object k's mesh at its settled pose
+double TopOf(const ObjectModel& model, const HeapObject& o) {
+  const Eigen::Matrix3d r = o.orientation.normalized().toRotationMatrix();
+  double top = o.position.z();
+  for (const Eigen::Vector3d& v : model.visual.vertices) top = std::max(top, (r * v + o.position).z());
+  return top;
+}
+
+}  // namespace
+
+HeapMeasure MeasureHeap(const HeapScene& scene) {
+  const Heap& heap = scene.heap;
+  HeapMeasure out;
+  out.num_objects = static_cast<int>(heap.objects.size());
+  out.target = heap.target;
+  if (heap.target >= 0) {
+    out.target_visible_fraction = heap.objects[static_cast<size_t>(heap.target)].visible_fraction;
+  }
+  for (size_t k = 0; k < heap.objects.size(); ++k) {
+    const HeapObject& o = heap.objects[k];
+    HeapObjectMeasure m;
+    m.family = k < scene.models.size() ? scene.models[k].family : "";
+    m.in_bin = o.in_bin;
+    m.visible_fraction = o.visible_fraction;
+    m.drift = (o.position.head<2>() - o.drop_xy).norm();
+    if (k < scene.models.size()) m.top = TopOf(scene.models[k], o);
+    out.objects.push_back(m);
+  }
+
+  // contacts of the settled state: support by another object, and walls
+  if (scene.world) {
+    const mjModel* model = scene.world->model();
+    const mjData* d = scene.world->data();
+    const std::vector<int> object_of = GeomObjectIndex(model);
+    for (int c = 0; c < d->ncon; ++c) {
+      const mjContact& con = d->contact[c];
+      const int a = object_of[static_cast<size_t>(con.geom1)];
+      const int b = object_of[static_cast<size_t>(con.geom2)];
+      const double nz = con.frame[2];  // the normal points from geom1 to geom2
+      auto object = [&](int k) -> HeapObjectMeasure* {
+        return k >= 0 && k < out.num_objects ? &out.objects[static_cast<size_t>(k)] : nullptr;
+      };
+      if (object(a) && object(b) && a != b) {
+        if (nz >= kSupportNormalZ) object(b)->on_object = true;   // a holds b up
+        if (-nz >= kSupportNormalZ) object(a)->on_object = true;  // b holds a up
+      }
+      if (object(a) && b < 0 && IsWall(model, con.geom2)) object(a)->touches_wall = true;
+      if (object(b) && a < 0 && IsWall(model, con.geom1)) object(b)->touches_wall = true;
+    }
+  }
+
+  // the heap's counts over the objects still in the bin
+  for (const HeapObjectMeasure& m : out.objects) {
+    if (!m.in_bin) continue;
+    out.hidden += m.visible_fraction < kHiddenFraction;
+    out.under_half_visible += m.visible_fraction < kHalfVisibleFraction;
+    out.on_object += m.on_object;
+    out.touching_wall += m.touches_wall;
+    out.height = std::max(out.height, m.top);
+  }
+  return out;
+}
+
+}  // namespace mechsearch
