@@ -245,8 +245,10 @@ std::vector<Part> MakeBottle(Rng& rng) {
   const double r = rng.Uniform(0.022, 0.04), h = rng.Uniform(0.10, 0.19);
   const double neck_r = r * rng.Uniform(0.35, 0.5), neck_h = h * rng.Uniform(0.1, 0.16);
   const double body_top = -h / 2 + h * rng.Uniform(0.55, 0.7), shoulder_top = h / 2 - neck_h;
-  return {RevolveFull({{r - 0.003, -h / 2}, {r, -h / 2 + 0.003}, {r, body_top}, {neck_r, shoulder_top}}, 20),
-          RevolveFull({{neck_r, shoulder_top - 0.002}, {neck_r, h / 2}}, 12)};
+  return {
+      RevolveFull({{r - 0.003, -h / 2}, {r, -h / 2 + 0.003}, {r, body_top}, {neck_r, shoulder_top}},
+                  20),
+      RevolveFull({{neck_r, shoulder_top - 0.002}, {neck_r, h / 2}}, 12)};
 }
 
 // cans and jars: a cylinder with chamfered rims
@@ -332,18 +334,27 @@ struct Family {
 // packages, then bottles, cans and vessels, tools, bags and irregular items; balls and
 // other rolling solids are few.
 const std::vector<Family>& Families() {
-  static const std::vector<Family> families = {
-      {"box", MakeBox, 16},          {"book", MakeBook, 8},
-      {"blister", MakeBlister, 4},   {"bag", MakeBag, 8},
-      {"bottle", MakeBottle, 8},     {"can", MakeCan, 6},
-      {"cup", MakeCup, 4},           {"mug", MakeMug, 4},
-      {"bowl", MakeBowl, 3},         {"plate", MakePlate, 3},
-      {"tool", MakeTool, 8},         {"rock", MakeRock, 4},
-      {"polytope", MakePolytope, 4}, {"superquadric", MakeSuperquadric, 3},
-      {"cylinder", MakeCylinder, 3}, {"l_shape", MakeLShape, 3},
-      {"t_shape", MakeTShape, 3},    {"cross", MakeCross, 2},
-      {"ring", MakeRing, 2},         {"capsule", MakeCapsule, 2},
-      {"ellipsoid", MakeEllipsoid, 2}};
+  static const std::vector<Family> families = {{"box", MakeBox, 16},
+                                               {"book", MakeBook, 8},
+                                               {"blister", MakeBlister, 4},
+                                               {"bag", MakeBag, 8},
+                                               {"bottle", MakeBottle, 8},
+                                               {"can", MakeCan, 6},
+                                               {"cup", MakeCup, 4},
+                                               {"mug", MakeMug, 4},
+                                               {"bowl", MakeBowl, 3},
+                                               {"plate", MakePlate, 3},
+                                               {"tool", MakeTool, 8},
+                                               {"rock", MakeRock, 4},
+                                               {"polytope", MakePolytope, 4},
+                                               {"superquadric", MakeSuperquadric, 3},
+                                               {"cylinder", MakeCylinder, 3},
+                                               {"l_shape", MakeLShape, 3},
+                                               {"t_shape", MakeTShape, 3},
+                                               {"cross", MakeCross, 2},
+                                               {"ring", MakeRing, 2},
+                                               {"capsule", MakeCapsule, 2},
+                                               {"ellipsoid", MakeEllipsoid, 2}};
   return families;
 }
 
@@ -416,7 +427,8 @@ const std::vector<FamilyShare>& ProceduralFamilyShares() {
     std::vector<FamilyShare> out;
     int total = 0;
     for (const Family& f : Families()) total += f.weight;
-    for (const Family& f : Families()) out.push_back({f.name, static_cast<double>(f.weight) / total});
+    for (const Family& f : Families())
+      out.push_back({f.name, static_cast<double>(f.weight) / total});
     return out;
   }();
   return shares;
@@ -439,7 +451,8 @@ const std::vector<std::string>& ProceduralFamilies() {
 
 ObjectModel GenerateObject(uint64_t seed, int index) {
   const std::vector<int>& block = FamilyBlock();
-  const Family& family = Families()[static_cast<size_t>(block[static_cast<size_t>(index) % block.size()])];
+  const Family& family =
+      Families()[static_cast<size_t>(block[static_cast<size_t>(index) % block.size()])];
   Rng rng(DeriveSeed(seed, static_cast<uint64_t>(index)));
   ObjectModel object;
   char name[64];

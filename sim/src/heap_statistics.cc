@@ -18,7 +18,8 @@ bool IsWall(const mjModel* m, int geom) {
 double TopOf(const ObjectModel& model, const HeapObject& o) {
   const Eigen::Matrix3d r = o.orientation.normalized().toRotationMatrix();
   double top = o.position.z();
-  for (const Eigen::Vector3d& v : model.visual.vertices) top = std::max(top, (r * v + o.position).z());
+  for (const Eigen::Vector3d& v : model.visual.vertices)
+    top = std::max(top, (r * v + o.position).z());
   return top;
 }
 

@@ -79,8 +79,8 @@ TEST(Procedural, NarrowestWidthOfATurnedSlabIsItsThickness) {
   const Eigen::Quaterniond q = Eigen::Quaterniond(0.3, -0.5, 0.7, 0.2).normalized();
   std::vector<Eigen::Vector3d> corners;
   for (int i = 0; i < 8; ++i) {
-    corners.push_back(q * Eigen::Vector3d(i & 1 ? 0.09 : -0.09, i & 2 ? 0.06 : -0.06,
-                                          i & 4 ? 0.006 : -0.006));
+    corners.push_back(
+        q * Eigen::Vector3d(i & 1 ? 0.09 : -0.09, i & 2 ? 0.06 : -0.06, i & 4 ? 0.006 : -0.006));
   }
   slab.hulls = {corners};
   EXPECT_NEAR(slab.NarrowestWidth(), 0.012, 1e-9);

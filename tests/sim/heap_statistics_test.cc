@@ -18,7 +18,8 @@ class HeapStatisticsTest : public testing::MujocoTest {
     MujocoTest::SetUp();
     const Eigen::Vector3d size(0.06, 0.06, 0.04);
     std::vector<ObjectModel> models;
-    for (const char* name : {"floor", "stacked", "wall", "outside"}) models.push_back(BoxObject(name, size));
+    for (const char* name : {"floor", "stacked", "wall", "outside"})
+      models.push_back(BoxObject(name, size));
     const double wall_x = -BinSpec().InnerHalfX() + 0.03 - 0.001;
     const std::vector<Eigen::Vector3d> at = {
         {0.0, 0.0, 0.0199}, {0.01, 0.0, 0.0589}, {wall_x, 0.1, 0.0199}, {0.0, 0.5, 0.0199}};

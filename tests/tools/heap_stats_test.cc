@@ -37,9 +37,11 @@ HeapMeasure Heap(double target_visible, int under_half, int on_object, double he
 
 // four heaps whose figures are known by hand
 std::vector<HeapMeasure> FourHeaps() {
-  return {Heap(0.0, 4, 2, 0.10, {Object("box", 0.0, true, false, 0.01), Object("ring", 1, false, true, 0.20)}),
+  return {Heap(0.0, 4, 2, 0.10,
+               {Object("box", 0.0, true, false, 0.01), Object("ring", 1, false, true, 0.20)}),
           Heap(0.02, 6, 5, 0.20, {Object("box", 0.02, true, false, 0.03)}),
-          Heap(0.40, 8, 6, 0.30, {Object("box", 0.4, false, true, 0.05), Object("ring", 1, false, true, 0.5, false)}),
+          Heap(0.40, 8, 6, 0.30,
+               {Object("box", 0.4, false, true, 0.05), Object("ring", 1, false, true, 0.5, false)}),
           Heap(0.90, 2, 1, 0.40, {Object("ring", 0.9, false, false, 0.10)})};
 }
 
@@ -51,7 +53,7 @@ TEST(HeapStats, SummaryQuartilesAndSharesOfHandMadeHeaps) {
   // target visible 0, 0.02, 0.4, 0.9: median between the middle two
   EXPECT_NEAR(s.target_visible.median, 0.21, 1e-12);
   EXPECT_NEAR(s.target_visible.q1, 0.015, 1e-12);
-  EXPECT_NEAR(s.target_hidden, 0.5, 1e-12);      // 0 and 0.02 are under 5%
+  EXPECT_NEAR(s.target_hidden, 0.5, 1e-12);       // 0 and 0.02 are under 5%
   EXPECT_NEAR(s.target_under_half, 0.75, 1e-12);  // 0.9 is not
   EXPECT_NEAR(s.under_half_visible.median, 5.0, 1e-12);
   EXPECT_NEAR(s.on_object.median, 3.5, 1e-12);

@@ -105,8 +105,9 @@ void RegisterHeapStatsCommand(CLI::App& app) {
     options.previews = a->montage.empty() ? 0 : 16;
     const auto start = std::chrono::steady_clock::now();
     options.progress = [start](int done, int total) {
-      PrintProgress("heap-stats", done, total,
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      PrintProgress(
+          "heap-stats", done, total,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     };
     const HeapStatsResult result = RunHeapStats(set, config.heap, options);
     std::fprintf(stderr, "\n");
@@ -115,8 +116,8 @@ void RegisterHeapStatsCommand(CLI::App& app) {
     const std::vector<std::string> targets = PileTargetLines(result);
     if (!targets.empty()) std::printf("\npile targets at N = 15:\n");
     for (const std::string& line : targets) std::printf("  %s\n", line.c_str());
-    std::printf("%d heaps in %.1f s on %d workers\n", a->heaps * static_cast<int>(options.sizes.size()),
-                result.wall_s, options.workers);
+    std::printf("%d heaps in %.1f s on %d workers\n",
+                a->heaps * static_cast<int>(options.sizes.size()), result.wall_s, options.workers);
     if (!a->json.empty()) {
       nlohmann::json out = HeapStatsJson(result);
       out["heaps_per_size"] = a->heaps;

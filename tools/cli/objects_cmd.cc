@@ -135,8 +135,8 @@ void RegisterObjectsCommand(CLI::App& app) {
 
   // generate
   auto gen = std::make_shared<std::tuple<int, uint64_t, std::string, int>>(1600, 0, "", 0);
-  CLI::App* g =
-      objects->add_subcommand("generate", "Generate the procedural object set (21 household shape families)");
+  CLI::App* g = objects->add_subcommand(
+      "generate", "Generate the procedural object set (21 household shape families)");
   g->add_option("--count", std::get<0>(*gen), "Number of objects")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -244,12 +244,10 @@ void RegisterObjectsCommand(CLI::App& app) {
       std::printf("%-14s %7.0f %6.1f%% %12.0f %14.0f %9.0f %13.0f%%\n", name.c_str(), n,
                   100 * n / set.size(), 1000 * Median(f.longest), 1000 * Median(f.narrowest),
                   1000 * Median(f.mass), 100 * f.graspable / n);
-      return nlohmann::json{{"objects", f.longest.size()},
-                            {"share", n / set.size()},
-                            {"median_longest_m", Median(f.longest)},
-                            {"median_narrowest_m", Median(f.narrowest)},
-                            {"median_mass_kg", Median(f.mass)},
-                            {"jaw_graspable_share", f.graspable / n}};
+      return nlohmann::json{
+          {"objects", f.longest.size()},           {"share", n / set.size()},
+          {"median_longest_m", Median(f.longest)}, {"median_narrowest_m", Median(f.narrowest)},
+          {"median_mass_kg", Median(f.mass)},      {"jaw_graspable_share", f.graspable / n}};
     };
     for (const auto& [name, f] : families) out["families"][name] = row(name, f);
     out["all"] = row("all", all);

@@ -99,9 +99,9 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
         {"heaps", a->heaps},
         {"seed", a->seed},
         {"settings", nlohmann::json::array()}};
-    std::printf("%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n", "setting",
-                "heaps/s", "ms med", "steps", "pen mm", "max mm", "blow/k", "caps", "target",
-                "hidden", "<half", "on obj", "drift", "walls");
+    std::printf("%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n", "setting", "heaps/s",
+                "ms med", "steps", "pen mm", "max mm", "blow/k", "caps", "target", "hidden",
+                "<half", "on obj", "drift", "walls");
     std::printf("%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n", "", "", "", "med",
                 "med", "", "", "", "vis med", "", "med", "med", "mm med", "");
     for (const Setting& s : Settings()) {

@@ -47,7 +47,8 @@ HeapPreview RenderPreview(HeapScene& scene, Renderer& renderer, const HeapConfig
       cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
       cv::drawContours(preview.rgb, contours, -1, colour, 2, cv::LINE_AA);
     };
-    if (static_cast<size_t>(t) < amodal.size()) outline(amodal[static_cast<size_t>(t)], {255, 255, 255});
+    if (static_cast<size_t>(t) < amodal.size())
+      outline(amodal[static_cast<size_t>(t)], {255, 255, 255});
     outline(frame.modal == static_cast<uint16_t>(t + 1), {255, 230, 0});
   }
   return preview;
@@ -55,9 +56,8 @@ HeapPreview RenderPreview(HeapScene& scene, Renderer& renderer, const HeapConfig
 
 std::string PreviewCaption(int n, int index, const HeapMeasure& measure) {
   char buf[160];
-  std::snprintf(buf, sizeof(buf), "N=%d #%d  target %.0f%%  %d on others  %.0f mm", n,
-                index, 100 * measure.target_visible_fraction, measure.on_object,
-                1000 * measure.height);
+  std::snprintf(buf, sizeof(buf), "N=%d #%d  target %.0f%%  %d on others  %.0f mm", n, index,
+                100 * measure.target_visible_fraction, measure.on_object, 1000 * measure.height);
   return buf;
 }
 
@@ -177,7 +177,8 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
   }
   for (std::thread& t : threads) t.join();
   if (setup_error) std::rethrow_exception(setup_error);
-  if (options.progress) options.progress(static_cast<int>(units.size()), static_cast<int>(units.size()));
+  if (options.progress)
+    options.progress(static_cast<int>(units.size()), static_cast<int>(units.size()));
 
   // summarise each size over its measured heaps, in unit order (deterministic)
   HeapStatsResult result;
@@ -313,10 +314,12 @@ cv::Mat HeapMontage(const std::vector<HeapPreview>& previews, int columns, int c
   const int cell_height = cell_width * first.rows / std::max(1, first.cols);
   const int caption = 22;
   const int rows = (static_cast<int>(previews.size()) + columns - 1) / columns;
-  cv::Mat out(rows * (cell_height + caption), columns * cell_width, CV_8UC3, cv::Scalar(24, 24, 24));
+  cv::Mat out(rows * (cell_height + caption), columns * cell_width, CV_8UC3,
+              cv::Scalar(24, 24, 24));
   for (size_t p = 0; p < previews.size(); ++p) {
     const int r = static_cast<int>(p) / columns, c = static_cast<int>(p) % columns;
-    const cv::Rect cell(c * cell_width, r * (cell_height + caption) + caption, cell_width, cell_height);
+    const cv::Rect cell(c * cell_width, r * (cell_height + caption) + caption, cell_width,
+                        cell_height);
     cv::Mat scaled;
     cv::resize(previews[p].rgb, scaled, cell.size(), 0, 0, cv::INTER_AREA);
     scaled.copyTo(out(cell));

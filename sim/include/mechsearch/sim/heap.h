@@ -28,18 +28,18 @@ struct HeapConfig {
   BinSpec bin;
   Camera camera = OverheadCamera();
   PhysicsOptions physics;
-  ToolSpec tools;                 // the robot's tools, compiled into every heap's scene
-  double drop_height = 0.2;       // m above the bin floor (raised to clear the heap)
-  double center_range = 0.1;      // heap centre uniform within +-range of the bin centre, m
-  double offset_range = 0.025;    // per-object planar offset within +-range, m
-  double rest_linear = 0.005;     // m/s: at rest below this
-  double rest_angular = 0.1;      // rad/s
+  ToolSpec tools;               // the robot's tools, compiled into every heap's scene
+  double drop_height = 0.2;     // m above the bin floor (raised to clear the heap)
+  double center_range = 0.1;    // heap centre uniform within +-range of the bin centre, m
+  double offset_range = 0.025;  // per-object planar offset within +-range, m
+  double rest_linear = 0.005;   // m/s: at rest below this
+  double rest_angular = 0.1;    // rad/s
   // the drops (docs/physics_settings.md): each object falls, and the next follows once the
   // heap is quiet or the drop time is up
-  double min_drop_time = 0.1;  // s simulated after a drop before the next may follow
-  double max_drop_time = 0.4;  // s simulated at most between two drops
-  double quiet_factor = 3.0;   // the next drop waits until speeds < factor x rest thresholds
-  double max_settle_time = 3.0;   // s simulated for the final settle
+  double min_drop_time = 0.1;    // s simulated after a drop before the next may follow
+  double max_drop_time = 0.4;    // s simulated at most between two drops
+  double quiet_factor = 3.0;     // the next drop waits until speeds < factor x rest thresholds
+  double max_settle_time = 3.0;  // s simulated for the final settle
   // the fall from the drop height to just above the heap (its top plus the object's
   // bounding radius) touches nothing and is set in closed form instead of stepped
   bool closed_form_fall = true;

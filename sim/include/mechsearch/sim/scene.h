@@ -40,9 +40,9 @@ struct PhysicsOptions {
   bool multiccd = true;              // several contact points per convex pair (stable stacking)
   // damping of each object's free joint, per degree of freedom (N s/m and N m s/rad): the
   // energy real objects lose to deformation and air, which rigid soft contacts do not
-  double object_damping = 0.003;
-  int nconmax = 0;                   // 0: sized from the scene
-  int njmax = 0;                     // 0: sized from the scene
+  double object_damping = 0.002;
+  int nconmax = 0;  // 0: sized from the scene
+  int njmax = 0;    // 0: sized from the scene
 };
 MECHSEARCH_DECLARE_JSON(PhysicsOptions);
 

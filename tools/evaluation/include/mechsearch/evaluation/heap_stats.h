@@ -33,8 +33,8 @@ struct DriftStats {
 // the statistics of the heaps of one size. Copyable, movable.
 struct HeapSizeStats {
   int num_objects = 0;
-  int heaps = 0;   // measured heaps
-  int failed = 0;  // heaps that blew up in every attempt (not measured)
+  int heaps = 0;                 // measured heaps
+  int failed = 0;                // heaps that blew up in every attempt (not measured)
   Quartiles target_visible;      // the target's visible fraction at the start
   double target_hidden = 0;      // share of heaps whose target is under kHiddenFraction
   double target_under_half = 0;  // share of heaps whose target is under half visible
@@ -42,7 +42,7 @@ struct HeapSizeStats {
   Quartiles on_object;           // objects per heap resting on another object
   double wall_share = 0;         // share of in-bin objects touching a wall
   Quartiles height;              // m, the pile's highest point above the floor
-  DriftStats drift;                              // every in-bin object
+  DriftStats drift;              // every in-bin object
   std::map<std::string, DriftStats> drift_by_family;
   Quartiles seconds_per_heap;  // generation wall time (load, compile, drop, settle, render)
 };
@@ -59,10 +59,10 @@ struct HeapPreview {
 
 struct HeapStatsOptions {
   std::vector<int> sizes = {10, 15, 20};
-  int heaps = 200;  // per size
+  int heaps = 200;    // per size
   uint64_t seed = 0;  // heap i of size N is the study's heap: BenchHeapSeed(seed, N, i)
   int workers = 1;
-  int previews = 0;  // heaps to preview, taken in turn from each size
+  int previews = 0;                        // heaps to preview, taken in turn from each size
   std::function<void(int, int)> progress;  // (done, total), from the calling thread
 };
 
