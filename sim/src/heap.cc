@@ -23,6 +23,9 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+// how far above the heap's top an object's bounding sphere starts its drop, m
+constexpr double kDropClearance = 0.01;
+
 // where an object waits before its drop: far from the bin and from each other
 Eigen::Vector3d ParkingSpot(int k) { return {20.0 + 2.0 * k, 20.0, 1.0}; }
 
@@ -154,7 +157,7 @@ bool DropObjects(DropRun& run) {
     SetPose(run.m, run.d, k, {xy.x(), xy.y(), z}, run.Rotation(k));
     // the fall down to just above the heap touches nothing: take it in closed form
     double fallen = 0.0;  // s of fall skipped
-    const double clear = top + radius + 0.01, g = std::abs(run.m->opt.gravity[2]);
+    const double clear = top + radius + kDropClearance, g = std::abs(run.m->opt.gravity[2]);
     if (cfg.closed_form_fall && z > clear && g > 0) {
       fallen = std::sqrt(2.0 * (z - clear) / g);
       SetPose(run.m, run.d, k, {xy.x(), xy.y(), clear}, run.Rotation(k));
@@ -322,7 +325,7 @@ HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, ui
 }
 
 double DropHeight(const HeapConfig& config, double heap_top, double radius) {
-  return std::max(config.drop_height, heap_top + radius + 0.01);
+  return std::max(config.drop_height, heap_top + radius + kDropClearance);
 }
 
 HeapGenerator::HeapGenerator(const ObjectSet& objects, HeapConfig config)

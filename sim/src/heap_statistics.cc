@@ -8,13 +8,13 @@
 namespace mechsearch {
 namespace {
 
-// the bin wall a geom is, or false for every other geom
+// true when a geom is one of the bin's walls
 bool IsWall(const mjModel* m, int geom) {
   const char* name = m->names + m->name_geomadr[geom];
   return std::strncmp(name, "bin_wall", 8) == 0;
 }
 
-// the highest point of object k's mesh at its settled pose
+// the highest point of an object's mesh at its settled pose
 double TopOf(const ObjectModel& model, const HeapObject& o) {
   const Eigen::Matrix3d r = o.orientation.normalized().toRotationMatrix();
   double top = o.position.z();

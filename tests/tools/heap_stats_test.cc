@@ -120,6 +120,8 @@ TEST_F(HeapStatsRun, FiguresAreTheSameForOneAndTwoWorkers) {
     return j;
   };
   EXPECT_EQ(figures(one), figures(two));
+  EXPECT_GT(one.sizes[0].heaps, 0);
+  EXPECT_GT(one.sizes[1].heaps, 0);
   ASSERT_EQ(one.sizes.size(), 2u);
   EXPECT_EQ(one.sizes[0].heaps + one.sizes[0].failed, 3);
   EXPECT_EQ(one.previews.size(), 3u);

@@ -226,11 +226,12 @@ void RegisterObjectsCommand(CLI::App& app) {
     Family all;
     for (size_t i = 0; i < set.size(); ++i) {
       const ObjectModel o = set.Load(i);
+      const double longest = o.LongestSide(), narrowest = o.NarrowestWidth();
       for (Family* f : {&families[o.family], &all}) {
-        f->longest.push_back(o.LongestSide());
-        f->narrowest.push_back(o.NarrowestWidth());
+        f->longest.push_back(longest);
+        f->narrowest.push_back(narrowest);
         f->mass.push_back(o.mass);
-        f->graspable += o.NarrowestWidth() < opening;
+        f->graspable += narrowest < opening;
       }
     }
     nlohmann::json out = {{"objects", set.size()},

@@ -35,8 +35,12 @@ std::vector<Setting> Settings() {
          c.closed_form_fall = false, c.physics.object_damping = 0;
        }},
       // the drop protocol
+      // 0.1's timing counts from a release at the drop height: its fall is stepped
       {"drops of 0.1 (next after 0.1-0.15 s, at 10x rest)",
-       [](HeapConfig& c) { c.min_drop_time = 0.1, c.max_drop_time = 0.15, c.quiet_factor = 10; }},
+       [](HeapConfig& c) {
+         c.min_drop_time = 0.1, c.max_drop_time = 0.15, c.quiet_factor = 10;
+         c.closed_form_fall = false;
+       }},
       {"next drop only at 1x rest (max 1 s)",
        [](HeapConfig& c) { c.quiet_factor = 1, c.max_drop_time = 1.0; }},
       {"fall stepped, not closed-form", [](HeapConfig& c) { c.closed_form_fall = false; }},
@@ -99,11 +103,11 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
         {"heaps", a->heaps},
         {"seed", a->seed},
         {"settings", nlohmann::json::array()}};
-    std::printf("%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n", "setting", "heaps/s",
-                "ms med", "steps", "pen mm", "max mm", "blow/k", "caps", "target", "hidden",
-                "<half", "on obj", "drift", "walls");
-    std::printf("%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n", "", "", "", "med",
-                "med", "", "", "", "vis med", "", "med", "med", "mm med", "");
+    const char* header = "%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n";
+    std::printf(header, "setting", "heaps/s", "ms", "steps", "pen mm", "pen mm", "blow/k", "caps",
+                "target", "target", "<half", "on", "drift", "walls");
+    std::printf(header, "", "", "med", "med", "med", "max", "", "", "vis", "hidden", "med", "other",
+                "mm med", "");
     for (const Setting& s : Settings()) {
       if (!a->only.empty() && s.name.find(a->only) == std::string::npos) continue;
       // each setting over the configuration given, one generator per size
@@ -146,7 +150,9 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
       }
       const double wall = std::chrono::duration<double>(Clock::now() - start).count();
       const double per_k = 1000.0 * blowups / a->heaps;
-      const HeapSizeStats pile = SummarizeHeaps(sizes.front(), measures, ms, failed);
+      std::vector<double> seconds;
+      for (double t : ms) seconds.push_back(t / 1000.0);
+      const HeapSizeStats pile = SummarizeHeaps(sizes.front(), measures, seconds, failed);
       std::printf(
           "%-52s %7.2f %7.0f %6.0f %6.2f %6.2f %6.0f %5d %6.2f %5.0f%% %5.0f %5.0f %6.0f %5.0f%%\n",
           s.name.c_str(), a->heaps / wall, Median(ms), Median(steps), Median(penetration),

@@ -136,6 +136,7 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
   std::atomic<int> done{0};
   std::mutex error_mutex;
   std::exception_ptr setup_error;
+  std::atomic<bool> failed{false};
   const auto start = Clock::now();
   auto work = [&] {
     try {
@@ -167,11 +168,12 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
       std::lock_guard<std::mutex> lock(error_mutex);
       if (!setup_error) setup_error = std::current_exception();
       next = units.size();
+      failed = true;
     }
   };
   std::vector<std::thread> threads;
   for (int w = 0; w < std::max(1, options.workers); ++w) threads.emplace_back(work);
-  while (done.load() < static_cast<int>(units.size()) && !setup_error) {
+  while (done.load() < static_cast<int>(units.size()) && !failed) {
     if (options.progress) options.progress(done.load(), static_cast<int>(units.size()));
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
@@ -239,9 +241,13 @@ nlohmann::json HeapStatsJson(const HeapStatsResult& result) {
 std::string HeapStatsTable(const HeapStatsResult& result) {
   std::string out;
   char buf[512];
-  std::snprintf(buf, sizeof(buf), "%4s %6s %22s %7s %7s %14s %14s %6s %16s %15s %9s\n", "N",
-                "heaps", "target visible q1/med/q3", "hidden", "<half", "<half/heap",
-                "on other/heap", "walls", "height mm q1/med/q3", "drift mm med/p90", "s/heap");
+  // two header lines over columns as wide as their figures
+  const char* header = "%4s %6s %19s %7s %7s %12s %12s %6s %15s %13s %9s\n";
+  std::snprintf(buf, sizeof(buf), header, "N", "heaps", "target visible", "target", "target",
+                "under half", "on another", "walls", "height mm", "drift mm", "s/heap");
+  out += buf;
+  std::snprintf(buf, sizeof(buf), header, "", "", "q1/med/q3", "hidden", "<half", "q1/med/q3",
+                "q1/med/q3", "", "q1/med/q3", "med/p90", "median");
   out += buf;
   for (const HeapSizeStats& s : result.sizes) {
     std::snprintf(

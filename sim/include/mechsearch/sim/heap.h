@@ -35,9 +35,11 @@ struct HeapConfig {
   double rest_linear = 0.005;   // m/s: at rest below this
   double rest_angular = 0.1;    // rad/s
   // the drops (docs/physics_settings.md): each object falls, and the next follows once the
-  // heap is quiet or the drop time is up
-  double min_drop_time = 0.1;    // s simulated after a drop before the next may follow
-  double max_drop_time = 0.4;    // s simulated at most between two drops
+  // heap is quiet or the drop time is up. Drop times count from the release at the drop
+  // height; a fall taken in closed form counts as time passed, though the heap below is
+  // not stepped during it (it was quiet, or capped, when the object was released)
+  double min_drop_time = 0.1;    // s after a release before the next drop may follow
+  double max_drop_time = 0.4;    // s after a release at most before the next drop
   double quiet_factor = 3.0;     // the next drop waits until speeds < factor x rest thresholds
   double max_settle_time = 3.0;  // s simulated for the final settle
   // the fall from the drop height to just above the heap (its top plus the object's

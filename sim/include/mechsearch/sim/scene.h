@@ -38,8 +38,10 @@ struct PhysicsOptions {
   int floor_condim = 3;              // the bin floor (6 adds rolling friction; measured slower)
   double rolling_friction = 0.0001;  // m, with condim 6
   bool multiccd = true;              // several contact points per convex pair (stable stacking)
-  // damping of each object's free joint, per degree of freedom (N s/m and N m s/rad): the
-  // energy real objects lose to deformation and air, which rigid soft contacts do not
+  // damping of each object's free joint, one value for all six degrees of freedom (N s/m,
+  // N m s/rad). It acts almost only on rotation (a 5 cm box of 50 g: I / d about 10 ms,
+  // m / d 25 s): it takes the spin out of a landing object, as deformation does for real
+  // boxes, bags and bottles and rigid contacts do not (docs/physics_settings.md)
   double object_damping = 0.002;
   int nconmax = 0;  // 0: sized from the scene
   int njmax = 0;    // 0: sized from the scene
