@@ -154,15 +154,13 @@ bool DropObjects(DropRun& run) {
     const double top = HeapTop(run, k);
     const double z = DropHeight(cfg, top, radius);
     const Eigen::Vector2d& xy = run.plan.drops[static_cast<size_t>(k)].xy;
-    SetPose(run.m, run.d, k, {xy.x(), xy.y(), z}, run.Rotation(k));
     // the fall down to just above the heap touches nothing: take it in closed form
-    double fallen = 0.0;  // s of fall skipped
+    double start = z, fallen = 0.0;  // where stepping starts, and the s of fall skipped
     const double clear = top + radius + kDropClearance, g = std::abs(run.m->opt.gravity[2]);
-    if (cfg.closed_form_fall && z > clear && g > 0) {
-      fallen = std::sqrt(2.0 * (z - clear) / g);
-      SetPose(run.m, run.d, k, {xy.x(), xy.y(), clear}, run.Rotation(k));
-      run.d->qvel[ObjectDofAddress(run.m, k) + 2] = -g * fallen;
-    }
+    if (cfg.closed_form_fall && z > clear && g > 0)
+      start = clear, fallen = std::sqrt(2.0 * (z - clear) / g);
+    SetPose(run.m, run.d, k, {xy.x(), xy.y(), start}, run.Rotation(k));
+    if (fallen > 0) run.d->qvel[ObjectDofAddress(run.m, k) + 2] = -g * fallen;
     mj_forward(run.m, run.d);
     const int max_steps = static_cast<int>(std::ceil((cfg.max_drop_time - fallen) / dt));
     for (int s = 0; s < max_steps && ok; ++s) {

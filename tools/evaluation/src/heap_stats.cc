@@ -111,26 +111,26 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
                              const HeapStatsOptions& options) {
   if (options.heaps <= 0) throw std::invalid_argument("heaps must be positive");
   if (options.sizes.empty()) throw std::invalid_argument("no heap sizes");
-  // every (size, heap) unit; previews go to the first heaps of each size in turn
+  // every (size, heap) unit; previews go to the first heaps of each size in turn, and
+  // preview p lands in slot p of the montage
   struct Unit {
     size_t size = 0;
     int index = 0;
-    bool preview = false;
+    int preview = -1;  // montage slot, -1 for none
   };
   std::vector<Unit> units;
   for (size_t s = 0; s < options.sizes.size(); ++s) {
-    for (int i = 0; i < options.heaps; ++i) units.push_back({s, i, false});
+    for (int i = 0; i < options.heaps; ++i) units.push_back({s, i, -1});
   }
   const int sizes = static_cast<int>(options.sizes.size());
   for (int p = 0; p < options.previews && p < static_cast<int>(units.size()); ++p) {
-    const int s = p % sizes, i = p / sizes;
-    if (i < options.heaps) units[static_cast<size_t>(s * options.heaps + i)].preview = true;
+    units[static_cast<size_t>((p % sizes) * options.heaps + p / sizes)].preview = p;
   }
 
   // per unit: its measure, its time, its preview, or why it failed
   std::vector<HeapMeasure> measures(units.size());
   std::vector<double> seconds(units.size(), 0.0);
-  std::vector<HeapPreview> previews(units.size());
+  std::vector<HeapPreview> previews(static_cast<size_t>(std::max(0, options.previews)));
   std::vector<std::string> failures(units.size());
   std::atomic<size_t> next{0};
   std::atomic<int> done{0};
@@ -155,9 +155,10 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
           HeapScene scene = it->second.Generate(seed, renderer);
           seconds[u] = scene.heap.timings.Total();
           measures[u] = MeasureHeap(scene);
-          if (units[u].preview) {
-            previews[u] = RenderPreview(scene, renderer, it->second.config());
-            previews[u].caption = PreviewCaption(n, units[u].index, measures[u]);
+          if (units[u].preview >= 0) {
+            HeapPreview& preview = previews[static_cast<size_t>(units[u].preview)];
+            preview = RenderPreview(scene, renderer, it->second.config());
+            preview.caption = PreviewCaption(n, units[u].index, measures[u]);
           }
         } catch (const std::runtime_error& e) {
           failures[u] = e.what();
@@ -201,11 +202,8 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
     }
     result.sizes.push_back(SummarizeHeaps(options.sizes[s], ok, times, failed));
   }
-  // previews in the order they were assigned: size by size in turn
-  for (int p = 0; p < options.previews; ++p) {
-    const int s = p % sizes, i = p / sizes;
-    if (i >= options.heaps) continue;
-    HeapPreview& preview = previews[static_cast<size_t>(s * options.heaps + i)];
+  // previews in montage order, leaving out heaps that failed
+  for (HeapPreview& preview : previews) {
     if (!preview.rgb.empty()) result.previews.push_back(std::move(preview));
   }
   return result;
