@@ -34,6 +34,7 @@ mechsearch_test(perception_test perception/perception_test.cc
   LIBS mechsearch_evaluation mechsearch_perception)
 mechsearch_test(policies_test
   policies/action_test.cc
+  policies/execution_speedups_test.cc
   policies/config_test.cc
   policies/search_test.cc
   LIBS mechsearch_policies mechsearch_perception)

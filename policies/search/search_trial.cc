@@ -216,6 +216,7 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
     for (Removal r : outcome.removal_kind) a.removal.emplace_back(RemovalName(r));
     a.sim_steps = outcome.steps;
     a.settle_steps = outcome.settle_steps;
+    a.phases = outcome.phases;
     a.plan_ms = decision.plan_ms;
     a.render_ms = view.render_ms;
     a.perceive_ms = view.perceive_ms;
@@ -250,6 +251,39 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
   return t;
 }
 
+namespace {
+
+nlohmann::json PhaseStepsJson(const PhaseSteps& p) {
+  return {{"approach", p.approach}, {"skipped", p.skipped}, {"grip", p.grip},
+          {"lift", p.lift},         {"held", p.held},       {"settle", p.settle}};
+}
+
+nlohmann::json PhaseMsJson(const PhaseSteps& p) {
+  return {{"approach", p.approach_ms},
+          {"grip", p.grip_ms},
+          {"lift", p.lift_ms},
+          {"held", p.held_ms},
+          {"settle", p.settle_ms}};
+}
+
+PhaseSteps PhaseStepsFromJson(const nlohmann::json& steps, const nlohmann::json& ms) {
+  PhaseSteps p;
+  p.approach = Field<int>(steps, "approach");
+  p.skipped = Field<int>(steps, "skipped");
+  p.grip = Field<int>(steps, "grip");
+  p.lift = Field<int>(steps, "lift");
+  p.held = Field<int>(steps, "held");
+  p.settle = Field<int>(steps, "settle");
+  p.approach_ms = ms.value("approach", 0.0);
+  p.grip_ms = ms.value("grip", 0.0);
+  p.lift_ms = ms.value("lift", 0.0);
+  p.held_ms = ms.value("held", 0.0);
+  p.settle_ms = ms.value("settle", 0.0);
+  return p;
+}
+
+}  // namespace
+
 nlohmann::json TrialToJson(const TrialRecord& t) {
   nlohmann::json actions = nlohmann::json::array();
   for (const ActionRecord& a : t.actions) {
@@ -263,6 +297,8 @@ nlohmann::json TrialToJson(const TrialRecord& t) {
                        {"removal", a.removal},
                        {"sim_steps", a.sim_steps},
                        {"settle_steps", a.settle_steps},
+                       {"phase_steps", PhaseStepsJson(a.phases)},
+                       {"phase_ms", PhaseMsJson(a.phases)},
                        {"plan_ms", a.plan_ms},
                        {"render_ms", a.render_ms},
                        {"execute_ms", a.execute_ms},
@@ -293,7 +329,8 @@ nlohmann::json TrialOutcomeJson(const TrialRecord& t) {
   j.erase("wall_s");
   j.erase("heap_s");
   for (auto& a : j["actions"]) {
-    for (const char* k : {"plan_ms", "render_ms", "execute_ms", "perceive_ms"}) a.erase(k);
+    for (const char* k : {"plan_ms", "render_ms", "execute_ms", "perceive_ms", "phase_ms"})
+      a.erase(k);
   }
   return j;
 }
@@ -329,6 +366,10 @@ TrialRecord TrialFromJson(const nlohmann::json& j) {
     a.removal = Field<std::vector<std::string>>(aj, "removal");
     a.sim_steps = Field<int>(aj, "sim_steps");
     a.settle_steps = Field<int>(aj, "settle_steps");
+    // phases: recorded since 0.2.0+issue 14; older trials have none
+    if (aj.contains("phase_steps"))
+      a.phases =
+          PhaseStepsFromJson(aj["phase_steps"], aj.value("phase_ms", nlohmann::json::object()));
     a.plan_ms = Field<double>(aj, "plan_ms");
     a.render_ms = Field<double>(aj, "render_ms");
     a.execute_ms = Field<double>(aj, "execute_ms");

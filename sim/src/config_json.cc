@@ -91,6 +91,8 @@ template <class V>
 void Fields(V& v, PhysicsOptions& p) {
   v("timestep", p.timestep, InRange{1e-5, 0.1});
   v("iterations", p.iterations, InRange{1, 1000});
+  v("solver", p.solver, OneOf{{"Newton", "CG", "PGS"}});
+  v("tolerance", p.tolerance, InRange{0.0, 1e-2});
   v("cone", p.cone, OneOf{{"pyramidal", "elliptic"}});
   v("friction", p.friction, NonNegative{});
   v("impratio", p.impratio, Positive{});
@@ -169,6 +171,10 @@ void Fields(V& v, ExecutionConfig& e) {
   v("settle_time", e.settle_time, NonNegative{});
   v("settle_linear", e.settle_linear, Positive{});
   v("settle_angular", e.settle_angular, Positive{});
+  v("skip_free_approach", e.skip_free_approach);
+  v("free_margin", e.free_margin, Positive{});
+  v("hold_clear_heap", e.hold_clear_heap);
+  v("clear_gap", e.clear_gap, NonNegative{});
 }
 MECHSEARCH_JSON_FIELDS(ExecutionConfig)
 

@@ -33,30 +33,237 @@ bool Touches(const mjData* d, std::initializer_list<int> geoms, int* other = nul
   return false;
 }
 
-// moves a mocap tool in a straight line with a minimum-jerk profile at average `speed`
-// (no jumps in velocity for what the tool carries), calling `each` after every step;
-// stops early when `each` returns false. Returns the steps taken.
+// a straight tool move with a minimum-jerk profile at average `speed` (no jumps in
+// velocity for what the tool carries), one point per step
+struct ToolPath {
+  Eigen::Vector3d from, to;
+  int steps = 1;
+  ToolPath(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double speed, double dt)
+      : from(a),
+        to(b),
+        steps(std::max(1, static_cast<int>(std::ceil((b - a).norm() / (speed * dt))))) {}
+  // where the tool is after step s (0: the start)
+  Eigen::Vector3d At(int s) const {
+    const double tau = static_cast<double>(s) / steps;
+    const double smooth = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
+    return from + (to - from) * smooth;
+  }
+};
+
+// moves a mocap tool along `path` from step first + 1 on, calling `each` after every step;
+// stops early when `each` returns false. Returns the steps simulated.
+template <typename F>
+int MoveTool(HeapSim& sim, int mocap, const ToolPath& path, const Eigen::Quaterniond& q, F&& each,
+             int first = 0) {
+  for (int s = first + 1; s <= path.steps; ++s) {
+    SetMocap(sim.data(), mocap, path.At(s), q);
+    sim.Step();
+    if (!each()) return s - first;
+  }
+  return path.steps - first;
+}
+
 template <typename F>
 int MoveTool(HeapSim& sim, int mocap, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
              const Eigen::Quaterniond& q, double speed, F&& each) {
-  const double dt = sim.model()->opt.timestep;
-  const int steps = std::max(1, static_cast<int>(std::ceil((to - from).norm() / (speed * dt))));
-  for (int s = 1; s <= steps; ++s) {
-    const double tau = static_cast<double>(s) / steps;
-    const double smooth = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-    SetMocap(sim.data(), mocap, from + (to - from) * smooth, q);
-    sim.Step();
-    if (!each()) return s;
-  }
-  return steps;
+  return MoveTool(sim, mocap, ToolPath(from, to, speed, sim.model()->opt.timestep), q,
+                  std::forward<F>(each));
 }
+
+// the last step of `path` up to which the tool is in free space: its geoms, inflated by
+// `margin`, touch nothing at every `margin` of travel up to there, so the tool touches
+// nothing in between either (the heap as it is now). 0 when it is close at the start.
+int FreeSteps(HeapSim& sim, int mocap, std::initializer_list<int> geoms, const ToolPath& path,
+              const Eigen::Quaterniond& q, double margin) {
+  mjModel* m = sim.world().model();
+  mjData* d = sim.data();
+  std::vector<mjtNum> old_margin;
+  for (int g : geoms) old_margin.push_back(m->geom_margin[g]), m->geom_margin[g] = margin;
+  // only the tool's pairs are collided: every other geom keeps its affinity but offers no
+  // type, so the heap's own pairs are skipped
+  const std::vector<int> old_contype(m->geom_contype, m->geom_contype + m->ngeom);
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (std::find(geoms.begin(), geoms.end(), g) == geoms.end()) m->geom_contype[g] = 0;
+  }
+  int free = 0;
+  for (int s = 0; s <= path.steps;) {
+    // collisions of the tool at this point only (kinematics places it)
+    SetMocap(d, mocap, path.At(s), q);
+    mj_kinematics(m, d);
+    mj_collision(m, d);
+    if (Touches(d, geoms)) break;
+    free = s;
+    // the next check a margin further on (at least one step)
+    int next = s + 1;
+    while (next < path.steps && (path.At(next + 1) - path.At(s)).norm() <= margin) ++next;
+    s = next;
+  }
+  size_t i = 0;
+  for (int g : geoms) m->geom_margin[g] = old_margin[i++];
+  std::copy(old_contype.begin(), old_contype.end(), m->geom_contype);
+  SetMocap(d, mocap, path.At(free), q);
+  return free;
+}
+
+// the lifted object and the tool touch nothing but each other, and the lowest point of
+// either is `gap` above the highest point of every other object in play
+// the world-axis box around a tool geom (a box, cylinder or capsule; else its bounding sphere)
+Eigen::AlignedBox3d GeomBox(const mjModel* m, const mjData* d, int g) {
+  const Eigen::Map<const Eigen::Vector3d> c(d->geom_xpos + 3 * g);
+  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> r(d->geom_xmat + 9 * g);
+  const mjtNum* size = m->geom_size + 3 * g;
+  Eigen::Vector3d half = Eigen::Vector3d::Constant(m->geom_rbound[g]);
+  if (m->geom_type[g] == mjGEOM_BOX) {
+    half = r.cwiseAbs() * Eigen::Vector3d(size[0], size[1], size[2]);
+  } else if (m->geom_type[g] == mjGEOM_CYLINDER || m->geom_type[g] == mjGEOM_CAPSULE) {
+    // a disc of the radius swept along the axis (plus the caps of a capsule)
+    const Eigen::Vector3d axis = r.col(2);
+    const double cap = m->geom_type[g] == mjGEOM_CAPSULE ? size[0] : 0.0;
+    for (int i = 0; i < 3; ++i)
+      half[i] = size[0] * std::sqrt(std::max(0.0, 1.0 - axis[i] * axis[i])) +
+                (size[1] + cap) * std::abs(axis[i]);
+  }
+  return Eigen::AlignedBox3d(c - half, c + half);
+}
+
+// the box around the lifted object and the tool
+Eigen::AlignedBox3d LiftedBox(HeapSim& sim, int goal, const std::vector<int>& tool_geoms) {
+  Eigen::AlignedBox3d box = sim.ObjectBox(goal);
+  for (int g : tool_geoms) box.extend(GeomBox(sim.model(), sim.data(), g));
+  return box;
+}
+
+// the boxes of every other object in play, each grown by how far it could reach in `horizon`
+// seconds from its motion now (its velocity, a rise no higher than that, a fall under
+// gravity, and a turn that sweeps at most its bounding sphere), plus `gap`
+std::vector<Eigen::AlignedBox3d> HeapBoxes(HeapSim& sim, int goal, double horizon, double gap) {
+  std::vector<Eigen::AlignedBox3d> boxes;
+  const mjData* d = sim.data();
+  const double g = mju_norm3(sim.model()->opt.gravity);
+  for (int k = 0; k < sim.num_objects(); ++k) {
+    if (k == goal || sim.parked(k)) continue;
+    const int dof = sim.model()->jnt_dofadr[sim.model()->body_jntadr[sim.ObjectBody(k)]];
+    const Eigen::AlignedBox3d box = sim.ObjectBox(k);
+    const Eigen::Map<const Eigen::Vector3d> v(d->qvel + dof), w(d->qvel + dof + 3);
+    const double radius = 0.5 * box.sizes().norm();
+    const double turn = std::min(w.norm() * horizon, 1.0) * radius + gap;
+    const double side = v.head<2>().norm() * horizon + turn;
+    const Eigen::Vector3d low(side, side,
+                              std::max(-v.z(), 0.0) * horizon + 0.5 * g * horizon * horizon + turn);
+    const Eigen::Vector3d high(side, side, std::max(v.z(), 0.0) * horizon + turn);
+    boxes.emplace_back(box.min() - low, box.max() + high);
+  }
+  return boxes;
+}
+
+bool Overlaps(const Eigen::AlignedBox3d& box, const std::vector<Eigen::AlignedBox3d>& boxes) {
+  for (const Eigen::AlignedBox3d& b : boxes) {
+    if (box.intersects(b)) return true;
+  }
+  return false;
+}
+
+// the lifted object and the tool touch nothing but each other
+bool TouchesOnlyTheTool(HeapSim& sim, int goal, const std::vector<int>& tool_geoms) {
+  const mjModel* m = sim.model();
+  const mjData* d = sim.data();
+  const int goal_body = sim.ObjectBody(goal);
+  auto is_tool = [&](int g) {
+    return std::find(tool_geoms.begin(), tool_geoms.end(), g) != tool_geoms.end();
+  };
+  for (int c = 0; c < d->ncon; ++c) {
+    const int g1 = d->contact[c].geom1, g2 = d->contact[c].geom2;
+    const bool goal1 = m->geom_bodyid[g1] == goal_body, goal2 = m->geom_bodyid[g2] == goal_body;
+    const bool tool1 = is_tool(g1), tool2 = is_tool(g2);
+    if ((goal1 && tool2) || (goal2 && tool1)) continue;
+    if (goal1 || goal2 || tool1 || tool2) return false;
+  }
+  return true;
+}
+
+double MsSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+// counts the steps of a lift along `path`, and holds the rest of the heap while the lifted
+// object and the tool are clear of it: touching nothing but each other, their box apart by
+// clear_gap from every other object's box grown by how far that object could move in the
+// time left of the lift. The held heap is let go (for good) when the box comes that close.
+class LiftAccounting {
+ public:
+  LiftAccounting(HeapSim& sim, int goal, std::vector<int> tool_geoms, const ToolPath& path,
+                 double stop_z, const ExecutionConfig& cfg, PhaseSteps& phases)
+      : sim_(sim),
+        goal_(goal),
+        tools_(std::move(tool_geoms)),
+        path_(path),
+        stop_z_(stop_z),
+        cfg_(cfg),
+        phases_(phases),
+        start_(Clock::now()) {}
+  // after each lift step
+  void Stepped() {
+    if (sim_.holding_heap()) {
+      ++phases_.held;
+      // the lifted object came near the held heap (it swung, dropped, slipped): the heap goes
+      // on from where it was held, before anything can touch it
+      if (Overlaps(LiftedBox(sim_, goal_, tools_), held_boxes_)) {
+        phases_.held_ms += MsSince(start_);
+        start_ = Clock::now();
+        sim_.ReleaseHeld();
+        released_ = true;
+      }
+      return;
+    }
+    ++phases_.lift;
+    if (!cfg_.hold_clear_heap || released_) return;
+    if (!TouchesOnlyTheTool(sim_, goal_, tools_)) return;
+    std::vector<Eigen::AlignedBox3d> boxes = HeapBoxes(sim_, goal_, TimeLeft(), cfg_.clear_gap);
+    if (Overlaps(LiftedBox(sim_, goal_, tools_), boxes)) return;
+    phases_.lift_ms += MsSince(start_);
+    start_ = Clock::now();
+    held_boxes_ = std::move(boxes);
+    sim_.HoldHeap(goal_);
+  }
+  // the time until the lift ends: the tool must rise as far as the object still has to
+  // reach its stop height (the end of the path at most)
+  double TimeLeft() const {
+    const int now = phases_.lift + phases_.held;
+    const double rise = stop_z_ - sim_.ObjectPosition(goal_).z();
+    int s = now;
+    while (s < path_.steps && path_.At(s).z() - path_.At(now).z() < rise) ++s;
+    return (s - now) * sim_.model()->opt.timestep;
+  }
+  // the lift is over: the heap goes on from where it was held
+  void Finish() {
+    (sim_.holding_heap() ? phases_.held_ms : phases_.lift_ms) += MsSince(start_);
+    if (sim_.holding_heap()) sim_.ReleaseHeld();
+  }
+
+ private:
+  HeapSim& sim_;
+  int goal_;
+  std::vector<int> tools_;
+  const ToolPath& path_;
+  double stop_z_;  // the lift ends when the object's centre is this high
+  const ExecutionConfig& cfg_;
+  PhaseSteps& phases_;
+  Clock::time_point start_;
+  std::vector<Eigen::AlignedBox3d> held_boxes_;  // the held objects' grown boxes
+  bool released_ = false;  // held once and let go: the lift goes on with the heap
+};
 
 // lists the objects that left the bin, takes them out of play, and settles the rest
 void FinishAction(HeapSim& sim, int goal, bool goal_grasped, Primitive primitive,
                   const std::vector<char>& was_in_play, const ExecutionConfig& cfg,
                   ActionOutcome& out) {
   sim.ParkTools();
-  out.settle_steps = sim.Settle(cfg.settle_time, cfg.settle_linear, cfg.settle_angular);
+  // the heap settles for as much longer as it was held during the lift
+  const auto start = Clock::now();
+  const double held_s = out.phases.held * sim.model()->opt.timestep;
+  out.settle_steps = sim.Settle(cfg.settle_time + held_s, cfg.settle_linear, cfg.settle_angular);
+  out.phases.settle = out.settle_steps;
+  out.phases.settle_ms = MsSince(start);
   out.steps += out.settle_steps;
   for (int k = 0; k < sim.num_objects(); ++k) {
     if (!was_in_play[static_cast<size_t>(k)] || sim.InBin(k)) continue;
@@ -95,13 +302,24 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
     return false;
   }
   out.executed = true;
-  // approach until the cup touches something
-  Eigen::Vector3d tip = start;
-  out.steps +=
-      MoveTool(sim, t.cup_mocap, start, a.position + 0.01 * dir, q, cfg.approach_speed, [&] {
+  // approach until the cup touches something, simulated from where it comes near anything
+  const auto approach_start = Clock::now();
+  const ToolPath approach(start, a.position + 0.01 * dir, cfg.approach_speed, m->opt.timestep);
+  const int skipped =
+      cfg.skip_free_approach
+          ? FreeSteps(sim, t.cup_mocap, {t.cup_geom, t.cup_geom + 1}, approach, q, cfg.free_margin)
+          : 0;
+  Eigen::Vector3d tip = approach.At(skipped);
+  out.phases.skipped = skipped;
+  out.phases.approach = MoveTool(
+      sim, t.cup_mocap, approach, q,
+      [&] {
         tip = Eigen::Map<const Eigen::Vector3d>(d->mocap_pos + 3 * t.cup_mocap);
         return !Touches(d, {t.cup_geom});
-      });
+      },
+      skipped);
+  out.steps += out.phases.approach;
+  out.phases.approach_ms = MsSince(approach_start);
   // seal: rays from the cup's lip ring along the approach must all meet the goal object
   // within the tolerance of a plane (the simulated surface, not the depth image)
   // every geom but the cup's own (MuJoCo 2.2's geomgroup filter in mj_ray misreports the
@@ -167,7 +385,11 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   const double top = sim.bin().height + cfg.lift_clearance + 0.15;
   const double out_of_bin = sim.bin().height + cfg.lift_clearance;
   const Eigen::Vector3d lift_to(tip.x(), tip.y(), std::max(top, tip.z() + 0.05));
-  out.steps += MoveTool(sim, t.cup_mocap, tip, lift_to, q, cfg.speed, [&] {
+  const ToolPath lift_path(tip, lift_to, cfg.speed, m->opt.timestep);
+  LiftAccounting lift(sim, goal, {t.cup_geom, t.cup_geom + 1}, lift_path, out_of_bin, cfg,
+                      out.phases);
+  out.steps += MoveTool(sim, t.cup_mocap, lift_path, q, [&] {
+    lift.Stepped();
     if (!sealed) return false;  // dropped: nothing more to lift
     // the weld's translational rows: the pull the vacuum supplies at the seal
     Eigen::Vector3d force = Eigen::Vector3d::Zero();
@@ -192,6 +414,7 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
     // out of the bin with the clearance: the grasp has succeeded, stop lifting
     return sim.ObjectPosition(goal).z() < out_of_bin;
   });
+  lift.Finish();
   mm->eq_active[weld] = 0;
   mm->geom_contype[t.cup_geom] = cup_contype;
   mm->geom_conaffinity[t.cup_geom] = cup_conaffinity;
@@ -222,16 +445,22 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   }
   out.executed = true;
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = 5.0;
-  out.steps +=
+  const auto approach_start = Clock::now();
+  out.phases.approach =
       MoveTool(sim, t.palm_mocap, start, a.position, q, cfg.approach_speed, [] { return true; });
+  out.steps += out.phases.approach;
+  out.phases.approach_ms = MsSince(approach_start);
   // a finger that landed on something stops the palm short of the grasp height
   const int palm_body = m->geom_bodyid[t.palm_geom];
   const double short_by = d->xpos[3 * palm_body + 2] - a.position.z();
   // squeeze
   for (int s = 0; s < 2; ++s) d->ctrl[t.finger_actuator[s]] = -cfg.grip_force;
+  const auto grip_start = Clock::now();
   const int close_steps = static_cast<int>(std::ceil(cfg.close_time / m->opt.timestep));
   for (int i = 0; i < close_steps; ++i) sim.Step();
   out.steps += close_steps;
+  out.phases.grip = close_steps;
+  out.phases.grip_ms = MsSince(grip_start);
   // which fingers hold the goal once closed
   int holding = 0;
   for (int s = 0; s < 2; ++s) {
@@ -249,9 +478,14 @@ bool ExecuteJaw(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& 
   const Eigen::Vector3d top(a.position.x(), a.position.y(),
                             sim.bin().height + cfg.lift_clearance + 0.12);
   // lift until the object is out of the bin with the clearance, or the palm is at the top
-  out.steps += MoveTool(sim, t.palm_mocap, a.position, top, q, cfg.speed, [&] {
+  const ToolPath lift_path(a.position, top, cfg.speed, m->opt.timestep);
+  LiftAccounting lift(sim, goal, {t.palm_geom, t.finger_geom[0], t.finger_geom[1]}, lift_path,
+                      sim.bin().height + cfg.lift_clearance, cfg, out.phases);
+  out.steps += MoveTool(sim, t.palm_mocap, lift_path, q, [&] {
+    lift.Stepped();
     return sim.ObjectPosition(goal).z() < sim.bin().height + cfg.lift_clearance;
   });
+  lift.Finish();
   const Eigen::Vector3d p = sim.ObjectPosition(goal);
   const bool lifted =
       p.z() > sim.bin().height + 0.02 && (p.head<2>() - top.head<2>()).norm() < 0.12;
@@ -285,10 +519,16 @@ bool ExecutePush(HeapSim& sim, const Action& a, const ExecutionConfig& cfg, Acti
     return false;
   }
   out.executed = true;
-  out.steps +=
+  auto phase_start = Clock::now();
+  out.phases.approach =
       MoveTool(sim, t.pusher_mocap, a.position, a.end, q, cfg.push_speed, [] { return true; });
+  out.phases.approach_ms = MsSince(phase_start);
+  phase_start = Clock::now();
   const Eigen::Vector3d up = a.end + Eigen::Vector3d(0, 0, 0.15);
-  out.steps += MoveTool(sim, t.pusher_mocap, a.end, up, q, cfg.approach_speed, [] { return true; });
+  out.phases.lift =
+      MoveTool(sim, t.pusher_mocap, a.end, up, q, cfg.approach_speed, [] { return true; });
+  out.phases.lift_ms = MsSince(phase_start);
+  out.steps += out.phases.approach + out.phases.lift;
   return true;
 }
 

@@ -71,6 +71,11 @@ void HeapSim::HoldParked() {
 void HeapSim::Step() {
   mj_step(world_.model(), world_.data());
   HoldParked();
+  // held objects wait where they were, with the velocities they had
+  for (const Held& h : held_) {
+    mju_copy(world_.data()->qpos + object_qpos_[static_cast<size_t>(h.object)], h.qpos.data(), 7);
+    mju_copy(world_.data()->qvel + object_dof_[static_cast<size_t>(h.object)], h.qvel.data(), 6);
+  }
   // explicit integration of a fast spin gains energy every step (a thin capsule rolled
   // between fingers spun up to 200 rad/s and then diverged): cap the angular speed
   mjData* d = world_.data();
@@ -100,6 +105,61 @@ int HeapSim::Settle(double max_time, double rest_linear, double rest_angular) {
     Step();
   }
   return max_steps;
+}
+
+void HeapSim::HoldHeap(int except) {
+  if (!held_.empty()) throw std::logic_error("HoldHeap: the heap is already held");
+  mjModel* m = world_.model();
+  const mjData* d = world_.data();
+  for (int k = 0; k < num_objects(); ++k) {
+    if (k == except || parked(k)) continue;
+    Held h;
+    h.object = k;
+    const mjtNum* q = d->qpos + object_qpos_[static_cast<size_t>(k)];
+    const mjtNum* v = d->qvel + object_dof_[static_cast<size_t>(k)];
+    h.qpos.assign(q, q + 7);
+    h.qvel.assign(v, v + 6);
+    // no contacts: nothing to collide or solve for while the object waits
+    const int body = object_body_[static_cast<size_t>(k)];
+    for (int g = m->body_geomadr[body]; g < m->body_geomadr[body] + m->body_geomnum[body]; ++g) {
+      h.contype.push_back(m->geom_contype[g]);
+      h.conaffinity.push_back(m->geom_conaffinity[g]);
+      m->geom_contype[g] = 0;
+      m->geom_conaffinity[g] = 0;
+    }
+    held_.push_back(std::move(h));
+  }
+}
+
+void HeapSim::ReleaseHeld() {
+  mjModel* m = world_.model();
+  for (const Held& h : held_) {
+    const int body = object_body_[static_cast<size_t>(h.object)];
+    for (int i = 0; i < m->body_geomnum[body]; ++i) {
+      m->geom_contype[m->body_geomadr[body] + i] = h.contype[static_cast<size_t>(i)];
+      m->geom_conaffinity[m->body_geomadr[body] + i] = h.conaffinity[static_cast<size_t>(i)];
+    }
+  }
+  held_.clear();
+}
+
+Eigen::AlignedBox3d HeapSim::ObjectBox(int k) const {
+  const mjModel* m = world_.model();
+  const mjData* d = world_.data();
+  const int body = object_body_[static_cast<size_t>(k)];
+  Eigen::AlignedBox3d box;
+  for (int g = m->body_geomadr[body]; g < m->body_geomadr[body] + m->body_geomnum[body]; ++g) {
+    // the collision hulls only (visual meshes collide with nothing)
+    const int mesh = m->geom_dataid[g];
+    if (m->geom_type[g] != mjGEOM_MESH || mesh < 0 || m->geom_group[g] != kHullGeomGroup) continue;
+    const Eigen::Map<const Eigen::Vector3d> origin(d->geom_xpos + 3 * g);
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> rotation(d->geom_xmat +
+                                                                                  9 * g);
+    const float* v = m->mesh_vert + 3 * m->mesh_vertadr[mesh];
+    for (int i = 0; i < m->mesh_vertnum[mesh]; ++i, v += 3)
+      box.extend(origin + rotation * Eigen::Vector3f(v[0], v[1], v[2]).cast<double>());
+  }
+  return box;
 }
 
 void HeapSim::Park(int k) {

@@ -57,7 +57,8 @@ void AppendOptions(std::ostringstream& x, const SceneSpec& scene) {
   const int off_h = std::max(scene.render_height, scene.camera.height);
   x << "  <compiler angle=\"radian\" boundmass=\"1e-6\" boundinertia=\"1e-12\"/>\n";
   x << "  <option timestep=\"" << Num(scene.physics.timestep) << "\" iterations=\""
-    << scene.physics.iterations << "\" cone=\"" << scene.physics.cone << "\" impratio=\""
+    << scene.physics.iterations << "\" solver=\"" << scene.physics.solver << "\" tolerance=\""
+    << Num(scene.physics.tolerance) << "\" cone=\"" << scene.physics.cone << "\" impratio=\""
     << Num(scene.physics.impratio) << "\">\n";
   x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable")
     << "\"/>\n  </option>\n";
@@ -78,7 +79,8 @@ void AppendOptions(std::ostringstream& x, const SceneSpec& scene) {
   x << "  <default>\n    <geom friction=\"" << Num(scene.physics.friction) << " 0.005 "
     << Num(scene.physics.rolling_friction) << "\" condim=\"" << scene.physics.condim
     << "\" solref=\"0.01 1\"/>\n";
-  x << "    <default class=\"hull\"><geom type=\"mesh\" group=\"3\" rgba=\"1 1 1 0\"/></default>\n";
+  x << "    <default class=\"hull\"><geom type=\"mesh\" group=\"" << kHullGeomGroup
+    << "\" rgba=\"1 1 1 0\"/></default>\n";
   x << "    <default class=\"visual\"><geom type=\"mesh\" group=\"0\" contype=\"0\" "
        "conaffinity=\"0\"/></default>\n";
   x << "  </default>\n";

@@ -62,6 +62,8 @@ std::vector<Setting> Settings() {
       {"iterations 10", [](HeapConfig& c) { c.physics.iterations = 10; }},
       {"iterations 50", [](HeapConfig& c) { c.physics.iterations = 50; }},
       {"elliptic cone", [](HeapConfig& c) { c.physics.cone = "elliptic"; }},
+      {"solver tolerance 1e-6", [](HeapConfig& c) { c.physics.tolerance = 1e-6; }},
+      {"CG solver", [](HeapConfig& c) { c.physics.solver = "CG"; }},
       {"impratio 1", [](HeapConfig& c) { c.physics.impratio = 1.0; }},
       {"multiccd off", [](HeapConfig& c) { c.physics.multiccd = false; }},
       {"rest thresholds x2 (0.01 m/s, 0.2 rad/s)",

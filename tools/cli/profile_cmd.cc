@@ -62,6 +62,7 @@ void RegisterProfileCommand(CLI::App& app) {
         "(heap and rollout phases: ms per heap / per action; details re-time parts of an action on "
         "the same "
         "observation; MuJoCo timers: ms per step, shares of mj_step)\n");
+    std::printf("\n%s", ActionPhaseTable(r).c_str());
     if (!a->json.empty()) WriteFileAtomic(a->json, ProfileToJson(r, a->config).dump(2) + "\n");
   });
 }

@@ -136,7 +136,7 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
   std::atomic<int> done{0};
   std::mutex error_mutex;
   std::exception_ptr setup_error;
-  std::atomic<bool> failed{false};
+  std::atomic<bool> setup_failed{false};
   const auto start = Clock::now();
   auto work = [&] {
     try {
@@ -169,12 +169,12 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
       std::lock_guard<std::mutex> lock(error_mutex);
       if (!setup_error) setup_error = std::current_exception();
       next = units.size();
-      failed = true;
+      setup_failed = true;
     }
   };
   std::vector<std::thread> threads;
   for (int w = 0; w < std::max(1, options.workers); ++w) threads.emplace_back(work);
-  while (done.load() < static_cast<int>(units.size()) && !failed) {
+  while (done.load() < static_cast<int>(units.size()) && !setup_failed) {
     if (options.progress) options.progress(done.load(), static_cast<int>(units.size()));
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }

@@ -78,6 +78,7 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
     p.ms.push_back(ms);
     p.total_ms += ms;
   };
+  std::map<std::pair<std::string, std::string>, ActionPhaseCost> action_phases;
   HeapConfig hc = cfg.heap;
   hc.num_objects = cfg.num_objects;
   HeapGenerator generator(objects, hc);
@@ -155,6 +156,23 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
           add("rollout: select (all planner calls)", "rollout", d.plan_ms);
           add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)",
               "rollout", a.execute_ms);
+          // where the action's steps went
+          const PhaseSteps& ph = a.phases;
+          const std::pair<const char*, std::pair<int, double>> parts[] = {
+              {"approach", {ph.approach, ph.approach_ms}},
+              {"grip", {ph.grip, ph.grip_ms}},
+              {"lift", {ph.lift, ph.lift_ms}},
+              {"lift, heap held", {ph.held, ph.held_ms}},
+              {"settle", {ph.settle, ph.settle_ms}}};
+          for (const auto& [phase, cost] : parts) {
+            ActionPhaseCost& c = action_phases[{PrimitiveName(a.primitive), phase}];
+            c.primitive = PrimitiveName(a.primitive);
+            c.phase = phase;
+            ++c.actions;
+            c.steps += cost.first;
+            c.total_ms += cost.second;
+            if (std::string(phase) == "approach") c.skipped += ph.skipped;
+          }
           ++r.actions;
         },
         recognizer ? &*recognizer : nullptr);
@@ -174,6 +192,14 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
         r.phases.push_back(p);
     }
   }
+  // primitives in their enum order, phases in the order of an action
+  for (const char* primitive : {"suction", "jaw", "push"}) {
+    for (const char* phase : {"approach", "grip", "lift", "lift, heap held", "settle"}) {
+      const auto it = action_phases.find({primitive, phase});
+      if (it != action_phases.end() && (it->second.steps > 0 || it->second.skipped > 0))
+        r.action_phases.push_back(it->second);
+    }
+  }
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   r.peak_rss_kb = usage.ru_maxrss;
@@ -191,8 +217,18 @@ nlohmann::json ProfileToJson(const ProfileResult& r, const ProfileConfig& cfg) {
                       {"p95_ms", Quantile(p.ms, 0.95)},
                       {"total_ms", p.total_ms}});
   }
+  nlohmann::json action_phases = nlohmann::json::array();
+  for (const ActionPhaseCost& c : r.action_phases) {
+    action_phases.push_back({{"primitive", c.primitive},
+                             {"phase", c.phase},
+                             {"actions", c.actions},
+                             {"steps", c.steps},
+                             {"skipped_steps", c.skipped},
+                             {"total_ms", c.total_ms}});
+  }
   return {{"num_objects", cfg.num_objects},
           {"heaps", r.heaps},
+          {"action_phases", action_phases},
           {"policy", cfg.policy},
           {"actions", r.actions},
           {"steps_heap", r.steps_heap},
@@ -229,6 +265,31 @@ std::string ProfileTable(const ProfileResult& r) {
                   total > 0 ? 100.0 * p.total_ms / total : 0.0);
     out += line;
   }
+  return out;
+}
+
+std::string ActionPhaseTable(const ProfileResult& r) {
+  long all_steps = 0;
+  double all_ms = 0;
+  for (const ActionPhaseCost& c : r.action_phases) all_steps += c.steps, all_ms += c.total_ms;
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-26s %8s %14s %14s %11s %9s %7s\n", "action phase", "actions",
+                "steps/action", "skipped/action", "ms/step", "total_s", "share");
+  out += line;
+  for (const ActionPhaseCost& c : r.action_phases) {
+    const std::string name = c.primitive + ": " + c.phase;
+    std::snprintf(line, sizeof(line), "%-26s %8d %14.1f %14.1f %11.3f %9.2f %6.1f%%\n",
+                  name.c_str(), c.actions, static_cast<double>(c.steps) / c.actions,
+                  static_cast<double>(c.skipped) / c.actions,
+                  c.steps > 0 ? c.total_ms / static_cast<double>(c.steps) : 0.0,
+                  c.total_ms / 1000.0, all_ms > 0 ? 100.0 * c.total_ms / all_ms : 0.0);
+    out += line;
+  }
+  std::snprintf(line, sizeof(line),
+                "(%ld steps in all; ms/step is the phase's wall time per simulated step)\n",
+                all_steps);
+  out += line;
   return out;
 }
 

@@ -82,6 +82,7 @@ struct ActionRecord {
   std::vector<std::string> removal;  // how (grasped, dragged, pushed_out, fell)
   int sim_steps = 0;
   int settle_steps = 0;  // of sim_steps, settling after the action
+  PhaseSteps phases;     // sim_steps by phase, and the phases' wall time
   double plan_ms = 0, render_ms = 0, execute_ms = 0;
   double perceive_ms = 0;  // RGB-D: segmentation and recognition
 };

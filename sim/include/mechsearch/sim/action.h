@@ -34,6 +34,17 @@ struct Action {
 enum class Removal { kGrasped, kDragged, kPushedOut, kFell };
 const char* RemovalName(Removal r);
 
+// where the simulated steps of an action went, and their wall time. Value type.
+struct PhaseSteps {
+  int approach = 0;   // the tool moving in (grasps) or pushing (push), the heap simulated
+  int skipped = 0;    // approach steps not simulated: the tool was in free space
+  int grip = 0;       // jaw: the fingers closing
+  int lift = 0;       // lifting (grasps) or withdrawing (push), the heap simulated
+  int held = 0;       // lifting with the rest of the heap held: the object was clear of it
+  int settle = 0;     // the heap settling afterwards
+  double approach_ms = 0, grip_ms = 0, lift_ms = 0, held_ms = 0, settle_ms = 0;
+};
+
 // what executing an action did. Value type.
 struct ActionOutcome {
   bool executed = false;     // false: aborted before moving anything (reason says why)
@@ -43,6 +54,7 @@ struct ActionOutcome {
   std::vector<Removal> removal_kind;  // parallel to removed
   int steps = 0;                      // simulated steps (action and settling)
   int settle_steps = 0;               // of which settling afterwards
+  PhaseSteps phases;                  // all of `steps` by phase
   double wall_seconds = 0.0;
 };
 

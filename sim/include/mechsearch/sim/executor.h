@@ -22,6 +22,17 @@ struct ExecutionConfig {
   double settle_time = 1.0;         // s at most for the heap to settle afterwards
   double settle_linear = 0.01;      // m/s: at rest enough to look again (2x the heap's final test)
   double settle_angular = 0.2;      // rad/s
+  // speed-ups that leave what the physics decides alone (docs/throughput.md)
+  // suction: the approach is simulated only from where the cup (and its shaft), inflated by
+  // free_margin, first touches something; the free stretch before it is skipped
+  bool skip_free_approach = true;
+  double free_margin = 0.005;  // m
+  // grasps: once the lifted object and the tool touch nothing but each other and the object's
+  // lowest point is clear_gap above every other object, the rest of the heap is held (and
+  // its contacts are off) for the rest of the lift, and settles afterwards for as much
+  // longer as it was held
+  bool hold_clear_heap = true;
+  double clear_gap = 0.005;  // m
 };
 MECHSEARCH_DECLARE_JSON(ExecutionConfig);
 

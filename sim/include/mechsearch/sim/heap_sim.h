@@ -63,6 +63,16 @@ class HeapSim {
   // steps until every object in play is at rest or max_time has passed; returns steps
   int Settle(double max_time, double rest_linear = 0.005, double rest_angular = 0.1);
 
+  // holds every object in play but `except` where it is, velocities kept and contacts off,
+  // until ReleaseHeld: for the rest of a lift whose object is clear of the heap, the heap's
+  // own motion waits instead of being stepped beside it (the steps become cheap)
+  void HoldHeap(int except);
+  // lets the held objects go on from the poses and velocities they were held at
+  void ReleaseHeld();
+  bool holding_heap() const { return !held_.empty(); }
+  // the world-axis box around object k's collision hulls (their vertices, as placed now)
+  Eigen::AlignedBox3d ObjectBox(int k) const;
+
   // takes object k out of play (moves it to its parking spot)
   void Park(int k);
   bool parked(int k) const { return parked_[static_cast<size_t>(k)] != 0; }
@@ -85,6 +95,12 @@ class HeapSim {
 
  private:
   void HoldParked();
+  // an object held by HoldHeap: its state and its geoms' collision bits
+  struct Held {
+    int object = 0;
+    std::vector<mjtNum> qpos, qvel;
+    std::vector<int> contype, conaffinity;
+  };
 
   HeapScene scene_;
   World world_;
@@ -92,6 +108,7 @@ class HeapSim {
   std::vector<char> parked_;
   std::vector<int> object_body_, object_qpos_, object_dof_;
   std::vector<Eigen::Quaterniond> park_rotation_;
+  std::vector<Held> held_;
   double max_angular_speed_ = 50.0;
   long spin_limited_steps_ = 0;
   std::function<void()> step_observer_;

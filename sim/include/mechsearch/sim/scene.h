@@ -31,6 +31,8 @@ MECHSEARCH_DECLARE_JSON(BinSpec);
 struct PhysicsOptions {
   double timestep = 0.004;  // s
   int iterations = 20;
+  std::string solver = "Newton";  // MuJoCo's constraint solver: Newton, CG or PGS
+  double tolerance = 1e-8;        // the solver stops when the cost improves by less (MuJoCo's)
   std::string cone = "pyramidal";
   double friction = 0.8;
   double impratio = 10.0;            // stiff friction relative to normal force: grasps hold
@@ -89,6 +91,7 @@ struct SceneSpec {
 // names used in the compiled model, so the simulator can find its parts
 std::string ObjectBodyName(int index);
 inline constexpr const char* kCupBody = "tool_cup";
+inline constexpr int kHullGeomGroup = 3;  // the objects' collision hulls (invisible)
 inline constexpr const char* kPalmBody = "tool_palm";
 inline constexpr const char* kPalmTargetBody = "tool_palm_target";
 inline constexpr const char* kPusherBody = "tool_pusher";

@@ -33,8 +33,19 @@ struct PhaseCost {
   double total_ms = 0;
 };
 
+// one phase of one primitive's actions (approach, grip, lift, held lift, settle): where an
+// action's simulated steps go and what a step of that phase costs
+struct ActionPhaseCost {
+  std::string primitive, phase;
+  int actions = 0;     // actions of this primitive
+  long steps = 0;      // simulated in this phase, over those actions
+  long skipped = 0;    // approach steps not simulated (free space)
+  double total_ms = 0;
+};
+
 struct ProfileResult {
   std::vector<PhaseCost> phases;  // in table order
+  std::vector<ActionPhaseCost> action_phases;  // by primitive, then phase
   int heaps = 0, actions = 0;
   long steps_heap = 0, steps_rollout = 0;
   double wall_s = 0;
@@ -49,5 +60,7 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& config,
 nlohmann::json ProfileToJson(const ProfileResult& result, const ProfileConfig& config);
 // the table: phase, calls, median ms, p95 ms, total s, share of its group
 std::string ProfileTable(const ProfileResult& result);
+// the action-phase table: steps per action and ms per step, per primitive and phase
+std::string ActionPhaseTable(const ProfileResult& result);
 
 }  // namespace mechsearch
