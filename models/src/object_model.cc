@@ -41,11 +41,11 @@ double ObjectModel::NarrowestWidth() const {
   if (points.size() >= 4) {
     const TriMesh hull = ConvexHullMesh(points);
     for (const Eigen::Vector3i& f : hull.faces) {
-      const Eigen::Vector3d n =
+      const Eigen::Vector3d normal =
           (hull.vertices[static_cast<size_t>(f[1])] - hull.vertices[static_cast<size_t>(f[0])])
               .cross(hull.vertices[static_cast<size_t>(f[2])] -
                      hull.vertices[static_cast<size_t>(f[0])]);
-      if (n.norm() > 1e-12) directions.push_back(n.normalized());
+      if (normal.norm() > 1e-12) directions.push_back(normal.normalized());
     }
   }
   double narrowest = std::numeric_limits<double>::infinity();

@@ -254,8 +254,8 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
 namespace {
 
 nlohmann::json PhaseStepsJson(const PhaseSteps& p) {
-  return {{"approach", p.approach}, {"skipped", p.skipped}, {"grip", p.grip},
-          {"lift", p.lift},         {"held", p.held},       {"settle", p.settle}};
+  return {{"approach", p.approach}, {"skipped", p.skipped}, {"grip", p.grip},    {"lift", p.lift},
+          {"held", p.held},         {"settle", p.settle},   {"asleep", p.asleep}};
 }
 
 nlohmann::json PhaseMsJson(const PhaseSteps& p) {
@@ -274,6 +274,7 @@ PhaseSteps PhaseStepsFromJson(const nlohmann::json& steps, const nlohmann::json&
   p.lift = Field<int>(steps, "lift");
   p.held = Field<int>(steps, "held");
   p.settle = Field<int>(steps, "settle");
+  p.asleep = steps.value("asleep", 0L);
   p.approach_ms = ms.value("approach", 0.0);
   p.grip_ms = ms.value("grip", 0.0);
   p.lift_ms = ms.value("lift", 0.0);

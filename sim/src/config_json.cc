@@ -175,6 +175,10 @@ void Fields(V& v, ExecutionConfig& e) {
   v("free_margin", e.free_margin, Positive{});
   v("hold_clear_heap", e.hold_clear_heap);
   v("clear_gap", e.clear_gap, NonNegative{});
+  v("sleep_at_rest", e.sleep_at_rest);
+  v("sleep_linear", e.sleep_linear, Positive{});
+  v("sleep_angular", e.sleep_angular, Positive{});
+  v("sleep_steps", e.sleep_steps, InRange{1, 100000});
 }
 MECHSEARCH_JSON_FIELDS(ExecutionConfig)
 

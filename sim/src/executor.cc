@@ -552,6 +552,10 @@ ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const Execut
   std::vector<char> in_play(static_cast<size_t>(sim.num_objects()));
   for (int k = 0; k < sim.num_objects(); ++k) in_play[static_cast<size_t>(k)] = !sim.parked(k);
   bool grasped = false;
+  // objects at rest sleep while the tool works and the heap settles
+  const long asleep_before = sim.asleep_object_steps();
+  if (config.sleep_at_rest)
+    sim.set_sleeping({true, config.sleep_linear, config.sleep_angular, config.sleep_steps, goal});
   switch (action.primitive) {
     case Primitive::kSuction:
       grasped = ExecuteSuction(sim, action, goal, config, out);
@@ -581,6 +585,8 @@ ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, const Execut
     FinishAction(sim, goal, grasped, action.primitive, in_play, config, out);
   else
     sim.ParkTools();
+  sim.set_sleeping({});
+  out.phases.asleep = sim.asleep_object_steps() - asleep_before;
   // an unstable step is reported, never silently kept
   for (const std::string& w : sim.world().TakeWarnings()) {
     out.success = false;

@@ -9,6 +9,9 @@ namespace {
 
 Eigen::Vector3d ObjectParkingSpot(int k) { return {20.0 + 2.0 * k, 20.0, 1.0}; }
 
+// the contact type of a sleeping object's hulls, taken only by awake objects and the tools
+constexpr int kSleepingBit = 2;
+
 int Id(const mjModel* m, mjtObj type, const char* name) {
   int id = mj_name2id(m, type, name);
   if (id < 0) throw std::runtime_error(std::string("model has no ") + name);
@@ -48,11 +51,108 @@ HeapSim::HeapSim(HeapScene&& scene) : scene_(std::move(scene)), world_(std::move
           Id(m, mjOBJ_GEOM, (std::string("finger_") + std::to_string(s)).c_str());
     }
   }
+  body_object_.assign(static_cast<size_t>(m->nbody), -1);
+  for (int k = 0; k < n; ++k) body_object_[static_cast<size_t>(object_body_[k])] = k;
+  // the sleeping bit: the objects' hulls and the tools also take contacts from a geom of
+  // that type (a sleeping object's); the bin does not. No pair collides differently for it.
+  mjModel* mm = world_.model();
+  tool_body_.assign(static_cast<size_t>(m->nbody), 0);
+  if (tools_.present()) {
+    for (int g : {tools_.cup_geom, tools_.cup_geom + 1, tools_.palm_geom, tools_.finger_geom[0],
+                  tools_.finger_geom[1], tools_.pusher_geom}) {
+      tool_body_[static_cast<size_t>(m->geom_bodyid[g])] = 1;
+      if (mm->geom_conaffinity[g] != 0) mm->geom_conaffinity[g] |= kSleepingBit;
+    }
+  }
+  for (int g = 0; g < mm->ngeom; ++g) {
+    if (body_object_[static_cast<size_t>(mm->geom_bodyid[g])] >= 0 &&
+        mm->geom_group[g] == kHullGeomGroup && mm->geom_conaffinity[g] != 0)
+      mm->geom_conaffinity[g] |= kSleepingBit;
+  }
+  awake_contype_.assign(mm->geom_contype, mm->geom_contype + mm->ngeom);
+  awake_conaffinity_.assign(mm->geom_conaffinity, mm->geom_conaffinity + mm->ngeom);
   for (int k = 0; k < n; ++k) {
     if (!scene_.heap.objects[static_cast<size_t>(k)].in_bin) Park(k);
   }
   ParkTools();
   mj_forward(m, world_.data());
+}
+
+bool HeapSim::Moves(int body) const {
+  const int k = ObjectIndexOfBody(body);
+  if (k < 0) return tool_body_[static_cast<size_t>(body)] != 0;  // the bin is static
+  if (asleep(k) || parked(k)) return false;
+  const mjtNum* v = world_.data()->qvel + object_dof_[static_cast<size_t>(k)];
+  return mju_norm3(v) > 2 * sleep_.linear || mju_norm3(v + 3) > 2 * sleep_.angular;
+}
+
+void HeapSim::Sleep(int k) {
+  mjModel* m = world_.model();
+  mjData* d = world_.data();
+  const int body = object_body_[static_cast<size_t>(k)];
+  for (int g = m->body_geomadr[body]; g < m->body_geomadr[body] + m->body_geomnum[body]; ++g) {
+    if (m->geom_group[g] != kHullGeomGroup) continue;
+    m->geom_contype[g] = kSleepingBit;
+    m->geom_conaffinity[g] = 0;
+  }
+  const mjtNum* q = d->qpos + object_qpos_[static_cast<size_t>(k)];
+  sleep_pose_[static_cast<size_t>(k)].assign(q, q + 7);
+  mju_zero(d->qvel + object_dof_[static_cast<size_t>(k)], 6);
+  asleep_[static_cast<size_t>(k)] = 1;
+}
+
+void HeapSim::Wake(int k) {
+  mjModel* m = world_.model();
+  const int body = object_body_[static_cast<size_t>(k)];
+  for (int g = m->body_geomadr[body]; g < m->body_geomadr[body] + m->body_geomnum[body]; ++g) {
+    if (m->geom_group[g] != kHullGeomGroup) continue;
+    m->geom_contype[g] = awake_contype_[static_cast<size_t>(g)];
+    m->geom_conaffinity[g] = awake_conaffinity_[static_cast<size_t>(g)];
+  }
+  asleep_[static_cast<size_t>(k)] = 0;
+  rest_steps_[static_cast<size_t>(k)] = 0;
+}
+
+void HeapSim::set_sleeping(const SleepConfig& config) {
+  if (!asleep_.empty()) {
+    for (int k = 0; k < num_objects(); ++k) {
+      if (asleep(k)) Wake(k);
+    }
+  }
+  sleep_ = config;
+  asleep_.clear();
+  rest_steps_.clear();
+  sleep_pose_.clear();
+  if (!config.enabled) return;
+  asleep_.assign(parked_.size(), 0);
+  rest_steps_.assign(parked_.size(), 0);
+  sleep_pose_.assign(parked_.size(), {});
+}
+
+void HeapSim::UpdateSleeping() {
+  const mjModel* m = world_.model();
+  mjData* d = world_.data();
+  // a sleeping object touched by a tool or by a moving object wakes; an object touching
+  // either does not fall asleep
+  std::vector<char> touched(parked_.size(), 0);
+  for (int c = 0; c < d->ncon; ++c) {
+    const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+    const int k1 = ObjectIndexOfBody(b1), k2 = ObjectIndexOfBody(b2);
+    if (k1 >= 0 && Moves(b2)) touched[static_cast<size_t>(k1)] = 1;
+    if (k2 >= 0 && Moves(b1)) touched[static_cast<size_t>(k2)] = 1;
+  }
+  for (int k = 0; k < num_objects(); ++k) {
+    const size_t i = static_cast<size_t>(k);
+    if (parked_[i] || k == sleep_.awake_object) continue;
+    if (asleep_[i]) {
+      if (touched[i]) Wake(k);
+      continue;
+    }
+    const mjtNum* v = d->qvel + object_dof_[i];
+    const bool rest = mju_norm3(v) < sleep_.linear && mju_norm3(v + 3) < sleep_.angular;
+    rest_steps_[i] = rest && !touched[i] ? rest_steps_[i] + 1 : 0;
+    if (rest_steps_[i] >= sleep_.steps) Sleep(k);
+  }
 }
 
 void HeapSim::HoldParked() {
@@ -75,6 +175,16 @@ void HeapSim::Step() {
   for (const Held& h : held_) {
     mju_copy(world_.data()->qpos + object_qpos_[static_cast<size_t>(h.object)], h.qpos.data(), 7);
     mju_copy(world_.data()->qvel + object_dof_[static_cast<size_t>(h.object)], h.qvel.data(), 6);
+  }
+  // sleeping objects stay where they fell asleep
+  if (!asleep_.empty()) {
+    if (held_.empty()) UpdateSleeping();
+    for (size_t k = 0; k < asleep_.size(); ++k) {
+      if (!asleep_[k]) continue;
+      mju_copy(world_.data()->qpos + object_qpos_[k], sleep_pose_[k].data(), 7);
+      mju_zero(world_.data()->qvel + object_dof_[k], 6);
+      ++asleep_object_steps_;
+    }
   }
   // explicit integration of a fast spin gains energy every step (a thin capsule rolled
   // between fingers spun up to 200 rad/s and then diverged): cap the angular speed

@@ -14,15 +14,20 @@ namespace {
 
 class ExecutionSpeedupsTest : public testing::MujocoTest {
  protected:
-  // a settled scene of boxes at the given positions, upright
-  HeapSim Boxes(const std::vector<Eigen::Vector3d>& sizes,
-                const std::vector<Eigen::Vector3d>& positions) {
+  // a scene of boxes at the given positions, upright, as placed
+  HeapSim Unsettled(const std::vector<Eigen::Vector3d>& sizes,
+                    const std::vector<Eigen::Vector3d>& positions) {
     std::vector<ObjectModel> models;
     for (size_t i = 0; i < sizes.size(); ++i)
       models.push_back(testing::BoxObject("box" + std::to_string(i), sizes[i], 400));
-    HeapSim sim(SceneFromPoses(
+    return HeapSim(SceneFromPoses(
         std::move(models), positions,
         std::vector<Eigen::Quaterniond>(sizes.size(), Eigen::Quaterniond::Identity())));
+  }
+  // the same, settled
+  HeapSim Boxes(const std::vector<Eigen::Vector3d>& sizes,
+                const std::vector<Eigen::Vector3d>& positions) {
+    HeapSim sim = Unsettled(sizes, positions);
     sim.Settle(1.0);
     return sim;
   }
@@ -34,10 +39,11 @@ class ExecutionSpeedupsTest : public testing::MujocoTest {
   Renderer renderer_;
 };
 
-ExecutionConfig Speedups(bool skip, bool hold) {
+ExecutionConfig Speedups(bool skip, bool hold, bool sleep = false) {
   ExecutionConfig c;
   c.skip_free_approach = skip;
   c.hold_clear_heap = hold;
+  c.sleep_at_rest = sleep;
   return c;
 }
 
@@ -81,6 +87,63 @@ TEST_F(ExecutionSpeedupsTest, HeldObjectsKeepPoseAndVelocityAndGetTheirContactsB
   // released, it falls and lands on the floor
   sim.Settle(1.0);
   EXPECT_NEAR(sim.ObjectBox(1).min().z(), 0.0, 2e-3);
+}
+
+TEST_F(ExecutionSpeedupsTest, RestingObjectsSleepAndAMovingOneWakesWhatItTouches) {
+  // two boxes at rest, a third falling onto the second from 15 cm
+  HeapSim drop = Unsettled({{0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}, {0.04, 0.04, 0.04}},
+                           {{-0.1, 0, 0.026}, {0.1, 0, 0.026}, {0.1, 0, 0.2}});
+  drop.set_sleeping({true, 0.005, 0.1, 10});
+  int woke = 0;
+  bool slept = false;
+  for (int s = 0; s < 200; ++s) {
+    const bool was = drop.asleep(1), far_was = drop.asleep(0);
+    drop.Step();
+    slept |= drop.asleep(1);
+    woke += was && !drop.asleep(1);
+    // asleep through a step, an object has no contact with the floor or a sleeping object
+    if (far_was && drop.asleep(0)) {
+      for (int c = 0; c < drop.data()->ncon; ++c) {
+        const int b1 = drop.model()->geom_bodyid[drop.data()->contact[c].geom1];
+        const int b2 = drop.model()->geom_bodyid[drop.data()->contact[c].geom2];
+        EXPECT_TRUE(b1 != drop.ObjectBody(0) && b2 != drop.ObjectBody(0)) << "step " << s;
+      }
+    }
+  }
+  EXPECT_TRUE(slept);
+  EXPECT_GE(woke, 1) << "the falling box did not wake the one it landed on";
+  // the far box never moved; the pair stands stacked on the floor
+  EXPECT_TRUE(drop.asleep(0));
+  EXPECT_NEAR(drop.ObjectBox(1).min().z(), 0.0, 2e-3);
+  EXPECT_NEAR(drop.ObjectBox(2).min().z(), drop.ObjectBox(1).max().z(), 3e-3);
+  // disabled, every object wakes with its contacts back
+  std::vector<int> bits(drop.model()->geom_contype,
+                        drop.model()->geom_contype + drop.model()->ngeom);
+  drop.set_sleeping({});
+  EXPECT_FALSE(drop.asleep(0));
+  int differ = 0;
+  for (int g = 0; g < drop.model()->ngeom; ++g)
+    differ += drop.model()->geom_contype[g] != bits[static_cast<size_t>(g)];
+  EXPECT_GT(differ, 0);  // the sleeping ones changed back
+  for (int g = 0; g < drop.model()->ngeom; ++g) {
+    if (drop.model()->geom_group[g] == kHullGeomGroup) {
+      EXPECT_EQ(drop.model()->geom_contype[g], 1);
+    }
+  }
+}
+
+TEST_F(ExecutionSpeedupsTest, SleepingThatNeverSleepsChangesNothing) {
+  HeapConfig config;
+  config.num_objects = 8;
+  HeapGenerator generator(testing::SmallObjectSet(), config);
+  HeapSim a(generator.Generate(5, renderer_)), b(generator.Generate(5, renderer_));
+  // thresholds no object can be under: the bookkeeping runs, nobody sleeps
+  b.set_sleeping({true, 0.0, 0.0, 10});
+  a.data()->qvel[a.model()->jnt_dofadr[a.model()->body_jntadr[a.ObjectBody(0)]]] = 0.3;
+  b.data()->qvel[b.model()->jnt_dofadr[b.model()->body_jntadr[b.ObjectBody(0)]]] = 0.3;
+  for (int s = 0; s < 100; ++s) a.Step(), b.Step();
+  EXPECT_EQ(std::vector<mjtNum>(a.data()->qpos, a.data()->qpos + a.model()->nq),
+            std::vector<mjtNum>(b.data()->qpos, b.data()->qpos + b.model()->nq));
 }
 
 TEST_F(ExecutionSpeedupsTest, SkippedApproachTouchesWhereTheFullApproachTouches) {
@@ -146,10 +209,11 @@ TEST_F(ExecutionSpeedupsTest, HeldLiftDecidesAsTheFullLiftAndSimulatesLess) {
     EXPECT_EQ(fast.phases.lift + fast.phases.held, full.phases.lift);
     // close, the heap is held only once the box has risen above the neighbour (9 cm: more
     // than 40 steps at the lift's peak speed); apart, almost at once
-    if (neighbour_x < 0.06)
+    if (neighbour_x < 0.06) {
       EXPECT_GT(fast.phases.lift, 40);
-    else
+    } else {
       EXPECT_LT(fast.phases.lift, 20);
+    }
     // the rest of the heap ends where it ended in full
     EXPECT_LT((sim.ObjectPosition(1) - neighbour).norm(), 1e-3);
     EXPECT_LT((sim.ObjectPosition(2) - far).norm(), 1e-3);

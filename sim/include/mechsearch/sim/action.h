@@ -36,12 +36,13 @@ const char* RemovalName(Removal r);
 
 // where the simulated steps of an action went, and their wall time. Value type.
 struct PhaseSteps {
-  int approach = 0;   // the tool moving in (grasps) or pushing (push), the heap simulated
-  int skipped = 0;    // approach steps not simulated: the tool was in free space
-  int grip = 0;       // jaw: the fingers closing
-  int lift = 0;       // lifting (grasps) or withdrawing (push), the heap simulated
-  int held = 0;       // lifting with the rest of the heap held: the object was clear of it
-  int settle = 0;     // the heap settling afterwards
+  int approach = 0;  // the tool moving in (grasps) or pushing (push), the heap simulated
+  int skipped = 0;   // approach steps not simulated: the tool was in free space
+  int grip = 0;      // jaw: the fingers closing
+  int lift = 0;      // lifting (grasps) or withdrawing (push), the heap simulated
+  int held = 0;      // lifting with the rest of the heap held: the object was clear of it
+  int settle = 0;    // the heap settling afterwards
+  long asleep = 0;   // object-steps spent asleep (their contacts skipped), all phases
   double approach_ms = 0, grip_ms = 0, lift_ms = 0, held_ms = 0, settle_ms = 0;
 };
 

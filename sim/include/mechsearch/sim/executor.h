@@ -33,6 +33,14 @@ struct ExecutionConfig {
   // longer as it was held
   bool hold_clear_heap = true;
   double clear_gap = 0.005;  // m
+  // objects at rest sleep during the action and its settling (HeapSim's SleepConfig): held,
+  // their contacts with the bin and with each other skipped, woken by a touch from a tool
+  // or from a moving object. Off: measured 5% faster per suction, slower jaws, and pushes
+  // separated their object less often (docs/throughput.md)
+  bool sleep_at_rest = false;
+  double sleep_linear = 0.005;  // m/s
+  double sleep_angular = 0.1;   // rad/s
+  int sleep_steps = 10;         // steps in a row at rest
 };
 MECHSEARCH_DECLARE_JSON(ExecutionConfig);
 

@@ -33,6 +33,17 @@ struct SimSnapshot {
   std::vector<mjtByte> eq_active;  // suction welds live in the model
 };
 
+// objects at rest sleep: held where they are (at zero velocity), their contacts with the bin
+// and with other sleeping objects skipped, woken by a contact with a tool or with an object
+// that moves. An island-free sleeping: a resting object on a sleeping one keeps its support.
+struct SleepConfig {
+  bool enabled = false;
+  double linear = 0.005;  // m/s: an object slower than this ...
+  double angular = 0.1;   // rad/s
+  int steps = 10;         // ... for this many steps in a row, touching nothing that moves
+  int awake_object = -1;  // an object that never sleeps (an action's goal), or -1
+};
+
 // owns the world of a settled heap. Move-only (World is move-only).
 class HeapSim {
  public:
@@ -73,6 +84,12 @@ class HeapSim {
   // the world-axis box around object k's collision hulls (their vertices, as placed now)
   Eigen::AlignedBox3d ObjectBox(int k) const;
 
+  // starts (or, disabled, ends: every object wakes) sleeping at rest; off at construction
+  void set_sleeping(const SleepConfig& config);
+  bool asleep(int k) const { return !asleep_.empty() && asleep_[static_cast<size_t>(k)] != 0; }
+  // object-steps spent asleep since construction
+  long asleep_object_steps() const { return asleep_object_steps_; }
+
   // takes object k out of play (moves it to its parking spot)
   void Park(int k);
   bool parked(int k) const { return parked_[static_cast<size_t>(k)] != 0; }
@@ -95,6 +112,14 @@ class HeapSim {
 
  private:
   void HoldParked();
+  // wakes and puts to sleep after a step
+  void UpdateSleeping();
+  void Sleep(int k);
+  void Wake(int k);
+  // the object of a body, or -1
+  int ObjectIndexOfBody(int body) const { return body_object_[static_cast<size_t>(body)]; }
+  // an object index moving faster than the wake threshold, or a tool body
+  bool Moves(int body) const;
   // an object held by HoldHeap: its state and its geoms' collision bits
   struct Held {
     int object = 0;
@@ -109,6 +134,14 @@ class HeapSim {
   std::vector<int> object_body_, object_qpos_, object_dof_;
   std::vector<Eigen::Quaterniond> park_rotation_;
   std::vector<Held> held_;
+  std::vector<int> body_object_;                        // per body: its object index, or -1
+  std::vector<char> tool_body_;                         // per body: one of the tools'
+  std::vector<int> awake_contype_, awake_conaffinity_;  // per geom, nobody asleep
+  SleepConfig sleep_;
+  std::vector<char> asleep_;                     // per object, while sleeping is enabled
+  std::vector<int> rest_steps_;                  // per object: steps in a row at rest
+  std::vector<std::vector<mjtNum>> sleep_pose_;  // per object: where it sleeps
+  long asleep_object_steps_ = 0;
   double max_angular_speed_ = 50.0;
   long spin_limited_steps_ = 0;
   std::function<void()> step_observer_;
