@@ -176,13 +176,19 @@ TEST_F(ActionTest, ExecutionFromASavedStateIsDeterministic) {
     }
     ASSERT_TRUE(a.valid) << PrimitiveName(p) << ": no valid action on any object of the heap";
     ++executed;
-    std::vector<std::vector<mjtNum>> finals;
-    for (int run = 0; run < 2; ++run) {
-      sim.Restore(start);
-      ActionOutcome out = Execute(sim, a, object);
-      finals.push_back(std::vector<mjtNum>(sim.data()->qpos, sim.data()->qpos + sim.model()->nq));
+    // the defaults (with the executor's shortcuts) and with sleeping at rest as well
+    for (const bool sleep : {false, true}) {
+      ExecutionConfig execution;
+      execution.sleep_at_rest = sleep;
+      std::vector<std::vector<mjtNum>> finals;
+      for (int run = 0; run < 2; ++run) {
+        sim.Restore(start);
+        (void)Execute(sim, a, object, execution);
+        EXPECT_FALSE(sim.holding_heap());
+        finals.push_back(std::vector<mjtNum>(sim.data()->qpos, sim.data()->qpos + sim.model()->nq));
+      }
+      EXPECT_EQ(finals[0], finals[1]) << PrimitiveName(p) << (sleep ? ", sleeping" : "");
     }
-    EXPECT_EQ(finals[0], finals[1]) << PrimitiveName(p);
   }
   EXPECT_EQ(executed, 2);
 }

@@ -220,30 +220,5 @@ TEST_F(ExecutionSpeedupsTest, HeldLiftDecidesAsTheFullLiftAndSimulatesLess) {
   }
 }
 
-TEST_F(ExecutionSpeedupsTest, TheSpeedupsAreDeterministic) {
-  HeapConfig config;
-  config.num_objects = 8;
-  HeapGenerator generator(testing::SmallObjectSet(), config);
-  HeapSim sim(generator.Generate(21, renderer_));
-  const SimSnapshot start = sim.Save();
-  Observation obs = OracleObservation(sim, renderer_);
-  Action a;
-  int object = -1;
-  for (int label : obs.Labels()) {
-    a = MakeSuctionPlanner()->Plan(obs, obs.Mask(label), 9);
-    object = label - 1;
-    if (a.valid) break;
-  }
-  ASSERT_TRUE(a.valid);
-  std::vector<std::vector<mjtNum>> finals;
-  for (int run = 0; run < 2; ++run) {
-    sim.Restore(start);
-    (void)Execute(sim, a, object);
-    EXPECT_FALSE(sim.holding_heap());
-    finals.push_back(std::vector<mjtNum>(sim.data()->qpos, sim.data()->qpos + sim.model()->nq));
-  }
-  EXPECT_EQ(finals[0], finals[1]);
-}
-
 }  // namespace
 }  // namespace mechsearch
