@@ -19,7 +19,9 @@ void RegisterProfileCommand(CLI::App& app) {
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("profile",
                                      "Per-phase cost table of heap generation and a policy rollout "
-                                     "(one worker), with MuJoCo's step timers");
+                                     "(one worker), with MuJoCo's step timers, and where an "
+                                     "action's simulated steps go (approach, grip, lift, lift "
+                                     "with the heap held, settle; steps skipped; ms per step)");
   a->cmd = cmd;
   AddSizesOption(cmd, a->sizes, "one size: every heap has it");
   cmd->add_option("--heaps", a->config.heaps, "Heaps")
