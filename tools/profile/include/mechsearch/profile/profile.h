@@ -37,14 +37,14 @@ struct PhaseCost {
 // action's simulated steps go and what a step of that phase costs
 struct ActionPhaseCost {
   std::string primitive, phase;
-  int actions = 0;     // actions of this primitive
-  long steps = 0;      // simulated in this phase, over those actions
-  long skipped = 0;    // approach steps not simulated (free space)
+  int actions = 0;   // actions of this primitive
+  long steps = 0;    // simulated in this phase, over those actions
+  long skipped = 0;  // approach steps not simulated (free space)
   double total_ms = 0;
 };
 
 struct ProfileResult {
-  std::vector<PhaseCost> phases;  // in table order
+  std::vector<PhaseCost> phases;               // in table order
   std::vector<ActionPhaseCost> action_phases;  // by primitive, then phase
   int heaps = 0, actions = 0;
   long steps_heap = 0, steps_rollout = 0;
