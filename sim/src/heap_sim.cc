@@ -79,7 +79,7 @@ HeapSim::HeapSim(HeapScene&& scene) : scene_(std::move(scene)), world_(std::move
 }
 
 bool HeapSim::Moves(int body) const {
-  const int k = ObjectIndexOfBody(body);
+  const int k = ObjectOfBody(body);
   if (k < 0) return tool_body_[static_cast<size_t>(body)] != 0;  // the bin is static
   if (asleep(k) || parked(k)) return false;
   const mjtNum* v = world_.data()->qvel + object_dof_[static_cast<size_t>(k)];
@@ -137,7 +137,7 @@ void HeapSim::UpdateSleeping() {
   std::vector<char> touched(parked_.size(), 0);
   for (int c = 0; c < d->ncon; ++c) {
     const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
-    const int k1 = ObjectIndexOfBody(b1), k2 = ObjectIndexOfBody(b2);
+    const int k1 = ObjectOfBody(b1), k2 = ObjectOfBody(b2);
     if (k1 >= 0 && Moves(b2)) touched[static_cast<size_t>(k1)] = 1;
     if (k2 >= 0 && Moves(b1)) touched[static_cast<size_t>(k2)] = 1;
   }
@@ -293,13 +293,6 @@ Eigen::Vector3d HeapSim::ObjectPosition(int k) const {
 Eigen::Quaterniond HeapSim::ObjectOrientation(int k) const {
   const mjtNum* q = world_.data()->qpos + object_qpos_[static_cast<size_t>(k)];
   return Eigen::Quaterniond(q[3], q[4], q[5], q[6]);
-}
-
-int HeapSim::ObjectOfBody(int body) const {
-  for (size_t k = 0; k < object_body_.size(); ++k) {
-    if (object_body_[k] == body) return static_cast<int>(k);
-  }
-  return -1;
 }
 
 void HeapSim::ParkTools() {

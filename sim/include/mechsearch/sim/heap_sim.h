@@ -100,7 +100,11 @@ class HeapSim {
   // body id of object k
   int ObjectBody(int k) const { return object_body_[static_cast<size_t>(k)]; }
   // object index of a body id, or -1
-  int ObjectOfBody(int body) const;
+  int ObjectOfBody(int body) const {
+    return body >= 0 && body < static_cast<int>(body_object_.size())
+               ? body_object_[static_cast<size_t>(body)]
+               : -1;
+  }
 
   // sends every tool back to its parking spot, fingers open
   void ParkTools();
@@ -116,8 +120,6 @@ class HeapSim {
   void UpdateSleeping();
   void Sleep(int k);
   void Wake(int k);
-  // the object of a body, or -1
-  int ObjectIndexOfBody(int body) const { return body_object_[static_cast<size_t>(body)]; }
   // an object index moving faster than the wake threshold, or a tool body
   bool Moves(int body) const;
   // an object held by HoldHeap: its state and its geoms' collision bits
