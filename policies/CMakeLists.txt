@@ -1,13 +1,16 @@
-# policies: the observation a policy sees, the three action planners (each in planners/),
+# policies: the observation a policy sees, the action planners (each in planners/: the
+# three image planners and the seed simulator's full-state grasp planners),
 # the search policies that choose among them and the trial they run (search/).
 mechsearch_add_library(policies
   src/config_json.cc
   src/observation.cc
   src/oracle.cc
   src/planner_common.cc
+  src/grasp_table_store.cc
   planners/suction_planner.cc
   planners/jaw_planner.cc
   planners/push_planner.cc
+  planners/full_state_grasp_planner.cc
   search/select_action.cc
   search/registry.cc
   search/random_search.cc
@@ -16,5 +19,5 @@ mechsearch_add_library(policies
   search/search_trial.cc
 )
 target_link_libraries(mechsearch_policies
-  PUBLIC mechsearch_sim mechsearch_perception opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE mechsearch_models opencv_imgproc)
+  PUBLIC mechsearch_sim mechsearch_models mechsearch_perception opencv_core Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE opencv_imgproc)

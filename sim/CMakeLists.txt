@@ -7,6 +7,7 @@ mechsearch_add_library(sim
   src/action.cc
   src/executor.cc
   src/wrench_rollout.cc
+  src/approach_check.cc
   src/heap.cc
   src/heap_statistics.cc
   src/heap_sim.cc

@@ -33,6 +33,7 @@ mechsearch_test(sim_test
   sim/heap_test.cc
   sim/heap_statistics_test.cc
   sim/wrench_rollout_test.cc
+  sim/approach_check_test.cc
   LIBS mechsearch_sim mechsearch_perception)
 mechsearch_test(perception_test perception/perception_test.cc
   LIBS mechsearch_evaluation mechsearch_perception)
@@ -41,6 +42,7 @@ mechsearch_test(policies_test
   policies/execution_speedups_test.cc
   policies/config_test.cc
   policies/search_test.cc
+  policies/seed_simulator_test.cc
   LIBS mechsearch_policies mechsearch_perception)
 
 # mesh import in a child process per file, and the CLI's batch import under bad files

@@ -196,8 +196,13 @@ GraspTable LoadOrComputeGraspTable(const ObjectSet& set, size_t index,
   }
   GraspTable table = ComputeGraspTable(set.Load(index), options);
   table.key = key;
-  std::filesystem::create_directories(file.parent_path());
-  WriteFileAtomic(file, SerializeGraspTable(table));
+  // the cache is best effort: a set in a read-only folder still gets its tables, each
+  // computed again by the next run
+  try {
+    std::filesystem::create_directories(file.parent_path());
+    WriteFileAtomic(file, SerializeGraspTable(table));
+  } catch (const std::exception&) {
+  }
   return table;
 }
 

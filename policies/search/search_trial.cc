@@ -154,6 +154,17 @@ TargetRecognizer MakeTargetRecognizer(const ObjectModel& target, const Perceptio
   return TargetRecognizer(RenderTargetViews(target, vp, renderer), config.recognition);
 }
 
+OwnedPlanners MakeTrialPlanners(const ToolSpec& tools, const TrialConfig& config,
+                                const GraspTableStore* tables) {
+  OwnedPlanners p(tools, config.planner);
+  if (config.simulator != SimulatorMode::kSeed) return p;
+  if (!tables) throw std::invalid_argument("the seed's simulator needs the objects' grasp tables");
+  const ApproachCheckConfig& approach = config.seed_simulator.rollout.approach;
+  p.suction = MakeFullStateSuctionPlanner(*tables, config.planner, approach);
+  p.jaw = MakeFullStateJawPlanner(*tables, config.planner, approach);
+  return p;
+}
+
 uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
   // FNV-1a of the name: a policy's stream does not depend on which others run
   uint64_t h = 1469598103934665603ull;
@@ -191,7 +202,8 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
       break;
     }
     // observe (oracle or RGB-D perception), rank, select
-    const View view = Observe(sim, renderer, config.perception, recognizer);
+    View view = Observe(sim, renderer, config.perception, recognizer);
+    if (config.simulator == SimulatorMode::kSeed) view.obs.state = &sim;
     const Observation& obs = view.obs;
     t.views_target_visible += view.target_visible;
     t.views_target_missed += view.target_visible && obs.target_label == 0;
@@ -209,10 +221,14 @@ TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& polic
           decision.reason);
       break;
     }
-    // execute physically
+    // execute physically, or as the seed's rollout
     const int goal = view.object_of_label[static_cast<size_t>(decision.label)];
     const bool believed_target = decision.label == obs.target_label;
-    const ActionOutcome outcome = Execute(sim, decision.action, goal, config.execution);
+    const ActionOutcome outcome =
+        config.simulator == SimulatorMode::kSeed
+            ? ExecuteWrenchRollout(sim, decision.action, goal, config.seed_simulator.rollout,
+                                   config.execution)
+            : Execute(sim, decision.action, goal, config.execution);
     ActionRecord a;
     a.primitive = decision.action.primitive;
     a.object = goal;

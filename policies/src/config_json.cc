@@ -8,6 +8,7 @@
 #include "mechsearch/policies/planner.h"
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/policies/search_trial.h"
+#include "mechsearch/policies/seed_simulator.h"
 
 namespace mechsearch {
 
@@ -105,12 +106,122 @@ void Fields(V& v, PerceptionConfig& p) {
 }
 MECHSEARCH_JSON_FIELDS(PerceptionConfig)
 
+void to_json(nlohmann::json& j, const SimulatorMode& mode) { j = SimulatorModeName(mode); }
+
+void from_json(const nlohmann::json& j, SimulatorMode& mode) {
+  std::string name;
+  json_fields::ReadValue(j, name);
+  try {
+    mode = ParseSimulatorMode(name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError("", e.what());
+  }
+}
+
+const char* SimulatorModeName(SimulatorMode mode) {
+  return mode == SimulatorMode::kSeed ? "seed" : "physical";
+}
+
+SimulatorMode ParseSimulatorMode(const std::string& name) {
+  if (name == "physical") return SimulatorMode::kPhysical;
+  if (name == "seed") return SimulatorMode::kSeed;
+  throw std::invalid_argument("unknown simulator '" + name + "' (physical, seed)");
+}
+
+template <class V>
+void Fields(V& v, JawModel& j) {
+  v("torsion_radius", j.torsion_radius, NonNegative{});
+  v("force_limit", j.force_limit, NonNegative{});
+}
+MECHSEARCH_JSON_FIELDS(JawModel)
+
+template <class V>
+void Fields(V& v, SuctionModel& c) {
+  v("ring_points", c.ring_points, InRange{3, 64});
+  v("cone_height", c.cone_height, Positive{});
+  v("max_stretch", c.max_stretch, InRange{0, 10});
+  v("vacuum_force", c.vacuum_force, Positive{});
+  v("bending_stiffness", c.bending_stiffness, NonNegative{});
+}
+MECHSEARCH_JSON_FIELDS(SuctionModel)
+
+template <class V>
+void Fields(V& v, QualitySampling& q) {
+  v("samples", q.samples, InRange{1, 10000});
+  v("position_sigma", q.position_sigma, InRange{0, 0.1});
+  v("angle_sigma", q.angle_sigma, InRange{0, 3.15});
+  v("friction_mean", q.friction_mean, InRange{0, 10});
+  v("friction_sigma", q.friction_sigma, InRange{0, 10});
+  v("com_sigma", q.com_sigma, InRange{0, 0.1});
+}
+MECHSEARCH_JSON_FIELDS(QualitySampling)
+
+template <class V>
+void Fields(V& v, GraspTableOptions& o) {
+  v("jaw_pairs", o.jaw_pairs, InRange{1, 100000});
+  v("approaches_per_pair", o.approaches_per_pair, InRange{1, 360});
+  v("suction_points", o.suction_points, InRange{1, 100000});
+  v("antipodal_friction", o.antipodal_friction, InRange{0, 10});
+  v("jaw", o.jaw);
+  v("cup", o.cup);
+  v("jaw_sampling", o.jaw_sampling);
+  v("suction_sampling", o.suction_sampling);
+  v("seed", o.seed);
+}
+MECHSEARCH_JSON_FIELDS(GraspTableOptions)
+
+template <class V>
+void Fields(V& v, ApproachCheckConfig& a) {
+  v("approach_distance", a.approach_distance, InRange{0.01, 10});
+  v("axis_early", a.axis_early, InRange{0, 0.1});
+  v("axis_late", a.axis_late, InRange{0, 0.1});
+  v("lip_standoff", a.lip_standoff, InRange{0, 0.1});
+  v("finger_reach", a.finger_reach, InRange{0, 0.1});
+}
+MECHSEARCH_JSON_FIELDS(ApproachCheckConfig)
+
+void to_json(nlohmann::json& j, const LiftModel& lift) {
+  j = lift == LiftModel::kMotion ? "motion" : "force";
+}
+
+void from_json(const nlohmann::json& j, LiftModel& lift) {
+  std::string name;
+  json_fields::ReadValue(j, name);
+  if (name == "motion") {
+    lift = LiftModel::kMotion;
+  } else if (name == "force") {
+    lift = LiftModel::kForce;
+  } else {
+    throw ConfigError("", "unknown lift '" + name + "' (motion, force)");
+  }
+}
+
+template <class V>
+void Fields(V& v, WrenchRolloutConfig& r) {
+  v("quality_threshold", r.quality_threshold, InRange{0, 1});
+  v("lift", r.lift);
+  v("lift_acceleration", r.lift_acceleration, InRange{0.01, 1000});
+  v("lift_clearance", r.lift_clearance, InRange{0, 10});
+  v("max_lift_time", r.max_lift_time, InRange{0.001, 100});
+  v("approach", r.approach);
+}
+MECHSEARCH_JSON_FIELDS(WrenchRolloutConfig)
+
+template <class V>
+void Fields(V& v, SeedSimulatorConfig& c) {
+  v("grasps", c.grasps);
+  v("rollout", c.rollout);
+}
+MECHSEARCH_JSON_FIELDS(SeedSimulatorConfig)
+
 template <class V>
 void Fields(V& v, TrialConfig& t) {
+  v("simulator", t.simulator);
   v("perception", t.perception);
   v("search", t.search);
   v("planner", t.planner);
   v("execution", t.execution);
+  v("seed_simulator", t.seed_simulator);
 }
 MECHSEARCH_JSON_FIELDS(TrialConfig)
 

@@ -43,20 +43,35 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
     out.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return out;
   }
+  // the straight approach of the tool must meet nothing but the goal
+  if (const std::string why = ApproachCollision(sim, action, goal, config.approach); !why.empty()) {
+    out.reason = "the approach collides: " + why;
+    out.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return out;
+  }
   std::vector<char> in_play(static_cast<size_t>(sim.num_objects()));
   for (int k = 0; k < sim.num_objects(); ++k) in_play[static_cast<size_t>(k)] = !sim.parked(k);
 
-  // lift: m (g + a) upward at the centre of mass until the object is clear of the rim
+  // lift until the object is clear of the rim: m (g + a) upward at the centre of mass, or
+  // the motion of that acceleration with the object's turning held, whatever its load
   const mjModel* m = sim.model();
   mjData* d = sim.data();
   const int body = sim.ObjectBody(goal);
+  const int dof = m->jnt_dofadr[m->body_jntadr[body]];
+  const double dt = m->opt.timestep;
   const double force = m->body_mass[body] * (-m->opt.gravity[2] + config.lift_acceleration);
   const double clear = sim.bin().height + config.lift_clearance;
-  const int max_steps = static_cast<int>(std::ceil(config.max_lift_time / m->opt.timestep));
+  const int max_steps = static_cast<int>(std::ceil(config.max_lift_time / dt));
   const auto lift_start = Clock::now();
   bool lifted = false;
   for (int s = 0; s < max_steps && !lifted; ++s) {
-    d->xfrc_applied[6 * body + 2] = force;
+    if (config.lift == LiftModel::kMotion) {
+      // the free joint's velocity: straight up at a t, no turning (a held object)
+      for (int i = 0; i < 6; ++i) d->qvel[dof + i] = 0.0;
+      d->qvel[dof + 2] = config.lift_acceleration * dt * (s + 1);
+    } else {
+      d->xfrc_applied[6 * body + 2] = force;
+    }
     sim.Step();
     ++out.phases.lift;
     lifted = sim.ObjectBox(goal).min().z() > clear;

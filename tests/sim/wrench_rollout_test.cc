@@ -29,38 +29,71 @@ class WrenchRolloutTest : public testing::MujocoTest {
     sim.Settle(1.0);
     return sim;
   }
-  // a suction grasp on top of object k with the given quality
-  static Action Grasp(HeapSim& sim, int k, double quality) {
+  // a suction grasp straight down on the top face of box k, `offset` from its centre
+  static Action Grasp(HeapSim& sim, int k, double quality,
+                      const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
     Action a;
     a.primitive = Primitive::kSuction;
     a.valid = true;
     a.quality = quality;
-    a.position = sim.ObjectPosition(k);
+    a.position = sim.ObjectPosition(k) + offset;
+    a.position.z() = sim.ObjectBox(k).max().z();
     return a;
   }
 };
 
-TEST_F(WrenchRolloutTest, LiftsTheObjectOutAtTheForcesAcceleration) {
-  HeapSim sim = Boxes({{0.06, 0.06, 0.06}}, {{0, 0, 0.031}});
-  const double bottom = sim.ObjectBox(0).min().z();
-  const WrenchRolloutConfig config;
-  const ActionOutcome out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9), 0, config);
-  EXPECT_TRUE(out.success) << out.reason;
-  ASSERT_EQ(out.removed, std::vector<int>{0});
-  EXPECT_EQ(out.removal_kind[0], Removal::kGrasped);
-  EXPECT_TRUE(sim.parked(0));
-  // m (g + a) upward: the net acceleration is a, so the rim plus clearance is reached after
-  // sqrt(2 d / a) seconds
-  const double distance = sim.bin().height + config.lift_clearance - bottom;
-  const double expected =
-      std::sqrt(2.0 * distance / config.lift_acceleration) / sim.model()->opt.timestep;
-  EXPECT_NEAR(out.phases.lift, expected, 0.03 * expected + 2);
+TEST_F(WrenchRolloutTest, LiftsTheObjectOutAtTheLiftsAcceleration) {
+  for (LiftModel lift : {LiftModel::kMotion, LiftModel::kForce}) {
+    SCOPED_TRACE(lift == LiftModel::kMotion ? "motion" : "force");
+    HeapSim sim = Boxes({{0.06, 0.06, 0.06}}, {{0, 0, 0.031}});
+    const double bottom = sim.ObjectBox(0).min().z();
+    WrenchRolloutConfig config;
+    config.lift = lift;
+    const ActionOutcome out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9), 0, config);
+    EXPECT_TRUE(out.success) << out.reason;
+    ASSERT_EQ(out.removed, std::vector<int>{0});
+    EXPECT_EQ(out.removal_kind[0], Removal::kGrasped);
+    EXPECT_TRUE(sim.parked(0));
+    // both accelerate at a net: the rim plus clearance is reached after sqrt(2 d / a) seconds
+    const double distance = sim.bin().height + config.lift_clearance - bottom;
+    const double expected =
+        std::sqrt(2.0 * distance / config.lift_acceleration) / sim.model()->opt.timestep;
+    EXPECT_NEAR(out.phases.lift, expected, 0.03 * expected + 2);
+  }
+}
+
+TEST_F(WrenchRolloutTest, AHeavyLoadKeepsAForceLiftInTheBinAndRidesOutOnAMotionLift) {
+  // a light box under one five times its mass: m a / g is about half the box's own mass
+  for (LiftModel lift : {LiftModel::kMotion, LiftModel::kForce}) {
+    SCOPED_TRACE(lift == LiftModel::kMotion ? "motion" : "force");
+    std::vector<ObjectModel> models = {testing::BoxObject("light", {0.08, 0.08, 0.03}, 200),
+                                       testing::BoxObject("heavy", {0.06, 0.06, 0.06}, 400 * 2.5)};
+    HeapSim sim(SceneFromPoses(std::move(models), {{0, 0, 0.016}, {0.015, 0, 0.062}},
+                               std::vector<Eigen::Quaterniond>(2, Eigen::Quaterniond::Identity())));
+    sim.Settle(1.0);
+    ASSERT_GT(sim.ObjectBox(1).min().z(), 0.025) << "the heavy box rests on the light one";
+    WrenchRolloutConfig config;
+    config.lift = lift;
+    // the cup on the light box's rim, beside the heavy one
+    const ActionOutcome out =
+        ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9, Eigen::Vector3d(-0.03, 0, 0)), 0, config);
+    if (lift == LiftModel::kForce) {
+      EXPECT_FALSE(out.success);
+      EXPECT_EQ(out.reason, "not clear of the bin after the lift");
+      EXPECT_TRUE(sim.InBin(0));
+    } else {
+      EXPECT_TRUE(out.success) << out.reason << " steps " << out.phases.lift << " z "
+                               << sim.ObjectPosition(0).z();
+      ASSERT_FALSE(out.removed.empty());
+      EXPECT_EQ(out.removed[0], 0);
+    }
+  }
 }
 
 TEST_F(WrenchRolloutTest, AGraspUnderTheThresholdMovesNothing) {
   HeapSim sim = Boxes({{0.06, 0.06, 0.06}}, {{0, 0, 0.031}});
   const Eigen::Vector3d before = sim.ObjectPosition(0);
-  const ActionOutcome out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.2), 0);
+  const ActionOutcome out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.1), 0);
   EXPECT_TRUE(out.executed);
   EXPECT_FALSE(out.success);
   EXPECT_EQ(out.reason, "grasp quality under the rollout threshold");
@@ -70,17 +103,30 @@ TEST_F(WrenchRolloutTest, AGraspUnderTheThresholdMovesNothing) {
 }
 
 TEST_F(WrenchRolloutTest, WhatRidesOnTheLiftedObjectIsDraggedAndItsNeighbourStays) {
-  // a small box on a large one, a third beside them
-  HeapSim sim = Boxes({{0.08, 0.08, 0.08}, {0.04, 0.04, 0.04}, {0.05, 0.05, 0.05}},
-                      {{0, 0, 0.041}, {0, 0, 0.102}, {0.12, 0, 0.026}});
+  // a small box on one half of a large one, a third beside them; the cup on the other half
+  HeapSim sim = Boxes({{0.08, 0.08, 0.08}, {0.035, 0.035, 0.035}, {0.05, 0.05, 0.05}},
+                      {{0, 0, 0.041}, {0.02, 0, 0.1}, {0.12, 0, 0.026}});
   ASSERT_GT(sim.ObjectBox(1).min().z(), 0.07) << "the small box rests on the large one";
-  const ActionOutcome out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9), 0);
+  const ActionOutcome out =
+      ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9, Eigen::Vector3d(-0.025, 0, 0)), 0);
   EXPECT_TRUE(out.success) << out.reason;
   ASSERT_EQ(out.removed, (std::vector<int>{0, 1}));
   EXPECT_EQ(out.removal_kind[0], Removal::kGrasped);
   EXPECT_EQ(out.removal_kind[1], Removal::kDragged);
   EXPECT_FALSE(sim.parked(2));
   EXPECT_TRUE(sim.InBin(2));
+}
+
+TEST_F(WrenchRolloutTest, AnApproachThatMeetsAnotherObjectFailsAndMovesNothing) {
+  // the small box lies on the large one, right where the cup would come down
+  HeapSim sim = Boxes({{0.08, 0.08, 0.08}, {0.035, 0.035, 0.035}}, {{0, 0, 0.041}, {0.0, 0, 0.1}});
+  const Eigen::Vector3d before = sim.ObjectPosition(1);
+  const ActionOutcome out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9), 0);
+  EXPECT_TRUE(out.executed);
+  EXPECT_FALSE(out.success);
+  EXPECT_EQ(out.reason, "the approach collides: the cup's axis meets object 1");
+  EXPECT_EQ(out.steps, 0);
+  EXPECT_EQ(sim.ObjectPosition(1), before);
 }
 
 TEST_F(WrenchRolloutTest, AnObjectNotClearInTimeFallsBackAndStays) {

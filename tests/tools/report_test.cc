@@ -30,18 +30,23 @@ TrialRecord Trial(const std::string& policy, int n, int heap, bool success, int 
 }
 
 // a run folder with the given trials
+// (simulator: when given, the manifest holds a configuration of that simulator mode)
 std::filesystem::path RunFolder(const std::string& name, const std::vector<TrialRecord>& trials,
-                                int heaps) {
+                                int heaps, const std::string& simulator = "") {
   const auto dir = testing::TempDir(name);
-  const nlohmann::json manifest = {{"policies", {"random", "largest-first"}},
-                                   {"sizes", {10, 15, 20}},
-                                   {"heaps", heaps},
-                                   {"shard", {{"index", 0}, {"count", 1}}},
-                                   {"search",
-                                    {{"t_thresh", 0.15},
-                                     {"t_high", 0.3},
-                                     {"max_consecutive_pushes", 3},
-                                     {"actions_per_object", 2}}}};
+  nlohmann::json manifest = {{"policies", {"random", "largest-first"}},
+                             {"sizes", {10, 15, 20}},
+                             {"heaps", heaps},
+                             {"shard", {{"index", 0}, {"count", 1}}},
+                             {"search",
+                              {{"t_thresh", 0.15},
+                               {"t_high", 0.3},
+                               {"max_consecutive_pushes", 3},
+                               {"actions_per_object", 2}}}};
+  if (!simulator.empty())
+    manifest["config"]["trial"] = {{"simulator", simulator},
+                                   {"perception", {{"mode", "oracle"}}},
+                                   {"search", manifest["search"]}};
   WriteFileAtomic(dir / "run.json", manifest.dump());
   std::string lines;
   for (const TrialRecord& t : trials) lines += TrialToJson(t).dump() + "\n";
@@ -129,6 +134,40 @@ TEST(StudyReport, ARestrictionToSomeHeapsCountsOnlyTheirTrials) {
   const StudyReport killed = SummarizeStudy(dir);
   EXPECT_DOUBLE_EQ(killed.wall_s, 7.5);
   EXPECT_EQ(killed.code_versions, std::vector<std::string>{"k"});
+}
+
+TEST(StudyReport, TwoSimulatorModesOnTheSameHeapsAreShownSideBySideWithTheSeed) {
+  std::vector<TrialRecord> seed_mode, physical;
+  for (int h = 0; h < 4; ++h) {
+    seed_mode.push_back(Trial("random", 15, h, true, 3));
+    physical.push_back(Trial("random", 15, h, h < 2, 7, TrialEnd::kStepLimit));
+  }
+  // the physical run has two more heaps, left out of the side-by-side table
+  physical.push_back(Trial("random", 15, 4, true, 1));
+  physical.push_back(Trial("random", 15, 5, true, 1));
+  const StudyReport a = SummarizeStudy(RunFolder("report_mode_seed", seed_mode, 4, "seed"));
+  const StudyReport b = SummarizeStudy(RunFolder("report_mode_physical", physical, 6, "physical"));
+  EXPECT_EQ(a.simulator, "seed");
+  EXPECT_EQ(b.simulator, "physical");
+  // a manifest from before the mode existed is the physical simulator's
+  EXPECT_EQ(SummarizeStudy(RunFolder("report_mode_old", seed_mode, 4)).simulator, "physical");
+  // the report of the physical run, compared with the seed run on the seed run's heaps
+  const StudyReport b_same =
+      SummarizeStudy(RunFolder("report_mode_physical", physical, 6, "physical"), &a.heaps);
+  const auto out = testing::TempDir("report_mode_page");
+  WriteStudyReport(b, out, {"command: test"}, &a, &b_same);
+  const std::string md = ReadFile(out / "report.md");
+  EXPECT_NE(md.find("The seed, our physical simulator and our seed simulator side by side"),
+            std::string::npos)
+      << md;
+  // Random at N = 15: the seed's 88.8% and 11.26; ours physical (on the seed run's four
+  // heaps) 50% in 7, seed-mode 100% in 3; the physical failures are step limits
+  EXPECT_NE(md.find("| Random | 15 | 88.8% | 11.26 +- 0.15 | 4 | 50.0% | 7.00 +- 0.00 | 4 | "
+                    "100.0% | 3.00 +- 0.00 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| 0 / 0 / 0 / 2 | 0 / 0 / 0 / 0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("simulator: physical"), std::string::npos);
 }
 
 TEST(StudyReport, AFolderThatIsNotARunIsRefusedByName) {

@@ -79,6 +79,34 @@ TEST_F(BenchTest, ResultsAreIdenticalForOneAndTwoWorkersAndResumeLosesAndRepeats
   EXPECT_EQ(RunBench(set, c, killed, true).trials_run, 0);
 }
 
+TEST_F(BenchTest, TheSeedsSimulatorIsIdenticalForOneAndTwoWorkersAndCachesItsTables) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  BenchConfig c = Small();
+  c.sizes = {5};
+  c.trial.simulator = SimulatorMode::kSeed;
+  const auto one = testing::TempDir("bench_seed_one"), two = testing::TempDir("bench_seed_two");
+  c.workers = 1;
+  RunBench(set, c, one, false);
+  c.workers = 2;
+  RunBench(set, c, two, false);
+  const auto reference = Trials(one);
+  ASSERT_EQ(reference.size(), 4u);
+  EXPECT_EQ(Trials(two), reference);
+  // the trials ran the seed's rollouts: grasps lift without an approach or a grip
+  int grasps = 0;
+  for (const TrialRecord& t : ReadTrials(one / "trials.jsonl")) {
+    for (const ActionRecord& a : t.actions) {
+      if (a.primitive == Primitive::kPush) continue;
+      ++grasps;
+      EXPECT_EQ(a.phases.approach + a.phases.grip, 0);
+    }
+  }
+  EXPECT_GT(grasps, 0);
+  // each object drawn has its table in the set's cache
+  EXPECT_TRUE(std::filesystem::exists(set.dir() / "grasps"));
+  EXPECT_FALSE(std::filesystem::is_empty(set.dir() / "grasps"));
+}
+
 TEST_F(BenchTest, ShardsMergeIntoTheSameTrialsAsOneRun) {
   const ObjectSet& set = testing::SmallObjectSet();
   BenchConfig c = Small();
@@ -180,6 +208,11 @@ TEST_F(BenchTest, ResumeAndMergeRefuseAnotherConfigurationOrCodeVersionNamingThe
   BenchConfig planner = c;
   planner.trial.planner.samples = 32;
   EXPECT_NE(RefusalOf(set, planner, dir).find("'config.trial.planner.samples'"), std::string::npos);
+  // the simulator mode: a folder of the physical simulator does not take seed trials
+  BenchConfig mode = c;
+  mode.trial.simulator = SimulatorMode::kSeed;
+  EXPECT_NE(RefusalOf(set, mode, dir).find("'config.trial.simulator'"), std::string::npos)
+      << RefusalOf(set, mode, dir);
   BenchConfig code = c;
   code.code_version = "0.0.0+other";
   EXPECT_NE(RefusalOf(set, code, dir).find("'code_version'"), std::string::npos);

@@ -17,6 +17,8 @@ void RegisterHeapCommand(CLI::App& app);
 void RegisterHeapStatsCommand(CLI::App& app);
 // study run | merge | report | reproduce
 void RegisterStudyCommands(CLI::App& app);
+// study reproduce, also registered as the top-level `mechsearch reproduce`
+void RegisterReproduceCommand(CLI::App& parent, const std::string& name);
 void RegisterRolloutCommand(CLI::App& app);
 // eval grasps | perception, and target-images
 void RegisterEvalCommands(CLI::App& app);
@@ -41,6 +43,10 @@ struct StudyArgs {
   std::string objects, config;
   double t_thresh = 0.15, t_high = 0.3;
   std::string perception = "oracle";
+  // physical or seed; study reproduce defaults to seed and applies its default over the
+  // configuration file, the other commands apply it only when given
+  std::string simulator = "physical";
+  bool simulator_default_applies = false;
   CLI::App* cmd = nullptr;  // to tell flags given from defaults
 };
 void AddStudyOptions(CLI::App* cmd, StudyArgs& args);
@@ -69,6 +75,13 @@ std::vector<int> ParseSizes(const std::string& text);
 int DrawSize(const std::vector<int>& sizes, uint64_t seed);
 // the one size of a command that takes exactly one
 int SingleSize(const std::string& text, const std::string& command);
+
+// --simulator physical|seed (trial.simulator), with `name` holding the default
+void AddSimulatorOption(CLI::App* cmd, std::string& name);
+// the grasp tables of the seed's simulator for `config` (null in the physical mode), and the
+// planners of its trials on them
+std::unique_ptr<GraspTableStore> MakeGraspTables(const ObjectSet& set,
+                                                 const SimulationConfig& config);
 
 // --config FILE: a partial configuration over the defaults (see `mechsearch config`)
 void AddConfigOption(CLI::App* cmd, std::string& file);

@@ -22,6 +22,22 @@ void AddObjectsOption(CLI::App* cmd, std::string& dir) {
   cmd->add_option("--objects", dir, "Object set folder (default: the built-in set)");
 }
 
+void AddSimulatorOption(CLI::App* cmd, std::string& name) {
+  cmd->add_option("--simulator", name,
+                  "physical: grasps executed by the simulated cup and fingers; seed: the seed's "
+                  "simulator, full-state grasp planners and wrench-space rollouts (overrides "
+                  "trial.simulator)")
+      ->check(CLI::IsMember({"physical", "seed"}))
+      ->capture_default_str();
+}
+
+std::unique_ptr<GraspTableStore> MakeGraspTables(const ObjectSet& set,
+                                                 const SimulationConfig& config) {
+  if (config.trial.simulator != SimulatorMode::kSeed) return nullptr;
+  return std::make_unique<GraspTableStore>(
+      set, SeedGraspOptions(config.trial.seed_simulator, config.heap.tools));
+}
+
 void AddJobsOption(CLI::App* cmd, int& jobs) {
   cmd->add_option("--jobs", jobs, "Worker threads (0 = every core); results do not depend on it")
       ->check(CLI::Range(0, 4096))
@@ -158,13 +174,9 @@ namespace mechsearch::cli {
 void RegisterRenamedCommands(CLI::App& app) {
   // the 0.1 names: each says where it went, and fails
   const std::pair<const char*, const char*> renamed[] = {
-      {"bench", "study run"},
-      {"merge", "study merge"},
-      {"report", "study report"},
-      {"reproduce", "study reproduce"},
-      {"benchmark", "scaling"},
-      {"grasp-eval", "eval grasps"},
-      {"perception-eval", "eval perception"},
+      {"bench", "study run"},        {"merge", "study merge"},
+      {"report", "study report"},    {"benchmark", "scaling"},
+      {"grasp-eval", "eval grasps"}, {"perception-eval", "eval perception"},
   };
   for (const auto& [old_name, new_name] : renamed) {
     CLI::App* cmd = app.add_subcommand(old_name, "")->group("");  // hidden from --help

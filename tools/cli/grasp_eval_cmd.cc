@@ -22,14 +22,16 @@ void RegisterGraspEval(CLI::App* eval) {
     std::vector<std::string> primitives = {"suction", "jaw", "push"};
     int objects_per_heap = 8;
     int jobs = 0;
-    std::string objects, json, show, config;
+    std::string objects, json, show, config, simulator = "physical";
     int show_limit = 60;
+    bool cmd_simulator_given = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = eval->add_subcommand(
       "grasps",
-      "Plan actions on random objects of random heaps, execute each physically from the same "
-      "saved heap, and report success by quality decile and ROC AUC per primitive");
+      "Plan actions on random objects of random heaps, execute each from the same saved heap "
+      "(physically, or as the seed's rollout with --simulator seed), and report success by "
+      "quality decile and ROC AUC per primitive");
   AddSizesOption(
       cmd, a->sizes,
       "each size is evaluated on --heaps heaps (JSON: one object, or a list of one per size)");
@@ -47,11 +49,13 @@ void RegisterGraspEval(CLI::App* eval) {
   AddJobsOption(cmd, a->jobs);
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
+  AddSimulatorOption(cmd, a->simulator);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->add_option("--show", a->show, "Write a picture of each planned action into this folder");
   cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")
       ->capture_default_str();
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    a->cmd_simulator_given = cmd->count("--simulator") > 0;
     ObjectSet set = OpenObjectSet(a->objects);
     const SimulationConfig config = LoadCommandConfig(a->config);
     nlohmann::json per_size = nlohmann::json::array();
@@ -60,6 +64,9 @@ void RegisterGraspEval(CLI::App* eval) {
       cfg.heap = config.heap;
       cfg.planner = config.trial.planner;
       cfg.execution = config.trial.execution;
+      cfg.simulator =
+          a->cmd_simulator_given ? ParseSimulatorMode(a->simulator) : config.trial.simulator;
+      cfg.seed_simulator = config.trial.seed_simulator;
       cfg.heap.num_objects = size;
       cfg.heaps = a->heaps;
       cfg.seed = a->seed;

@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterHeapCommand(app);
   mechsearch::cli::RegisterHeapStatsCommand(app);
   mechsearch::cli::RegisterStudyCommands(app);
+  // the main job at the top: the seed's study in its simulator
+  mechsearch::cli::RegisterReproduceCommand(app, "reproduce");
   mechsearch::cli::RegisterRolloutCommand(app);
   mechsearch::cli::RegisterEvalCommands(app);
   mechsearch::cli::RegisterDatasetCommand(app);

@@ -13,7 +13,7 @@ void RegisterProfileCommand(CLI::App& app) {
   struct Args {
     ProfileConfig config;
     std::string sizes = "15";
-    std::string objects, json, perception = "oracle", config_file;
+    std::string objects, json, perception = "oracle", config_file, simulator = "physical";
     CLI::App* cmd = nullptr;
   };
   auto a = std::make_shared<Args>();
@@ -35,6 +35,7 @@ void RegisterProfileCommand(CLI::App& app) {
                   "overrides trial.perception.mode")
       ->check(CLI::IsMember({"oracle", "rgbd"}))
       ->capture_default_str();
+  AddSimulatorOption(cmd, a->simulator);
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config_file);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
@@ -46,6 +47,8 @@ void RegisterProfileCommand(CLI::App& app) {
     a->config.num_objects = SingleSize(a->sizes, "profile");
     if (a->cmd->count("--perception") > 0)
       a->config.trial.perception.mode = ParsePerceptionMode(a->perception);
+    if (a->cmd->count("--simulator") > 0)
+      a->config.trial.simulator = ParseSimulatorMode(a->simulator);
     const ObjectSet set = OpenObjectSet(a->objects);
     const auto start = std::chrono::steady_clock::now();
     const ProfileResult r = RunProfile(set, a->config, [&](int done, int total) {

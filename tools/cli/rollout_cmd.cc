@@ -20,7 +20,7 @@ void RegisterRolloutCommand(CLI::App& app) {
     std::string sizes = "15";
     int heap = 0;
     uint64_t seed = 0;
-    std::string objects, out, video, config;
+    std::string objects, out, video, config, simulator = "physical";
     int video_every = 5;
   };
   auto a = std::make_shared<Args>();
@@ -36,6 +36,7 @@ void RegisterRolloutCommand(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "Base seed of the study")->capture_default_str();
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
+  AddSimulatorOption(cmd, a->simulator);
   cmd->add_option("--out", a->out, "Folder for action_NN.png and trial.json")->required();
   cmd->add_option(
       "--video", a->video,
@@ -44,10 +45,11 @@ void RegisterRolloutCommand(CLI::App& app) {
                   "Simulated steps per video frame (5 = 50 frames/s of simulated time)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
     const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(a->policy);
     const int num_objects = SingleSize(a->sizes, "rollout");
     SimulationConfig config = LoadCommandConfig(a->config);
+    if (cmd->count("--simulator") > 0) config.trial.simulator = ParseSimulatorMode(a->simulator);
     if (config.trial.perception.mode != PerceptionMode::kOracle) {
       throw CLI::ValidationError(
           "--config", "rollout shows oracle trials: set trial.perception.mode to oracle");
@@ -62,7 +64,8 @@ void RegisterRolloutCommand(CLI::App& app) {
     // the same start as the study: the settled heap restored
     sim.Restore(sim.Save());
     std::filesystem::create_directories(a->out);
-    const OwnedPlanners planners(config.heap.tools, config.trial.planner);
+    const std::unique_ptr<GraspTableStore> tables = MakeGraspTables(set, config);
+    const OwnedPlanners planners = MakeTrialPlanners(config.heap.tools, config.trial, tables.get());
     // the motion on video: a colour frame every few simulated steps
     cv::VideoWriter video;
     long video_steps = 0;

@@ -60,7 +60,8 @@ void Report(const std::string& run_dir, const std::string& out, const std::strin
     // like for like: this run restricted to the heaps the other one has
     same_heaps = SummarizeStudy(run_dir, &other->heaps);
   }
-  std::printf("%s", FormatTableI(r).c_str());
+  std::printf("Table I (%s simulator, %s perception):\n%s", r.simulator.c_str(),
+              r.perception.c_str(), FormatTableI(r).c_str());
   for (const Finding& f : r.findings)
     std::printf("  [%s] %s\n", f.holds ? "holds" : "does not hold", f.claim.c_str());
   std::vector<std::string> provenance = {"machine: " + MachineDescription(),
@@ -108,6 +109,7 @@ void AddStudyOptions(CLI::App* cmd, StudyArgs& a) {
          "and RGB recognition of the target from images of it (overrides trial.perception.mode)")
       ->check(CLI::IsMember({"oracle", "rgbd"}))
       ->capture_default_str();
+  AddSimulatorOption(cmd, a.simulator);
 }
 
 std::string PolicyNameList() {
@@ -132,6 +134,8 @@ BenchConfig StudyConfig(const StudyArgs& a) {
   if (given("--t-thresh")) c.trial.search.t_thresh = a.t_thresh;
   if (given("--t-high")) c.trial.search.t_high = a.t_high;
   if (given("--perception")) c.trial.perception.mode = ParsePerceptionMode(a.perception);
+  if (given("--simulator") || a.simulator_default_applies)
+    c.trial.simulator = ParseSimulatorMode(a.simulator);
   return c;
 }
 
@@ -236,29 +240,36 @@ void RegisterStudyCommands(CLI::App& app) {
         ->check(CLI::ExistingDirectory);
     cmd->callback([a] { Report(a->run, a->out, a->command, a->compare); });
   }
-  {
-    struct Args {
-      StudyArgs study;
-      std::string out = "out/reproduce", report;
-      bool resume = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = study->add_subcommand("reproduce",
-                                          "The seed's simulation study: every policy x N = 10, 15, "
-                                          "20 x --heaps heaps, then the report");
-    AddStudyOptions(cmd, a->study);
-    cmd->add_option("--out", a->out, "Run folder")->capture_default_str();
-    cmd->add_option("--report", a->report, "Report folder (default: OUT/report)");
-    cmd->add_flag("--resume", a->resume, "Continue a killed or partial run in --out");
-    cmd->callback([a] {
-      const BenchConfig c = StudyConfig(a->study);
-      const ObjectSet set = OpenObjectSet(a->study.objects);
-      RunStudy(set, c, a->out, a->resume);
-      Report(a->out, a->report.empty() ? a->out + "/report" : a->report,
-             "mechsearch study reproduce --heaps " + std::to_string(c.heaps) + " --jobs " +
-                 std::to_string(c.workers) + " --out " + a->out);
-    });
-  }
+  RegisterReproduceCommand(*study, "reproduce");
+}
+
+void RegisterReproduceCommand(CLI::App& parent, const std::string& name) {
+  struct Args {
+    StudyArgs study;
+    std::string out = "out/reproduce", report;
+    bool resume = false;
+  };
+  auto a = std::make_shared<Args>();
+  // the seed's simulator unless --simulator physical
+  a->study.simulator = "seed";
+  a->study.simulator_default_applies = true;
+  CLI::App* cmd = parent.add_subcommand(name,
+                                        "The seed's simulation study: every policy x N = 10, 15, "
+                                        "20 x --heaps heaps in the seed's simulator (unless "
+                                        "--simulator physical), then the report");
+  AddStudyOptions(cmd, a->study);
+  cmd->add_option("--out", a->out, "Run folder")->capture_default_str();
+  cmd->add_option("--report", a->report, "Report folder (default: OUT/report)");
+  cmd->add_flag("--resume", a->resume, "Continue a killed or partial run in --out");
+  cmd->callback([a] {
+    const BenchConfig c = StudyConfig(a->study);
+    const ObjectSet set = OpenObjectSet(a->study.objects);
+    RunStudy(set, c, a->out, a->resume);
+    Report(a->out, a->report.empty() ? a->out + "/report" : a->report,
+           "mechsearch study reproduce --heaps " + std::to_string(c.heaps) + " --simulator " +
+               SimulatorModeName(c.trial.simulator) + " --jobs " + std::to_string(c.workers) +
+               " --out " + a->out);
+  });
 }
 
 }  // namespace mechsearch::cli

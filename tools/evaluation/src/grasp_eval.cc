@@ -12,8 +12,10 @@
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/statistics.h"
 #include "mechsearch/policies/oracle.h"
+#include "mechsearch/policies/seed_simulator.h"
 #include "mechsearch/sim/heap_sim.h"
 #include "mechsearch/sim/image_io.h"
+#include "mechsearch/sim/wrench_rollout.h"
 
 namespace mechsearch {
 namespace {
@@ -32,12 +34,15 @@ double NearestNeighbour(const HeapSim& sim, int k) {
 
 // every trial of one heap
 std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& renderer,
-                                     const GraspEvalConfig& cfg, int heap_index,
-                                     int& picture_budget, std::mutex& picture_mutex) {
+                                     const GraspEvalConfig& cfg, const GraspTableStore* tables,
+                                     int heap_index, int& picture_budget,
+                                     std::mutex& picture_mutex) {
   const uint64_t heap_seed = DeriveSeed(cfg.seed, static_cast<uint64_t>(heap_index));
   HeapSim sim(generator.Generate(heap_seed, renderer));
   const SimSnapshot start = sim.Save();
-  const Observation obs = OracleObservation(sim, renderer, kRenderRgb);
+  const bool seed_mode = cfg.simulator == SimulatorMode::kSeed;
+  Observation obs = OracleObservation(sim, renderer, kRenderRgb);
+  if (seed_mode) obs.state = &sim;
   // random visible objects
   std::vector<int> visible;
   for (int label : obs.Labels()) {
@@ -51,7 +56,11 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
 
   std::vector<GraspTrial> trials;
   for (Primitive p : cfg.primitives) {
-    std::unique_ptr<ActionPlanner> planner = MakePlanner(p, cfg.heap.tools, cfg.planner);
+    const ApproachCheckConfig& approach = cfg.seed_simulator.rollout.approach;
+    std::unique_ptr<ActionPlanner> planner =
+        !seed_mode || p == Primitive::kPush ? MakePlanner(p, cfg.heap.tools, cfg.planner)
+        : p == Primitive::kSuction ? MakeFullStateSuctionPlanner(*tables, cfg.planner, approach)
+                                   : MakeFullStateJawPlanner(*tables, cfg.planner, approach);
     for (int object : visible) {
       GraspTrial t;
       t.heap_seed = heap_seed;
@@ -76,7 +85,10 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
       // every action starts from the same saved heap
       sim.Restore(start);
       const double before = NearestNeighbour(sim, object);
-      const ActionOutcome outcome = Execute(sim, action, object, cfg.execution);
+      const ActionOutcome outcome =
+          seed_mode
+              ? ExecuteWrenchRollout(sim, action, object, cfg.seed_simulator.rollout, cfg.execution)
+              : Execute(sim, action, object, cfg.execution);
       t.steps = outcome.steps;
       t.execute_s = outcome.wall_seconds;
       t.reason = outcome.reason.empty() ? action.reason : outcome.reason + " | " + action.reason;
@@ -119,6 +131,11 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
   std::atomic<int> next{0}, done{0};
   std::mutex picture_mutex;
   int picture_budget = cfg.show_limit;
+  // the seed's simulator: the grasp tables, shared by the workers
+  std::unique_ptr<GraspTableStore> tables;
+  if (cfg.simulator == SimulatorMode::kSeed)
+    tables = std::make_unique<GraspTableStore>(
+        objects, SeedGraspOptions(cfg.seed_simulator, cfg.heap.tools));
   // each worker owns its generator and renderer (one GL context per thread)
   auto work = [&] {
     HeapGenerator generator(objects, cfg.heap);
@@ -126,7 +143,7 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
     for (int h = next++; h < cfg.heaps; h = next++) {
       try {
         per_heap[static_cast<size_t>(h)] =
-            EvaluateHeap(generator, renderer, cfg, h, picture_budget, picture_mutex);
+            EvaluateHeap(generator, renderer, cfg, tables.get(), h, picture_budget, picture_mutex);
       } catch (const std::runtime_error&) {
         failed[static_cast<size_t>(h)] = 1;
       }
@@ -225,6 +242,7 @@ nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& 
                       {"push_gain_m", t.push_gain}});
   }
   return {{"heaps", cfg.heaps},
+          {"simulator", SimulatorModeName(cfg.simulator)},
           {"num_objects", cfg.heap.num_objects},
           {"seed", cfg.seed},
           {"objects_per_heap", cfg.objects_per_heap},

@@ -200,6 +200,12 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
         r.manifest.contains("config")
             ? r.manifest.at("config").at("trial").at("perception").at("mode").get<std::string>()
             : r.manifest.value("perception", "oracle");
+    // run.json before issue 15 had no simulator mode: those runs are physical
+    if (r.manifest.contains("config")) {
+      const nlohmann::json& trial = r.manifest.at("config").at("trial");
+      r.simulator = trial.contains("simulator") ? trial.at("simulator").get<std::string>()
+                                                : std::string("physical");
+    }
     r.sizes = r.manifest.at("sizes").get<std::vector<int>>();
     const int heaps = r.manifest.at("heaps").get<int>();
     const int shards = r.manifest.at("shard").at("count").get<int>();
@@ -421,8 +427,17 @@ std::string ProvenanceSection(const StudyReport& r, const std::vector<std::strin
   md += "\n- seed parameters: t_thresh = " + Fmt("%.2f", search.at("t_thresh").get<double>()) +
         ", t_high = " + Fmt("%.2f", search.at("t_high").get<double>()) + ", at most " +
         std::to_string(search.at("max_consecutive_pushes").get<int>()) + " consecutive pushes, " +
-        std::to_string(search.at("actions_per_object").get<int>()) +
-        "N actions; oracle masks and target identity, planning on rendered depth\n\n";
+        std::to_string(search.at("actions_per_object").get<int>()) + "N actions\n";
+  md += "- perception: " +
+        std::string(r.perception == "rgbd"
+                        ? "RGB-D (depth-only segmentation, RGB recognition of the target)"
+                        : "oracle masks and target identity") +
+        "; simulator: " +
+        (r.simulator == "seed"
+             ? "the seed's (full-state grasp planners on each object's grasp table, "
+               "wrench-space rollouts; pushes planned on rendered depth and simulated)"
+             : "physical (planners on rendered depth, grasps by the simulated cup and fingers)") +
+        "\n\n";
 
   return md;
 }
@@ -543,6 +558,66 @@ std::string PerceptionComparison(const StudyReport& r, const StudyReport* compar
   return md;
 }
 
+// two runs of the two simulator modes on the same heaps beside the seed: Table I, the
+// primitives and the failure modes
+std::string SimulatorComparison(const StudyReport& r, const StudyReport* compare,
+                                const StudyReport* same_heaps) {
+  const StudyReport& left = same_heaps ? *same_heaps : r;
+  const std::string a = r.simulator, b = compare->simulator;
+  std::string md;
+  md += "## The seed, our " + a + " simulator and our " + b +
+        " simulator side by side (the same heaps)\n\n";
+  md += "| policy | N | seed success | seed mean actions | " + a + " trials | " + a +
+        " success | " + a + " mean actions | " + b + " trials | " + b + " success | " + b +
+        " mean actions |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  auto cells = [](const PolicyStats* s) {
+    return s && s->trials
+               ? " " + std::to_string(s->trials) + " |" + Fmt(" %.1f%% |", 100 * s->success_rate) +
+                     Fmt(" %.2f +- %.2f |", s->mean_actions, s->se_actions)
+               : std::string(" 0 | - | - |");
+  };
+  for (const PolicyStats& s : left.stats) {
+    std::string seed = " - | - |";
+    for (const SeedRow& row : SeedSimulationTables()) {
+      if (s.num_objects == 15 && s.title == row.title)
+        seed = Fmt(" %.1f%% |", 100 * row.success_rate) +
+               Fmt(" %.2f +- %.2f |", row.mean_actions, row.se_actions);
+    }
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " |" + seed + cells(&s) +
+          cells(compare->Find(s.policy, s.num_objects)) + "\n";
+  }
+  md +=
+      "\nThe seed reports N = 15 only. Actions by primitive (suction / parallel jaw / push) and "
+      "how the failed trials ended (no action / push limit / target removed / step limit), "
+      "per mode:\n\n| policy | N | seed actions | " +
+      a + " actions | " + b + " actions | " + a + " failures | " + b +
+      " failures |\n|---|---|---|---|---|---|---|\n";
+  auto primitives = [](const PolicyStats* s) {
+    return s ? " " + std::to_string(s->suction) + " / " + std::to_string(s->jaw) + " / " +
+                   std::to_string(s->push) + " |"
+             : std::string(" - |");
+  };
+  auto failures = [](const PolicyStats* s) {
+    if (!s) return std::string(" - |");
+    auto end = [&](const char* e) { return std::to_string(s->ends.count(e) ? s->ends.at(e) : 0); };
+    return " " + end("no_action") + " / " + end("push_limit") + " / " + end("target_removed") +
+           " / " + end("step_limit") + " |";
+  };
+  for (const PolicyStats& s : left.stats) {
+    std::string seed = " - |";
+    for (const SeedRow& row : SeedSimulationTables()) {
+      if (s.num_objects == 15 && s.title == row.title)
+        seed = " " + std::to_string(row.suction) + " / " + std::to_string(row.jaw) + " / " +
+               std::to_string(row.push) + " |";
+    }
+    const PolicyStats* c = compare->Find(s.policy, s.num_objects);
+    md += "| " + s.title + " | " + std::to_string(s.num_objects) + " |" + seed + primitives(&s) +
+          primitives(c) + failures(&s) + failures(c) + "\n";
+  }
+  md += "\n";
+  return md;
+}
+
 // the plots and the seed's findings checked
 std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
   std::string md;
@@ -607,7 +682,10 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir,
   DrawFig4b(r, n_mid, out_dir / fig4b);
   // the page, section by section
   std::string md = ProvenanceSection(r, provenance) + TableI(r) + TableII(r) + FailureModes(r);
-  if (compare) md += PerceptionComparison(r, compare, same_heaps);
+  if (compare) {
+    md += compare->simulator != r.simulator ? SimulatorComparison(r, compare, same_heaps)
+                                            : PerceptionComparison(r, compare, same_heaps);
+  }
   md += FiguresAndFindings(r, fig4b);
   WriteFileAtomic(out_dir / "report.json", ReportJson(r).dump(2) + "\n");
   WriteFileAtomic(out_dir / "report.md", md);

@@ -345,6 +345,12 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   for (size_t i = 0; i < objects.size(); ++i) objects.Load(i);
   PrepareRunFolder(out_dir, BenchManifest(config, objects, registry), resume);
 
+  // the seed's simulator: every worker reads the same grasp tables, each loaded on first use
+  std::unique_ptr<GraspTableStore> tables;
+  if (config.trial.simulator == SimulatorMode::kSeed)
+    tables = std::make_unique<GraspTableStore>(
+        objects, SeedGraspOptions(config.trial.seed_simulator, config.heap.tools));
+
   // what is already done, and what is left of this shard
   const fs::path trials_file = out_dir / "trials.jsonl", session_file = out_dir / "session.json";
   DropTornTail(trials_file);
@@ -367,7 +373,7 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   std::mutex fatal_mutex;
   auto work = [&] {
     try {
-      Worker w{{}, Renderer(), OwnedPlanners(config.heap.tools, config.trial.planner)};
+      Worker w{{}, Renderer(), MakeTrialPlanners(config.heap.tools, config.trial, tables.get())};
       for (size_t i = next++; i < units.size() && !stop; i = next++) {
         RunHeapUnit(units[i], objects, config, registry, w, appender, finished, heaps_failed);
       }

@@ -55,7 +55,8 @@ GraspTable ComputeGraspTable(const ObjectModel& object, const GraspTableOptions&
 std::string GraspTableKey(const std::string& object_bytes, const GraspTableOptions& options);
 
 // the table of object i of a set: read from DIR/grasps/NAME.msgpack when its key matches,
-// else computed and written there atomically (a damaged or stale file is recomputed). Safe
+// else computed and written there atomically (a damaged or stale file is recomputed; a
+// folder that cannot be written to only loses the cache). Safe
 // from several threads at once; two threads on one object compute it twice and each write
 // is whole.
 GraspTable LoadOrComputeGraspTable(const ObjectSet& set, size_t index,

@@ -1,5 +1,6 @@
 // What a policy sees: images, the camera, object masks and the known bin. Never the
-// MuJoCo state, so the same policy could run on a real camera.
+// MuJoCo state, so the same policy could run on a real camera; only the seed simulator's
+// full-state planners read the simulation, through `state`.
 #pragma once
 
 #include <vector>
@@ -10,6 +11,8 @@
 #include "mechsearch/sim/scene.h"
 
 namespace mechsearch {
+
+class HeapSim;
 
 // Value type (cv::Mat members share pixels on copy; clone to modify).
 struct Observation {
@@ -22,6 +25,9 @@ struct Observation {
   // derived once from depth: world point and normal of every pixel (CV_32FC3, NaN = none)
   cv::Mat points;
   cv::Mat normals;
+  // the simulation, for the full-state planners of the seed's simulator (seed_simulator.h);
+  // null otherwise. Not owned; policies do not read it
+  const HeapSim* state = nullptr;
 
   // binary mask (CV_8U, 255) of one label
   cv::Mat Mask(int label) const { return labels == label; }

@@ -1,5 +1,6 @@
 // One search trial: a policy acts on a heap until the target is extracted or a termination
-// rule of the seed ends it. Every action is executed physically; the record keeps them all.
+// rule of the seed ends it. Actions are executed in the configured simulator mode
+// (physically, or as the seed's wrench-space rollouts); the record keeps them all.
 #pragma once
 
 #include <cstdint>
@@ -11,6 +12,7 @@
 
 #include "mechsearch/perception/recognition.h"
 #include "mechsearch/policies/search_policy.h"
+#include "mechsearch/policies/seed_simulator.h"
 #include "mechsearch/sim/executor.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/heap_sim.h"
@@ -63,10 +65,14 @@ MECHSEARCH_DECLARE_JSON(PerceptionConfig);
 
 // everything a trial depends on besides the heap, the policy and the seed
 struct TrialConfig {
+  // physical: grasps executed by the simulated tools (execution); seed: full-state planners
+  // and wrench-space rollouts (seed_simulator). Pushes are the same in both
+  SimulatorMode simulator = SimulatorMode::kPhysical;
   PerceptionConfig perception;
   SearchConfig search;
   PlannerConfig planner;
   ExecutionConfig execution;
+  SeedSimulatorConfig seed_simulator;
 };
 MECHSEARCH_DECLARE_JSON(TrialConfig);
 
@@ -114,9 +120,17 @@ struct TrialRecord {
 using ActionObserver =
     std::function<void(const Observation&, const Decision&, const ActionRecord&)>;
 
+// the planners of a trial configuration: the image planners in the physical mode; in the
+// seed's, the full-state grasp planners on `tables` (required: throws std::invalid_argument
+// without) and the image push planner. `tables` must outlive them.
+OwnedPlanners MakeTrialPlanners(const ToolSpec& tools, const TrialConfig& config,
+                                const GraspTableStore* tables = nullptr);
+
 // the policy acts on the heap from its current state until the trial ends; renders with
 // the oracle (ground-truth masks and target identity, planning on rendered depth).
-// A pure function of the heap state, policy, config and seed.
+// In the seed's simulator mode the observation carries the simulation (obs.state) for the
+// full-state planners, and grasps are wrench-space rollouts. A pure function of the heap
+// state, policy, config and seed.
 // With PerceptionMode::kRgbd a recogniser built from the target's images is required.
 TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy,
                      const PlannerSet& planners, const TrialConfig& config, uint64_t seed,

@@ -22,9 +22,13 @@ struct Action {
   double quality = 0.0;  // in [0, 1]
   // suction: contact point; jaw: grasp centre (fingertip height); push: start point
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  // suction: approach direction (unit, into the surface); jaw: grasp axis in the table
-  // plane (unit); push: direction of motion (unit)
+  // suction: approach direction (unit, into the surface); jaw: grasp axis (unit; in the table
+  // plane for the image planner); push: direction of motion (unit)
   Eigen::Vector3d direction = Eigen::Vector3d(0, 0, -1);
+  // jaw: the direction the gripper comes in along (unit, perpendicular to the grasp axis).
+  // The image planners come straight down; the full-state planners (the seed's simulator)
+  // may tilt it up to their approach limit
+  Eigen::Vector3d approach = Eigen::Vector3d(0, 0, -1);
   Eigen::Vector3d end = Eigen::Vector3d::Zero();  // push: end point
   double width = 0.0;                             // jaw: measured object width across the jaws, m
   int pixel_u = -1, pixel_v = -1;  // where it was planned in the image (for pictures)

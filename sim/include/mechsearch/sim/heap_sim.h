@@ -53,6 +53,7 @@ class HeapSim {
   World& world() { return world_; }
   const mjModel* model() const { return world_.model(); }
   mjData* data() { return world_.data(); }
+  const mjData* data() const { return world_.data(); }
   const HeapScene& scene() const { return scene_; }
   const BinSpec& bin() const { return scene_.spec.bin; }
   const ToolIndex& tools() const { return tools_; }

@@ -1,26 +1,48 @@
 // Grasps executed as the seed's simulator executed them (../shared/seed-rollouts.md, after
 // Mahler & Goldberg, CoRL 2017): no gripper is simulated. A grasp whose robust quality (on
 // the object alone, from the planner) is under the rollout threshold fails and nothing
-// moves; otherwise a constant upward force at the object's centre of mass lifts it until it
-// is clear of the bin, and the heap settles. Whatever rides out above the rim with it is
+// moves; neither when the tool's straight approach meets anything but the goal
+// (approach_check.h); otherwise a constant upward force at the object's centre of mass lifts it
+// until it is clear of the bin, and the heap settles. Whatever rides out above the rim with it is
 // recorded as dragged (a dragged target fails its trial, as in the seed). Pushes are
 // executed physically, as in the physical mode.
 #pragma once
 
 #include "mechsearch/sim/action.h"
+#include "mechsearch/sim/approach_check.h"
 #include "mechsearch/sim/executor.h"
 #include "mechsearch/sim/heap_sim.h"
 
 namespace mechsearch {
 
-// Sources: the same lab's public 2019 environment configurations (threshold 0.25-0.5, an
-// upward acceleration of 5 m/s^2, settling to |v| < 0.005 m/s); "inferred" there, named here.
+// how the lifted object is carried out
+enum class LiftModel {
+  // the centre of mass driven straight up at lift_acceleration, the object's turning held:
+  // the seed's "a constant upward force ... until it leaves the bin", whatever lies on it
+  // (what rests on it is carried or slides off)
+  kMotion,
+  // exactly m (g + a) upward at the centre of mass: a load heavier than about m a / g, or a
+  // wedged object, keeps it in the bin (measured: 430 of 723 failed grasps on 4 heaps x 3
+  // sizes x 5 policies with the threshold at 0.25, docs/study/README.md)
+  kForce,
+};
+
+// Sources: the seed (section VI-A: the object "can be lifted" by a wrench-space check, then
+// is carried "until it leaves the bin"), the same lab's public 2019 environment
+// configurations (threshold 0.25-0.5, an upward acceleration of 5 m/s^2, settling to
+// |v| < 0.005 m/s). Two are choices, named in docs/study/README.md: the threshold is the
+// seed's own t_thresh, 0.15, because the seed reports no trial at its step limit, which
+// a deterministic full-state planner replanning the same refused grasp would give (0.25
+// sent 293 of 723 grasps on the 60 trials above back to be replanned, unchanged); and the
+// lift model.
 struct WrenchRolloutConfig {
-  double quality_threshold = 0.25;  // robust quality a grasp needs to hold
-  double lift_acceleration = 5.0;   // m/s^2 above gravity: the force is m (g + a), upward
+  double quality_threshold = 0.15;  // robust quality a grasp needs to hold
+  LiftModel lift = LiftModel::kMotion;
+  double lift_acceleration = 5.0;  // m/s^2 upward (kForce: above gravity, the force m (g + a))
   double lift_clearance =
       0.08;                    // lift until the object's lowest point is this far above the rim, m
   double max_lift_time = 1.0;  // s; an object still in the bin then has not been lifted out
+  ApproachCheckConfig approach;  // the straight approach that must not collide
 };
 
 // executes `action` on object `goal` as above (pushes through Execute with `physical`), then

@@ -14,6 +14,7 @@
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/policies/observation.h"
 #include "mechsearch/policies/planner.h"
+#include "mechsearch/policies/seed_simulator.h"
 #include "mechsearch/sim/executor.h"
 #include "mechsearch/sim/heap.h"
 
@@ -31,6 +32,9 @@ struct GraspEvalConfig {
   int workers = 1;
   PlannerConfig planner;
   ExecutionConfig execution;
+  // seed: full-state grasp planners and wrench-space rollouts (pushes are the same)
+  SimulatorMode simulator = SimulatorMode::kPhysical;
+  SeedSimulatorConfig seed_simulator;
   std::filesystem::path show_dir;  // non-empty: one picture per trial here
   int show_limit = 60;
 };

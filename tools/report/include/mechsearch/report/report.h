@@ -51,8 +51,9 @@ struct StudyReport {
   std::vector<int> sizes;
   std::vector<PolicyStats> stats;  // per policy and size
   int trials_present = 0, trials_expected = 0, heaps_failed = 0, sim_errors = 0;
-  long spin_limited = 0;              // object-steps slowed by the angular-speed cap
-  std::string perception = "oracle";  // the run's perception mode
+  long spin_limited = 0;               // object-steps slowed by the angular-speed cap
+  std::string perception = "oracle";   // the run's perception mode
+  std::string simulator = "physical";  // the run's simulator mode (physical or seed)
   // RGB-D perception over all observations: target visible (ground truth), a mask taken for
   // the target, and that mask really another object
   long views_target_visible = 0, views_target_recognised = 0, views_wrong_target = 0,
