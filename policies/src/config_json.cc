@@ -17,16 +17,31 @@ using json_fields::NonNegative;
 using json_fields::OneOf;
 using json_fields::Positive;
 
-void to_json(nlohmann::json& j, const PerceptionMode& mode) { j = PerceptionModeName(mode); }
+namespace {
 
-void from_json(const nlohmann::json& j, PerceptionMode& mode) {
+// an enum from its name through its parser; a name it does not know is a ConfigError
+template <class E>
+void ReadEnum(const nlohmann::json& j, E& value, E (*parse)(const std::string&)) {
   std::string name;
   json_fields::ReadValue(j, name);
   try {
-    mode = ParsePerceptionMode(name);
+    value = parse(name);
   } catch (const std::invalid_argument& e) {
     throw ConfigError("", e.what());
   }
+}
+
+LiftModel ParseLiftModel(const std::string& name) {
+  if (name == "motion") return LiftModel::kMotion;
+  if (name == "force") return LiftModel::kForce;
+  throw std::invalid_argument("unknown lift '" + name + "' (motion, force)");
+}
+
+}  // namespace
+
+void to_json(nlohmann::json& j, const PerceptionMode& mode) { j = PerceptionModeName(mode); }
+void from_json(const nlohmann::json& j, PerceptionMode& mode) {
+  ReadEnum(j, mode, ParsePerceptionMode);
 }
 
 // an odd Gaussian kernel size in pixels
@@ -107,15 +122,8 @@ void Fields(V& v, PerceptionConfig& p) {
 MECHSEARCH_JSON_FIELDS(PerceptionConfig)
 
 void to_json(nlohmann::json& j, const SimulatorMode& mode) { j = SimulatorModeName(mode); }
-
 void from_json(const nlohmann::json& j, SimulatorMode& mode) {
-  std::string name;
-  json_fields::ReadValue(j, name);
-  try {
-    mode = ParseSimulatorMode(name);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError("", e.what());
-  }
+  ReadEnum(j, mode, ParseSimulatorMode);
 }
 
 const char* SimulatorModeName(SimulatorMode mode) {
@@ -183,18 +191,7 @@ MECHSEARCH_JSON_FIELDS(ApproachCheckConfig)
 void to_json(nlohmann::json& j, const LiftModel& lift) {
   j = lift == LiftModel::kMotion ? "motion" : "force";
 }
-
-void from_json(const nlohmann::json& j, LiftModel& lift) {
-  std::string name;
-  json_fields::ReadValue(j, name);
-  if (name == "motion") {
-    lift = LiftModel::kMotion;
-  } else if (name == "force") {
-    lift = LiftModel::kForce;
-  } else {
-    throw ConfigError("", "unknown lift '" + name + "' (motion, force)");
-  }
-}
+void from_json(const nlohmann::json& j, LiftModel& lift) { ReadEnum(j, lift, ParseLiftModel); }
 
 template <class V>
 void Fields(V& v, WrenchRolloutConfig& r) {
