@@ -168,6 +168,9 @@ TEST(StudyReport, TwoSimulatorModesOnTheSameHeapsAreShownSideBySideWithTheSeed) 
       << md;
   EXPECT_NE(md.find("| 0 / 0 / 0 / 2 | 0 / 0 / 0 / 0 |"), std::string::npos) << md;
   EXPECT_NE(md.find("simulator: physical"), std::string::npos);
+  // Fig. 4A of both, side by side
+  EXPECT_NE(md.find("fig4a_both_simulators.png"), std::string::npos);
+  EXPECT_EQ(ReadPng(out / "fig4a_both_simulators.png").cols, 2 * 960);
 }
 
 TEST(StudyReport, AFolderThatIsNotARunIsRefusedByName) {

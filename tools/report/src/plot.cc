@@ -89,6 +89,7 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   }
   if (x0 > x1) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
   if (spec.y_from_zero) y0 = std::min(0.0, y0);
+  y1 = std::max(y1, spec.y_at_least);
   const std::vector<double> xt = spec.x_ticks.empty() ? NiceTicks(x0, x1, 8) : spec.x_ticks;
   const std::vector<double> yt = NiceTicks(y0, y1 + 0.04 * (y1 - y0), 6);
   x0 = std::min(x0, xt.front()), x1 = std::max(x1, xt.back());

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <opencv2/core.hpp>
+
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/json_read.h"
 #include "mechsearch/policies/search_policy.h"
@@ -349,7 +351,7 @@ std::string FormatTableI(const StudyReport& r) {
 namespace {
 
 // Fig. 4A: mean actions against heap size
-void DrawFig4a(const StudyReport& r, const fs::path& file) {
+cv::Mat Fig4aImage(const StudyReport& r, const std::string& title, double y_at_least) {
   std::vector<PlotSeries> series;
   for (const std::string& p : r.policies) {
     PlotSeries s;
@@ -362,12 +364,38 @@ void DrawFig4a(const StudyReport& r, const fs::path& file) {
     series.push_back(s);
   }
   PlotSpec spec;
-  spec.title = "Mean actions to extract the target (successful trials, +- standard error)";
+  spec.title = title;
   spec.x_label = "heap size N (objects)";
   spec.y_label = "mean actions";
   spec.x_ticks.assign(r.sizes.begin(), r.sizes.end());
   std::sort(spec.x_ticks.begin(), spec.x_ticks.end());
-  WritePng(file, DrawLinePlot(spec, series));
+  spec.y_at_least = y_at_least;
+  return DrawLinePlot(spec, series);
+}
+
+void DrawFig4a(const StudyReport& r, const fs::path& file) {
+  WritePng(file, Fig4aImage(r,
+                            "Mean actions to extract the target (successful trials, +- "
+                            "standard error)",
+                            0));
+}
+
+// the highest mean actions plus its error bar of a run
+double HighestMeanActions(const StudyReport& r) {
+  double top = 0;
+  for (const PolicyStats& s : r.stats) {
+    if (s.successes) top = std::max(top, s.mean_actions + s.se_actions);
+  }
+  return top;
+}
+
+// Fig. 4A of two runs side by side on one y scale, each panel titled by its simulator
+void DrawFig4aBoth(const StudyReport& a, const StudyReport& b, const fs::path& file) {
+  const double top = std::max(HighestMeanActions(a), HighestMeanActions(b));
+  cv::Mat both;
+  cv::hconcat(Fig4aImage(a, "Mean actions, " + a.simulator + " simulator (+- s.e.)", top),
+              Fig4aImage(b, "Mean actions, " + b.simulator + " simulator (+- s.e.)", top), both);
+  WritePng(file, both);
 }
 
 // Fig. 4B: cumulative successful extractions against actions, for one size
@@ -682,9 +710,12 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir,
   DrawFig4b(r, n_mid, out_dir / fig4b);
   // the page, section by section
   std::string md = ProvenanceSection(r, provenance) + TableI(r) + TableII(r) + FailureModes(r);
-  if (compare) {
-    md += compare->simulator != r.simulator ? SimulatorComparison(r, compare, same_heaps)
-                                            : PerceptionComparison(r, compare, same_heaps);
+  if (compare && compare->simulator != r.simulator) {
+    DrawFig4aBoth(same_heaps ? *same_heaps : r, *compare, out_dir / "fig4a_both_simulators.png");
+    md += SimulatorComparison(r, compare, same_heaps) +
+          "![mean actions against heap size in both simulators](fig4a_both_simulators.png)\n\n";
+  } else if (compare) {
+    md += PerceptionComparison(r, compare, same_heaps);
   }
   md += FiguresAndFindings(r, fig4b);
   WriteFileAtomic(out_dir / "report.json", ReportJson(r).dump(2) + "\n");

@@ -24,6 +24,7 @@ struct PlotSpec {
   bool y_from_zero = true;
   bool legend_bottom_right = false;  // default: top left
   std::vector<double> x_ticks;       // empty: chosen automatically
+  double y_at_least = 0;             // the y axis reaches at least this (panels on one scale)
 };
 
 // draws the plot as an RGB image (for WritePng); throws std::invalid_argument for series whose
