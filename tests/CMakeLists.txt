@@ -55,6 +55,11 @@ target_compile_definitions(import_test PRIVATE
   MECHSEARCH_CLI="$<TARGET_FILE:mechsearch>")
 add_dependencies(import_test mechsearch mechsearch-import-worker)
 
+# the command line's --simulator flag, through the built program
+mechsearch_test(cli_test tools/cli_simulator_test.cc LIBS mechsearch_models)
+target_compile_definitions(cli_test PRIVATE MECHSEARCH_CLI="$<TARGET_FILE:mechsearch>")
+add_dependencies(cli_test mechsearch)
+
 # the applications under tools/
 mechsearch_test(tools_test
   tools/study_test.cc
