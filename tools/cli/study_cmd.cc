@@ -68,9 +68,10 @@ void Report(const std::string& run_dir, const std::string& out, const std::strin
                                          "run folder: `" + run_dir + "`"};
   if (!command.empty()) provenance.insert(provenance.begin(), "command: `" + command + "`");
   if (other) {
-    provenance.push_back("compared with: `" + compare + "` (" + other->perception +
-                         " perception, " + std::to_string(other->heaps.size()) +
-                         " heaps; the side-by-side table uses only those heaps of this run)");
+    provenance.push_back(
+        "compared with: `" + compare + "` (" + other->simulator + " simulator, " +
+        other->perception + " perception, " + std::to_string(other->heaps.size()) +
+        " heaps of all sizes; the side-by-side table uses only those heaps of this run)");
   }
   WriteStudyReport(r, out, provenance, other ? &*other : nullptr,
                    same_heaps ? &*same_heaps : nullptr);

@@ -591,11 +591,11 @@ std::string PerceptionComparison(const StudyReport& r, const StudyReport* compar
 std::string SimulatorComparison(const StudyReport& r, const StudyReport* compare,
                                 const StudyReport* same_heaps) {
   const StudyReport& left = same_heaps ? *same_heaps : r;
-  const std::string a = r.simulator, b = compare->simulator;
+  const std::string a = "our " + r.simulator + "-mode", b = "our " + compare->simulator + "-mode";
   std::string md;
-  md += "## The seed, our " + a + " simulator and our " + b +
+  md += "## The seed, our " + r.simulator + " simulator and our " + compare->simulator +
         " simulator side by side (the same heaps)\n\n";
-  md += "| policy | N | seed success | seed mean actions | " + a + " trials | " + a +
+  md += "| policy | N | paper success | paper mean actions | " + a + " trials | " + a +
         " success | " + a + " mean actions | " + b + " trials | " + b + " success | " + b +
         " mean actions |\n|---|---|---|---|---|---|---|---|---|---|\n";
   auto cells = [](const PolicyStats* s) {
@@ -615,9 +615,10 @@ std::string SimulatorComparison(const StudyReport& r, const StudyReport* compare
           cells(compare->Find(s.policy, s.num_objects)) + "\n";
   }
   md +=
-      "\nThe seed reports N = 15 only. Actions by primitive (suction / parallel jaw / push) and "
+      "\nThe paper (the seed) reports N = 15 only. Actions by primitive (suction / parallel jaw / "
+      "push) and "
       "how the failed trials ended (no action / push limit / target removed / step limit), "
-      "per mode:\n\n| policy | N | seed actions | " +
+      "per mode (the paper's over 1000 trials per policy):\n\n| policy | N | paper actions | " +
       a + " actions | " + b + " actions | " + a + " failures | " + b +
       " failures |\n|---|---|---|---|---|---|---|\n";
   auto primitives = [](const PolicyStats* s) {
