@@ -22,19 +22,17 @@ enum class LiftModel {
   // (what rests on it is carried or slides off)
   kMotion,
   // exactly m (g + a) upward at the centre of mass: a load heavier than about m a / g, or a
-  // wedged object, keeps it in the bin (measured: 430 of 723 failed grasps on 4 heaps x 3
-  // sizes x 5 policies with the threshold at 0.25, docs/study/README.md)
+  // wedged object, keeps it in the bin (543 of 958 grasps on 60 trials, docs/study/README.md)
   kForce,
 };
 
 // Sources: the seed (section VI-A: the object "can be lifted" by a wrench-space check, then
 // is carried "until it leaves the bin"), the same lab's public 2019 environment
 // configurations (threshold 0.25-0.5, an upward acceleration of 5 m/s^2, settling to
-// |v| < 0.005 m/s). Two are choices, named in docs/study/README.md: the threshold is the
-// seed's own t_thresh, 0.15, because the seed reports no trial at its step limit, which
-// a deterministic full-state planner replanning the same refused grasp would give (0.25
-// sent 293 of 723 grasps on the 60 trials above back to be replanned, unchanged); and the
-// lift model.
+// |v| < 0.005 m/s). Two are choices, named and measured in docs/study/README.md: the
+// threshold is the seed's own t_thresh, 0.15, and the lift is kMotion. The seed reports no
+// trial at its step limit; at 0.25, or with kForce, a refused grasp (nothing moved) is
+// planned again unchanged by the full-state planner until the 2N limit.
 struct WrenchRolloutConfig {
   double quality_threshold = 0.15;  // robust quality a grasp needs to hold
   LiftModel lift = LiftModel::kMotion;
