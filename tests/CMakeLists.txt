@@ -67,6 +67,7 @@ mechsearch_test(tools_test
   tools/dataset_test.cc
   tools/heap_stats_test.cc
   tools/hostile_files_test.cc
+  tools/grasp_eval_test.cc
   LIBS mechsearch_study mechsearch_evaluation mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
 
 # the Bullet peer baseline, only when Bullet was found

@@ -239,5 +239,20 @@ TEST_F(ProfileTest, EveryPhaseIsTimedAndMujocoTimersSplitTheStep) {
   EXPECT_NE(ProfileTable(r).find("share"), std::string::npos);
 }
 
+TEST_F(ProfileTest, TheSeedsSimulatorIsProfiledAndItsFullStatePlannersAreNotRetimed) {
+  ProfileConfig config;
+  config.num_objects = 4;
+  config.heaps = 1;
+  config.trial.simulator = SimulatorMode::kSeed;
+  const ProfileResult r = RunProfile(testing::SmallObjectSet(), config);
+  std::set<std::string> names;
+  for (const PhaseCost& p : r.phases) names.insert(p.name);
+  // the planners' cost is in the rollout's selection; only the push planner, on the image,
+  // is timed again on the observation
+  EXPECT_TRUE(names.count("rollout: select (all planner calls)"));
+  EXPECT_TRUE(names.count("  detail: plan push (one object)"));
+  EXPECT_FALSE(names.count("  detail: plan suction (one object)"));
+}
+
 }  // namespace
 }  // namespace mechsearch

@@ -69,6 +69,9 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
       t.object_name = sim.scene().spec.objects[static_cast<size_t>(object)].model->name;
       t.primitive = p;
       const cv::Mat mask = obs.Mask(object + 1);
+      // every action is planned and executed on the same saved heap (the full-state planners
+      // read it)
+      sim.Restore(start);
       const auto t0 = Clock::now();
       const Action action =
           planner->Plan(obs, mask,
@@ -82,8 +85,6 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
         trials.push_back(t);
         continue;
       }
-      // every action starts from the same saved heap
-      sim.Restore(start);
       const double before = NearestNeighbour(sim, object);
       const ActionOutcome outcome =
           seed_mode

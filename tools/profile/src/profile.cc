@@ -147,6 +147,10 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
           }
           for (const ActionPlanner* p :
                {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
+            // the seed's full-state planners read the simulation, which the action has since
+            // changed: their cost is in the rollout's plan rows, not re-timed here
+            if (cfg.trial.simulator == SimulatorMode::kSeed && p->primitive() != Primitive::kPush)
+              continue;
             auto p0 = Clock::now();
             (void)p->Plan(again, mask, 7);
             add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)",
