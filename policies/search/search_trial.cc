@@ -158,10 +158,12 @@ OwnedPlanners MakeTrialPlanners(const ToolSpec& tools, const TrialConfig& config
                                 const GraspTableStore* tables) {
   OwnedPlanners p(tools, config.planner);
   if (config.simulator != SimulatorMode::kSeed) return p;
-  if (!tables) throw std::invalid_argument("the seed's simulator needs the objects' grasp tables");
+  // the grasp planners of the seed's mode in place of the image ones
   const ApproachCheckConfig& approach = config.seed_simulator.rollout.approach;
-  p.suction = MakeFullStateSuctionPlanner(*tables, config.planner, approach);
-  p.jaw = MakeFullStateJawPlanner(*tables, config.planner, approach);
+  p.suction = MakeModePlanner(Primitive::kSuction, config.simulator, tools, config.planner,
+                              approach, tables);
+  p.jaw = MakeModePlanner(Primitive::kParallelJaw, config.simulator, tools, config.planner,
+                          approach, tables);
   return p;
 }
 

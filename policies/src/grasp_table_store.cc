@@ -27,6 +27,13 @@ const GraspTable& GraspTableStore::Get(const std::string& name) const {
   return *tables_.emplace(name, std::move(table)).first->second;
 }
 
+std::unique_ptr<GraspTableStore> MakeGraspTableStore(const ObjectSet& set, SimulatorMode mode,
+                                                     const SeedSimulatorConfig& config,
+                                                     const ToolSpec& tools) {
+  if (mode != SimulatorMode::kSeed) return nullptr;
+  return std::make_unique<GraspTableStore>(set, SeedGraspOptions(config, tools));
+}
+
 GraspTableOptions SeedGraspOptions(const SeedSimulatorConfig& config, const ToolSpec& tools) {
   GraspTableOptions o = config.grasps;
   o.jaw.opening = tools.jaw_opening;

@@ -78,10 +78,6 @@ int SingleSize(const std::string& text, const std::string& command);
 
 // --simulator physical|seed (trial.simulator), with `name` holding the default
 void AddSimulatorOption(CLI::App* cmd, std::string& name);
-// the grasp tables of the seed's simulator for `config` (null in the physical mode), and the
-// planners of its trials on them
-std::unique_ptr<GraspTableStore> MakeGraspTables(const ObjectSet& set,
-                                                 const SimulationConfig& config);
 
 // --config FILE: a partial configuration over the defaults (see `mechsearch config`)
 void AddConfigOption(CLI::App* cmd, std::string& file);

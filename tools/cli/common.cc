@@ -31,13 +31,6 @@ void AddSimulatorOption(CLI::App* cmd, std::string& name) {
       ->capture_default_str();
 }
 
-std::unique_ptr<GraspTableStore> MakeGraspTables(const ObjectSet& set,
-                                                 const SimulationConfig& config) {
-  if (config.trial.simulator != SimulatorMode::kSeed) return nullptr;
-  return std::make_unique<GraspTableStore>(
-      set, SeedGraspOptions(config.trial.seed_simulator, config.heap.tools));
-}
-
 void AddJobsOption(CLI::App* cmd, int& jobs) {
   cmd->add_option("--jobs", jobs, "Worker threads (0 = every core); results do not depend on it")
       ->check(CLI::Range(0, 4096))

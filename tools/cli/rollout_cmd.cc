@@ -64,7 +64,8 @@ void RegisterRolloutCommand(CLI::App& app) {
     // the same start as the study: the settled heap restored
     sim.Restore(sim.Save());
     std::filesystem::create_directories(a->out);
-    const std::unique_ptr<GraspTableStore> tables = MakeGraspTables(set, config);
+    const std::unique_ptr<GraspTableStore> tables = MakeGraspTableStore(
+        set, config.trial.simulator, config.trial.seed_simulator, config.heap.tools);
     const OwnedPlanners planners = MakeTrialPlanners(config.heap.tools, config.trial, tables.get());
     // the motion on video: a colour frame every few simulated steps
     cv::VideoWriter video;

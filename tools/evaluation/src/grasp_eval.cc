@@ -56,11 +56,8 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
 
   std::vector<GraspTrial> trials;
   for (Primitive p : cfg.primitives) {
-    const ApproachCheckConfig& approach = cfg.seed_simulator.rollout.approach;
-    std::unique_ptr<ActionPlanner> planner =
-        !seed_mode || p == Primitive::kPush ? MakePlanner(p, cfg.heap.tools, cfg.planner)
-        : p == Primitive::kSuction ? MakeFullStateSuctionPlanner(*tables, cfg.planner, approach)
-                                   : MakeFullStateJawPlanner(*tables, cfg.planner, approach);
+    const std::unique_ptr<ActionPlanner> planner = MakeModePlanner(
+        p, cfg.simulator, cfg.heap.tools, cfg.planner, cfg.seed_simulator.rollout.approach, tables);
     for (int object : visible) {
       GraspTrial t;
       t.heap_seed = heap_seed;
@@ -133,10 +130,8 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
   std::mutex picture_mutex;
   int picture_budget = cfg.show_limit;
   // the seed's simulator: the grasp tables, shared by the workers
-  std::unique_ptr<GraspTableStore> tables;
-  if (cfg.simulator == SimulatorMode::kSeed)
-    tables = std::make_unique<GraspTableStore>(
-        objects, SeedGraspOptions(cfg.seed_simulator, cfg.heap.tools));
+  const std::unique_ptr<GraspTableStore> tables =
+      MakeGraspTableStore(objects, cfg.simulator, cfg.seed_simulator, cfg.heap.tools);
   // each worker owns its generator and renderer (one GL context per thread)
   auto work = [&] {
     HeapGenerator generator(objects, cfg.heap);

@@ -84,10 +84,8 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
   HeapGenerator generator(objects, hc);
   Renderer renderer;
   // the seed's simulator: its grasp tables (their loading is part of the first plans)
-  std::unique_ptr<GraspTableStore> tables;
-  if (cfg.trial.simulator == SimulatorMode::kSeed)
-    tables = std::make_unique<GraspTableStore>(
-        objects, SeedGraspOptions(cfg.trial.seed_simulator, cfg.heap.tools));
+  const std::unique_ptr<GraspTableStore> tables =
+      MakeGraspTableStore(objects, cfg.trial.simulator, cfg.trial.seed_simulator, cfg.heap.tools);
   const OwnedPlanners planners = MakeTrialPlanners(cfg.heap.tools, cfg.trial, tables.get());
   const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(cfg.policy);
   for (int h = 0; h < cfg.heaps; ++h) {

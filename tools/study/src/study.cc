@@ -346,10 +346,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   PrepareRunFolder(out_dir, BenchManifest(config, objects, registry), resume);
 
   // the seed's simulator: every worker reads the same grasp tables, each loaded on first use
-  std::unique_ptr<GraspTableStore> tables;
-  if (config.trial.simulator == SimulatorMode::kSeed)
-    tables = std::make_unique<GraspTableStore>(
-        objects, SeedGraspOptions(config.trial.seed_simulator, config.heap.tools));
+  const std::unique_ptr<GraspTableStore> tables = MakeGraspTableStore(
+      objects, config.trial.simulator, config.trial.seed_simulator, config.heap.tools);
 
   // what is already done, and what is left of this shard
   const fs::path trials_file = out_dir / "trials.jsonl", session_file = out_dir / "session.json";

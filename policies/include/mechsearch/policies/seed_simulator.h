@@ -73,6 +73,12 @@ class GraspTableStore {
   mutable std::map<std::string, std::unique_ptr<const GraspTable>> tables_;
 };
 
+// the grasp tables a simulator mode needs: a store over `set` in the seed's mode (the tables'
+// options from `config` and the tools), null in the physical mode
+std::unique_ptr<GraspTableStore> MakeGraspTableStore(const ObjectSet& set, SimulatorMode mode,
+                                                     const SeedSimulatorConfig& config,
+                                                     const ToolSpec& tools);
+
 // the full-state grasp planners of the seed's simulator. Plan needs obs.state (the
 // simulation: RunTrial sets it in the seed's mode) and oracle labels (object index + 1);
 // the mask only names the label. Each takes the goal's pose, turns its table into the
@@ -85,5 +91,13 @@ std::unique_ptr<ActionPlanner> MakeFullStateSuctionPlanner(const GraspTableStore
 std::unique_ptr<ActionPlanner> MakeFullStateJawPlanner(const GraspTableStore& tables,
                                                        const PlannerConfig& config,
                                                        const ApproachCheckConfig& approach);
+
+// the planner of a primitive in a simulator mode: the full-state grasp planners on `tables`
+// in the seed's mode (required there: throws std::invalid_argument without), else, and for
+// pushes, the image planner
+std::unique_ptr<ActionPlanner> MakeModePlanner(Primitive p, SimulatorMode mode,
+                                               const ToolSpec& tools, const PlannerConfig& config,
+                                               const ApproachCheckConfig& approach,
+                                               const GraspTableStore* tables);
 
 }  // namespace mechsearch
