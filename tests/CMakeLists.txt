@@ -55,10 +55,17 @@ target_compile_definitions(import_test PRIVATE
   MECHSEARCH_CLI="$<TARGET_FILE:mechsearch>")
 add_dependencies(import_test mechsearch mechsearch-import-worker)
 
-# the command line's --simulator flag, through the built program
-mechsearch_test(cli_test tools/cli_simulator_test.cc LIBS mechsearch_models)
+# the command line's --simulator flag and the slurm command, through the built program
+mechsearch_test(cli_test tools/cli_simulator_test.cc tools/cli_slurm_test.cc LIBS mechsearch_models)
 target_compile_definitions(cli_test PRIVATE MECHSEARCH_CLI="$<TARGET_FILE:mechsearch>")
 add_dependencies(cli_test mechsearch)
+
+# a real single-node Slurm, brought up by the test (tests/slurm/local_slurm.sh, as root):
+# the study as an array job, merged, and a task requeued mid-run
+mechsearch_test(slurm_test slurm/slurm_test.cc LIBS mechsearch_study mechsearch_models)
+target_compile_definitions(slurm_test PRIVATE MECHSEARCH_CLI="$<TARGET_FILE:mechsearch>"
+  MECHSEARCH_LOCAL_SLURM="${CMAKE_CURRENT_SOURCE_DIR}/slurm/local_slurm.sh")
+add_dependencies(slurm_test mechsearch)
 
 # the applications under tools/
 mechsearch_test(tools_test
@@ -68,7 +75,8 @@ mechsearch_test(tools_test
   tools/heap_stats_test.cc
   tools/hostile_files_test.cc
   tools/grasp_eval_test.cc
-  LIBS mechsearch_study mechsearch_evaluation mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
+  tools/slurm_scripts_test.cc
+  LIBS mechsearch_cluster mechsearch_study mechsearch_evaluation mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
 
 # the Bullet peer baseline, only when Bullet was found
 if(TARGET mechsearch_peer_bullet)

@@ -5,6 +5,7 @@ add_subdirectory(report)
 add_subdirectory(evaluation)
 add_subdirectory(profile)
 add_subdirectory(dataset)
+add_subdirectory(cluster)
 
 # the CLI: one file per command group in cli/; the binary is build/tools/mechsearch
 add_executable(mechsearch
@@ -21,8 +22,9 @@ add_executable(mechsearch
   cli/profile_cmd.cc
   cli/scaling_cmd.cc
   cli/physics_sweep_cmd.cc
+  cli/slurm_cmd.cc
 )
-target_link_libraries(mechsearch PRIVATE mechsearch_study mechsearch_report mechsearch_evaluation mechsearch_profile
+target_link_libraries(mechsearch PRIVATE mechsearch_cluster mechsearch_study mechsearch_report mechsearch_evaluation mechsearch_profile
                       mechsearch_dataset mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
                       mechsearch_base CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc opencv_videoio
                       mechsearch_warnings)

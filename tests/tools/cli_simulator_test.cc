@@ -9,8 +9,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../support/cli_run.h"
 #include "../support/scratch_dir.h"
-#include "mechsearch/base/child_process.h"
 #include "mechsearch/models/procedural.h"
 
 namespace mechsearch {
@@ -18,20 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-CliRun Cli(const fs::path& scratch, std::vector<std::string> args) {
-  args.insert(args.begin(), MECHSEARCH_CLI);
-  const fs::path out = scratch / "output.txt";
-  const ChildStatus st = RunChild(args, {.timeout_s = 240.0}, out);
-  std::ifstream in(out);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {st.end == ChildStatus::End::kExited ? st.exit_code : -1, text.str()};
-}
+using testing::Cli;
+using testing::CliRun;
 
 std::string SimulatorOf(const fs::path& run) {
   std::ifstream in(run / "run.json");

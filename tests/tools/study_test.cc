@@ -1,5 +1,6 @@
 // The batch study: determinism for any worker count, resume, shards, merge, and the
 // refusal of a folder made with another configuration.
+#include <algorithm>
 #include <fstream>
 #include <map>
 
@@ -135,6 +136,60 @@ TEST_F(BenchTest, ShardsMergeIntoTheSameTrialsAsOneRun) {
   RunBench(set, other, stranger, false);
   EXPECT_THROW(MergeRuns({shards[0], stranger}, testing::TempDir("bench_bad_merge")),
                std::invalid_argument);
+
+  // each shard knows its share: 4 heap units over 3 shards are 2, 1 and 1 trials
+  for (int i = 0; i < 3; ++i) {
+    const RunProgress p = ReadRunProgress(shards[static_cast<size_t>(i)]);
+    EXPECT_EQ(p.shard_index, i);
+    EXPECT_EQ(p.shard_count, 3);
+    EXPECT_EQ(p.trials_expected, i == 0 ? 2 : 1);
+    EXPECT_EQ(p.trials_done, p.trials_expected);
+    EXPECT_TRUE(p.complete());
+  }
+  // a merge that must be complete refuses a missing shard and a partial one, naming them,
+  // and writes nothing
+  const auto refused = testing::TempDir("bench_refused") / "out";
+  try {
+    MergeRuns({shards[0], shards[1]}, refused, {.require_complete = true});
+    ADD_FAILURE() << "an incomplete merge was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shard 2/3 is in no folder"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(refused));
+  std::filesystem::resize_file(shards[0] / "trials.jsonl", 0);
+  EXPECT_FALSE(ReadRunProgress(shards[0]).complete());
+  try {
+    MergeRuns(shards, refused, {.require_complete = true});
+    ADD_FAILURE() << "a partial shard was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("shard 0/3 (" + shards[0].string() + ") has 0 of 2"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(refused));
+  // without the requirement the same merge goes through and counts what is missing
+  EXPECT_EQ(MergeRuns(shards, refused).missing, 2);
+}
+
+TEST(ShardTrialCount, TheShardsOfAStudyAddUpToItAndDifferByAtMostOneUnit) {
+  for (int heaps : {1, 2, 7, 1000}) {
+    for (int sizes : {1, 3}) {
+      for (int count : {1, 2, 3, 4, 64}) {
+        int total = 0, least = 1 << 30, most = 0;
+        for (int i = 0; i < count; ++i) {
+          const int n = ShardTrialCount(heaps, sizes, 5, i, count);
+          EXPECT_EQ(n % 5, 0);
+          total += n;
+          least = std::min(least, n);
+          most = std::max(most, n);
+        }
+        EXPECT_EQ(total, heaps * sizes * 5) << heaps << " heaps, " << sizes << " sizes, " << count;
+        EXPECT_LE(most - least, 5);
+      }
+    }
+  }
+  EXPECT_EQ(ShardTrialCount(2, 1, 1, 3, 3), 0);  // not a shard
 }
 
 TEST_F(BenchTest, BadConfigurationsGiveAClearError) {

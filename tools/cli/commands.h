@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "mechsearch/dataset/dataset.h"
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/policies/config.h"
 #include "mechsearch/study/study.h"
@@ -24,6 +25,8 @@ void RegisterRolloutCommand(CLI::App& app);
 void RegisterEvalCommands(CLI::App& app);
 // dataset generate | verify | merge
 void RegisterDatasetCommand(CLI::App& app);
+// slurm study | dataset | status: the study or a dataset as a Slurm array job
+void RegisterSlurmCommands(CLI::App& app);
 void RegisterProfileCommand(CLI::App& app);
 void RegisterScalingCommand(CLI::App& app);
 void RegisterPhysicsSweepCommand(CLI::App& app);
@@ -75,6 +78,22 @@ std::vector<int> ParseSizes(const std::string& text);
 int DrawSize(const std::vector<int>& sizes, uint64_t seed);
 // the one size of a command that takes exactly one
 int SingleSize(const std::string& text, const std::string& command);
+
+// "i/n" (0 <= i < n) into its two numbers; throws CLI::ValidationError naming --shard
+void ParseShard(const std::string& text, int& index, int& count);
+
+// the flags that decide a dataset's content, shared by dataset generate and slurm dataset
+struct DatasetArgs {
+  int heaps = 10;
+  int views = 5;
+  std::string num_objects = "8-12";
+  uint64_t seed = 0;
+  std::string objects, config;
+  int test_every = 10;
+};
+void AddDatasetOptions(CLI::App* cmd, DatasetArgs& args);
+// throws CLI::ValidationError for sizes that are not a range
+DatasetConfig MakeDatasetConfig(const DatasetArgs& args);
 
 // --simulator physical|seed (trial.simulator), with `name` holding the default
 void AddSimulatorOption(CLI::App* cmd, std::string& name);

@@ -140,6 +140,16 @@ SimulationConfig LoadCommandConfig(const std::string& file) {
   return LoadConfig(file);
 }
 
+void ParseShard(const std::string& text, int& index, int& count) {
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &index, &count, &extra) != 2) {
+    throw CLI::ValidationError("--shard", "'" + text + "' is not i/n (for example 0/4)");
+  }
+  if (count < 1 || index < 0 || index >= count) {
+    throw CLI::ValidationError("--shard", "'" + text + "' needs 0 <= i < n");
+  }
+}
+
 void PrintProgress(const std::string& label, int done, int total, double elapsed_s) {
   // a terminal gets a redrawn bar; a log file gets a line per tenth of the work
   static thread_local int last_tenth = -1;

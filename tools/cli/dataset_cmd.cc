@@ -12,15 +12,6 @@
 namespace mechsearch::cli {
 namespace {
 
-// "i/n" to a shard
-void ParseShard(const std::string& text, int& index, int& count) {
-  char extra = 0;
-  if (std::sscanf(text.c_str(), "%d/%d%c", &index, &count, &extra) != 2 || count < 1 || index < 0 ||
-      index >= count) {
-    throw CLI::ValidationError("--shard", "expected i/n with 0 <= i < n, got '" + text + "'");
-  }
-}
-
 void PrintAssembly(const AssembleResult& a, const std::string& dir) {
   if (a.written) {
     std::printf(
@@ -34,26 +25,71 @@ void PrintAssembly(const AssembleResult& a, const std::string& dir) {
   }
 }
 
+// "3 scenes are in no folder: heaps 2, 6, 10" (at most 20 named)
+std::string DescribeMissingHeaps(const std::vector<int>& heaps) {
+  std::string text = std::to_string(heaps.size()) + " scenes are in no folder: heaps";
+  for (size_t i = 0; i < heaps.size() && i < 20; ++i)
+    text += (i ? ", " : " ") + std::to_string(heaps[i]);
+  if (heaps.size() > 20) text += ", ...";
+  return text + " (heap i belongs to shard i % n)";
+}
+
 }  // namespace
+
+void AddDatasetOptions(CLI::App* cmd, DatasetArgs& a) {
+  cmd->add_option("--heaps", a.heaps, "Heaps (scenes)")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  cmd->add_option("--views", a.views, "Random camera views (images) per heap")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  AddSizesOption(cmd, a.num_objects,
+                 "each heap's size is drawn uniformly from a range MIN-MAX (or is N)");
+  cmd->add_option("--seed", a.seed, "Dataset seed (same seed and settings, same bytes)")
+      ->capture_default_str();
+  AddObjectsOption(cmd, a.objects);
+  AddConfigOption(cmd, a.config);
+  cmd->add_option("--test-every", a.test_every,
+                  "Heap i is a test heap when i % K == K-1 (0: no test split)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+}
+
+DatasetConfig MakeDatasetConfig(const DatasetArgs& a) {
+  DatasetConfig config;
+  config.heap = LoadCommandConfig(a.config).heap;
+  config.heaps = a.heaps;
+  config.views = a.views;
+  config.seed = a.seed;
+  config.test_every = a.test_every;
+  // a range: the sizes between the first and last, each drawn uniformly
+  const std::vector<int> sizes = ParseSizes(a.num_objects);
+  for (size_t i = 1; i < sizes.size(); ++i) {
+    if (sizes[i] != sizes[i - 1] + 1) {
+      throw CLI::ValidationError(
+          "--num-objects", "dataset draws each heap's size from a range: give MIN-MAX or N, got '" +
+                               a.num_objects + "'");
+    }
+  }
+  config.min_objects = sizes.front();
+  config.max_objects = sizes.back();
+  return config;
+}
 
 void RegisterDatasetCommand(CLI::App& app) {
   struct Args {
-    int heaps = 10;
-    int views = 5;
-    std::string num_objects = "8-12";
-    uint64_t seed = 0;
+    DatasetArgs d;
     std::string out;
-    std::string objects, config;
     int jobs = 0;
     std::string shard = "0/1";
     bool resume = false;
-    int test_every = 10;
     std::string json;
     std::string verify_dir;
     int verify_jobs = 0;
     int max_lines = 200;
     std::vector<std::string> merge_dirs;
     std::string merge_out;
+    bool merge_require_complete = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* dataset = app.add_subcommand("dataset",
@@ -62,27 +98,12 @@ void RegisterDatasetCommand(CLI::App& app) {
   dataset->require_subcommand(1);
   CLI::App* cmd =
       dataset->add_subcommand("generate", "Render a dataset (or a shard of one) into --out");
-  cmd->add_option("--heaps", a->heaps, "Heaps (scenes)")
-      ->check(CLI::Range(0, 10000000))
-      ->capture_default_str();
-  cmd->add_option("--views", a->views, "Random camera views (images) per heap")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
+  AddDatasetOptions(cmd, a->d);
   cmd->add_option("--out", a->out, "Dataset folder")->required();
-  AddSizesOption(cmd, a->num_objects,
-                 "each heap's size is drawn uniformly from a range MIN-MAX (or is N)");
-  cmd->add_option("--seed", a->seed, "Dataset seed (same seed and settings, same bytes)")
-      ->capture_default_str();
-  AddObjectsOption(cmd, a->objects);
-  AddConfigOption(cmd, a->config);
   AddJobsOption(cmd, a->jobs);
   cmd->add_option("--shard", a->shard, "Render only heaps i with i % n == this i, as i/n")
       ->capture_default_str();
   cmd->add_flag("--resume", a->resume, "Keep scenes completed by an earlier run; redo torn ones");
-  cmd->add_option("--test-every", a->test_every,
-                  "Heap i is a test heap when i % K == K-1 (0: no test split)")
-      ->check(CLI::Range(0, 1000000))
-      ->capture_default_str();
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
 
   CLI::App* verify = dataset->add_subcommand(
@@ -109,31 +130,22 @@ void RegisterDatasetCommand(CLI::App& app) {
                                             "files; with one folder, just rebuild them");
   merge->add_option("dirs", a->merge_dirs, "Dataset folders")->required();
   merge->add_option("--out", a->merge_out, "Merged folder (default: the first folder)");
+  merge->add_flag("--require-complete", a->merge_require_complete,
+                  "Fail (exit 1, naming the missing heaps and their shards) unless every scene is "
+                  "complete; the complete scenes are still copied");
   merge->callback([a] {
     const std::string out = a->merge_out.empty() ? a->merge_dirs.front() : a->merge_out;
     std::vector<std::filesystem::path> sources(a->merge_dirs.begin(), a->merge_dirs.end());
-    PrintAssembly(MergeDatasets(sources, out), out);
+    const AssembleResult r = MergeDatasets(sources, out);
+    PrintAssembly(r, out);
+    if (a->merge_require_complete && r.missing > 0) {
+      std::fprintf(stderr, "dataset merge: %s\n", DescribeMissingHeaps(r.missing_heaps).c_str());
+      throw CLI::RuntimeError(1);
+    }
   });
 
   cmd->callback([a] {
-    DatasetConfig config;
-    config.heap = LoadCommandConfig(a->config).heap;
-    config.heaps = a->heaps;
-    config.views = a->views;
-    config.seed = a->seed;
-    config.test_every = a->test_every;
-    // a range: the sizes between the first and last, each drawn uniformly
-    const std::vector<int> sizes = ParseSizes(a->num_objects);
-    for (size_t i = 1; i < sizes.size(); ++i) {
-      if (sizes[i] != sizes[i - 1] + 1) {
-        throw CLI::ValidationError(
-            "--num-objects",
-            "dataset draws each heap's size from a range: give MIN-MAX or N, got '" +
-                a->num_objects + "'");
-      }
-    }
-    config.min_objects = sizes.front();
-    config.max_objects = sizes.back();
+    const DatasetConfig config = MakeDatasetConfig(a->d);
     DatasetRunOptions options;
     ParseShard(a->shard, options.shard_index, options.shard_count);
     options.jobs = ResolveJobs(a->jobs);
@@ -142,13 +154,13 @@ void RegisterDatasetCommand(CLI::App& app) {
     auto last = std::make_shared<double>(-1.0);
     auto printed = std::make_shared<bool>(false);
     options.progress = [a, last, printed](const DatasetProgress& p) {
-      const int total = p.heaps_total * a->views;
+      const int total = p.heaps_total * a->d.views;
       if (p.elapsed_s - *last < 0.5 && p.images_done < total) return;
       *last = p.elapsed_s;
       *printed = true;
       PrintProgress("dataset", p.images_done, total, p.elapsed_s);
     };
-    ObjectSet set = OpenObjectSet(a->objects);
+    ObjectSet set = OpenObjectSet(a->d.objects);
     DatasetRunStats s;
     try {
       s = RenderDataset(set, config, a->out, options);

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
   mechsearch::cli::RegisterRolloutCommand(app);
   mechsearch::cli::RegisterEvalCommands(app);
   mechsearch::cli::RegisterDatasetCommand(app);
+  mechsearch::cli::RegisterSlurmCommands(app);
   mechsearch::cli::RegisterProfileCommand(app);
   mechsearch::cli::RegisterScalingCommand(app);
   mechsearch::cli::RegisterPhysicsSweepCommand(app);

@@ -16,24 +16,6 @@ namespace mechsearch::cli {
 
 namespace {
 
-// "i/n" into its two numbers
-void ParseShard(const std::string& text, int& index, int& count) {
-  const size_t slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("");
-    size_t used = 0;
-    index = std::stoi(text.substr(0, slash), &used);
-    if (used != slash) throw std::invalid_argument("");
-    count = std::stoi(text.substr(slash + 1), &used);
-    if (used != text.size() - slash - 1) throw std::invalid_argument("");
-  } catch (const std::exception&) {
-    throw CLI::ValidationError("--shard", "'" + text + "' is not i/n (for example 0/4)");
-  }
-  if (count < 1 || index < 0 || index >= count) {
-    throw CLI::ValidationError("--shard", "'" + text + "' needs 0 <= i < n");
-  }
-}
-
 // "N x CPU model" from /proc/cpuinfo, for the report's provenance
 std::string MachineDescription() {
   std::string model = "unknown CPU";
@@ -202,6 +184,7 @@ void RegisterStudyCommands(CLI::App& app) {
     struct Args {
       std::vector<std::string> inputs;
       std::string out;
+      bool require_complete = false;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd =
@@ -212,9 +195,12 @@ void RegisterStudyCommands(CLI::App& app) {
         ->required()
         ->check(CLI::ExistingDirectory);
     cmd->add_option("--out", a->out, "Merged run folder")->required();
+    cmd->add_flag("--require-complete", a->require_complete,
+                  "Refuse, writing nothing, when a trial of the study is in no folder (names the "
+                  "incomplete and absent shards)");
     cmd->callback([a] {
       std::vector<std::filesystem::path> inputs(a->inputs.begin(), a->inputs.end());
-      const MergeResult r = MergeRuns(inputs, a->out);
+      const MergeResult r = MergeRuns(inputs, a->out, {.require_complete = a->require_complete});
       std::printf("merge: %d folders, %d trials (%d duplicates dropped), %d missing -> %s\n",
                   r.runs, r.trials, r.duplicates, r.missing, a->out.c_str());
       if (r.missing > 0)

@@ -22,6 +22,7 @@ std::vector<json> ReadMarkers(const fs::path& dir, const DatasetInfo& info,
     const json& m = markers[static_cast<size_t>(i)];
     if (m.is_null()) {
       ++result.missing;
+      result.missing_heaps.push_back(i);
       continue;
     }
     if (!m.contains("failed") && m.at("images").get<int>() != info.views) {
@@ -165,6 +166,18 @@ AssembleResult Assemble(const fs::path& dir, AssemblyOutput& out, bool force) {
 AssembleResult AssembleDataset(const fs::path& dir) {
   dataset::DiskOutput out(dir);
   return dataset::Assemble(dir, out, false);
+}
+
+DatasetShardProgress ReadDatasetShardProgress(const fs::path& dir, int shard_index,
+                                              int shard_count) {
+  const dataset::DatasetInfo info = dataset::ReadDatasetInfo(dir);
+  DatasetShardProgress p;
+  for (int i = 0; i < info.heaps; ++i) {
+    if (shard_count < 1 || i % shard_count != shard_index) continue;
+    ++p.heaps_expected;
+    if (!dataset::ReadMarker(dir, i).is_null()) ++p.heaps_complete;
+  }
+  return p;
 }
 
 AssembleResult MergeDatasets(const std::vector<fs::path>& sources, const fs::path& out) {

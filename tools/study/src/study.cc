@@ -98,6 +98,46 @@ std::string UtcNow() {
   return buf;
 }
 
+// run.json of a run folder; throws std::invalid_argument naming the folder
+nlohmann::json ReadManifest(const fs::path& dir) {
+  try {
+    nlohmann::json m = ParseJson(ReadFile(dir / "run.json"));
+    if (!m.is_object()) throw std::invalid_argument("run.json is not a JSON object");
+    return m;
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(dir.string() + ": not a bench folder (" + e.what() + ")");
+  }
+}
+
+// "merge: 12 of 300 trials are missing: shard 1/4 (DIR) has 63 of 75 trials; shard 3/4 is
+// in no folder"
+std::string DescribeMissingShards(const std::vector<std::pair<fs::path, RunProgress>>& shards,
+                                  int missing, int expected) {
+  std::string text = "merge: " + std::to_string(missing) + " of " + std::to_string(expected) +
+                     " trials are in no folder:";
+  std::set<std::pair<int, int>> present;
+  std::string sep = " ";
+  for (const auto& [dir, p] : shards) {
+    present.insert({p.shard_count, p.shard_index});
+    if (p.complete()) continue;
+    text += sep + "shard " + std::to_string(p.shard_index) + "/" + std::to_string(p.shard_count) +
+            " (" + dir.string() + ") has " + std::to_string(p.trials_done) + " of " +
+            std::to_string(p.trials_expected) + " trials";
+    sep = "; ";
+  }
+  // the shards of each count that no folder holds
+  std::set<int> counts;
+  for (const auto& [count, index] : present) counts.insert(count);
+  for (int count : counts) {
+    for (int i = 0; i < count; ++i) {
+      if (present.count({count, i})) continue;
+      text += sep + "shard " + std::to_string(i) + "/" + std::to_string(count) + " is in no folder";
+      sep = "; ";
+    }
+  }
+  return text;
+}
+
 }  // namespace
 
 uint64_t BenchHeapSeed(uint64_t seed, int n, int index) {
@@ -396,7 +436,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   };
   std::vector<std::thread> threads;
   for (int w = 0; w < std::max(1, config.workers); ++w) threads.emplace_back(work);
-  // progress and the heartbeat from this thread
+  // progress and the heartbeat from this thread: at once, then every 10 s
+  WriteFileAtomic(session_file, session_line(false).dump() + "\n");
   auto last_beat = Clock::now();
   while (finished.load() < to_run && !stop) {
     if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
@@ -420,20 +461,49 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   return result;
 }
 
-MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_dir) {
+int ShardTrialCount(int heaps, int sizes, int policies, int index, int count) {
+  if (count < 1 || index < 0 || index >= count) return 0;
+  // units index, index + count, ... of heaps x sizes
+  const int units = heaps * sizes;
+  const int in_shard = units > index ? (units - index - 1) / count + 1 : 0;
+  return in_shard * policies;
+}
+
+namespace {
+// the shard of a manifest and the trials it should hold (trials_done left at 0)
+RunProgress ShardProgress(const nlohmann::json& m, const fs::path& run_dir) {
+  RunProgress p;
+  try {
+    p.shard_index = m.at("shard").at("index").get<int>();
+    p.shard_count = m.at("shard").at("count").get<int>();
+    p.trials_expected =
+        ShardTrialCount(m.at("heaps").get<int>(), static_cast<int>(m.at("sizes").size()),
+                        static_cast<int>(m.at("policies").size()), p.shard_index, p.shard_count);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument((run_dir / "run.json").string() + ": not a study manifest (" +
+                                e.what() + ")");
+  }
+  return p;
+}
+}  // namespace
+
+RunProgress ReadRunProgress(const fs::path& run_dir) {
+  RunProgress p = ShardProgress(ReadManifest(run_dir), run_dir);
+  p.trials_done = static_cast<int>(ReadTrials(run_dir / "trials.jsonl", &p.torn_lines).size());
+  return p;
+}
+
+MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_dir,
+                      const MergeOptions& options) {
   if (inputs.empty()) throw std::invalid_argument("merge: no run folders given");
   MergeResult r;
   nlohmann::json identity, first;
   std::map<TrialKey, TrialRecord> trials;
   std::string sessions;
+  // each folder's shard and how many of its trials it holds, for a refusal that names them
+  std::vector<std::pair<fs::path, RunProgress>> shards;
   for (const fs::path& dir : inputs) {
-    nlohmann::json m;
-    try {
-      m = ParseJson(ReadFile(dir / "run.json"));
-      if (!m.is_object()) throw std::invalid_argument("run.json is not a JSON object");
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(dir.string() + ": not a bench folder (" + e.what() + ")");
-    }
+    const nlohmann::json m = ReadManifest(dir);
     if (identity.is_null()) {
       identity = StudyIdentity(m);
       first = m;
@@ -444,7 +514,11 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
                                   " (only --shard may differ): the first difference is " + diff);
     }
     // a torn last line (a killed shard) is left out and counted among the missing
-    for (const TrialRecord& t : ReadTrials(dir / "trials.jsonl")) {
+    RunProgress progress = ShardProgress(m, dir);
+    const std::vector<TrialRecord> folder_trials =
+        ReadTrials(dir / "trials.jsonl", &progress.torn_lines);
+    progress.trials_done = static_cast<int>(folder_trials.size());
+    for (const TrialRecord& t : folder_trials) {
       const auto [it, inserted] = trials.emplace(KeyOf(t), t);
       if (inserted) continue;
       ++r.duplicates;
@@ -456,6 +530,7 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
                                     " differs from the same trial in another folder");
       }
     }
+    shards.emplace_back(dir, progress);
     std::error_code ec;
     if (fs::exists(dir / "sessions.jsonl", ec)) sessions += ReadFile(dir / "sessions.jsonl");
     ++r.runs;
@@ -468,6 +543,8 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
       identity.at("heaps").get<int>();
   r.trials = static_cast<int>(trials.size());
   r.missing = expected - r.trials;
+  if (options.require_complete && r.missing > 0)
+    throw std::invalid_argument(DescribeMissingShards(shards, r.missing, expected));
   std::vector<TrialRecord> sorted;
   for (const auto& [key, t] : trials) sorted.push_back(t);
   SortTrials(sorted, identity.at("policies").get<std::vector<std::string>>());

@@ -112,7 +112,8 @@ struct AssembleResult {
   int scenes = 0;    // heaps of the dataset
   int complete = 0;  // scenes with their marker (failed heaps included)
   int failed = 0;
-  int missing = 0;  // scenes without a marker
+  int missing = 0;                 // scenes without a marker
+  std::vector<int> missing_heaps;  // their heap indices, ascending
   int images = 0;
   int annotations = 0;
   bool written = false;  // global files rebuilt (only when nothing is missing)
@@ -127,6 +128,18 @@ AssembleResult AssembleDataset(const std::filesystem::path& dir);
 // must be identical.
 AssembleResult MergeDatasets(const std::vector<std::filesystem::path>& sources,
                              const std::filesystem::path& out);
+
+// how far one dataset folder has come with one shard's scenes (heap i % count == index)
+struct DatasetShardProgress {
+  int heaps_expected = 0;  // the shard's heaps
+  int heaps_complete = 0;  // of them, with their completion marker (failed heaps included)
+  bool complete() const { return heaps_complete >= heaps_expected; }
+};
+
+// reads dataset.json and the scene markers of dir. Throws std::runtime_error naming the
+// file when dir holds no dataset.
+DatasetShardProgress ReadDatasetShardProgress(const std::filesystem::path& dir, int shard_index,
+                                              int shard_count);
 
 // the result of a dataset check: one line per problem
 struct VerifyReport {

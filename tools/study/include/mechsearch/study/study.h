@@ -75,14 +75,38 @@ std::vector<TrialRecord> ReadTrials(const std::filesystem::path& file, int* torn
 // the order reports and merges use: size, heap, policy (as the manifest lists them)
 void SortTrials(std::vector<TrialRecord>& trials, const std::vector<std::string>& policy_order);
 
+// the trials of shard `index` of `count` in a study of `heaps` heaps per size, `sizes` sizes
+// and `policies` policies (every count-th heap unit, a unit being one heap of one size)
+int ShardTrialCount(int heaps, int sizes, int policies, int index, int count);
+
+// how far one run folder (a whole run or one shard) has come
+struct RunProgress {
+  int shard_index = 0, shard_count = 1;  // from its run.json
+  int trials_done = 0;                   // complete trial lines
+  int trials_expected = 0;               // the trials of its shard
+  int torn_lines = 0;                    // a killed writer's unfinished last line
+  bool complete() const { return trials_done >= trials_expected; }
+};
+
+// reads run.json and trials.jsonl of a run folder. Throws std::invalid_argument naming the
+// folder when run.json is missing or not a study manifest.
+RunProgress ReadRunProgress(const std::filesystem::path& run_dir);
+
 struct MergeResult {
   int runs = 0, trials = 0, duplicates = 0, missing = 0;
 };
 
+struct MergeOptions {
+  // refuse (write nothing) when a trial of the study is in no folder, naming the shards
+  // that are incomplete or absent
+  bool require_complete = false;
+};
+
 // joins the run folders of shards (equal manifests but for the shard) into out_dir: trials
 // sorted, identical duplicates dropped, conflicting duplicates an error, sessions kept.
-// Throws std::invalid_argument naming the folder when manifests disagree.
+// Throws std::invalid_argument naming the folder when manifests disagree, and with
+// options.require_complete when trials are missing (nothing is written then).
 MergeResult MergeRuns(const std::vector<std::filesystem::path>& inputs,
-                      const std::filesystem::path& out_dir);
+                      const std::filesystem::path& out_dir, const MergeOptions& options = {});
 
 }  // namespace mechsearch
