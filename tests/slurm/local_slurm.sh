@@ -28,10 +28,11 @@ stop() {
     rm -f "$pidfile"
   done
   # job steps that outlived slurmd: theirs is this cluster's slurm.conf
-  local step
-  for step in $(pgrep -x slurmstepd 2>/dev/null || true); do
-    if tr '\0' '\n' <"/proc/$step/environ" 2>/dev/null | grep -qx "SLURM_CONF=$dir/slurm.conf"; then
-      kill -9 "$step" 2>/dev/null || true
+  local proc
+  for proc in /proc/[0-9]*; do
+    [ "$(cat "$proc/comm" 2>/dev/null)" = slurmstepd ] || continue
+    if tr '\0' '\n' <"$proc/environ" 2>/dev/null | grep -qx "SLURM_CONF=$dir/slurm.conf"; then
+      kill -9 "${proc#/proc/}" 2>/dev/null || true
     fi
   done
   # the watchdog, if any
