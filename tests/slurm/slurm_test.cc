@@ -220,7 +220,11 @@ TEST_F(SlurmTest, ATaskRequeuedMidRunResumesItsShardAndTheMergeStillMatches) {
   ASSERT_LT(done, 8) << "the shard finished before it could be requeued";
   const CommandRun requeue = Slurm("scontrol", {"requeue", task});
   ASSERT_EQ(requeue.exit_code, 0) << requeue.output;
-  // a requeued job waits before it is eligible again; let it start now (retry while the
+  // a requeued job waits before it is eligible again, and the status shows it waiting
+  const CommandRun waiting = Cli({"slurm", "status", job.string()});
+  EXPECT_EQ(waiting.exit_code, 0) << waiting.output;
+  EXPECT_NE(waiting.output.find(task + " PENDING BeginTime"), std::string::npos) << waiting.output;
+  // let it start now (retry while the
   // killed run is still being cleaned up)
   for (int attempt = 0; attempt < 50; ++attempt) {
     if (Slurm("scontrol", {"update", "jobid=" + task, "StartTime=now"}).exit_code == 0) break;

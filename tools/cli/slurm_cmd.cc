@@ -226,7 +226,11 @@ void RegisterSlurmCommands(CLI::App& app) {
         ->check(CLI::ExistingDirectory);
     cmd->callback([dir] {
       const fs::path d = AbsoluteDir(*dir);
-      std::fputs(FormatSlurmJobStatus(ReadSlurmJobStatus(d), d).c_str(), stdout);
+      const SlurmJobStatus status = ReadSlurmJobStatus(d);
+      std::fputs(FormatSlurmJobStatus(status, d).c_str(), stdout);
+      // what Slurm says of the tasks still queued or running
+      if (const std::string queue = QuerySlurmQueue(status); !queue.empty())
+        std::printf("in the queue (job state reason):\n%s", queue.c_str());
     });
   }
 }

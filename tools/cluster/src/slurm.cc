@@ -1,7 +1,10 @@
 // Slurm scripts for sharded jobs, their submission and their status from the shard folders.
 #include "mechsearch/cluster/slurm.h"
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
@@ -309,6 +312,30 @@ SlurmJobStatus ReadSlurmJobStatus(const fs::path& dir) {
     }
   }
   return status;
+}
+
+std::string QuerySlurmQueue(const SlurmJobStatus& status) {
+  if (status.array_job.empty()) return "";
+  // squeue on PATH
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path ? path : "");
+  fs::path squeue;
+  for (std::string d; std::getline(dirs, d, ':');) {
+    if (!d.empty() && ::access((fs::path(d) / "squeue").c_str(), X_OK) == 0) {
+      squeue = fs::path(d) / "squeue";
+      break;
+    }
+  }
+  if (squeue.empty()) return "";
+  const fs::path out =
+      fs::temp_directory_path() / ("mechsearch-squeue-" + std::to_string(::getpid()) + ".txt");
+  const ChildStatus st = RunChild({squeue.string(), "-h", "-r", "-j",
+                                   status.array_job + "," + status.merge_job, "-o", "%i %T %r"},
+                                  {.timeout_s = 30}, out);
+  std::error_code ec;
+  std::string text = fs::exists(out, ec) ? ReadFile(out) : "";
+  fs::remove(out, ec);
+  return st.end == ChildStatus::End::kExited && st.exit_code == 0 ? text : "";
 }
 
 std::string FormatSlurmJobStatus(const SlurmJobStatus& status, const fs::path& dir) {

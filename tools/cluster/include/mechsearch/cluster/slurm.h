@@ -101,6 +101,10 @@ struct SlurmJobStatus {
 // file when DIR holds no job written by WriteSlurmJob.
 SlurmJobStatus ReadSlurmJobStatus(const std::filesystem::path& dir);
 
+// Slurm's own view of a submitted job's tasks ("JOBID STATE REASON" per line, from squeue),
+// or "" when the job was not submitted, squeue is not on PATH or it fails
+std::string QuerySlurmQueue(const SlurmJobStatus& status);
+
 // the status as a table: one line per shard, then the totals and what is left to do
 std::string FormatSlurmJobStatus(const SlurmJobStatus& status, const std::filesystem::path& dir);
 
