@@ -1,7 +1,9 @@
 #include "mechsearch/sim/image_io.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -48,7 +50,33 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
                   std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
+cv::Size CheckPngHeader(const std::filesystem::path& path) {
+  // the signature, then IHDR: length, type, width and height big-endian
+  unsigned char head[24] = {};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open image");
+  in.read(reinterpret_cast<char*>(head), sizeof(head));
+  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() != sizeof(head) || std::memcmp(head, kSignature, 8) != 0 ||
+      std::memcmp(head + 12, "IHDR", 4) != 0) {
+    throw std::runtime_error(path.string() + ": not a PNG file");
+  }
+  auto be32 = [&](int at) {
+    return (uint32_t{head[at]} << 24) | (uint32_t{head[at + 1]} << 16) |
+           (uint32_t{head[at + 2]} << 8) | uint32_t{head[at + 3]};
+  };
+  const uint32_t width = be32(16), height = be32(20);
+  if (width == 0 || height == 0 ||
+      static_cast<int64_t>(width) * static_cast<int64_t>(height) > kMaxPngPixels) {
+    throw std::runtime_error(path.string() + ": PNG of " + std::to_string(width) + " x " +
+                             std::to_string(height) + " pixels is refused (at most " +
+                             std::to_string(kMaxPngPixels) + " pixels)");
+  }
+  return {static_cast<int>(width), static_cast<int>(height)};
+}
+
 cv::Mat ReadPng(const std::filesystem::path& path) {
+  CheckPngHeader(path);
   cv::Mat img = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
   if (img.empty()) throw std::runtime_error(path.string() + ": cannot read image");
   if (img.channels() == 3) cv::cvtColor(img, img, cv::COLOR_BGR2RGB);

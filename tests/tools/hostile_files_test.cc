@@ -17,6 +17,7 @@
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/policies/config.h"
 #include "mechsearch/report/report.h"
+#include "mechsearch/sim/image_io.h"
 #include "mechsearch/study/study.h"
 
 namespace mechsearch {
@@ -278,6 +279,31 @@ TEST(HostileDataset, CountsAndFileNamesAreCheckedBeforeUse) {
   std::string all;
   for (const std::string& p : r.problems) all += p + "\n";
   EXPECT_NE(all.find("scenes/000000: incomplete or missing"), std::string::npos) << all;
+}
+
+TEST(HostileImage, APngIsCheckedFromItsHeaderBeforeItIsDecoded) {
+  const fs::path dir = testing::TempDir("hostile_png");
+  // a real image reads back with its size
+  WritePng(dir / "ok.png", cv::Mat(3, 5, CV_8UC1, cv::Scalar(7)));
+  EXPECT_EQ(CheckPngHeader(dir / "ok.png"), cv::Size(5, 3));
+  EXPECT_EQ(ReadPng(dir / "ok.png").cols, 5);
+  // the same file claiming 100000 x 100000 pixels: refused, naming it and the size
+  std::string bytes = ReadFile(dir / "ok.png");
+  for (int at : {16, 20}) {
+    bytes[static_cast<size_t>(at)] = 0x00;
+    bytes[static_cast<size_t>(at) + 1] = 0x01;
+    bytes[static_cast<size_t>(at) + 2] = static_cast<char>(0x86);
+    bytes[static_cast<size_t>(at) + 3] = static_cast<char>(0xa0);
+  }
+  WriteFileAtomic(dir / "huge.png", bytes);
+  const std::string huge = ErrorOf([&] { ReadPng(dir / "huge.png"); });
+  EXPECT_TRUE(Mentions(huge, (dir / "huge.png").string()));
+  EXPECT_TRUE(Mentions(huge, "100000 x 100000 pixels is refused"));
+  // not a PNG at all, and a PNG cut inside its header
+  WriteFileAtomic(dir / "text.png", "hello, this is not an image at all");
+  EXPECT_TRUE(Mentions(ErrorOf([&] { ReadPng(dir / "text.png"); }), "not a PNG file"));
+  WriteFileAtomic(dir / "cut.png", bytes.substr(0, 20));
+  EXPECT_TRUE(Mentions(ErrorOf([&] { ReadPng(dir / "cut.png"); }), "not a PNG file"));
 }
 
 TEST(ContainedRelativePath, AllowsOnlyPathsThatStayInside) {

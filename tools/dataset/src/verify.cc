@@ -90,6 +90,7 @@ class SceneChecker {
 
   cv::Mat Load(const std::string& rel, int type) {
     const fs::path p = dir_ / rel_ / rel;
+    CheckPngHeader(p);
     cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
     if (m.empty()) throw std::runtime_error(rel_ + "/" + rel + ": cannot read image");
     if (m.type() != type) throw std::runtime_error(rel_ + "/" + rel + ": unexpected pixel type");

@@ -1,6 +1,7 @@
 // Image files: depth in millimetres and float32, masks, all written atomically.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -16,7 +17,13 @@ cv::Mat MillimetresToDepth(const cv::Mat& depth_mm);
 
 // PNG (8/16-bit, 1 or 3 channels; 3-channel input is RGB order) written atomically
 void WritePng(const std::filesystem::path& path, const cv::Mat& image);
-// reads a PNG as stored (16-bit stays 16-bit; colour comes back RGB)
+// the most pixels a PNG we read back may have (16384 x 16384): a larger one is refused
+// from its header, before a decoder allocates for it
+inline constexpr int64_t kMaxPngPixels = int64_t{1} << 28;
+// width and height from a PNG's header (IHDR). Throws std::runtime_error naming the file when
+// it is not a PNG or its size is zero or over kMaxPngPixels.
+cv::Size CheckPngHeader(const std::filesystem::path& path);
+// reads a PNG as stored (16-bit stays 16-bit; colour comes back RGB), its header checked first
 cv::Mat ReadPng(const std::filesystem::path& path);
 // a float32 single-channel image as a NumPy .npy file (little-endian '<f4', C order)
 void WriteNpy(const std::filesystem::path& path, const cv::Mat& image);
