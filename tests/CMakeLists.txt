@@ -62,7 +62,7 @@ add_dependencies(cli_test mechsearch)
 
 # a real single-node Slurm, brought up by the test (tests/slurm/local_slurm.sh, as root):
 # the study as an array job, merged, and a task requeued mid-run
-mechsearch_test(slurm_test slurm/slurm_test.cc LIBS mechsearch_study mechsearch_models)
+mechsearch_test(slurm_test slurm/slurm_test.cc LIBS mechsearch_cluster mechsearch_study mechsearch_models)
 target_compile_definitions(slurm_test PRIVATE MECHSEARCH_CLI="$<TARGET_FILE:mechsearch>"
   MECHSEARCH_LOCAL_SLURM="${CMAKE_CURRENT_SOURCE_DIR}/slurm/local_slurm.sh")
 add_dependencies(slurm_test mechsearch)

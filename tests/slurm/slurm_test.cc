@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,6 +19,7 @@
 #include "../support/scratch_dir.h"
 #include "mechsearch/base/child_process.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/cluster/slurm.h"
 #include "mechsearch/models/procedural.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/study/study.h"
@@ -47,17 +47,6 @@ CommandRun Execute(const std::vector<std::string>& argv, const fs::path& output,
   fs::remove(output, ec);
   if (st.end == ChildStatus::End::kFailedToStart) r.output += st.error;
   return r;
-}
-
-// a program on PATH, by its full path ("" when absent)
-std::string Which(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(path ? path : "/usr/bin:/bin:/usr/sbin:/sbin");
-  for (std::string d; std::getline(dirs, d, ':');) {
-    const fs::path p = fs::path(d) / name;
-    if (::access(p.c_str(), X_OK) == 0) return p.string();
-  }
-  return "";
 }
 
 // the local cluster, up for the whole suite
@@ -97,7 +86,7 @@ class SlurmTest : public ::testing::Test {
   }
   // a Slurm client command (squeue, scontrol, ...)
   CommandRun Slurm(const std::string& tool, std::vector<std::string> args) {
-    const std::string path = Which(tool);
+    const std::string path = FindOnPath(tool);
     EXPECT_FALSE(path.empty()) << tool << " is not on PATH";
     args.insert(args.begin(), path);
     return Execute(args, scratch_ / "slurm.txt", 60);

@@ -82,6 +82,12 @@ std::string Command(const std::vector<std::string>& argv) {
 
 }  // namespace
 
+std::vector<std::string> ShardFolders(const ShardedJob& job) {
+  std::vector<std::string> folders;
+  for (int i = 0; i < job.shards; ++i) folders.push_back(ShardFolder(job.dir, i).string());
+  return folders;
+}
+
 fs::path ShardFolder(const fs::path& dir, int index) {
   char name[32];
   std::snprintf(name, sizeof(name), "shard-%03d", index);
@@ -141,8 +147,7 @@ SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
              std::to_string(r.cpus_per_task) + "}\"\n";
 
   // the join: once every task succeeded (afterok, set by submit.sh)
-  std::vector<std::string> folders;
-  for (int i = 0; i < job.shards; ++i) folders.push_back(ShardFolder(job.dir, i).string());
+  const std::vector<std::string> folders = ShardFolders(job);
   s.merge =
       "#!/bin/bash\n"
       "# mechsearch " +
@@ -199,8 +204,7 @@ SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
 }
 
 json SlurmJobJson(const ShardedJob& job) {
-  std::vector<std::string> folders;
-  for (int i = 0; i < job.shards; ++i) folders.push_back(ShardFolder(job.dir, i).string());
+  const std::vector<std::string> folders = ShardFolders(job);
   const SlurmResources& r = job.resources;
   return {{"format", kJobFormat},
           {"kind", job.kind},
@@ -314,24 +318,25 @@ SlurmJobStatus ReadSlurmJobStatus(const fs::path& dir) {
   return status;
 }
 
-std::string QuerySlurmQueue(const SlurmJobStatus& status) {
-  if (status.array_job.empty()) return "";
-  // squeue on PATH
+std::string FindOnPath(const std::string& name) {
   const char* path = std::getenv("PATH");
   std::istringstream dirs(path ? path : "");
-  fs::path squeue;
   for (std::string d; std::getline(dirs, d, ':');) {
-    if (!d.empty() && ::access((fs::path(d) / "squeue").c_str(), X_OK) == 0) {
-      squeue = fs::path(d) / "squeue";
-      break;
-    }
+    if (!d.empty() && ::access((fs::path(d) / name).c_str(), X_OK) == 0)
+      return (fs::path(d) / name).string();
   }
+  return "";
+}
+
+std::string QuerySlurmQueue(const SlurmJobStatus& status) {
+  if (status.array_job.empty()) return "";
+  const std::string squeue = FindOnPath("squeue");
   if (squeue.empty()) return "";
   const fs::path out =
       fs::temp_directory_path() / ("mechsearch-squeue-" + std::to_string(::getpid()) + ".txt");
-  const ChildStatus st = RunChild({squeue.string(), "-h", "-r", "-j",
-                                   status.array_job + "," + status.merge_job, "-o", "%i %T %r"},
-                                  {.timeout_s = 30}, out);
+  const ChildStatus st = RunChild(
+      {squeue, "-h", "-r", "-j", status.array_job + "," + status.merge_job, "-o", "%i %T %r"},
+      {.timeout_s = 30}, out);
   std::error_code ec;
   std::string text = fs::exists(out, ec) ? ReadFile(out) : "";
   fs::remove(out, ec);

@@ -45,6 +45,8 @@ struct ShardedJob {
 
 // the folder of shard i: DIR/shards/shard-000, shard-001, ...
 std::filesystem::path ShardFolder(const std::filesystem::path& dir, int index);
+// every shard's folder, in shard order
+std::vector<std::string> ShardFolders(const ShardedJob& job);
 // the joined result: DIR/merged
 std::filesystem::path MergedFolder(const std::filesystem::path& dir);
 
@@ -100,6 +102,9 @@ struct SlurmJobStatus {
 // reads DIR/slurm/job.json and every shard folder. Throws std::invalid_argument naming the
 // file when DIR holds no job written by WriteSlurmJob.
 SlurmJobStatus ReadSlurmJobStatus(const std::filesystem::path& dir);
+
+// the full path of a program on PATH (a Slurm client such as squeue), or "" when absent
+std::string FindOnPath(const std::string& name);
 
 // Slurm's own view of a submitted job's tasks ("JOBID STATE REASON" per line, from squeue),
 // or "" when the job was not submitted, squeue is not on PATH or it fails
