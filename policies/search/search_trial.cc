@@ -25,16 +25,16 @@ constexpr TrialEnd kAllEnds[] = {
     TrialEnd::kStepLimit, TrialEnd::kSimError, TrialEnd::kHeapFailed, TrialEnd::kWrongTarget};
 
 // what the policy sees, and which object of the heap each of its labels is
-struct View {
+struct PolicyView {
   Observation obs;
   std::vector<int> object_of_label;  // index = label; -1: no object (or not a label)
   bool target_visible = false;       // ground truth
   double render_ms = 0, perceive_ms = 0;
 };
 
-View Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config,
-             const TargetRecognizer* recognizer) {
-  View v;
+PolicyView Observe(HeapSim& sim, Renderer& renderer, const PerceptionConfig& config,
+                   const TargetRecognizer* recognizer) {
+  PolicyView v;
   const int target = sim.scene().heap.target;
   const auto t0 = Clock::now();
   if (config.mode == PerceptionMode::kOracle) {
@@ -174,107 +174,172 @@ uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
   return DeriveSeed(heap_seed, h);
 }
 
-TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy,
-                     const PlannerSet& planners, const TrialConfig& config, uint64_t seed,
-                     const ActionObserver& observer, const TargetRecognizer* recognizer) {
+struct SearchTrial::View {
+  PolicyView v;
+};
+
+SearchTrial::SearchTrial(HeapSim& sim, Renderer& renderer, const TrialConfig& config, uint64_t seed,
+                         const TargetRecognizer* recognizer)
+    : sim_(sim),
+      renderer_(renderer),
+      config_(config),
+      seed_(seed),
+      recognizer_(recognizer),
+      start_(Clock::now()),
+      spin_limited_before_(sim.spin_limited_steps()),
+      rng_(DeriveSeed(seed, 1)) {
   if (config.perception.mode == PerceptionMode::kRgbd && !recognizer) {
     throw std::invalid_argument("RGB-D perception needs a target recogniser");
   }
-  const auto start = Clock::now();
-  TrialRecord t;
-  t.target = sim.scene().heap.target;
-  for (int k = 0; k < sim.num_objects(); ++k) t.num_objects += !sim.parked(k);
-  const int max_actions = config.search.actions_per_object * t.num_objects;
-  Rng rng(DeriveSeed(seed, 1));
-  int consecutive_pushes = 0;
-  const long spin_limited_before = sim.spin_limited_steps();
-  auto end = [&](TrialEnd e, std::string reason) {
-    t.end = e;
-    t.success = e == TrialEnd::kSuccess;
-    t.reason = std::move(reason);
-  };
-  for (int step = 0;; ++step) {
-    if (t.target < 0 || sim.parked(t.target)) {
-      end(TrialEnd::kTargetRemoved, "the target is not in the bin");
-      break;
-    }
-    if (step >= max_actions) {
-      end(TrialEnd::kStepLimit,
-          std::to_string(max_actions) + " actions without extracting the target");
-      break;
-    }
-    // observe (oracle or RGB-D perception), rank, select
-    View view = Observe(sim, renderer, config.perception, recognizer);
-    if (config.simulator == SimulatorMode::kSeed) view.obs.state = &sim;
-    const Observation& obs = view.obs;
-    t.views_target_visible += view.target_visible;
-    t.views_target_missed += view.target_visible && obs.target_label == 0;
-    if (obs.target_label > 0) {
-      ++t.views_target_recognised;
-      t.views_wrong_target +=
-          view.object_of_label[static_cast<size_t>(obs.target_label)] != t.target;
-    }
-    const std::vector<int> priority = policy.Prioritize(obs, rng);
-    const Decision decision =
-        SelectAction(policy, config.search, obs, priority, planners, consecutive_pushes,
-                     DeriveSeed(seed, 100 + static_cast<uint64_t>(step)));
-    if (!decision.act) {
-      end(decision.stop == StopReason::kPushLimit ? TrialEnd::kPushLimit : TrialEnd::kNoAction,
-          decision.reason);
-      break;
-    }
-    // execute physically, or as the seed's rollout
-    const int goal = view.object_of_label[static_cast<size_t>(decision.label)];
-    const bool believed_target = decision.label == obs.target_label;
-    const ActionOutcome outcome =
-        config.simulator == SimulatorMode::kSeed
-            ? ExecuteWrenchRollout(sim, decision.action, goal, config.seed_simulator.rollout,
-                                   config.execution)
-            : Execute(sim, decision.action, goal, config.execution);
-    ActionRecord a;
-    a.primitive = decision.action.primitive;
-    a.object = goal;
-    a.on_target = goal == t.target;
-    a.quality = decision.action.quality;
-    a.success = a.primitive == Primitive::kPush ? outcome.executed : outcome.success;
-    a.reason = outcome.reason;
-    a.removed = outcome.removed;
-    for (Removal r : outcome.removal_kind) a.removal.emplace_back(RemovalName(r));
-    a.sim_steps = outcome.steps;
-    a.settle_steps = outcome.settle_steps;
-    a.phases = outcome.phases;
-    a.plan_ms = decision.plan_ms;
-    a.render_ms = view.render_ms;
-    a.perceive_ms = view.perceive_ms;
-    a.execute_ms = outcome.wall_seconds * 1000.0;
-    t.sim_steps += outcome.steps;
-    t.actions.push_back(a);
-    if (observer) observer(obs, decision, a);
-    consecutive_pushes = a.primitive == Primitive::kPush ? consecutive_pushes + 1 : 0;
-    if (outcome.reason.rfind("physics unstable", 0) == 0) {
-      end(TrialEnd::kSimError, outcome.reason);
-      break;
-    }
-    if (a.on_target && a.primitive != Primitive::kPush && outcome.success) {
-      end(TrialEnd::kSuccess, "");
-      break;
-    }
-    // RGB-D: the policy lifted out what it took for the target, and it was not
-    if (believed_target && a.primitive != Primitive::kPush && outcome.success) {
-      end(TrialEnd::kWrongTarget,
-          "lifted object " + std::to_string(goal) + ", taken for the target");
-      break;
-    }
-    if (std::find(a.removed.begin(), a.removed.end(), t.target) != a.removed.end()) {
-      end(TrialEnd::kTargetRemoved, std::string("the target left the bin during a ") +
-                                        PrimitiveName(a.primitive) + " on object " +
-                                        std::to_string(goal));
-      break;
-    }
+  record_.target = sim.scene().heap.target;
+  for (int k = 0; k < sim.num_objects(); ++k) record_.num_objects += !sim.parked(k);
+  max_actions_ = config.search.actions_per_object * record_.num_objects;
+  CheckLimits();
+}
+
+uint64_t SearchTrial::decision_seed() const {
+  return DeriveSeed(seed_, 100 + static_cast<uint64_t>(record_.num_actions()));
+}
+
+void SearchTrial::Finish(TrialEnd end, std::string reason) {
+  record_.end = end;
+  record_.success = end == TrialEnd::kSuccess;
+  record_.reason = std::move(reason);
+  record_.spin_limited = sim_.spin_limited_steps() - spin_limited_before_;
+  record_.wall_s = MillisecondsSince(start_) / 1000.0;
+  done_ = true;
+}
+
+void SearchTrial::End(TrialEnd end, std::string reason) {
+  if (!done_) Finish(end, std::move(reason));
+}
+
+void SearchTrial::CheckLimits() {
+  if (record_.target < 0 || sim_.parked(record_.target)) {
+    Finish(TrialEnd::kTargetRemoved, "the target is not in the bin");
+  } else if (record_.num_actions() >= max_actions_) {
+    Finish(TrialEnd::kStepLimit,
+           std::to_string(max_actions_) + " actions without extracting the target");
   }
-  t.spin_limited = sim.spin_limited_steps() - spin_limited_before;
-  t.wall_s = MillisecondsSince(start) / 1000.0;
-  return t;
+}
+
+const Observation& SearchTrial::observation() {
+  if (done_) throw std::logic_error("the trial is over: it has no observation");
+  if (view_ && !stale_) return view_->v.obs;
+  // observe (oracle or RGB-D perception) and count what perception saw
+  view_ = std::make_shared<View>();
+  stale_ = false;
+  view_->v = Observe(sim_, renderer_, config_.perception, recognizer_);
+  if (config_.simulator == SimulatorMode::kSeed) view_->v.obs.state = &sim_;
+  const PolicyView& v = view_->v;
+  record_.views_target_visible += v.target_visible;
+  record_.views_target_missed += v.target_visible && v.obs.target_label == 0;
+  if (v.obs.target_label > 0) {
+    ++record_.views_target_recognised;
+    record_.views_wrong_target +=
+        v.object_of_label[static_cast<size_t>(v.obs.target_label)] != record_.target;
+  }
+  return v.obs;
+}
+
+int SearchTrial::ObjectOfLabel(int label) {
+  if (done_) return -1;
+  observation();
+  const std::vector<int>& of = view_->v.object_of_label;
+  if (label <= 0 || static_cast<size_t>(label) >= of.size()) return -1;
+  return of[static_cast<size_t>(label)];
+}
+
+const ActionRecord* SearchTrial::Apply(const Decision& decision) {
+  if (done_) throw std::logic_error("the trial is over: no more actions");
+  const Observation& obs = observation();
+  if (!decision.act) {
+    Finish(decision.stop == StopReason::kPushLimit ? TrialEnd::kPushLimit : TrialEnd::kNoAction,
+           decision.reason);
+    return nullptr;
+  }
+  // a decision made outside SelectAction is checked before anything moves
+  const Action& action = decision.action;
+  const int goal = ObjectOfLabel(decision.label);
+  if (goal < 0) {
+    throw std::invalid_argument("label " + std::to_string(decision.label) +
+                                " is not an object of the current observation");
+  }
+  for (const Eigen::Vector3d* v : {&action.position, &action.direction, &action.approach}) {
+    if (!v->allFinite()) throw std::invalid_argument("the action has a non-finite vector");
+  }
+  if (action.primitive == Primitive::kPush && !action.end.allFinite())
+    throw std::invalid_argument("the push has a non-finite end point");
+  if (action.direction.norm() < 1e-9 || action.approach.norm() < 1e-9)
+    throw std::invalid_argument("the action has a zero-length direction");
+  if (action.primitive == Primitive::kPush &&
+      consecutive_pushes_ >= config_.search.max_consecutive_pushes) {
+    Finish(TrialEnd::kPushLimit, "more than " +
+                                     std::to_string(config_.search.max_consecutive_pushes) +
+                                     " consecutive pushes");
+    return nullptr;
+  }
+  // execute physically, or as the seed's rollout; the next observation is rendered anew
+  const PolicyView& view = view_->v;
+  stale_ = true;
+  const bool believed_target = decision.label == obs.target_label;
+  const ActionOutcome outcome =
+      config_.simulator == SimulatorMode::kSeed
+          ? ExecuteWrenchRollout(sim_, action, goal, config_.seed_simulator.rollout,
+                                 config_.execution)
+          : Execute(sim_, action, goal, config_.execution);
+  ActionRecord a;
+  a.primitive = action.primitive;
+  a.object = goal;
+  a.on_target = goal == record_.target;
+  a.quality = action.quality;
+  a.success = a.primitive == Primitive::kPush ? outcome.executed : outcome.success;
+  a.reason = outcome.reason;
+  a.removed = outcome.removed;
+  for (Removal r : outcome.removal_kind) a.removal.emplace_back(RemovalName(r));
+  a.sim_steps = outcome.steps;
+  a.settle_steps = outcome.settle_steps;
+  a.phases = outcome.phases;
+  a.plan_ms = decision.plan_ms;
+  a.render_ms = view.render_ms;
+  a.perceive_ms = view.perceive_ms;
+  a.execute_ms = outcome.wall_seconds * 1000.0;
+  record_.sim_steps += outcome.steps;
+  record_.actions.push_back(a);
+  consecutive_pushes_ = a.primitive == Primitive::kPush ? consecutive_pushes_ + 1 : 0;
+  // the seed's ends after an action, then the limits before the next
+  if (outcome.reason.rfind("physics unstable", 0) == 0) {
+    Finish(TrialEnd::kSimError, outcome.reason);
+  } else if (a.on_target && a.primitive != Primitive::kPush && outcome.success) {
+    Finish(TrialEnd::kSuccess, "");
+  } else if (believed_target && a.primitive != Primitive::kPush && outcome.success) {
+    // RGB-D: the policy lifted out what it took for the target, and it was not
+    Finish(TrialEnd::kWrongTarget,
+           "lifted object " + std::to_string(goal) + ", taken for the target");
+  } else if (std::find(a.removed.begin(), a.removed.end(), record_.target) != a.removed.end()) {
+    Finish(TrialEnd::kTargetRemoved, std::string("the target left the bin during a ") +
+                                         PrimitiveName(a.primitive) + " on object " +
+                                         std::to_string(goal));
+  } else {
+    CheckLimits();
+  }
+  return &record_.actions.back();
+}
+
+TrialRecord RunTrial(HeapSim& sim, Renderer& renderer, const SearchPolicy& policy,
+                     const PlannerSet& planners, const TrialConfig& config, uint64_t seed,
+                     const ActionObserver& observer, const TargetRecognizer* recognizer) {
+  SearchTrial trial(sim, renderer, config, seed, recognizer);
+  while (!trial.done()) {
+    // observe, rank, select, execute
+    const Observation obs = trial.observation();
+    const std::vector<int> priority = policy.Prioritize(obs, trial.policy_rng());
+    const Decision decision = SelectAction(policy, config.search, obs, priority, planners,
+                                           trial.consecutive_pushes(), trial.decision_seed());
+    const ActionRecord* executed = trial.Apply(decision);
+    if (executed && observer) observer(obs, decision, *executed);
+  }
+  return trial.record();
 }
 
 namespace {

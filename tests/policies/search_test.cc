@@ -1,5 +1,6 @@
 // Search policies: priority orders and thresholds on hand-made observations, every
 // termination rule of a trial.
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <set>
@@ -419,6 +420,100 @@ TEST_F(TrialTest, ATargetAlreadyOutOfTheBinEndsTheTrialAtOnce) {
       RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"), real_.view(), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kTargetRemoved);
   EXPECT_EQ(t.num_actions(), 0);
+}
+
+TEST_F(TrialTest, SteppingASearchTrialWithTheSeedsRuleIsRunTrial) {
+  const std::vector<ObjectModel> models = {testing::BoxObject("a", {0.10, 0.07, 0.04}),
+                                           testing::BoxObject("target", {0.05, 0.05, 0.03}),
+                                           testing::BoxObject("c", {0.06, 0.05, 0.03})};
+  const std::vector<Eigen::Vector3d> at = {
+      {0.0, 0.0, 0.021}, {0.13, 0.05, 0.016}, {-0.12, -0.06, 0.016}};
+  const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy("preempted-random");
+  HeapSim a = Scene(models, at, 1), b = Scene(models, at, 1);
+  const TrialRecord whole = RunTrial(a, renderer_, *policy, real_.view(), TrialConfig{}, 7);
+  // the same trial, one decision at a time from outside
+  SearchTrial trial(b, renderer_, TrialConfig{}, 7);
+  int steps = 0;
+  while (!trial.done()) {
+    const Observation& obs = trial.observation();
+    EXPECT_EQ(&obs, &trial.observation());  // rendered once per action
+    const std::vector<int> priority = policy->Prioritize(obs, trial.policy_rng());
+    trial.Apply(SelectAction(*policy, SearchConfig{}, obs, priority, real_.view(),
+                             trial.consecutive_pushes(), trial.decision_seed()));
+    ASSERT_LT(++steps, 10);
+  }
+  EXPECT_EQ(TrialOutcomeJson(trial.record()), TrialOutcomeJson(whole));
+  EXPECT_THROW(trial.observation(), std::logic_error);
+  EXPECT_THROW(trial.Apply(Decision{}), std::logic_error);
+}
+
+TEST_F(TrialTest, ABadDecisionFromOutsideIsRefusedAndTheTrialGoesOn) {
+  HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
+  SearchTrial trial(sim, renderer_, TrialConfig{}, 1);
+  const Observation& obs = trial.observation();
+  ASSERT_EQ(obs.target_label, 1);
+  Decision d;
+  d.act = true;
+  d.label = 1;
+  d.action.primitive = Primitive::kSuction;
+  d.action.valid = true;
+  d.action.position = Eigen::Vector3d(0, 0, 0.04);
+  // a label not in the view, a NaN point, a zero direction: refused, nothing moved
+  Decision bad_label = d;
+  bad_label.label = 5;
+  EXPECT_THROW(trial.Apply(bad_label), std::invalid_argument);
+  Decision nan = d;
+  nan.action.position.x() = std::nan("");
+  EXPECT_THROW(trial.Apply(nan), std::invalid_argument);
+  Decision zero = d;
+  zero.action.direction.setZero();
+  EXPECT_THROW(trial.Apply(zero), std::invalid_argument);
+  EXPECT_FALSE(trial.done());
+  EXPECT_EQ(trial.actions(), 0);
+  EXPECT_EQ(&trial.observation(), &obs);  // the same view: nothing was executed
+  // the good one extracts the target
+  const ActionRecord* a = trial.Apply(d);
+  ASSERT_NE(a, nullptr);
+  EXPECT_TRUE(a->on_target);
+  EXPECT_TRUE(trial.done());
+  EXPECT_EQ(trial.record().end, TrialEnd::kSuccess) << trial.record().reason << " " << a->reason;
+}
+
+TEST_F(TrialTest, APushBeyondTheLimitFromOutsideEndsTheTrialUnexecuted) {
+  HeapSim sim = Scene(
+      {testing::BoxObject("target", {0.06, 0.06, 0.04}),
+       testing::BoxObject("b", {0.05, 0.05, 0.03}), testing::BoxObject("c", {0.05, 0.05, 0.03})},
+      {{0.0, 0.0, 0.021}, {-0.15, 0.0, 0.016}, {-0.15, -0.12, 0.016}}, 0);
+  SearchTrial trial(sim, renderer_, TrialConfig{}, 1);
+  Decision push;
+  push.act = true;
+  push.label = 1;
+  push.action.primitive = Primitive::kPush;
+  push.action.valid = true;
+  push.action.position = Eigen::Vector3d(0.2, 0.12, 0.012);
+  push.action.end = Eigen::Vector3d(0.25, 0.12, 0.012);
+  push.action.direction = Eigen::Vector3d::UnitX();
+  for (int k = 0; k < 3; ++k) {
+    trial.observation();
+    ASSERT_NE(trial.Apply(push), nullptr);
+    EXPECT_EQ(trial.consecutive_pushes(), k + 1);
+  }
+  trial.observation();
+  EXPECT_EQ(trial.Apply(push), nullptr);
+  EXPECT_TRUE(trial.done());
+  EXPECT_EQ(trial.record().end, TrialEnd::kPushLimit);
+  EXPECT_EQ(trial.actions(), 3);
+}
+
+TEST_F(TrialTest, EndingATrialFromOutsideRecordsTheEndOnce) {
+  HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
+  SearchTrial trial(sim, renderer_, TrialConfig{}, 1);
+  EXPECT_EQ(trial.max_actions(), 2);
+  trial.End(TrialEnd::kNoAction, "the caller stopped");
+  trial.End(TrialEnd::kSuccess, "ignored");
+  EXPECT_TRUE(trial.done());
+  EXPECT_EQ(trial.record().end, TrialEnd::kNoAction);
+  EXPECT_EQ(trial.record().reason, "the caller stopped");
 }
 
 TEST_F(TrialTest, RgbdPerceptionSegmentsRecognisesAndExtractsALoneTarget) {

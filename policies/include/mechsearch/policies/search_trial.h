@@ -3,8 +3,10 @@
 // (physically, or as the seed's wrench-space rollouts); the record keeps them all.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -119,6 +121,72 @@ struct TrialRecord {
 // called after each executed action with what the policy saw and did (for pictures)
 using ActionObserver =
     std::function<void(const Observation&, const Decision&, const ActionRecord&)>;
+
+// a trial driven one decision at a time: what RunTrial does, with each decision made by the
+// caller (RunTrial's loop, a program's own policy, the Python environment). It starts on the
+// heap's current state and ends by the seed's rules; record() is what RunTrial returns.
+// Holds references to sim, renderer and recognizer, which must outlive it; copies config. Not
+// copyable or movable (the observation refers into it).
+class SearchTrial {
+ public:
+  // throws std::invalid_argument for RGB-D perception without a recogniser
+  SearchTrial(HeapSim& sim, Renderer& renderer, const TrialConfig& config, uint64_t seed,
+              const TargetRecognizer* recognizer = nullptr);
+  SearchTrial(const SearchTrial&) = delete;
+  SearchTrial& operator=(const SearchTrial&) = delete;
+
+  // true once the trial has ended (record().end says how)
+  bool done() const { return done_; }
+  // what the policy sees now: rendered on the first call after each action, then the same
+  // object, which stays valid and unchanged until this is called after the next action.
+  // Throws std::logic_error once the trial is done.
+  const Observation& observation();
+  // the heap object a label of the current observation stands for; -1: none (or no label)
+  int ObjectOfLabel(int label);
+  // actions executed so far, and pushes among the last of them in a row
+  int actions() const { return record_.num_actions(); }
+  int consecutive_pushes() const { return consecutive_pushes_; }
+  // the most actions the trial may take (the seed's 2N)
+  int max_actions() const { return max_actions_; }
+  // the policy's random stream (SearchPolicy::Prioritize) and the seed of the current
+  // decision (SelectAction's): both as RunTrial draws them
+  Rng& policy_rng() { return rng_; }
+  uint64_t decision_seed() const;
+
+  // executes a decision on the current observation. A decision not to act ends the trial
+  // (push limit when it says so, else no action); so does a push that would be one more than
+  // max_consecutive_pushes in a row, unexecuted. Returns the executed action's record, or null
+  // when nothing was executed. Throws std::logic_error once done, std::invalid_argument
+  // (nothing executed, the trial goes on) for a label not in the observation or an action
+  // with non-finite or zero-length vectors.
+  const ActionRecord* Apply(const Decision& decision);
+  // ends the trial now, unexecuted, as `end` with `reason` (a no-op once done)
+  void End(TrialEnd end, std::string reason);
+
+  // the trial so far; once done, with its spin count and wall time
+  const TrialRecord& record() const { return record_; }
+
+ private:
+  struct View;
+  // ends the trial when the target is out of the bin or the actions are used up
+  void CheckLimits();
+  void Finish(TrialEnd end, std::string reason);
+
+  HeapSim& sim_;
+  Renderer& renderer_;
+  TrialConfig config_;
+  uint64_t seed_;
+  const TargetRecognizer* recognizer_;
+  std::chrono::steady_clock::time_point start_;
+  long spin_limited_before_ = 0;
+  int max_actions_ = 0;
+  Rng rng_;
+  int consecutive_pushes_ = 0;
+  bool done_ = false;
+  std::shared_ptr<View> view_;  // the last observation; null: none rendered yet
+  bool stale_ = false;          // an action ran since view_ was rendered
+  TrialRecord record_;
+};
 
 // the planners of a trial configuration: the image planners in the physical mode; in the
 // seed's, the full-state grasp planners on `tables` (required: throws std::invalid_argument
