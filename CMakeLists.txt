@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MECHSEARCH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MECHSEARCH_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks (when Google Benchmark is found)" ON)
 option(MECHSEARCH_WERROR "Treat warnings as errors" OFF)
+option(MECHSEARCH_BUILD_PYTHON "Build the Python package (when pybind11 and Python 3 are found)" ON)
 
 include(GNUInstallDirs)
 include(cmake/mechsearch_library.cmake)
@@ -58,6 +59,23 @@ else()
 endif()
 # the applications built on the core (study, report, evaluation, profile, dataset) and the CLI
 add_subdirectory(tools)
+
+# the Python package over the core and the tools (pybind11): Debian's interpreter, whose
+# python3-numpy and python3-pytest the install script brings, unless one is named
+if(MECHSEARCH_BUILD_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 3.9 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 or Python 3 not found: the Python package is not built")
+  endif()
+endif()
 
 # the installable package: libraries, public headers and mechsearchConfig.cmake
 include(cmake/mechsearch_package.cmake)

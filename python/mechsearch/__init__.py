@@ -1,0 +1,134 @@
+"""mechsearch: mechanical search in simulation, from Python.
+
+The core is C++ (mechsearch._core); this package gives it Python signatures:
+
+    import mechsearch
+    env = mechsearch.SearchEnv(num_objects=15)
+    obs, info = env.reset(seed=0)
+    obs, reward, terminated, truncated, info = env.step(env.policy_action("largest-first"))
+
+- ``SearchEnv``: the Gymnasium-style environment (works without gymnasium; registers itself
+  as ``mechsearch/Search-v0`` when gymnasium is importable).
+- ``ObjectSet``, ``generate_objects``, ``import_meshes``: object sets.
+- ``generate_heap``, ``Renderer``: heaps and their images as arrays.
+- ``plan``: the C++ planners on a given depth image and mask.
+- ``policies``: the five C++ policies of the seed; ``bench``: a study over the same heaps as
+  ``mechsearch study run``, with built-in or Python policies, writing the same trials.jsonl.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Callable, Iterable, Sequence, Union
+
+from . import _core
+from ._core import ObjectSet, Renderer, Heap, default_config, resolve_config, heap_seed, trial_seed
+from ._core import read_trials
+from .env import SearchEnv
+
+__version__ = _core.__version__
+
+__all__ = [
+    "SearchEnv", "ObjectSet", "Renderer", "Heap", "generate_objects", "import_meshes",
+    "generate_heap", "plan", "policies", "bench", "default_config", "resolve_config",
+    "heap_seed", "trial_seed", "read_trials", "builtin_objects",
+]
+
+_builtin = None
+
+
+def builtin_objects() -> ObjectSet:
+    """The built-in object set (generated once into the user cache, then reused)."""
+    global _builtin  # a cache of an immutable value, not state that changes results
+    if _builtin is None:
+        _builtin = ObjectSet.builtin()
+    return _builtin
+
+
+def _objects(objects) -> ObjectSet:
+    if objects is None:
+        return builtin_objects()
+    if isinstance(objects, ObjectSet):
+        return objects
+    return ObjectSet(os.fspath(objects))
+
+
+def generate_objects(dir, count: int, seed: int = 0, workers: int = 0) -> ObjectSet:
+    """Generates `count` procedural objects into `dir` (as ``mechsearch objects generate``)."""
+    return _core.generate_objects(os.fspath(dir), int(count), int(seed), int(workers))
+
+
+def import_meshes(files: Iterable, out, scale: float = 1.0, units: str = "m",
+                  density: float = 500.0, max_hulls: int = 16, timeout_s: float = 60.0,
+                  memory: str = "4G") -> list:
+    """Imports mesh files into the object set folder `out`, each in its own process (a file
+    that crashes or hangs fails alone). Returns one report dict per file (``ok``, ``error``)."""
+    return _core.import_meshes([os.fspath(f) for f in files], os.fspath(out), float(scale),
+                               units, float(density), int(max_hulls), float(timeout_s), memory)
+
+
+def generate_heap(num_objects: int, seed: int, objects=None, config: dict | None = None,
+                  renderer: Renderer | None = None) -> Heap:
+    """Drops and settles one heap as the study does for that seed. ``heap.info`` describes it;
+    ``heap.render(renderer)`` returns depth (float32 m), modal (uint16 ids), rgb and amodal."""
+    return _core.generate_heap(_objects(objects), int(num_objects), int(seed), config,
+                               renderer if renderer is not None else Renderer())
+
+
+def plan(primitive, depth, mask, config: dict | None = None, seed: int = 0) -> dict:
+    """The C++ planner of `primitive` ("suction", "jaw", "push") on a depth image (float32 m,
+    the configured camera's size and pose) and an object's mask; returns its action dict
+    (``valid``, ``quality``, ``position``, ``direction``, ...)."""
+    return _core.plan(primitive, depth, mask, config, int(seed))
+
+
+def policies() -> list:
+    """The built-in C++ policies: dicts of name, title and whether it pushes."""
+    return _core.policies()
+
+
+PolicyLike = Union[str, Callable]
+
+
+def _policy_entry(p, i: int):
+    if isinstance(p, str):
+        return p
+    if not callable(p):
+        raise ValueError(f"policy {i}: expected a built-in name or a callable, got {p!r}")
+    name = getattr(p, "policy_name", None) or getattr(p, "__name__", None) or f"python-{i}"
+    pushes = bool(getattr(p, "pushes", False))
+    return (str(name), p, pushes)
+
+
+def bench(policy: PolicyLike | Sequence[PolicyLike], out, num_objects=(10, 15, 20),
+          heaps: int = 1000, seed: int = 0, jobs: int = 1, objects=None,
+          config: dict | None = None, resume: bool = False, shard: tuple = (0, 1),
+          progress: bool = True) -> dict:
+    """Runs a study into the folder `out`, on the same heaps as ``mechsearch study run``
+    with the same seed and sizes, writing the same run.json and trials.jsonl (read them back
+    with ``read_trials`` or ``mechsearch study report``).
+
+    A policy is a built-in name ("largest-first", ...) or a callable ``f(obs) -> labels``: it
+    gets the observation dict (depth, labels, target_label, intrinsics, camera_pose, and
+    ``seed``, a number drawn for this decision from the trial's stream, for deterministic
+    randomness) and returns the visible labels in the order to try them; the seed's rule then
+    acts on that order. Its name is ``f.policy_name`` or ``f.__name__``; ``f.pushes = True``
+    makes it a "+ Pushing" policy. The run records names, not code: give a changed policy a
+    new name or a new folder. With jobs > 1 the C++ work runs in parallel and the callables
+    take turns (the GIL)."""
+    items = [policy] if isinstance(policy, str) or callable(policy) else list(policy)
+    entries = [_policy_entry(p, i) for i, p in enumerate(items)]
+    sizes = [int(num_objects)] if isinstance(num_objects, int) else [int(n) for n in num_objects]
+    return _core.bench(_objects(objects), entries, sizes, int(heaps), int(seed), int(jobs),
+                       config, os.fspath(out), bool(resume), int(shard[0]), int(shard[1]),
+                       bool(progress))
+
+
+# registered with gymnasium when it is importable (it is not a Debian package)
+try:  # pragma: no cover - depends on the environment
+    import gymnasium as _gymnasium
+
+    if "mechsearch/Search-v0" not in _gymnasium.registry:
+        _gymnasium.register(id="mechsearch/Search-v0", entry_point="mechsearch.env:SearchEnv")
+except ImportError:
+    pass

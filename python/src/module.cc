@@ -1,0 +1,580 @@
+// mechsearch._core: the C++ core in Python. The Python package (python/mechsearch) wraps it
+// in SearchEnv and friendlier signatures; everything here releases the GIL while C++ works.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+
+#include "arrays.h"
+#include "episode.h"
+#include "mechsearch/base/child_process.h"
+#include "mechsearch/base/version.h"
+#include "mechsearch/models/isolated_import.h"
+#include "mechsearch/models/procedural.h"
+#include "mechsearch/policies/oracle.h"
+#include "mechsearch/study/study.h"
+
+namespace mechsearch::python {
+namespace {
+
+namespace fs = std::filesystem;
+using py::literals::operator""_a;
+
+// JSON across the boundary, through Python's json module
+py::object ToPython(const nlohmann::json& j) {
+  return py::module_::import("json").attr("loads")(j.dump());
+}
+nlohmann::json FromPython(const py::handle& value, const std::string& what) {
+  const std::string text = py::str(py::module_::import("json").attr("dumps")(value));
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(what + ": " + e.what());
+  }
+}
+
+// the whole configuration from a partial one (a dict or None) over the defaults
+SimulationConfig ConfigOf(const py::handle& overrides) {
+  if (overrides.is_none()) return {};
+  return ConfigFromJson(FromPython(overrides, "config"));
+}
+
+Primitive PrimitiveOf(const py::handle& value) {
+  if (py::isinstance<py::int_>(value)) {
+    const int k = value.cast<int>();
+    if (k < 0 || k > 2)
+      throw std::invalid_argument("primitive " + std::to_string(k) + " is not 0-2");
+    return static_cast<Primitive>(k);
+  }
+  if (!py::isinstance<py::str>(value))
+    throw std::invalid_argument("primitive: expected a name (suction, jaw, push) or 0-2");
+  return ParsePrimitive(value.cast<std::string>());
+}
+
+// an action as Python sees it: the planner's fields, vectors as lists
+py::dict ActionDict(const Action& a, int label) {
+  py::dict d;
+  d["primitive"] = PrimitiveName(a.primitive);
+  d["label"] = label;
+  d["valid"] = a.valid;
+  d["quality"] = a.quality;
+  d["reason"] = a.reason;
+  d["position"] = List3(a.position);
+  d["direction"] = List3(a.direction);
+  if (a.primitive == Primitive::kParallelJaw) {
+    d["approach"] = List3(a.approach);
+    d["width"] = a.width;
+  }
+  if (a.primitive == Primitive::kPush) d["end"] = List3(a.end);
+  d["pixel"] = py::make_tuple(a.pixel_u, a.pixel_v);
+  return d;
+}
+
+// an action given by its parameters; missing optional fields take the executor's defaults
+Action ActionFromParameters(Primitive p, const py::dict& d, double push_length) {
+  Action a;
+  a.primitive = p;
+  a.valid = true;
+  auto get = [&](const char* key) -> py::object {
+    return d.contains(key) ? py::object(d[key]) : py::object(py::none());
+  };
+  if (get("position").is_none())
+    throw std::invalid_argument(std::string(PrimitiveName(p)) + " action: 'position' is required");
+  a.position = Vector3(get("position"), "position");
+  if (!get("quality").is_none()) {
+    a.quality = get("quality").cast<double>();
+    if (!std::isfinite(a.quality)) throw std::invalid_argument("quality: not finite");
+  }
+  if (p == Primitive::kPush) {
+    // a push: start and end, or start, direction and (default) length
+    if (!get("end").is_none()) {
+      a.end = Vector3(get("end"), "end");
+      a.direction = a.end - a.position;
+    } else if (!get("direction").is_none()) {
+      a.direction = Vector3(get("direction"), "direction");
+      const double length = get("length").is_none() ? push_length : get("length").cast<double>();
+      if (!(length > 0) || !std::isfinite(length))
+        throw std::invalid_argument("length: must be positive");
+      if (a.direction.norm() < 1e-9) throw std::invalid_argument("direction: zero length");
+      a.end = a.position + length * a.direction.normalized();
+    } else {
+      throw std::invalid_argument("push action: 'end' or 'direction' is required");
+    }
+  } else {
+    if (get("direction").is_none())
+      throw std::invalid_argument(std::string(PrimitiveName(p)) +
+                                  " action: 'direction' is required");
+    a.direction = Vector3(get("direction"), "direction");
+    if (!get("approach").is_none()) a.approach = Vector3(get("approach"), "approach");
+    if (!get("width").is_none()) a.width = get("width").cast<double>();
+  }
+  if (a.direction.norm() < 1e-9) throw std::invalid_argument("direction: zero length");
+  if (a.approach.norm() < 1e-9) throw std::invalid_argument("approach: zero length");
+  a.direction.normalize();
+  a.approach.normalize();
+  return a;
+}
+
+// what a policy sees, as arrays (depth and labels share the C++ pixels, read-only)
+py::dict ObservationDict(const Observation& obs) {
+  py::dict d;
+  d["depth"] = ImageArray(obs.depth);
+  d["labels"] = ImageArray(obs.labels);
+  if (!obs.rgb.empty()) d["rgb"] = ImageArray(obs.rgb);
+  d["target_label"] = obs.target_label;
+  Eigen::Matrix3d k = Eigen::Matrix3d::Identity();
+  k(0, 0) = obs.camera.fx, k(1, 1) = obs.camera.fy, k(0, 2) = obs.camera.cx,
+       k(1, 2) = obs.camera.cy;
+  d["intrinsics"] = MatrixArray(k);
+  d["camera_pose"] = MatrixArray(obs.camera.world_from_camera.matrix());
+  return d;
+}
+
+// a Python callable as a search policy: obs dict (with a "seed" from the trial's policy
+// stream) -> the labels in the order to try them. Holds a borrowed reference: the caller
+// keeps the callable alive while the policy exists.
+class PythonPolicy final : public SearchPolicy {
+ public:
+  PythonPolicy(PyObject* callable, bool pushes, std::string name)
+      : callable_(callable), pushes_(pushes), name_(std::move(name)) {}
+  bool pushes() const override { return pushes_; }
+  std::vector<int> Prioritize(const Observation& obs, Rng& rng) const override {
+    const uint64_t seed = rng.Next();
+    py::gil_scoped_acquire gil;
+    try {
+      py::dict d = ObservationDict(obs);
+      d["seed"] = seed;
+      return py::handle(callable_)(d).cast<std::vector<int>>();
+    } catch (const py::error_already_set& e) {
+      // not a runtime_error: the study stops with it rather than filing a failed trial
+      throw std::invalid_argument("policy '" + name_ + "' raised " + e.what());
+    } catch (const py::cast_error&) {
+      throw std::invalid_argument("policy '" + name_ + "' must return a list of labels");
+    }
+  }
+
+ private:
+  PyObject* callable_;
+  bool pushes_;
+  std::string name_;
+};
+
+py::dict HeapDict(const HeapSim& sim) {
+  const Heap& h = sim.scene().heap;
+  py::list objects;
+  for (size_t k = 0; k < h.objects.size(); ++k) {
+    const HeapObject& o = h.objects[k];
+    const Eigen::Quaterniond q = sim.ObjectOrientation(static_cast<int>(k));
+    objects.append(py::dict("name"_a = o.name, "label"_a = k + 1, "in_bin"_a = o.in_bin,
+                            "position"_a = List3(sim.ObjectPosition(static_cast<int>(k))),
+                            "orientation"_a = py::make_tuple(q.w(), q.x(), q.y(), q.z()),
+                            "visible_fraction"_a = o.visible_fraction,
+                            "modal_pixels"_a = o.modal_pixels,
+                            "amodal_pixels"_a = o.amodal_pixels));
+  }
+  return py::dict("seed"_a = h.seed, "target"_a = h.target, "target_label"_a = h.target + 1,
+                  "objects"_a = objects, "notes"_a = h.notes, "seconds"_a = h.timings.Total());
+}
+
+// depth, modal labels, RGB and (optionally) the amodal masks of a heap's current state
+py::dict RenderDict(HeapSim& sim, Renderer& renderer, bool rgb, bool amodal) {
+  py::dict d;
+  Frame f;
+  std::vector<cv::Mat> masks;
+  {
+    py::gil_scoped_release release;
+    const Camera& cam = sim.scene().spec.camera;
+    f = renderer.Render(sim.model(), sim.data(), cam,
+                        kRenderDepth | kRenderModal | (rgb ? kRenderRgb : 0u));
+    if (amodal) masks = renderer.RenderAmodal(sim.model(), sim.data(), cam);
+  }
+  d["depth"] = ImageArray(f.depth);
+  d["modal"] = ImageArray(f.modal);
+  if (rgb) d["rgb"] = ImageArray(f.rgb);
+  if (amodal) {
+    // one (K, H, W) uint8 stack, copied
+    py::array_t<uint8_t> stack({static_cast<py::ssize_t>(masks.size()),
+                                static_cast<py::ssize_t>(f.depth.rows),
+                                static_cast<py::ssize_t>(f.depth.cols)});
+    uint8_t* out = stack.mutable_data();
+    for (const cv::Mat& m : masks) {
+      std::memcpy(out, m.data, m.total());
+      out += m.total();
+    }
+    d["amodal"] = stack;
+  }
+  return d;
+}
+
+// a generated heap with its simulation, for rendering and inspection. Move-only.
+struct PyHeap {
+  explicit PyHeap(HeapScene&& scene) : sim(std::move(scene)) {}
+  HeapSim sim;
+};
+
+// mechsearch.bench: policies are names of built-in ones or (name, callable, pushes)
+py::dict Bench(const ObjectSet& objects, const py::list& policies, const std::vector<int>& sizes,
+               int heaps, uint64_t seed, int jobs, const py::object& config, const fs::path& out,
+               bool resume, int shard_index, int shard_count, bool progress) {
+  PolicyRegistry registry = PolicyRegistry::Builtin();
+  BenchConfig c;
+  std::vector<py::object> keep;  // the callables, alive until the study ends
+  for (const py::handle& p : policies) {
+    if (py::isinstance<py::str>(p)) {
+      c.policies.push_back(registry.Find(p.cast<std::string>()).name);
+      continue;
+    }
+    const py::tuple t = p.cast<py::tuple>();
+    const std::string name = t[0].cast<std::string>();
+    const bool pushes = t[2].cast<bool>();
+    keep.push_back(py::reinterpret_borrow<py::object>(t[1]));
+    PyObject* callable = keep.back().ptr();
+    registry.Add({name, name, [callable, pushes, name] {
+                    return std::make_unique<PythonPolicy>(callable, pushes, name);
+                  }});
+    c.policies.push_back(name);
+  }
+  c.sizes = sizes;
+  c.heaps = heaps;
+  c.seed = seed;
+  c.workers = jobs;
+  c.shard_index = shard_index;
+  c.shard_count = shard_count;
+  const SimulationConfig sc = ConfigOf(config);
+  c.heap = sc.heap;
+  c.trial = sc.trial;
+  BenchResult r;
+  {
+    py::gil_scoped_release release;
+    r = RunBench(
+        objects, c, out, resume,
+        [&](int done, int total) {
+          if (progress) std::fprintf(stderr, "\rtrials %d/%d", done, total);
+        },
+        registry);
+    if (progress) std::fprintf(stderr, "\n");
+  }
+  return py::dict("trials_total"_a = r.trials_total, "trials_run"_a = r.trials_run,
+                  "trials_skipped"_a = r.trials_skipped, "heaps_failed"_a = r.heaps_failed,
+                  "wall_s"_a = r.wall_s, "out"_a = out.string());
+}
+
+// the isolated importer's worker: $MECHSEARCH_IMPORT_WORKER, the installed one, or the
+// build tree's
+fs::path ImportWorker() {
+  if (const char* env = std::getenv("MECHSEARCH_IMPORT_WORKER"); env && *env) return env;
+  std::error_code ec;
+  if (fs::exists(MECHSEARCH_INSTALLED_IMPORT_WORKER, ec)) return MECHSEARCH_INSTALLED_IMPORT_WORKER;
+  return MECHSEARCH_BUILD_IMPORT_WORKER;
+}
+
+py::list ImportMeshes(const std::vector<fs::path>& files, const fs::path& out, double scale,
+                      const std::string& units, double density, int max_hulls, double timeout_s,
+                      const std::string& memory) {
+  ImportOptions opt;
+  opt.units = units == "mm"   ? LengthUnit::kMillimetre
+              : units == "cm" ? LengthUnit::kCentimetre
+              : units == "m"  ? LengthUnit::kMetre
+                              : throw std::invalid_argument("units: '" + units + "' (mm, cm, m)");
+  opt.scale = scale;
+  opt.density = density;
+  opt.max_hulls = max_hulls;
+  ImportIsolation iso;
+  iso.worker = ImportWorker();
+  iso.timeout_s = timeout_s;
+  iso.memory_bytes = ParseByteSize(memory);
+  std::vector<ImportReport> reports;
+  {
+    py::gil_scoped_release release;
+    RemoveStaleImportFolders();
+    // the index keeps what the folder held, and gains each imported object
+    std::vector<ObjectSummary> index;
+    std::error_code ec;
+    if (fs::exists(out / "objects.json", ec)) index = ObjectSet::Open(out).summaries();
+    for (const fs::path& f : files) {
+      ObjectSummary summary;
+      reports.push_back(ImportMeshIsolated(f, opt, iso, out, summary));
+      if (!reports.back().ok) continue;
+      std::erase_if(index, [&](const ObjectSummary& s) { return s.name == summary.name; });
+      index.push_back(summary);
+    }
+    fs::create_directories(out, ec);
+    WriteIndex(out, index);
+  }
+  py::list l;
+  for (const ImportReport& r : reports) {
+    l.append(py::dict("file"_a = r.file, "ok"_a = r.ok, "error"_a = r.error, "cached"_a = r.cached,
+                      "repaired"_a = r.repaired, "hull_count"_a = r.hull_count, "mass"_a = r.mass,
+                      "seconds"_a = r.seconds));
+  }
+  return l;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "mechsearch's C++ core (use the mechsearch package, not this module)";
+  m.attr("__version__") = CodeVersion();
+
+  // configuration and seeds
+  m.def(
+      "default_config", [] { return ToPython(nlohmann::json(SimulationConfig{})); },
+      "The whole default configuration (as `mechsearch config` prints it)");
+  m.def(
+      "resolve_config", [](const py::object& c) { return ToPython(nlohmann::json(ConfigOf(c))); },
+      "A partial configuration over the defaults, checked; raises ValueError naming a bad key");
+  m.def("heap_seed", &BenchHeapSeed, "seed"_a, "num_objects"_a, "index"_a,
+        "The seed of heap `index` of size num_objects in a study of `seed`");
+  m.def("trial_seed", &TrialSeed, "heap_seed"_a, "policy"_a,
+        "The seed of a policy's trial on a heap, as the study draws it");
+  m.def("policies", [] {
+    py::list l;
+    for (const SearchPolicyEntry& e : SearchPolicies())
+      l.append(py::dict("name"_a = e.name, "title"_a = e.title, "pushes"_a = e.make()->pushes()));
+    return l;
+  });
+
+  // object sets
+  py::class_<ObjectSet>(m, "ObjectSet")
+      .def(py::init([](const fs::path& dir) { return ObjectSet::Open(dir); }), "dir"_a)
+      .def_static(
+          "builtin",
+          [] {
+            fs::path dir;
+            {
+              py::gil_scoped_release release;
+              dir = BuiltinObjectSetDir();
+            }
+            return ObjectSet::Open(dir);
+          },
+          "The built-in set (1600 procedural objects), generated once into the user cache")
+      .def_property_readonly("dir", &ObjectSet::dir)
+      .def("__len__", &ObjectSet::size)
+      .def_property_readonly("names",
+                             [](const ObjectSet& s) {
+                               std::vector<std::string> n;
+                               for (const ObjectSummary& o : s.summaries()) n.push_back(o.name);
+                               return n;
+                             })
+      .def_property_readonly(
+          "summaries",
+          [](const ObjectSet& s) {
+            py::list l;
+            for (const ObjectSummary& o : s.summaries())
+              l.append(py::dict("name"_a = o.name, "family"_a = o.family, "source"_a = o.source,
+                                "mass"_a = o.mass, "longest_side"_a = o.longest_side,
+                                "hull_count"_a = o.hull_count));
+            return l;
+          })
+      .def("content_hash", &ObjectSet::ContentHash, py::call_guard<py::gil_scoped_release>());
+  m.def(
+      "generate_objects",
+      [](const fs::path& dir, int count, uint64_t seed, int workers) {
+        if (count < 1 || count > 1000000) throw std::invalid_argument("count must be 1..1000000");
+        {
+          py::gil_scoped_release release;
+          GenerateObjectSet(dir, count, seed, workers);
+        }
+        return ObjectSet::Open(dir);
+      },
+      "dir"_a, "count"_a, "seed"_a = 0, "workers"_a = 0);
+  m.def("import_meshes", &ImportMeshes, "files"_a, "out"_a, "scale"_a = 1.0, "units"_a = "m",
+        "density"_a = 500.0, "max_hulls"_a = 16, "timeout_s"_a = 60.0, "memory"_a = "4G");
+
+  // rendering and heaps
+  py::class_<Renderer>(m, "Renderer",
+                       "An offscreen EGL renderer; use it on the thread that made it")
+      .def(py::init<>(), py::call_guard<py::gil_scoped_release>());
+  py::class_<PyHeap>(m, "Heap")
+      .def_property_readonly("info", [](const PyHeap& h) { return HeapDict(h.sim); })
+      .def(
+          "render",
+          [](PyHeap& h, Renderer& r, bool rgb, bool amodal) {
+            return RenderDict(h.sim, r, rgb, amodal);
+          },
+          "renderer"_a, "rgb"_a = true, "amodal"_a = false);
+  m.def(
+      "generate_heap",
+      [](const ObjectSet& objects, int num_objects, uint64_t seed, const py::object& config,
+         Renderer& renderer) {
+        SimulationConfig c = ConfigOf(config);
+        if (num_objects < 1 || num_objects > kMaxHeapObjects)
+          throw std::invalid_argument("num_objects must be 1.." + std::to_string(kMaxHeapObjects));
+        c.heap.num_objects = num_objects;
+        py::gil_scoped_release release;
+        HeapGenerator g(objects, c.heap);
+        return std::make_unique<PyHeap>(g.Generate(seed, renderer));
+      },
+      "objects"_a, "num_objects"_a, "seed"_a, "config"_a = py::none(), "renderer"_a);
+
+  // the planners on a given depth image and mask
+  m.def(
+      "plan",
+      [](const py::handle& primitive, const py::array& depth, const py::array& mask,
+         const py::object& config, uint64_t seed) {
+        const Primitive p = PrimitiveOf(primitive);
+        const SimulationConfig c = ConfigOf(config);
+        cv::Mat d = ArrayImage(depth, CV_32F, 1, "depth");
+        cv::Mat k = ArrayImage(mask, CV_8U, 1, "mask");
+        if (d.size() != k.size()) throw std::invalid_argument("mask: not the size of depth");
+        if (d.cols != c.heap.camera.width || d.rows != c.heap.camera.height)
+          throw std::invalid_argument("depth: not the configured camera's size");
+        if (cv::countNonZero(d != d) > 0) throw std::invalid_argument("depth: has NaN");
+        cv::Mat binary = k > 0, labels;
+        binary.convertTo(labels, CV_16U, 1.0 / 255.0);
+        Action a;
+        {
+          py::gil_scoped_release release;
+          const Observation obs =
+              MakeObservation(d, cv::Mat(), labels, c.heap.camera, c.heap.bin, 0);
+          a = MakePlanner(p, c.heap.tools, c.trial.planner)->Plan(obs, k, seed);
+        }
+        return ActionDict(a, 1);
+      },
+      "primitive"_a, "depth"_a, "mask"_a, "config"_a = py::none(), "seed"_a = 0);
+
+  // the environment's core
+  py::class_<Episode>(m, "Episode")
+      .def(py::init([](const ObjectSet& objects, const py::object& config, int num_objects) {
+             SimulationConfig c = ConfigOf(config);
+             py::gil_scoped_release release;
+             return std::make_unique<Episode>(objects, std::move(c), num_objects);
+           }),
+           "objects"_a, "config"_a, "num_objects"_a)
+      .def("reset", &Episode::Reset, "heap_seed"_a, "trial_seed"_a,
+           py::call_guard<py::gil_scoped_release>())
+      .def_property_readonly("started", &Episode::started)
+      .def_property_readonly("done", [](Episode& e) { return e.trial().done(); })
+      .def_property_readonly("actions", [](Episode& e) { return e.trial().actions(); })
+      .def_property_readonly("max_actions", [](Episode& e) { return e.trial().max_actions(); })
+      .def_property_readonly("consecutive_pushes",
+                             [](Episode& e) { return e.trial().consecutive_pushes(); })
+      .def_property_readonly("heap_seed", &Episode::heap_seed)
+      .def_property_readonly("heap", [](Episode& e) { return HeapDict(e.sim()); })
+      .def_property_readonly("config", [](const Episode& e) { return ToPython(e.config()); })
+      .def("observation",
+           [](Episode& e) {
+             const Observation* obs = nullptr;
+             {
+               py::gil_scoped_release release;
+               obs = &e.trial().observation();
+             }
+             return ObservationDict(*obs);
+           })
+      .def("object_of_label", [](Episode& e, int label) { return e.trial().ObjectOfLabel(label); })
+      .def("labels", [](Episode& e) { return e.trial().observation().Labels(); })
+      .def("plan",
+           [](Episode& e, const py::handle& primitive, int label) {
+             const Primitive p = PrimitiveOf(primitive);
+             Action a;
+             {
+               py::gil_scoped_release release;
+               a = e.Plan(p, label);
+             }
+             return ActionDict(a, label);
+           })
+      .def("select",
+           [](Episode& e, const std::vector<int>& priority, bool pushes) {
+             Decision d;
+             {
+               py::gil_scoped_release release;
+               d = e.Select(priority, pushes);
+             }
+             if (!d.act)
+               return py::dict("primitive"_a = "stop", "reason"_a = d.reason,
+                               "push_limit"_a = d.stop == StopReason::kPushLimit);
+             return ActionDict(d.action, d.label);
+           })
+      .def("prioritize", &Episode::Prioritize, "policy"_a, py::call_guard<py::gil_scoped_release>())
+      .def("step",
+           [](Episode& e, const py::dict& action) {
+             SearchTrial& trial = e.trial();
+             if (trial.done()) throw std::logic_error("the trial is over: call reset()");
+             if (!action.contains("primitive"))
+               throw std::invalid_argument("action: 'primitive' is required");
+             const py::object prim = action["primitive"];
+             Decision d;
+             if (py::isinstance<py::str>(prim) && prim.cast<std::string>() == "stop") {
+               // the policy stops: no action (or the push limit it says it hit)
+               d.stop = action.contains("push_limit") && action["push_limit"].cast<bool>()
+                            ? StopReason::kPushLimit
+                            : StopReason::kNoAction;
+               d.reason = action.contains("reason") ? action["reason"].cast<std::string>()
+                                                    : "the policy stopped";
+             } else {
+               const Primitive p = PrimitiveOf(prim);
+               if (!action.contains("label"))
+                 throw std::invalid_argument("action: 'label' is required");
+               d.label = action["label"].cast<int>();
+               if (e.trial().ObjectOfLabel(d.label) < 0)
+                 throw std::invalid_argument("label " + std::to_string(d.label) +
+                                             " is not an object of the current observation");
+               d.act = true;
+               if (action.contains("position")) {
+                 d.action = ActionFromParameters(p, action, e.config().trial.planner.push_length);
+               } else {
+                 // the planner chooses, as plan() would
+                 py::gil_scoped_release release;
+                 d.action = e.Plan(p, d.label);
+               }
+               if (!d.action.valid)
+                 throw std::invalid_argument("no " + std::string(PrimitiveName(p)) +
+                                             " action on label " + std::to_string(d.label) + ": " +
+                                             d.action.reason);
+             }
+             const ActionRecord* a = nullptr;
+             {
+               py::gil_scoped_release release;
+               a = trial.Apply(d);
+             }
+             const nlohmann::json record = TrialToJson(trial.record());
+             py::dict out("done"_a = trial.done(), "end"_a = TrialEndName(trial.record().end),
+                          "reason"_a = trial.record().reason);
+             out["action"] = a ? ToPython(record["actions"].back()) : py::object(py::none());
+             return out;
+           })
+      .def("end", [](Episode& e,
+                     const std::string& reason) { e.trial().End(TrialEnd::kNoAction, reason); })
+      .def("record",
+           [](Episode& e) {
+             TrialRecord t = e.trial().record();
+             t.num_objects = e.num_objects();
+             t.heap_seed = e.heap_seed();
+             t.heap_s = e.heap_seconds();
+             return ToPython(TrialToJson(t));
+           })
+      .def("render_rgb",
+           [](Episode& e) {
+             cv::Mat rgb;
+             {
+               py::gil_scoped_release release;
+               rgb = e.RenderRgb();
+             }
+             return ImageArray(rgb);
+           })
+      .def(
+          "render",
+          [](Episode& e, bool rgb, bool amodal) {
+            return RenderDict(e.sim(), e.renderer(), rgb, amodal);
+          },
+          "rgb"_a = true, "amodal"_a = false);
+
+  // the study over Python policies
+  m.def("bench", &Bench, "objects"_a, "policies"_a, "sizes"_a, "heaps"_a, "seed"_a, "jobs"_a,
+        "config"_a, "out"_a, "resume"_a, "shard_index"_a, "shard_count"_a, "progress"_a);
+  m.def("read_trials", [](const fs::path& file) {
+    py::list l;
+    for (const TrialRecord& t : ReadTrials(file)) l.append(ToPython(TrialToJson(t)));
+    return l;
+  });
+}
+
+}  // namespace mechsearch::python
