@@ -101,3 +101,18 @@ add_test(NAME example_custom_policy
                  -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
                  -DLAUNCHER=${MECHSEARCH_CCACHE} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/example_project.cmake)
 set_tests_properties(example_custom_policy PROPERTIES TIMEOUT 600 LABELS "example;package")
+if(TARGET mechsearch_python)
+  # the installed Python package imports from the prefix and runs an episode
+  set_property(TEST example_custom_policy APPEND PROPERTY ENVIRONMENT
+               "MECHSEARCH_TEST_PYTHON=${Python3_EXECUTABLE}"
+               "MECHSEARCH_TEST_PYTHON_DIR=${MECHSEARCH_PYTHON_INSTALL_DIR}")
+
+  # the Python package's tests (pytest), one ctest entry per file, on the build tree's package
+  foreach(suite test_env test_core test_examples)
+    add_test(NAME python_${suite}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/${suite}.py)
+    set_tests_properties(python_${suite} PROPERTIES TIMEOUT 600 LABELS python ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MECHSEARCH_EXAMPLES=${PROJECT_SOURCE_DIR}/examples/python;MECHSEARCH_CACHE=${CMAKE_CURRENT_BINARY_DIR}/python_cache_${suite}")
+  endforeach()
+endif()

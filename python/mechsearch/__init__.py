@@ -23,7 +23,7 @@ from typing import Callable, Iterable, Sequence, Union
 
 from . import _core
 from ._core import ObjectSet, Renderer, Heap, default_config, resolve_config, heap_seed, trial_seed
-from ._core import read_trials
+from ._core import read_trials, write_png, colorize_depth, colorize_labels
 from .env import SearchEnv
 
 __version__ = _core.__version__
@@ -31,7 +31,8 @@ __version__ = _core.__version__
 __all__ = [
     "SearchEnv", "ObjectSet", "Renderer", "Heap", "generate_objects", "import_meshes",
     "generate_heap", "plan", "policies", "bench", "default_config", "resolve_config",
-    "heap_seed", "trial_seed", "read_trials", "builtin_objects",
+    "heap_seed", "trial_seed", "read_trials", "builtin_objects", "write_png", "colorize_depth",
+    "colorize_labels",
 ]
 
 _builtin = None

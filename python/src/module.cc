@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
+#include <utility>
 
 #include "arrays.h"
 #include "episode.h"
@@ -20,6 +21,7 @@
 #include "mechsearch/models/isolated_import.h"
 #include "mechsearch/models/procedural.h"
 #include "mechsearch/policies/oracle.h"
+#include "mechsearch/sim/image_io.h"
 #include "mechsearch/study/study.h"
 
 namespace mechsearch::python {
@@ -118,8 +120,14 @@ Action ActionFromParameters(Primitive p, const py::dict& d, double push_length) 
   }
   if (a.direction.norm() < 1e-9) throw std::invalid_argument("direction: zero length");
   if (a.approach.norm() < 1e-9) throw std::invalid_argument("approach: zero length");
-  a.direction.normalize();
-  a.approach.normalize();
+  // unit vectors as given (a planner's own are kept bit for bit), others made unit
+  for (Eigen::Vector3d* v : {&a.direction, &a.approach}) {
+    if (std::abs(v->norm() - 1.0) > 1e-9) v->normalize();
+  }
+  if (!get("pixel").is_none()) {
+    const auto uv = get("pixel").cast<std::pair<int, int>>();
+    a.pixel_u = uv.first, a.pixel_v = uv.second;
+  }
   return a;
 }
 
@@ -318,11 +326,41 @@ py::list ImportMeshes(const std::vector<fs::path>& files, const fs::path& out, d
   return l;
 }
 
+// MuJoCo's warnings, kept for mujoco_warnings(): its handler is process-wide, so is this log
+struct WarningLog {
+  std::mutex mutex;
+  std::vector<std::string> messages;
+};
+WarningLog& Warnings() {
+  static WarningLog log;
+  return log;
+}
+void MujocoWarning(const char* msg) {
+  std::fprintf(stderr, "MuJoCo warning: %s\n", msg);
+  std::lock_guard<std::mutex> lock(Warnings().mutex);
+  Warnings().messages.emplace_back(msg);
+}
+// a MuJoCo error cannot be recovered from: say it and exit, as the CLI does
+[[noreturn]] void MujocoError(const char* msg) {
+  std::fprintf(stderr, "mechsearch: MuJoCo error: %s\n", msg);
+  std::fflush(stderr);
+  std::_Exit(1);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "mechsearch's C++ core (use the mechsearch package, not this module)";
   m.attr("__version__") = CodeVersion();
+  mju_user_warning = MujocoWarning;
+  mju_user_error = MujocoError;
+  m.def(
+      "mujoco_warnings",
+      [] {
+        std::lock_guard<std::mutex> lock(Warnings().mutex);
+        return std::exchange(Warnings().messages, {});
+      },
+      "MuJoCo's warnings since the last call (they are also printed on stderr)");
 
   // configuration and seeds
   m.def(
@@ -427,7 +465,7 @@ PYBIND11_MODULE(_core, m) {
         if (d.size() != k.size()) throw std::invalid_argument("mask: not the size of depth");
         if (d.cols != c.heap.camera.width || d.rows != c.heap.camera.height)
           throw std::invalid_argument("depth: not the configured camera's size");
-        if (cv::countNonZero(d != d) > 0) throw std::invalid_argument("depth: has NaN");
+        if (!cv::checkRange(d)) throw std::invalid_argument("depth: has NaN or infinite values");
         cv::Mat binary = k > 0, labels;
         binary.convertTo(labels, CV_16U, 1.0 / 255.0);
         Action a;
@@ -570,6 +608,27 @@ PYBIND11_MODULE(_core, m) {
   // the study over Python policies
   m.def("bench", &Bench, "objects"_a, "policies"_a, "sizes"_a, "heaps"_a, "seed"_a, "jobs"_a,
         "config"_a, "out"_a, "resume"_a, "shard_index"_a, "shard_count"_a, "progress"_a);
+  // images for people
+  m.def(
+      "write_png",
+      [](const fs::path& path, const py::array& image) {
+        const bool colour = image.ndim() == 3;
+        const bool wide = image.dtype().is(py::dtype::of<uint16_t>());
+        WritePng(path, ArrayImage(image, wide ? CV_16U : CV_8U, colour ? 3 : 1, "image"));
+      },
+      "path"_a, "image"_a, "Writes a uint8 or uint16 image (H, W) or RGB (H, W, 3) as PNG");
+  m.def(
+      "colorize_depth",
+      [](const py::array& depth) {
+        return ImageArray(ColorizeDepth(ArrayImage(depth, CV_32F, 1, "depth")));
+      },
+      "A false-colour RGB view of a depth image (near = warm)");
+  m.def(
+      "colorize_labels",
+      [](const py::array& labels) {
+        return ImageArray(ColorizeLabels(ArrayImage(labels, CV_16U, 1, "labels")));
+      },
+      "A distinct colour per id (0 stays black)");
   m.def("read_trials", [](const fs::path& file) {
     py::list l;
     for (const TrialRecord& t : ReadTrials(file)) l.append(ToPython(TrialToJson(t)));

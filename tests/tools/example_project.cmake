@@ -56,3 +56,20 @@ set(env ${CMAKE_COMMAND} -E env MECHSEARCH_CACHE=${WORK}/cache)
 run_step(objects ${env} ${prefix}/bin/mechsearch objects generate --count 26 --jobs 2
          --out ${WORK}/objects)
 run_step(run ${env} ${WORK}/build/custom_policy ${WORK}/study ${WORK}/objects)
+
+# the installed Python package, when it was built: imported from the prefix, one episode
+if(DEFINED ENV{MECHSEARCH_TEST_PYTHON} AND EXISTS ${prefix}/$ENV{MECHSEARCH_TEST_PYTHON_DIR}/mechsearch)
+  file(WRITE ${WORK}/installed_package.py [=[
+import sys
+import mechsearch
+prefix, objects = sys.argv[1], sys.argv[2]
+assert mechsearch.__file__.startswith(prefix), mechsearch.__file__
+env = mechsearch.SearchEnv(num_objects=4, objects=objects, rgb=False)
+obs, info = env.reset(seed=0)
+obs, reward, terminated, truncated, info = env.step(env.policy_action("largest-first"))
+assert info["action"] is not None and info["action"]["primitive"] in ("suction", "jaw")
+print("installed package:", mechsearch.__file__, info["action"]["primitive"], info["action"]["success"])
+]=])
+  run_step(python ${env} PYTHONPATH=${prefix}/$ENV{MECHSEARCH_TEST_PYTHON_DIR}
+           $ENV{MECHSEARCH_TEST_PYTHON} ${WORK}/installed_package.py ${prefix} ${WORK}/objects)
+endif()

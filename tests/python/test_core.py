@@ -1,0 +1,149 @@
+"""The rest of the core: object sets, heaps as arrays, the planners on given images, bench."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import mechsearch
+from conftest import outcome
+
+
+def test_an_object_set_lists_its_objects(objects):
+    assert len(objects) == 40
+    assert len(objects.names) == 40 and objects.names == sorted(objects.names)
+    assert {s["family"] for s in objects.summaries} >= {"box", "cylinder"}
+    assert objects.content_hash() == mechsearch.ObjectSet(objects.dir).content_hash()
+    with pytest.raises(RuntimeError):
+        mechsearch.ObjectSet("/nonexistent/set")
+
+
+def test_a_heap_renders_to_arrays(objects):
+    renderer = mechsearch.Renderer()
+    heap = mechsearch.generate_heap(6, seed=5, objects=objects, renderer=renderer)
+    info = heap.info
+    assert len(info["objects"]) == 6 and 0 <= info["target"] < 6
+    images = heap.render(renderer, rgb=True, amodal=True)
+    assert images["depth"].dtype == np.float32
+    assert images["modal"].dtype == np.uint16
+    assert images["rgb"].shape[2] == 3
+    assert images["amodal"].shape == (6,) + images["depth"].shape
+    # a visible object's modal pixels lie inside its amodal mask
+    for k, o in enumerate(info["objects"]):
+        modal = images["modal"] == k + 1
+        assert not np.any(modal & (images["amodal"][k] == 0))
+        assert modal.sum() == o["modal_pixels"]
+    # the same seed, the same heap
+    again = mechsearch.generate_heap(6, seed=5, objects=objects, renderer=renderer)
+    assert np.array_equal(again.render(renderer, rgb=False)["depth"], images["depth"])
+    with pytest.raises(ValueError):
+        mechsearch.generate_heap(0, seed=5, objects=objects, renderer=renderer)
+
+
+def test_the_planners_run_on_a_given_depth_and_mask(objects):
+    renderer = mechsearch.Renderer()
+    heap = mechsearch.generate_heap(6, seed=5, objects=objects, renderer=renderer)
+    images = heap.render(renderer, rgb=False)
+    label = int(np.argmax(np.bincount(images["modal"].ravel())[1:]) + 1)
+    mask = (images["modal"] == label).astype(np.uint8) * 255
+    a = mechsearch.plan("suction", images["depth"], mask, seed=1)
+    assert a["valid"], a["reason"]
+    assert 0.0 <= a["quality"] <= 1.0
+    assert mechsearch.plan("suction", images["depth"], mask, seed=1) == a  # deterministic
+    push = mechsearch.plan("push", images["depth"], mask, seed=1)
+    assert "end" in push
+    # bad inputs name themselves
+    with pytest.raises(ValueError, match="mask"):
+        mechsearch.plan("suction", images["depth"], mask[:10], seed=1)
+    nan = images["depth"].copy()
+    nan[0, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        mechsearch.plan("suction", nan, mask)
+    with pytest.raises(ValueError, match="depth"):
+        mechsearch.plan("suction", images["depth"].astype(np.uint8), mask)
+    with pytest.raises(ValueError):
+        mechsearch.plan("lasso", images["depth"], mask)
+
+
+def test_the_five_cpp_policies_are_listed():
+    names = [p["name"] for p in mechsearch.policies()]
+    assert names == ["random", "preempted-random", "preempted-random-push", "largest-first",
+                     "largest-first-push"]
+    assert [p["pushes"] for p in mechsearch.policies()] == [False, False, True, False, True]
+
+
+def priority_by_label(obs):
+    """Highest label first (a policy unlike the built-in ones)."""
+    return sorted({int(l) for l in np.unique(obs["labels"]) if l > 0}, reverse=True)
+
+
+def test_bench_runs_a_python_policy_beside_a_cpp_one_on_the_same_heaps(objects, tmp_path):
+    run = tmp_path / "run"
+    r = mechsearch.bench(["largest-first", priority_by_label], run, num_objects=6, heaps=3,
+                         objects=objects, progress=False)
+    assert r["trials_run"] == 6 and r["heaps_failed"] == 0
+    trials = mechsearch.read_trials(str(run / "trials.jsonl"))
+    assert sorted({t["policy"] for t in trials}) == ["largest-first", "priority_by_label"]
+    # the same heaps for both policies
+    seeds = {}
+    for t in trials:
+        seeds.setdefault(t["heap_index"], set()).add(t["heap_seed"])
+    assert all(len(s) == 1 for s in seeds.values())
+    # the same trials with two workers, and resume runs nothing twice
+    r2 = mechsearch.bench(["largest-first", priority_by_label], tmp_path / "run2", num_objects=6,
+                          heaps=3, objects=objects, jobs=2, progress=False)
+    by_key = lambda ts: {(t["heap_index"], t["policy"]): outcome(t) for t in ts}
+    assert by_key(mechsearch.read_trials(str(tmp_path / "run2" / "trials.jsonl"))) == by_key(trials)
+    again = mechsearch.bench(["largest-first", priority_by_label], run, num_objects=6, heaps=3,
+                             objects=objects, resume=True, progress=False)
+    assert again["trials_run"] == 0 and again["trials_skipped"] == 6
+
+
+def test_a_policy_that_raises_stops_the_study_naming_it(objects, tmp_path):
+    def broken(obs):
+        raise KeyError("no such thing")
+
+    with pytest.raises(RuntimeError, match="broken"):
+        mechsearch.bench(broken, tmp_path / "run", num_objects=6, heaps=2, objects=objects,
+                         progress=False)
+
+    def not_a_list(obs):
+        return "label 1"
+
+    with pytest.raises(RuntimeError, match="list of labels"):
+        mechsearch.bench(not_a_list, tmp_path / "run2", num_objects=6, heaps=1, objects=objects,
+                         progress=False)
+
+
+def test_import_meshes_isolates_each_file(tmp_path):
+    cube = tmp_path / "cube.obj"
+    v = [(x, y, z) for x in (0, 0.06) for y in (0, 0.04) for z in (0, 0.03)]
+    faces = [(1, 3, 4, 2), (5, 6, 8, 7), (1, 2, 6, 5), (3, 7, 8, 4), (1, 5, 7, 3), (2, 4, 8, 6)]
+    cube.write_text("".join(f"v {x} {y} {z}\n" for x, y, z in v) +
+                    "".join("f " + " ".join(map(str, f)) + "\n" for f in faces))
+    junk = tmp_path / "junk.obj"
+    junk.write_text("this is not a mesh\n")
+    reports = mechsearch.import_meshes([cube, junk], tmp_path / "set")
+    assert [r["ok"] for r in reports] == [True, False]
+    assert reports[1]["error"]
+    s = mechsearch.ObjectSet(tmp_path / "set")
+    assert len(s) == 1
+
+
+def test_gymnasium_registration_when_importable(tmp_path):
+    # a stand-in gymnasium (it is not a Debian package) records what registers with it
+    fake = tmp_path / "gymnasium"
+    fake.mkdir()
+    (fake / "__init__.py").write_text(
+        "registry = {}\n"
+        "class Env:\n    pass\n"
+        "def register(id, entry_point):\n    registry[id] = entry_point\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), os.environ["PYTHONPATH"]]))
+    out = subprocess.run(
+        [sys.executable, "-c",
+         "import gymnasium, mechsearch, mechsearch.env as e; "
+         "print(gymnasium.registry['mechsearch/Search-v0'], issubclass(e.SearchEnv, gymnasium.Env))"],
+        env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["mechsearch.env:SearchEnv", "True"]

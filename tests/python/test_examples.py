@@ -1,0 +1,51 @@
+"""The examples: the Python Largest-First gives the C++ one's trials; each example runs."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+import mechsearch
+from conftest import EXAMPLES, outcome
+from largest_first import largest_first_priority, run_episode
+
+
+def test_python_largest_first_gives_the_cpp_trials_on_the_same_heaps(objects, tmp_path):
+    mechsearch.bench("largest-first", tmp_path / "cpp", num_objects=6, heaps=3, objects=objects,
+                     progress=False)
+    cpp = {t["heap_index"]: t for t in mechsearch.read_trials(str(tmp_path / "cpp/trials.jsonl"))}
+    env = mechsearch.SearchEnv(num_objects=6, objects=objects, rgb=False)
+    actions = 0
+    for i in range(3):
+        python = run_episode(env, i)
+        assert outcome(python) == outcome(cpp[i]), f"heap {i}"
+        actions += python["num_actions"]
+    assert actions > 3  # not only one-action trials
+
+
+def test_the_same_python_priority_through_bench_and_through_the_env(objects, tmp_path):
+    largest_first_priority.policy_name = "py-largest-first"
+    mechsearch.bench(largest_first_priority, tmp_path / "run", num_objects=6, heaps=2,
+                     objects=objects, progress=False)
+    bench = {t["heap_index"]: t for t in mechsearch.read_trials(str(tmp_path / "run/trials.jsonl"))}
+    env = mechsearch.SearchEnv(num_objects=6, objects=objects, rgb=False)
+    for i in range(2):
+        assert outcome(run_episode(env, i, "py-largest-first")) == outcome(bench[i])
+
+
+@pytest.mark.parametrize("script,args", [
+    ("random_policy.py", ["--episodes", "1", "--num-objects", "5"]),
+    ("largest_first.py", ["--heaps", "1", "--num-objects", "5"]),
+    ("rollout_frames.py", ["--num-objects", "5"]),
+])
+def test_each_example_runs(objects, tmp_path, script, args):
+    extra = ["--out", str(tmp_path / "frames")] if script == "rollout_frames.py" else []
+    out = subprocess.run([sys.executable, os.path.join(EXAMPLES, script), "--objects",
+                          str(objects.dir)] + args + extra, capture_output=True, text=True,
+                         timeout=300, env=dict(os.environ))
+    assert out.returncode == 0, out.stderr
+    assert "actions" in out.stdout
+    if extra:
+        frames = sorted(os.listdir(tmp_path / "frames"))
+        assert frames and all(f.endswith(".png") for f in frames)
