@@ -2,7 +2,7 @@
 # pure-Python parts (SearchEnv, spaces, bench). Built into build/python (PYTHONPATH) and
 # installed into lib/python3.X/dist-packages under the prefix.
 
-# the compiled module
+# the compiled module (benchmarks/ holds the measurement of the Python overhead)
 pybind11_add_module(mechsearch_python MODULE NO_EXTRAS src/module.cc src/episode.cc src/arrays.cc)
 set_target_properties(mechsearch_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mechsearch)
