@@ -11,11 +11,12 @@ from conftest import EXAMPLES, outcome
 from largest_first import largest_first_priority, run_episode
 
 
-def test_python_largest_first_gives_the_cpp_trials_on_the_same_heaps(objects, tmp_path):
+@pytest.mark.parametrize("simulator", ["physical", "seed"])
+def test_python_largest_first_gives_the_cpp_trials_on_the_same_heaps(objects, tmp_path, simulator):
     mechsearch.bench("largest-first", tmp_path / "cpp", num_objects=6, heaps=3, objects=objects,
-                     progress=False)
+                     config={"trial": {"simulator": simulator}}, progress=False)
     cpp = {t["heap_index"]: t for t in mechsearch.read_trials(str(tmp_path / "cpp/trials.jsonl"))}
-    env = mechsearch.SearchEnv(num_objects=6, objects=objects, rgb=False)
+    env = mechsearch.SearchEnv(num_objects=6, objects=objects, simulator=simulator, rgb=False)
     actions = 0
     for i in range(3):
         python = run_episode(env, i)
