@@ -50,3 +50,18 @@ def test_each_example_runs(objects, tmp_path, script, args):
     if extra:
         frames = sorted(os.listdir(tmp_path / "frames"))
         assert frames and all(f.endswith(".png") for f in frames)
+
+
+def test_the_readme_session_runs_as_shown():
+    readme = open(os.path.join(EXAMPLES, "..", "..", "README.md")).read()
+    section = readme[readme.index("## Python"):]
+    block = section[section.index("```sh"):]
+    block = block[:block.index("```\n", 5)]
+    code = block[block.index("-c '") + 4:block.rindex("'")]
+    assert len(code.strip().splitlines()) == 5
+    # the built-in set, made into this suite's cache on first use
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=600, env=dict(os.environ))
+    assert out.returncode == 0, out.stderr
+    shown = section[section.index("prints `") + 8:]
+    assert out.stdout.strip() == shown[:shown.index("`")]
