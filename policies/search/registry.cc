@@ -19,18 +19,26 @@ const PolicyRegistry& BuiltinRegistry() {
 
 PolicyRegistry PolicyRegistry::Builtin() {
   PolicyRegistry registry;
-  registry.Add({"random", "Random", search::MakeRandom});
-  registry.Add({"preempted-random", "Preempted Random", search::MakePreemptedRandom});
+  // the seed's (section V)
+  registry.Add({"random", "Random", search::MakeRandom, true});
+  registry.Add({"preempted-random", "Preempted Random", search::MakePreemptedRandom, true});
+  registry.Add({"preempted-random-push", "Preempted Random + Pushing",
+                search::MakePreemptedRandomPushing, true});
+  registry.Add({"largest-first", "Largest-First", search::MakeLargestFirst, true});
   registry.Add(
-      {"preempted-random-push", "Preempted Random + Pushing", search::MakePreemptedRandomPushing});
-  registry.Add({"largest-first", "Largest-First", search::MakeLargestFirst});
-  registry.Add({"largest-first-push", "Largest-First + Pushing", search::MakeLargestFirstPushing});
+      {"largest-first-push", "Largest-First + Pushing", search::MakeLargestFirstPushing, true});
+  // beyond the seed (issue 16)
+  registry.Add({"largest-first-memory", "Largest-First + Memory", search::MakeLargestFirstMemory});
+  registry.Add({"largest-first-memory-push", "Largest-First + Memory + Pushing",
+                search::MakeLargestFirstMemoryPushing});
   return registry;
 }
 
 void PolicyRegistry::Add(SearchPolicyEntry entry) {
   if (entry.name.empty()) throw std::invalid_argument("a policy needs a name");
   if (entry.name == "all") throw std::invalid_argument("'all' is reserved: it names every policy");
+  if (entry.name == "seed")
+    throw std::invalid_argument("'seed' is reserved: it names the seed's five policies");
   if (!entry.make) throw std::invalid_argument("policy '" + entry.name + "' has no factory");
   for (const SearchPolicyEntry& e : entries_) {
     if (e.name == entry.name) {
@@ -46,7 +54,7 @@ const SearchPolicyEntry& PolicyRegistry::Find(const std::string& name) const {
     if (name == e.name) return e;
     known += (known.empty() ? "" : ", ") + e.name;
   }
-  throw std::invalid_argument("unknown policy '" + name + "' (known: " + known + ", or all)");
+  throw std::invalid_argument("unknown policy '" + name + "' (known: " + known + ", or all, seed)");
 }
 
 std::unique_ptr<SearchPolicy> PolicyRegistry::Make(const std::string& name) const {
@@ -62,13 +70,16 @@ std::vector<std::string> PolicyRegistry::Expand(const std::vector<std::string>& 
     out.push_back(n);
   };
   for (const std::string& n : names) {
-    if (n == "all") {
-      for (const SearchPolicyEntry& e : entries_) add(e.name);
+    if (n == "all" || n == "seed") {
+      for (const SearchPolicyEntry& e : entries_) {
+        if (n == "all" || e.seed) add(e.name);
+      }
     } else {
       add(Find(n).name);
     }
   }
-  if (out.empty()) throw std::invalid_argument("no policy given (known: all, or a list of names)");
+  if (out.empty())
+    throw std::invalid_argument("no policy given (known: all, seed, or a list of names)");
   return out;
 }
 

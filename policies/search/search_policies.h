@@ -17,5 +17,8 @@ std::unique_ptr<SearchPolicy> MakePreemptedRandom();
 std::unique_ptr<SearchPolicy> MakePreemptedRandomPushing();
 std::unique_ptr<SearchPolicy> MakeLargestFirst();
 std::unique_ptr<SearchPolicy> MakeLargestFirstPushing();
+// beyond the seed (issue 16): Largest-First that does not repeat a failed grasp at once
+std::unique_ptr<SearchPolicy> MakeLargestFirstMemory();
+std::unique_ptr<SearchPolicy> MakeLargestFirstMemoryPushing();
 
 }  // namespace mechsearch::search

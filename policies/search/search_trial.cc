@@ -231,6 +231,7 @@ const Observation& SearchTrial::observation() {
   stale_ = false;
   view_->v = Observe(sim_, renderer_, config_.perception, recognizer_);
   if (config_.simulator == SimulatorMode::kSeed) view_->v.obs.state = &sim_;
+  view_->v.obs.history = history_;
   const PolicyView& v = view_->v;
   record_.views_target_visible += v.target_visible;
   record_.views_target_missed += v.target_visible && v.obs.target_label == 0;
@@ -306,6 +307,7 @@ const ActionRecord* SearchTrial::Apply(const Decision& decision) {
   a.execute_ms = outcome.wall_seconds * 1000.0;
   record_.sim_steps += outcome.steps;
   record_.actions.push_back(a);
+  history_.push_back({a.primitive, decision.label, action.position, a.success});
   consecutive_pushes_ = a.primitive == Primitive::kPush ? consecutive_pushes_ + 1 : 0;
   // the seed's ends after an action, then the limits before the next
   if (outcome.reason.rfind("physics unstable", 0) == 0) {

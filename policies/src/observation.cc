@@ -1,6 +1,7 @@
 #include "mechsearch/policies/observation.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "mechsearch/perception/depth.h"
 
@@ -28,6 +29,16 @@ std::vector<int> Observation::Labels() const {
     if (area[l]) out.push_back(static_cast<int>(l));
   }
   return out;
+}
+
+int Observation::LabelAt(const Eigen::Vector3d& world) const {
+  if (labels.empty()) return 0;
+  const Eigen::Vector3d p = camera.world_from_camera.inverse() * world;
+  if (!(p.z() > 0)) return 0;
+  const Eigen::Vector2d uv = camera.Project(p);
+  const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+  if (u < 0 || v < 0 || u >= labels.cols || v >= labels.rows) return 0;
+  return labels.at<uint16_t>(v, u);
 }
 
 Observation MakeObservation(cv::Mat depth, cv::Mat rgb, cv::Mat labels, const Camera& camera,

@@ -12,8 +12,9 @@ The core is C++ (mechsearch._core); this package gives it Python signatures:
 - ``ObjectSet``, ``generate_objects``, ``import_meshes``: object sets.
 - ``generate_heap``, ``Renderer``: heaps and their images as arrays.
 - ``plan``: the C++ planners on a given depth image and mask.
-- ``policies``: the five C++ policies of the seed; ``bench``: a study over the same heaps as
-  ``mechsearch study run``, with built-in or Python policies, writing the same trials.jsonl.
+- ``policies``: the C++ policies (the seed's five, then mechsearch's own); ``bench``: a study
+  over the same heaps as ``mechsearch study run``, with built-in or Python policies, writing
+  the same trials.jsonl.
 """
 
 from __future__ import annotations
@@ -84,7 +85,8 @@ def plan(primitive, depth, mask, config: dict | None = None, seed: int = 0) -> d
 
 
 def policies() -> list:
-    """The built-in C++ policies: dicts of name, title and whether it pushes."""
+    """The built-in C++ policies: dicts of name, title, whether it pushes and whether it is one
+    of the seed's five."""
     return _core.policies()
 
 
@@ -110,9 +112,9 @@ def bench(policy: PolicyLike | Sequence[PolicyLike], out, num_objects=(10, 15, 2
     with ``read_trials`` or ``mechsearch study report``).
 
     A policy is a built-in name ("largest-first", ...) or a callable ``f(obs) -> labels``: it
-    gets the observation dict (depth, labels, target_label, intrinsics, camera_pose, and
-    ``seed``, a number drawn for this decision from the trial's stream, for deterministic
-    randomness) and returns the visible labels in the order to try them; the seed's rule then
+    gets the observation dict (depth, labels, target_label, intrinsics, camera_pose,
+    ``history``: the trial's actions so far, and ``seed``: a number drawn for this decision
+    from the trial's stream, for deterministic randomness) and returns the visible labels in the order to try them; the seed's rule then
     acts on that order. Its name is ``f.policy_name`` or ``f.__name__``; ``f.pushes = True``
     makes it a "+ Pushing" policy. The run records names, not code: give a changed policy a
     new name or a new folder. With jobs > 1 the C++ work runs in parallel and the callables

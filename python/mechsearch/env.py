@@ -47,7 +47,9 @@ class SearchEnv(_Base):
     return; ``labels`` uint16 (H, W) object ids (oracle: object index + 1; rgbd: segments);
     ``rgb`` uint8 (H, W, 3); ``target_label`` int (0: not seen); ``intrinsics`` float64 (3, 3);
     ``camera_pose`` float64 (4, 4) world-from-camera (OpenCV camera frame). Depth and labels
-    are read-only views of the C++ images, valid for as long as you hold them.
+    are read-only views of the C++ images, valid for as long as you hold them. ``env.history``
+    holds the trial's actions so far (primitive, label in its own step's view, world position,
+    success): what a policy may remember.
 
     Actions (dict): ``{"primitive": "suction" | "jaw" | "push" (or 0-2), "label": L}`` lets the
     C++ planner choose the parameters; adding ``position`` (and ``direction``; for a jaw also
@@ -94,6 +96,7 @@ class SearchEnv(_Base):
         self._episode = _core.Episode(self.objects, self.config, self.num_objects)
         self._heap_index = -1
         self._policy_name = "python"
+        self.history = []
 
         cam = self.config["heap"]["camera"]
         h, w = int(cam["height"]), int(cam["width"])
@@ -217,6 +220,7 @@ class SearchEnv(_Base):
 
     def _observation(self) -> dict:
         obs = self._episode.observation()
+        self.history = obs.pop("history")
         if self.rgb and "rgb" not in obs:
             obs["rgb"] = self._episode.render_rgb()
         return obs

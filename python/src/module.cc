@@ -143,6 +143,13 @@ py::dict ObservationDict(const Observation& obs) {
        k(1, 2) = obs.camera.cy;
   d["intrinsics"] = MatrixArray(k);
   d["camera_pose"] = MatrixArray(obs.camera.world_from_camera.matrix());
+  // the trial's actions so far, oldest first
+  py::list history;
+  for (const PastAction& a : obs.history) {
+    history.append(py::dict("primitive"_a = PrimitiveName(a.primitive), "label"_a = a.label,
+                            "position"_a = List3(a.position), "success"_a = a.success));
+  }
+  d["history"] = history;
   return d;
 }
 
@@ -376,7 +383,8 @@ PYBIND11_MODULE(_core, m) {
   m.def("policies", [] {
     py::list l;
     for (const SearchPolicyEntry& e : SearchPolicies())
-      l.append(py::dict("name"_a = e.name, "title"_a = e.title, "pushes"_a = e.make()->pushes()));
+      l.append(py::dict("name"_a = e.name, "title"_a = e.title, "pushes"_a = e.make()->pushes(),
+                        "seed"_a = e.seed));
     return l;
   });
 

@@ -58,10 +58,15 @@ class FakePlanner final : public ActionPlanner {
 };
 
 TEST(SearchPolicy, RegistryHasTheFiveSeedPoliciesAndRejectsUnknownNames) {
+  const std::vector<std::string> seed = ExpandPolicyNames({"seed"});
+  EXPECT_EQ(seed, (std::vector<std::string>{"random", "preempted-random", "preempted-random-push",
+                                            "largest-first", "largest-first-push"}));
+  EXPECT_EQ(ExpandPolicyNames({"largest-first", "seed", "random"}).size(), 5u);  // no duplicates
+  // all: the seed's five, then mechsearch's own
   const std::vector<std::string> all = ExpandPolicyNames({"all"});
-  EXPECT_EQ(all, (std::vector<std::string>{"random", "preempted-random", "preempted-random-push",
-                                           "largest-first", "largest-first-push"}));
-  EXPECT_EQ(ExpandPolicyNames({"largest-first", "all", "random"}).size(), 5u);  // no duplicates
+  ASSERT_EQ(all.size(), 7u);
+  EXPECT_EQ(std::vector<std::string>(all.begin(), all.begin() + 5), seed);
+  EXPECT_EQ(all[5], "largest-first-memory");
   try {
     MakeSearchPolicy("largest-last");
     FAIL() << "no error for an unknown policy";
@@ -72,6 +77,58 @@ TEST(SearchPolicy, RegistryHasTheFiveSeedPoliciesAndRejectsUnknownNames) {
   }
   EXPECT_FALSE(MakeSearchPolicy("largest-first")->pushes());
   EXPECT_TRUE(MakeSearchPolicy("preempted-random-push")->pushes());
+}
+
+// a world point that the observation's camera sees at pixel (u, v)
+Eigen::Vector3d PointAt(const Observation& obs, double u, double v) {
+  return obs.camera.world_from_camera * obs.camera.Deproject(u, v, 0.8);
+}
+
+// a past action at pixel (u, v) of obs
+PastAction Past(const Observation& obs, Primitive p, double u, double v, bool success) {
+  return {p, obs.labels.at<uint16_t>(static_cast<int>(v), static_cast<int>(u)), PointAt(obs, u, v),
+          success};
+}
+
+TEST(LargestFirstMemory, WithoutHistoryItIsLargestFirst) {
+  Rng rng(1);
+  const Observation obs = Rectangles({30, 50, 10, 40}, 0);
+  EXPECT_EQ(MakeSearchPolicy("largest-first-memory")->Prioritize(obs, rng),
+            MakeSearchPolicy("largest-first")->Prioritize(obs, rng));
+  EXPECT_FALSE(MakeSearchPolicy("largest-first-memory")->pushes());
+  EXPECT_TRUE(MakeSearchPolicy("largest-first-memory-push")->pushes());
+}
+
+TEST(LargestFirstMemory, AFailedGraspIsNotRepeatedAtOnce) {
+  // labels 1..4 of widths 30, 50, 10, 40 at x = 0, 32, 84, 96; Largest-First: 2, 4, 1, 3
+  Observation obs = Rectangles({30, 50, 10, 40}, 0);
+  Rng rng(1);
+  const auto policy = MakeSearchPolicy("largest-first-memory");
+  obs.history = {Past(obs, Primitive::kSuction, 50, 10, false)};  // on label 2
+  EXPECT_EQ(policy->Prioritize(obs, rng), (std::vector<int>{4, 1, 3, 2}));
+  // two failures on 2, one on 4: 4 before 2, both after the others
+  obs.history.push_back(Past(obs, Primitive::kParallelJaw, 100, 5, false));
+  obs.history.push_back(Past(obs, Primitive::kSuction, 40, 15, false));
+  EXPECT_EQ(policy->Prioritize(obs, rng), (std::vector<int>{1, 3, 4, 2}));
+  // a failed push is no grasp failure
+  obs.history = {Past(obs, Primitive::kPush, 50, 10, false)};
+  EXPECT_EQ(policy->Prioritize(obs, rng), (std::vector<int>{2, 4, 1, 3}));
+}
+
+TEST(LargestFirstMemory, ASuccessClearsTheMemoryAndTheFailedTargetWaitsToo) {
+  Observation obs = Rectangles({30, 50, 10, 40}, 3);  // label 3 is the target
+  Rng rng(1);
+  const auto policy = MakeSearchPolicy("largest-first-memory");
+  EXPECT_EQ(policy->Prioritize(obs, rng), (std::vector<int>{3, 2, 4, 1}));
+  // the target's grasp failed: the others first, the target next
+  obs.history = {Past(obs, Primitive::kSuction, 88, 10, false)};
+  EXPECT_EQ(policy->Prioritize(obs, rng), (std::vector<int>{2, 4, 1, 3}));
+  // then an object came out: the scene changed, nothing is held against anyone
+  obs.history.push_back(Past(obs, Primitive::kSuction, 10, 10, true));
+  EXPECT_EQ(policy->Prioritize(obs, rng), (std::vector<int>{3, 2, 4, 1}));
+  // a failure that now falls on no object counts for none
+  obs.history = {{Primitive::kSuction, 2, PointAt(obs, 300, 300), false}};
+  EXPECT_EQ(policy->Prioritize(obs, rng), (std::vector<int>{3, 2, 4, 1}));
 }
 
 // a policy of a program's own: the visible labels, highest first
@@ -99,11 +156,14 @@ std::vector<std::string> NamesOf(const PolicyRegistry& registry) {
   return names;
 }
 
-TEST(PolicyRegistry, BuiltinHasTheFiveSeedPoliciesInTheSeedsOrder) {
+TEST(PolicyRegistry, BuiltinHasTheFiveSeedPoliciesInTheSeedsOrderThenItsOwn) {
   const PolicyRegistry builtin = PolicyRegistry::Builtin();
   EXPECT_EQ(NamesOf(builtin),
             (std::vector<std::string>{"random", "preempted-random", "preempted-random-push",
-                                      "largest-first", "largest-first-push"}));
+                                      "largest-first", "largest-first-push", "largest-first-memory",
+                                      "largest-first-memory-push"}));
+  for (const SearchPolicyEntry& e : builtin.entries())
+    EXPECT_EQ(e.seed, e.name.find("memory") == std::string::npos) << e.name;
   EXPECT_EQ(builtin.Find("largest-first-push").title, "Largest-First + Pushing");
   EXPECT_TRUE(builtin.Make("preempted-random-push")->pushes());
   // the free functions are the built-in registry
@@ -117,7 +177,7 @@ TEST(PolicyRegistry, BuiltinHasTheFiveSeedPoliciesInTheSeedsOrder) {
 TEST(PolicyRegistry, AddAppendsAPolicyThatFindMakeAndExpandSeeAndLeavesBuiltinAlone) {
   PolicyRegistry registry = PolicyRegistry::Builtin();
   registry.Add(HighestLabelFirstEntry());
-  ASSERT_EQ(registry.entries().size(), 6u);
+  ASSERT_EQ(registry.entries().size(), 8u);
   EXPECT_EQ(registry.entries().back().name, "highest-label");
   EXPECT_EQ(registry.Find("highest-label").title, "Highest Label");
   const std::unique_ptr<SearchPolicy> policy = registry.Make("highest-label");
@@ -126,10 +186,11 @@ TEST(PolicyRegistry, AddAppendsAPolicyThatFindMakeAndExpandSeeAndLeavesBuiltinAl
   EXPECT_EQ(registry.Expand({"highest-label", "random"}),
             (std::vector<std::string>{"highest-label", "random"}));
   EXPECT_EQ(registry.Expand({"all"}).back(), "highest-label");
-  EXPECT_EQ(registry.Expand({"all"}).size(), 6u);
+  EXPECT_EQ(registry.Expand({"all"}).size(), 8u);
+  EXPECT_EQ(registry.Expand({"seed"}).size(), 5u);  // not one of the seed's
   // other registries, the built-in one included, do not see it
-  EXPECT_EQ(PolicyRegistry::Builtin().entries().size(), 5u);
-  EXPECT_EQ(ExpandPolicyNames({"all"}).size(), 5u);
+  EXPECT_EQ(PolicyRegistry::Builtin().entries().size(), 7u);
+  EXPECT_EQ(ExpandPolicyNames({"all"}).size(), 7u);
   EXPECT_THROW(FindSearchPolicy("highest-label"), std::invalid_argument);
   EXPECT_TRUE(PolicyRegistry().entries().empty());
 }
@@ -144,6 +205,8 @@ TEST(PolicyRegistry, AddRefusesATakenEmptyOrReservedNameAndAMissingFactory) {
                std::invalid_argument);
   EXPECT_THROW(registry.Add({"all", "Everything", [] { return MakeSearchPolicy("random"); }}),
                std::invalid_argument);
+  EXPECT_THROW(registry.Add({"seed", "The Seed", [] { return MakeSearchPolicy("random"); }}),
+               std::invalid_argument);
   EXPECT_THROW(registry.Add({"no-factory", "No Factory", nullptr}), std::invalid_argument);
   try {
     registry.Add({"random", "Random Again", [] { return MakeSearchPolicy("random"); }});
@@ -151,7 +214,7 @@ TEST(PolicyRegistry, AddRefusesATakenEmptyOrReservedNameAndAMissingFactory) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'random'"), std::string::npos);
   }
-  EXPECT_EQ(registry.entries().size(), 6u);  // nothing refused was added
+  EXPECT_EQ(registry.entries().size(), 8u);  // nothing refused was added
 }
 
 TEST(PolicyRegistry, FindOfAnUnknownNameNamesTheKnownOnes) {
@@ -164,7 +227,8 @@ TEST(PolicyRegistry, FindOfAnUnknownNameNamesTheKnownOnes) {
     EXPECT_EQ(
         std::string(e.what()),
         "unknown policy 'largest-last' (known: random, preempted-random, preempted-random-push, "
-        "largest-first, largest-first-push, highest-label, or all)");
+        "largest-first, largest-first-push, largest-first-memory, largest-first-memory-push, "
+        "highest-label, or all, seed)");
   }
   EXPECT_THROW(registry.Make("largest-last"), std::invalid_argument);
   EXPECT_THROW(registry.Expand({"random", "largest-last"}), std::invalid_argument);
@@ -514,6 +578,32 @@ TEST_F(TrialTest, EndingATrialFromOutsideRecordsTheEndOnce) {
   EXPECT_TRUE(trial.done());
   EXPECT_EQ(trial.record().end, TrialEnd::kNoAction);
   EXPECT_EQ(trial.record().reason, "the caller stopped");
+}
+
+TEST_F(TrialTest, TheTrialTellsThePolicyItsHistory) {
+  HeapSim sim = Scene({testing::BoxObject("target", {0.06, 0.06, 0.04}),
+                       testing::BoxObject("other", {0.05, 0.05, 0.03})},
+                      {{0.0, 0.0, 0.021}, {0.12, 0.0, 0.016}}, 0);
+  Action proto;
+  proto.position = Eigen::Vector3d(-0.15, -0.1, 0.0);  // bare floor: fails every time
+  const FakePlanner floor(Primitive::kSuction, {{1, 0.9}}, proto);
+  const FakePlanner none(Primitive::kParallelJaw, {});
+  SearchTrial trial(sim, renderer_, TrialConfig{}, 1);
+  EXPECT_TRUE(trial.observation().history.empty());
+  const auto policy = MakeSearchPolicy("largest-first");
+  for (int k = 0; k < 2; ++k) {
+    const Observation& obs = trial.observation();
+    ASSERT_EQ(obs.history.size(), static_cast<size_t>(k));
+    trial.Apply(SelectAction(*policy, SearchConfig{}, obs,
+                             policy->Prioritize(obs, trial.policy_rng()), {&floor, &none, &none}, 0,
+                             trial.decision_seed()));
+  }
+  const Observation& obs = trial.observation();
+  ASSERT_EQ(obs.history.size(), 2u);
+  EXPECT_EQ(obs.history[0].label, 1);
+  EXPECT_EQ(obs.history[0].primitive, Primitive::kSuction);
+  EXPECT_FALSE(obs.history[0].success);
+  EXPECT_TRUE(obs.history[1].position.isApprox(proto.position));
 }
 
 TEST_F(TrialTest, RgbdPerceptionSegmentsRecognisesAndExtractsALoneTarget) {

@@ -67,11 +67,13 @@ def test_the_planners_run_on_a_given_depth_and_mask(objects):
         mechsearch.plan("lasso", images["depth"], mask)
 
 
-def test_the_five_cpp_policies_are_listed():
+def test_the_cpp_policies_are_listed_the_seeds_five_first():
     names = [p["name"] for p in mechsearch.policies()]
     assert names == ["random", "preempted-random", "preempted-random-push", "largest-first",
-                     "largest-first-push"]
-    assert [p["pushes"] for p in mechsearch.policies()] == [False, False, True, False, True]
+                     "largest-first-push", "largest-first-memory", "largest-first-memory-push"]
+    assert [p["pushes"] for p in mechsearch.policies()] == [False, False, True, False, True,
+                                                             False, True]
+    assert [p["seed"] for p in mechsearch.policies()] == [True] * 5 + [False] * 2
 
 
 def priority_by_label(obs):

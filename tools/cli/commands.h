@@ -38,7 +38,7 @@ void RegisterRenamedCommands(CLI::App& app);
 
 // the flags of the policy study shared by study run and study reproduce
 struct StudyArgs {
-  std::vector<std::string> policies = {"all"};
+  std::vector<std::string> policies = {"seed"};  // the seed's five
   std::string sizes = "10,15,20";
   int heaps = 1000;
   uint64_t seed = 0;

@@ -65,7 +65,9 @@ void Report(const std::string& run_dir, const std::string& out, const std::strin
 
 void AddStudyOptions(CLI::App* cmd, StudyArgs& a) {
   a.cmd = cmd;
-  cmd->add_option("--policies", a.policies, "Policies by name, or all: " + PolicyNameList())
+  cmd->add_option("--policies", a.policies,
+                  "Policies by name, seed (the seed's five) or all (those and mechsearch's own): " +
+                      PolicyNameList())
       ->delimiter(',')
       ->capture_default_str();
   AddSizesOption(cmd, a.sizes, "every size is studied");

@@ -80,6 +80,7 @@ struct SearchPolicyEntry {
   std::string name;   // command-line name, e.g. "largest-first-push"
   std::string title;  // the seed's name, e.g. "Largest-First + Pushing"
   std::function<std::unique_ptr<SearchPolicy>()> make;
+  bool seed = false;  // one of the seed's five (the group "seed")
 };
 
 // a set of policies in the order reports list them. Value type: a program copies
@@ -89,17 +90,18 @@ class PolicyRegistry {
  public:
   // empty; see Builtin() for the seed's policies
   PolicyRegistry() = default;
-  // the five policies of the seed, in the seed's order
+  // the five policies of the seed, in the seed's order, then mechsearch's own
   static PolicyRegistry Builtin();
 
   // appends a policy; throws std::invalid_argument for an empty or taken name, the
-  // reserved name "all" or a missing factory
+  // reserved names "all" and "seed", or a missing factory
   void Add(SearchPolicyEntry entry);
   const std::vector<SearchPolicyEntry>& entries() const { return entries_; }
   // the entry of a name; throws std::invalid_argument naming the known policies
   const SearchPolicyEntry& Find(const std::string& name) const;
   std::unique_ptr<SearchPolicy> Make(const std::string& name) const;
-  // "all" expands to every registered policy; other names are checked; duplicates dropped
+  // "all" expands to every registered policy, "seed" to the seed's five; other names are
+  // checked; duplicates dropped
   std::vector<std::string> Expand(const std::vector<std::string>& names) const;
 
  private:

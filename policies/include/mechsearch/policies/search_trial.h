@@ -183,8 +183,9 @@ class SearchTrial {
   Rng rng_;
   int consecutive_pushes_ = 0;
   bool done_ = false;
-  std::shared_ptr<View> view_;  // the last observation; null: none rendered yet
-  bool stale_ = false;          // an action ran since view_ was rendered
+  std::vector<PastAction> history_;  // what each observation carries of the actions so far
+  std::shared_ptr<View> view_;       // the last observation; null: none rendered yet
+  bool stale_ = false;               // an action ran since view_ was rendered
   TrialRecord record_;
 };
 
