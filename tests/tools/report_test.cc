@@ -256,3 +256,20 @@ TEST_F(ProfileTest, TheSeedsSimulatorIsProfiledAndItsFullStatePlannersAreNotReti
 
 }  // namespace
 }  // namespace mechsearch
+
+namespace mechsearch {
+namespace {
+
+TEST(PolicyStats, SolvedWithinCountsSuccessesUpToKActionsOverAllTrials) {
+  PolicyStats s;
+  s.trials = 4;
+  s.success_actions = {2, 5, 7};  // ascending, as the report keeps them
+  EXPECT_DOUBLE_EQ(s.SolvedWithin(1), 0.0);
+  EXPECT_DOUBLE_EQ(s.SolvedWithin(5), 0.5);
+  EXPECT_DOUBLE_EQ(s.SolvedWithin(10), 0.75);
+  s.trials = 0;
+  EXPECT_DOUBLE_EQ(s.SolvedWithin(10), 0.0);
+}
+
+}  // namespace
+}  // namespace mechsearch

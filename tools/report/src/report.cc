@@ -470,6 +470,41 @@ std::string ProvenanceSection(const StudyReport& r, const std::vector<std::strin
   return md;
 }
 
+// the trials solved within 5 and 10 actions, with the seed's human supervisor for reference
+std::string SolvedWithinTable(const StudyReport& r) {
+  std::string md = "\n## Heaps solved within 5 and within 10 actions (share of all trials)\n\n";
+  md += "| policy |";
+  for (int n : r.sizes)
+    md += " N=" + std::to_string(n) + " within 5 | N=" + std::to_string(n) + " within 10 |";
+  md += "\n|---|";
+  for (size_t i = 0; i < r.sizes.size(); ++i) md += "---|---|";
+  md += "\n";
+  for (const std::string& p : r.policies) {
+    md += "| " + TitleOf(p) + " |";
+    for (int n : r.sizes) {
+      const PolicyStats* s = r.Find(p, n);
+      md += s && s->trials ? Fmt(" %.1f%% |", 100 * s->SolvedWithin(5)) +
+                                 Fmt(" %.1f%% |", 100 * s->SolvedWithin(10))
+                           : std::string(" - | - |");
+    }
+    md += "\n";
+  }
+  md +=
+      "\nFor reference, the seed's human supervisor choosing the actions on the physical robot "
+      "(section VI, its own heaps): 98% success, 3.06 mean actions.\n\n";
+  return md;
+}
+
+}  // namespace
+
+double PolicyStats::SolvedWithin(int k) const {
+  if (trials <= 0) return 0;
+  const auto end = std::upper_bound(success_actions.begin(), success_actions.end(), k);
+  return static_cast<double>(end - success_actions.begin()) / trials;
+}
+
+namespace {
+
 // Table I: success rate and mean actions beside the seed's
 std::string TableI(const StudyReport& r) {
   std::string md;
@@ -675,6 +710,8 @@ nlohmann::json ReportJson(const StudyReport& r) {
                      {"success_rate", s.success_rate},
                      {"mean_actions", s.mean_actions},
                      {"se_actions", s.se_actions},
+                     {"solved_within_5", s.SolvedWithin(5)},
+                     {"solved_within_10", s.SolvedWithin(10)},
                      {"ends", s.ends},
                      {"suction", s.suction},
                      {"jaw", s.jaw},
@@ -710,7 +747,8 @@ void WriteStudyReport(const StudyReport& r, const fs::path& out_dir,
   const std::string fig4b = "fig4b_cumulative_n" + std::to_string(n_mid) + ".png";
   DrawFig4b(r, n_mid, out_dir / fig4b);
   // the page, section by section
-  std::string md = ProvenanceSection(r, provenance) + TableI(r) + TableII(r) + FailureModes(r);
+  std::string md = ProvenanceSection(r, provenance) + TableI(r) + SolvedWithinTable(r) +
+                   TableII(r) + FailureModes(r);
   if (compare && compare->simulator != r.simulator) {
     DrawFig4aBoth(same_heaps ? *same_heaps : r, *compare, out_dir / "fig4a_both_simulators.png");
     md += SimulatorComparison(r, compare, same_heaps) +

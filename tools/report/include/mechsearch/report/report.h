@@ -28,6 +28,8 @@ struct PolicyStats {
   std::map<std::string, int> ends;     // trials by how they ended
   int suction = 0, jaw = 0, push = 0;  // actions by primitive, all trials
   std::vector<int> success_actions;    // actions of each success, ascending
+  // the share of trials solved within k actions (a fair measure when success rates differ)
+  double SolvedWithin(int k) const;
 };
 
 // a claim of the seed and whether our figures bear it out

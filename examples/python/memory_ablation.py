@@ -1,0 +1,90 @@
+"""The ablation of Largest-First + Memory (issue 16), as Python policies run by mechsearch.bench.
+
+Each variant switches one idea of the C++ policy (policies/search/largest_first_memory_search.cc)
+off; the C++ policies themselves give "everything on" and "memory off" (Largest-First):
+
+  memory-target-first   the target keeps first place after its own grasp failed
+  memory-never-cleared  failures count for the whole trial, not only since the scene changed
+
+    PYTHONPATH=build/python python3 examples/python/memory_ablation.py --out out/ablation \\
+        --num-objects 15 --heaps 200 --jobs 2
+
+then `mechsearch study report out/ablation --out out/ablation/report`.
+"""
+
+import argparse
+
+import numpy as np
+
+import mechsearch
+
+
+def label_at(obs, world):
+    """The label at the pixel a world point projects to (0: none), as Observation::LabelAt."""
+    pose = obs["camera_pose"]
+    p = pose[:3, :3].T @ (np.asarray(world) - pose[:3, 3])
+    if not p[2] > 0:
+        return 0
+    k = obs["intrinsics"]
+    u = int(np.floor(k[0, 0] * p[0] / p[2] + k[0, 2] + 0.5))
+    v = int(np.floor(k[1, 1] * p[1] / p[2] + k[1, 2] + 0.5))
+    labels = obs["labels"]
+    if not (0 <= u < labels.shape[1] and 0 <= v < labels.shape[0]):
+        return 0
+    return int(labels[v, u])
+
+
+def memory_policy(name, target_waits=True, cleared_on_change=True, pushes=False):
+    """Largest-First + Memory with the given ideas on or off."""
+
+    def prioritize(obs):
+        area = np.bincount(obs["labels"].ravel())
+        labels = [int(l) for l in np.argsort(-area[1:], kind="stable") + 1 if area[l]]
+        target = int(obs["target_label"])
+        if target in labels:
+            labels.remove(target)
+            labels.insert(0, target)
+        failures = {}
+        for a in obs["history"]:
+            if a["success"]:
+                if cleared_on_change:
+                    failures.clear()
+                continue
+            if a["primitive"] == "push":
+                continue
+            label = label_at(obs, a["position"])
+            if label > 0:
+                failures[label] = failures.get(label, 0) + 1
+        if not target_waits:
+            failures.pop(target, None)
+        return sorted(labels, key=lambda l: failures.get(l, 0))  # stable: ties keep the order
+
+    prioritize.policy_name = name
+    prioritize.pushes = pushes
+    return prioritize
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--num-objects", type=int, default=15)
+    parser.add_argument("--heaps", type=int, default=200)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--simulator", default="physical", choices=["physical", "seed"])
+    parser.add_argument("--objects", default=None, help="object set folder (default: built-in)")
+    parser.add_argument("--resume", action="store_true")
+    args = parser.parse_args()
+    policies = [
+        "largest-first", "largest-first-memory",
+        memory_policy("memory-target-first", target_waits=False),
+        memory_policy("memory-never-cleared", cleared_on_change=False),
+    ]
+    r = mechsearch.bench(policies, args.out, num_objects=args.num_objects, heaps=args.heaps,
+                         jobs=args.jobs, objects=args.objects, resume=args.resume,
+                         config={"trial": {"simulator": args.simulator}})
+    print(f"{r['trials_run']} trials run ({r['trials_skipped']} already there) in "
+          f"{r['wall_s']:.0f} s -> {args.out}")
+
+
+if __name__ == "__main__":
+    main()
