@@ -35,19 +35,43 @@ def test_the_same_python_priority_through_bench_and_through_the_env(objects, tmp
         assert outcome(run_episode(env, i, "py-largest-first")) == outcome(bench[i])
 
 
+def test_the_python_memory_policy_gives_the_cpp_trials(objects, tmp_path):
+    from largest_first import seed_rule
+    from memory_ablation import memory_policy
+
+    mechsearch.bench("largest-first-memory", tmp_path / "cpp", num_objects=8, heaps=3,
+                     objects=objects, progress=False)
+    cpp = {t["heap_index"]: t for t in mechsearch.read_trials(str(tmp_path / "cpp/trials.jsonl"))}
+    prioritize = memory_policy("python-memory")
+    env = mechsearch.SearchEnv(num_objects=8, objects=objects, rgb=False)
+    remembered = 0
+    for i in range(3):
+        obs, info = env.reset(options={"heap_index": i, "policy": "largest-first-memory"})
+        while obs is not None:
+            obs["history"] = env.history
+            remembered += any(not a["success"] for a in env.history)
+            obs, _, terminated, truncated, info = env.step(seed_rule(env, obs, prioritize(obs)))
+            if terminated or truncated:
+                break
+        assert outcome(info["trial"]) == outcome(cpp[i]), f"heap {i}"
+    assert remembered > 0  # the memory was used
+
+
 @pytest.mark.parametrize("script,args", [
+    ("memory_ablation.py", ["--heaps", "1", "--num-objects", "5", "--jobs", "1"]),
     ("random_policy.py", ["--episodes", "1", "--num-objects", "5"]),
     ("largest_first.py", ["--heaps", "1", "--num-objects", "5"]),
     ("rollout_frames.py", ["--num-objects", "5"]),
 ])
 def test_each_example_runs(objects, tmp_path, script, args):
-    extra = ["--out", str(tmp_path / "frames")] if script == "rollout_frames.py" else []
+    extra = (["--out", str(tmp_path / "frames")] if script == "rollout_frames.py" else
+             ["--out", str(tmp_path / "run")] if script == "memory_ablation.py" else [])
     out = subprocess.run([sys.executable, os.path.join(EXAMPLES, script), "--objects",
                           str(objects.dir)] + args + extra, capture_output=True, text=True,
                          timeout=300, env=dict(os.environ))
     assert out.returncode == 0, out.stderr
-    assert "actions" in out.stdout
-    if extra:
+    assert ("4 trials run" if script == "memory_ablation.py" else "actions") in out.stdout
+    if script == "rollout_frames.py":
         frames = sorted(os.listdir(tmp_path / "frames"))
         assert frames and all(f.endswith(".png") for f in frames)
 
