@@ -20,18 +20,8 @@ import mechsearch
 
 
 def label_at(obs, world):
-    """The label at the pixel a world point projects to (0: none), as Observation::LabelAt."""
-    pose = obs["camera_pose"]
-    p = pose[:3, :3].T @ (np.asarray(world) - pose[:3, 3])
-    if not p[2] > 0:
-        return 0
-    k = obs["intrinsics"]
-    u = int(np.floor(k[0, 0] * p[0] / p[2] + k[0, 2] + 0.5))
-    v = int(np.floor(k[1, 1] * p[1] / p[2] + k[1, 2] + 0.5))
-    labels = obs["labels"]
-    if not (0 <= u < labels.shape[1] and 0 <= v < labels.shape[0]):
-        return 0
-    return int(labels[v, u])
+    """The label at the pixel a world point projects to (0: none), as the C++ policy finds it."""
+    return mechsearch.label_at(obs["labels"], obs["intrinsics"], obs["camera_pose"], world)
 
 
 def memory_policy(name, target_waits=True, cleared_on_change=True, pushes=False):

@@ -261,11 +261,14 @@ const ActionRecord* SearchTrial::Apply(const Decision& decision) {
   }
   // a decision made outside SelectAction is checked before anything moves
   const Action& action = decision.action;
-  const int goal = ObjectOfLabel(decision.label);
-  if (goal < 0) {
+  // the label must show in the view; its object may be none (an RGB-D segment over no
+  // object), which the executor then reports, as RunTrial always did
+  if (decision.label <= 0 || decision.label > 65535 ||
+      cv::countNonZero(obs.labels == decision.label) == 0) {
     throw std::invalid_argument("label " + std::to_string(decision.label) +
-                                " is not an object of the current observation");
+                                " is not in the current observation");
   }
+  const int goal = ObjectOfLabel(decision.label);
   for (const Eigen::Vector3d* v : {&action.position, &action.direction, &action.approach}) {
     if (!v->allFinite()) throw std::invalid_argument("the action has a non-finite vector");
   }
@@ -284,11 +287,17 @@ const ActionRecord* SearchTrial::Apply(const Decision& decision) {
   const PolicyView& view = view_->v;
   stale_ = true;
   const bool believed_target = decision.label == obs.target_label;
-  const ActionOutcome outcome =
-      config_.simulator == SimulatorMode::kSeed
-          ? ExecuteWrenchRollout(sim_, action, goal, config_.seed_simulator.rollout,
-                                 config_.execution)
-          : Execute(sim_, action, goal, config_.execution);
+  ActionOutcome outcome;
+  try {
+    outcome = config_.simulator == SimulatorMode::kSeed
+                  ? ExecuteWrenchRollout(sim_, action, goal, config_.seed_simulator.rollout,
+                                         config_.execution)
+                  : Execute(sim_, action, goal, config_.execution);
+  } catch (const std::exception& e) {
+    // the simulation may have moved: the trial ends here, on record
+    Finish(TrialEnd::kSimError, e.what());
+    throw;
+  }
   ActionRecord a;
   a.primitive = action.primitive;
   a.object = goal;

@@ -22,7 +22,7 @@ except ImportError:
 
 PRIMITIVES = ("suction", "jaw", "push")
 
-# trial ends that are not the environment's time limit
+# the trial end that is the environment's time limit (truncated); every other end terminates
 _TRUNCATING_ENDS = ("step_limit",)
 
 
@@ -57,6 +57,9 @@ class SearchEnv(_Base):
     ``{"primitive": "stop"}`` ends the trial as "no action". ``plan()``, ``select()`` and
     ``policy_action()`` return such dicts. A bad action (unknown label, NaN, unknown primitive,
     no feasible plan) raises ValueError and leaves the episode as it was.
+
+    One SearchEnv is used from one thread at a time (it holds an EGL context, made on the
+    thread that constructed it).
 
     ``info`` carries ``end`` and ``reason`` (the trial's termination, "" while running),
     ``action`` (the executed action's record as in trials.jsonl: outcome, what left the bin,
@@ -125,7 +128,11 @@ class SearchEnv(_Base):
         each later ``reset()`` takes the next heap, so episode k is heap k of
         ``mechsearch study run --seed s --num-objects N``. Options: ``heap_index`` (that heap),
         ``heap_seed`` (any heap seed), ``policy`` (the name the trial's random streams are
-        drawn from, as the study does for a policy of that name; default "python")."""
+        drawn from, as the study does for a policy of that name; default "python").
+
+        If the heap's target already left the bin while the heap settled, the trial is over
+        before it starts: the observation is None and ``info["end"]`` says so (the study files
+        such a trial as "target_removed"); call reset() again."""
         if seed is not None:
             self.study_seed = int(seed)
             self._heap_index = -1
@@ -221,7 +228,9 @@ class SearchEnv(_Base):
     def _observation(self) -> dict:
         obs = self._episode.observation()
         self.history = obs.pop("history")
-        if self.rgb and "rgb" not in obs:
+        if not self.rgb:
+            obs.pop("rgb", None)  # RGB-D perception rendered it; the space has none
+        elif "rgb" not in obs:
             obs["rgb"] = self._episode.render_rgb()
         return obs
 

@@ -131,6 +131,50 @@ Action ActionFromParameters(Primitive p, const py::dict& d, double push_length) 
   return a;
 }
 
+// a step's action dict as a decision; a value of the wrong type is a ValueError too
+Decision DecisionOf(Episode& e, const py::dict& action) {
+  try {
+    if (!action.contains("primitive"))
+      throw std::invalid_argument("action: 'primitive' is required");
+    const py::object prim = action["primitive"];
+    Decision d;
+    if (py::isinstance<py::str>(prim) && prim.cast<std::string>() == "stop") {
+      // the policy stops: no action (or the push limit it says it hit)
+      d.stop = action.contains("push_limit") && action["push_limit"].cast<bool>()
+                   ? StopReason::kPushLimit
+                   : StopReason::kNoAction;
+      d.reason =
+          action.contains("reason") ? action["reason"].cast<std::string>() : "the policy stopped";
+      return d;
+    }
+    const Primitive p = PrimitiveOf(prim);
+    if (!action.contains("label")) throw std::invalid_argument("action: 'label' is required");
+    d.label = action["label"].cast<int>();
+    d.act = true;
+    // a plan that says it is none is not executed
+    if (action.contains("valid") && !action["valid"].cast<bool>()) {
+      const std::string why =
+          action.contains("reason") ? action["reason"].cast<std::string>() : std::string();
+      throw std::invalid_argument("the " + std::string(PrimitiveName(p)) + " action on label " +
+                                  std::to_string(d.label) + " is not valid: " + why);
+    }
+    if (action.contains("position")) {
+      d.action = ActionFromParameters(p, action, e.config().trial.planner.push_length);
+    } else {
+      // the planner chooses, as plan() would
+      py::gil_scoped_release release;
+      d.action = e.Plan(p, d.label);
+    }
+    if (!d.action.valid)
+      throw std::invalid_argument("no " + std::string(PrimitiveName(p)) + " action on label " +
+                                  std::to_string(d.label) + ": " + d.action.reason);
+    return d;
+  } catch (const py::cast_error& err) {
+    throw std::invalid_argument(std::string("action: a value of the wrong type (") + err.what() +
+                                ")");
+  }
+}
+
 // what a policy sees, as arrays (depth and labels share the C++ pixels, read-only)
 py::dict ObservationDict(const Observation& obs) {
   py::dict d;
@@ -544,38 +588,7 @@ PYBIND11_MODULE(_core, m) {
            [](Episode& e, const py::dict& action) {
              SearchTrial& trial = e.trial();
              if (trial.done()) throw std::logic_error("the trial is over: call reset()");
-             if (!action.contains("primitive"))
-               throw std::invalid_argument("action: 'primitive' is required");
-             const py::object prim = action["primitive"];
-             Decision d;
-             if (py::isinstance<py::str>(prim) && prim.cast<std::string>() == "stop") {
-               // the policy stops: no action (or the push limit it says it hit)
-               d.stop = action.contains("push_limit") && action["push_limit"].cast<bool>()
-                            ? StopReason::kPushLimit
-                            : StopReason::kNoAction;
-               d.reason = action.contains("reason") ? action["reason"].cast<std::string>()
-                                                    : "the policy stopped";
-             } else {
-               const Primitive p = PrimitiveOf(prim);
-               if (!action.contains("label"))
-                 throw std::invalid_argument("action: 'label' is required");
-               d.label = action["label"].cast<int>();
-               if (e.trial().ObjectOfLabel(d.label) < 0)
-                 throw std::invalid_argument("label " + std::to_string(d.label) +
-                                             " is not an object of the current observation");
-               d.act = true;
-               if (action.contains("position")) {
-                 d.action = ActionFromParameters(p, action, e.config().trial.planner.push_length);
-               } else {
-                 // the planner chooses, as plan() would
-                 py::gil_scoped_release release;
-                 d.action = e.Plan(p, d.label);
-               }
-               if (!d.action.valid)
-                 throw std::invalid_argument("no " + std::string(PrimitiveName(p)) +
-                                             " action on label " + std::to_string(d.label) + ": " +
-                                             d.action.reason);
-             }
+             const Decision d = DecisionOf(e, action);
              const ActionRecord* a = nullptr;
              {
                py::gil_scoped_release release;
@@ -616,6 +629,36 @@ PYBIND11_MODULE(_core, m) {
   // the study over Python policies
   m.def("bench", &Bench, "objects"_a, "policies"_a, "sizes"_a, "heaps"_a, "seed"_a, "jobs"_a,
         "config"_a, "out"_a, "resume"_a, "shard_index"_a, "shard_count"_a, "progress"_a);
+  // where a remembered action falls now
+  m.def(
+      "label_at",
+      [](const py::array_t<uint16_t, py::array::c_style>& labels, const py::array& intrinsics,
+         const py::array& camera_pose, const py::handle& world) {
+        if (labels.ndim() != 2) throw std::invalid_argument("labels: expected (H, W)");
+        const auto k =
+            py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(intrinsics);
+        const auto t =
+            py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(camera_pose);
+        if (!k || k.ndim() != 2 || k.shape(0) != 3 || k.shape(1) != 3)
+          throw std::invalid_argument("intrinsics: expected (3, 3)");
+        if (!t || t.ndim() != 2 || t.shape(0) != 4 || t.shape(1) != 4)
+          throw std::invalid_argument("camera_pose: expected (4, 4)");
+        Observation obs;
+        // a header over the array's pixels, read only here
+        obs.labels = cv::Mat(static_cast<int>(labels.shape(0)), static_cast<int>(labels.shape(1)),
+                             CV_16UC1, const_cast<uint16_t*>(labels.data()));
+        obs.camera.width = obs.labels.cols, obs.camera.height = obs.labels.rows;
+        obs.camera.fx = k.at(0, 0), obs.camera.fy = k.at(1, 1);
+        obs.camera.cx = k.at(0, 2), obs.camera.cy = k.at(1, 2);
+        Eigen::Matrix4d pose;
+        for (int i = 0; i < 4; ++i)
+          for (int j = 0; j < 4; ++j) pose(i, j) = t.at(i, j);
+        obs.camera.world_from_camera.matrix() = pose;
+        return obs.LabelAt(Vector3(world, "world"));
+      },
+      "labels"_a, "intrinsics"_a, "camera_pose"_a, "world"_a,
+      "The label at the pixel a world point projects to (0: none), as the C++ policies find it");
+
   // images for people
   m.def(
       "write_png",

@@ -74,6 +74,9 @@ def test_bad_actions_raise_value_error_and_leave_the_episode_usable(env):
         {"primitive": "push", "label": label, "position": [0, 0, 0.01]},  # no end
         {"label": label},                                            # no primitive
         "suction",                                                   # not a dict
+        {"primitive": "suction", "label": label, "position": [0.0, 0.0, 0.05],
+         "direction": [0, 0, -1], "quality": "high"},                # a value of the wrong type
+        dict(good, valid=False, reason="made invalid"),              # a plan that is none
     ]
     for action in bad:
         with pytest.raises(ValueError):
@@ -133,3 +136,15 @@ def test_the_trial_record_has_the_fields_of_a_study_line(objects, tmp_path):
     env.reset(seed=0)
     env.step({"primitive": "stop"})
     assert set(env.trial) == set(line)
+
+
+def test_label_at_finds_the_label_a_world_point_falls_on(env):
+    obs, _ = env.reset(seed=0)
+    k, pose = obs["intrinsics"], obs["camera_pose"]
+    for v, u in [(200, 260), (150, 300), (10, 10)]:
+        z = float(obs["depth"][v, u])
+        camera = np.array([(u - k[0, 2]) * z / k[0, 0], (v - k[1, 2]) * z / k[1, 1], z])
+        world = pose[:3, :3] @ camera + pose[:3, 3]
+        assert mechsearch.label_at(obs["labels"], k, pose, world) == obs["labels"][v, u]
+    behind = pose[:3, 3] + 0.5 * pose[:3, 2] * -1.0  # behind the camera
+    assert mechsearch.label_at(obs["labels"], k, pose, behind) == 0

@@ -158,7 +158,8 @@ class SearchTrial {
   // max_consecutive_pushes in a row, unexecuted. Returns the executed action's record, or null
   // when nothing was executed. Throws std::logic_error once done, std::invalid_argument
   // (nothing executed, the trial goes on) for a label not in the observation or an action
-  // with non-finite or zero-length vectors.
+  // with non-finite or zero-length vectors. An exception from the executor ends the trial as
+  // a sim error before it propagates.
   const ActionRecord* Apply(const Decision& decision);
   // ends the trial now, unexecuted, as `end` with `reason` (a no-op once done)
   void End(TrialEnd end, std::string reason);
