@@ -122,9 +122,16 @@ def bench(policy: PolicyLike | Sequence[PolicyLike], out, num_objects=(10, 15, 2
     items = [policy] if isinstance(policy, str) or callable(policy) else list(policy)
     entries = [_policy_entry(p, i) for i, p in enumerate(items)]
     sizes = [int(num_objects)] if isinstance(num_objects, int) else [int(n) for n in num_objects]
-    return _core.bench(_objects(objects), entries, sizes, int(heaps), int(seed), int(jobs),
-                       config, os.fspath(out), bool(resume), int(shard[0]), int(shard[1]),
-                       bool(progress))
+    try:
+        return _core.bench(_objects(objects), entries, sizes, int(heaps), int(seed), int(jobs),
+                           config, os.fspath(out), bool(resume), int(shard[0]), int(shard[1]),
+                           bool(progress))
+    except RuntimeError as e:
+        # the study runner speaks the CLI's flags; say it in this function's words
+        text = str(e).replace("pass --resume", "pass resume=True").replace("--out", "out")
+        if text != str(e):
+            raise RuntimeError(text) from None
+        raise
 
 
 # registered with gymnasium when it is importable (it is not a Debian package)

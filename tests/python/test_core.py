@@ -101,6 +101,10 @@ def test_bench_runs_a_python_policy_beside_a_cpp_one_on_the_same_heaps(objects, 
     again = mechsearch.bench(["largest-first", priority_by_label], run, num_objects=6, heaps=3,
                              objects=objects, resume=True, progress=False)
     assert again["trials_run"] == 0 and again["trials_skipped"] == 6
+    # a folder with trials and no resume: refused in this function's words
+    with pytest.raises(RuntimeError, match="resume=True"):
+        mechsearch.bench("largest-first", run, num_objects=6, heaps=3, objects=objects,
+                         progress=False)
 
 
 def test_a_policy_that_raises_stops_the_study_naming_it(objects, tmp_path):

@@ -429,7 +429,10 @@ void DrawFig4b(const StudyReport& r, int n_mid, const fs::path& file) {
 std::string ProvenanceSection(const StudyReport& r, const std::vector<std::string>& provenance) {
   const int heaps = r.manifest.at("heaps").get<int>();
   std::string md;
-  md += "# Mechanical search: the five policies in simulation\n\n";
+  const size_t n = r.policies.size();
+  md += "# Mechanical search: " +
+        (n == 1 ? std::string("one policy") : std::to_string(n) + " policies") +
+        " in simulation\n\n";
   for (const std::string& line : provenance) md += "- " + line + "\n";
   md += "- run: " + std::to_string(r.trials_present) + " of " + std::to_string(r.trials_expected) +
         " trials present (" + std::to_string(heaps) + " heaps per size and policy asked), " +
