@@ -14,26 +14,19 @@ then `mechsearch study report out/ablation --out out/ablation/report`.
 
 import argparse
 
-import numpy as np
-
 import mechsearch
-
+from largest_first import largest_first_priority
 
 def label_at(obs, world):
     """The label at the pixel a world point projects to (0: none), as the C++ policy finds it."""
     return mechsearch.label_at(obs["labels"], obs["intrinsics"], obs["camera_pose"], world)
 
-
 def memory_policy(name, target_waits=True, cleared_on_change=True, pushes=False):
     """Largest-First + Memory with the given ideas on or off."""
 
     def prioritize(obs):
-        area = np.bincount(obs["labels"].ravel())
-        labels = [int(l) for l in np.argsort(-area[1:], kind="stable") + 1 if area[l]]
+        labels = largest_first_priority(obs)
         target = int(obs["target_label"])
-        if target in labels:
-            labels.remove(target)
-            labels.insert(0, target)
         failures = {}
         for a in obs["history"]:
             if a["success"]:
@@ -52,7 +45,6 @@ def memory_policy(name, target_waits=True, cleared_on_change=True, pushes=False)
     prioritize.policy_name = name
     prioritize.pushes = pushes
     return prioritize
-
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -74,7 +66,6 @@ def main():
                          config={"trial": {"simulator": args.simulator}})
     print(f"{r['trials_run']} trials run ({r['trials_skipped']} already there) in "
           f"{r['wall_s']:.0f} s -> {args.out}")
-
 
 if __name__ == "__main__":
     main()

@@ -30,16 +30,7 @@ class LargestFirstMemorySearch final : public SearchPolicy {
   explicit LargestFirstMemorySearch(bool pushing) : pushing_(pushing) {}
   bool pushes() const override { return pushing_; }
   std::vector<int> Prioritize(const Observation& obs, Rng& /*rng*/) const override {
-    // Largest-First's order: the target, then by visible area (ties to the lower label)
-    const std::vector<int> area = obs.LabelAreas();
-    std::vector<int> labels;
-    for (size_t l = 1; l < area.size(); ++l) {
-      if (area[l]) labels.push_back(static_cast<int>(l));
-    }
-    std::stable_sort(labels.begin(), labels.end(), [&](int a, int b) {
-      return area[static_cast<size_t>(a)] > area[static_cast<size_t>(b)];
-    });
-    TargetFirst(labels, obs.target_label);
+    std::vector<int> labels = LargestFirstOrder(obs);
     // then what failed waits, the fewer failures the sooner
     const std::map<int, int> failures = RecentFailures(obs);
     auto failed = [&](int label) {

@@ -12,17 +12,7 @@ class LargestFirstSearch final : public SearchPolicy {
   explicit LargestFirstSearch(bool pushing) : pushing_(pushing) {}
   bool pushes() const override { return pushing_; }
   std::vector<int> Prioritize(const Observation& obs, Rng& /*rng*/) const override {
-    // visible labels by area, largest first (ties to the lower label)
-    const std::vector<int> area = obs.LabelAreas();
-    std::vector<int> labels;
-    for (size_t l = 1; l < area.size(); ++l) {
-      if (area[l]) labels.push_back(static_cast<int>(l));
-    }
-    std::stable_sort(labels.begin(), labels.end(), [&](int a, int b) {
-      return area[static_cast<size_t>(a)] > area[static_cast<size_t>(b)];
-    });
-    TargetFirst(labels, obs.target_label);
-    return labels;
+    return LargestFirstOrder(obs);
   }
 
  private:
@@ -30,6 +20,20 @@ class LargestFirstSearch final : public SearchPolicy {
 };
 
 }  // namespace
+
+std::vector<int> LargestFirstOrder(const Observation& obs) {
+  // visible labels by area, largest first (ties to the lower label)
+  const std::vector<int> area = obs.LabelAreas();
+  std::vector<int> labels;
+  for (size_t l = 1; l < area.size(); ++l) {
+    if (area[l]) labels.push_back(static_cast<int>(l));
+  }
+  std::stable_sort(labels.begin(), labels.end(), [&](int a, int b) {
+    return area[static_cast<size_t>(a)] > area[static_cast<size_t>(b)];
+  });
+  TargetFirst(labels, obs.target_label);
+  return labels;
+}
 
 std::unique_ptr<SearchPolicy> MakeLargestFirst() {
   return std::make_unique<LargestFirstSearch>(false);

@@ -11,6 +11,9 @@ namespace mechsearch::search {
 void Shuffle(std::vector<int>& labels, size_t first, Rng& rng);
 // moves the target's label (if visible) to the front, keeping the others' order
 void TargetFirst(std::vector<int>& labels, int target_label);
+// Largest-First's order: the visible target, then the others by visible area, largest first
+// (ties to the lower label)
+std::vector<int> LargestFirstOrder(const Observation& obs);
 
 std::unique_ptr<SearchPolicy> MakeRandom();
 std::unique_ptr<SearchPolicy> MakePreemptedRandom();
