@@ -200,6 +200,7 @@ void Fields(V& v, WrenchRolloutConfig& r) {
   v("lift_acceleration", r.lift_acceleration, InRange{0.01, 1000});
   v("lift_clearance", r.lift_clearance, InRange{0, 10});
   v("max_lift_time", r.max_lift_time, InRange{0.001, 100});
+  v("finish_clear_lift", r.finish_clear_lift);
   v("approach", r.approach);
 }
 MECHSEARCH_JSON_FIELDS(WrenchRolloutConfig)

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <utility>
 
+#include "clear_of_heap.h"
 #include "outcome_internal.h"
 
 namespace mechsearch {
@@ -11,6 +12,19 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using internal::MsSince;
+
+// with the motion lift and nothing touching the object: how many more steps until its lowest
+// point `low` is above `clear`, stepping from step index `s` on (each step's velocity is
+// a dt (s + 1) less what gravity takes within the step; the free joint's damping is
+// neglected); -1 when that is not before max_steps
+int StepsToClear(double low, double clear, double a, double g, double dt, int s, int max_steps) {
+  int n = 0;
+  for (; low <= clear; ++n, ++s) {
+    if (s >= max_steps) return -1;
+    low += dt * dt * (a * (s + 1) - g);
+  }
+  return n;
+}
 
 // records object k as removed and takes it out of play
 void Remove(HeapSim& sim, int k, Removal kind, ActionOutcome& out) {
@@ -62,6 +76,8 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   const double force = m->body_mass[body] * (-m->opt.gravity[2] + config.lift_acceleration);
   const double clear = sim.bin().height + config.lift_clearance;
   const int max_steps = static_cast<int>(std::ceil(config.max_lift_time / dt));
+  const double g = -m->opt.gravity[2];
+  const bool may_finish = config.finish_clear_lift && config.lift == LiftModel::kMotion;
   const auto lift_start = Clock::now();
   bool lifted = false;
   for (int s = 0; s < max_steps && !lifted; ++s) {
@@ -74,11 +90,22 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
     }
     sim.Step();
     ++out.phases.lift;
-    lifted = sim.ObjectBox(goal).min().z() > clear;
+    const double low = sim.ObjectBox(goal).min().z();
+    lifted = low > clear;
+    if (lifted || !may_finish || !internal::TouchesOnlyTheTool(sim, goal, {})) continue;
+    // touching nothing, the object rises straight out: when nothing else can reach it
+    // before it is out, the rest of the lift is taken in closed form, the heap held for it
+    const int left = StepsToClear(low, clear, config.lift_acceleration, g, dt, s + 1, max_steps);
+    if (left < 0) continue;
+    const std::vector<Eigen::AlignedBox3d> heap =
+        internal::HeapBoxes(sim, goal, left * dt, physical.clear_gap);
+    if (internal::Overlaps(sim.ObjectBox(goal), heap)) continue;
+    out.phases.held = left;
+    lifted = true;
   }
   d->xfrc_applied[6 * body + 2] = 0.0;
   out.phases.lift_ms = MsSince(lift_start);
-  out.steps = out.phases.lift;
+  out.steps = out.phases.lift + out.phases.held;
   if (lifted) {
     // what rides out above the rim with it leaves with it
     for (int k = 0; k < sim.num_objects(); ++k) {
@@ -94,8 +121,9 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   }
   // the rest settles; whatever left the bin meanwhile fell out
   const auto settle_start = Clock::now();
-  out.settle_steps =
-      sim.Settle(physical.settle_time, physical.settle_linear, physical.settle_angular);
+  // the heap settles for as much longer as it was held
+  out.settle_steps = sim.Settle(physical.settle_time + out.phases.held * dt, physical.settle_linear,
+                                physical.settle_angular);
   out.phases.settle = out.settle_steps;
   out.phases.settle_ms = MsSince(settle_start);
   out.steps += out.settle_steps;

@@ -58,8 +58,46 @@ TEST_F(WrenchRolloutTest, LiftsTheObjectOutAtTheLiftsAcceleration) {
     const double distance = sim.bin().height + config.lift_clearance - bottom;
     const double expected =
         std::sqrt(2.0 * distance / config.lift_acceleration) / sim.model()->opt.timestep;
-    EXPECT_NEAR(out.phases.lift, expected, 0.03 * expected + 2);
+    EXPECT_NEAR(out.phases.lift + out.phases.held, expected, 0.03 * expected + 2);
   }
+}
+
+TEST_F(WrenchRolloutTest, TheClosedFormEndOfALiftLeavesTheSameOutcomeAndHeap) {
+  // a box lifted from between two others that lean on nothing: once it touches nothing the
+  // rest of the lift is closed form, the same removals, lift length and heap as simulating it
+  auto run = [](bool finish, ActionOutcome& out) {
+    HeapSim sim = Boxes({{0.06, 0.06, 0.06}, {0.05, 0.05, 0.05}, {0.05, 0.05, 0.05}},
+                        {{0, 0, 0.031}, {0.09, 0, 0.026}, {-0.09, 0, 0.026}});
+    WrenchRolloutConfig config;
+    config.finish_clear_lift = finish;
+    out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9), 0, config);
+    return std::vector<Eigen::Vector3d>{sim.ObjectPosition(1), sim.ObjectPosition(2)};
+  };
+  ActionOutcome simulated, closed;
+  const std::vector<Eigen::Vector3d> a = run(false, simulated), b = run(true, closed);
+  ASSERT_TRUE(simulated.success && closed.success) << simulated.reason << closed.reason;
+  EXPECT_EQ(simulated.removed, closed.removed);
+  EXPECT_EQ(simulated.phases.held, 0);
+  EXPECT_GT(closed.phases.held, simulated.phases.lift / 2) << "most of the lift is closed form";
+  EXPECT_NEAR(closed.phases.lift + closed.phases.held, simulated.phases.lift, 1);
+  // the neighbours rest where they would have (within the contacts' creep over the lift)
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_LT((a[k] - b[k]).norm(), 5e-4) << "box " << k + 1;
+}
+
+TEST_F(WrenchRolloutTest, ANeighbourInMotionKeepsTheLiftSimulatedLonger) {
+  // the same lift beside a box at rest and beside one sliding towards the lifted box: the
+  // sliding one could reach it, so less of the lift is closed form
+  auto held = [](double speed) {
+    HeapSim sim = Boxes({{0.06, 0.06, 0.06}, {0.05, 0.05, 0.05}}, {{0, 0, 0.031}, {0.2, 0, 0.026}});
+    const int dof = sim.model()->jnt_dofadr[sim.model()->body_jntadr[sim.ObjectBody(1)]];
+    sim.data()->qvel[dof] = -speed;
+    const ActionOutcome out = ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9), 0);
+    EXPECT_TRUE(out.success) << out.reason;
+    return out.phases.held;
+  };
+  const int resting = held(0.0), sliding = held(1.0);
+  EXPECT_GT(resting, 0);
+  EXPECT_LT(sliding, resting);
 }
 
 TEST_F(WrenchRolloutTest, AHeavyLoadKeepsAForceLiftInTheBinAndRidesOutOnAMotionLift) {

@@ -40,6 +40,11 @@ struct WrenchRolloutConfig {
   double lift_clearance =
       0.08;                    // lift until the object's lowest point is this far above the rim, m
   double max_lift_time = 1.0;  // s; an object still in the bin then has not been lifted out
+  // kMotion: once the lifted object touches nothing and its box is apart (by the execution's
+  // clear_gap) from every other object's box grown by how far that object could move before
+  // the lift ends, the rest of the lift is taken in closed form: the object leaves, and the
+  // heap, held meanwhile, settles for as much longer (docs/throughput.md)
+  bool finish_clear_lift = true;
   ApproachCheckConfig approach;  // the straight approach that must not collide
 };
 
