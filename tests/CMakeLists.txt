@@ -75,6 +75,7 @@ mechsearch_test(tools_test
   tools/heap_stats_test.cc
   tools/hostile_files_test.cc
   tools/grasp_eval_test.cc
+  tools/perception_eval_test.cc
   tools/slurm_scripts_test.cc
   LIBS mechsearch_cluster mechsearch_study mechsearch_evaluation mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
 

@@ -46,29 +46,38 @@ std::vector<TargetView> RenderTargetViews(const ObjectModel& object, const Targe
   const double lift = object.BoundingRadius() + 0.005;
   Rng rng(DeriveSeed(params.seed, 0x7a79));
   std::vector<TargetView> views;
-  for (int i = 0; i < params.k; ++i) {
-    // drop from a random orientation and let it come to rest
-    const Eigen::Quaterniond q0 = RandomRotation(rng);
-    const double yaw = rng.Uniform(0.0, 2.0 * std::numbers::pi);
+  Rng tilt_rng(DeriveSeed(params.seed, 0x7417));
+  for (int i = 0; i < params.k + params.tilted; ++i) {
     mj_resetData(m, d);
     mjtNum* qpos = d->qpos + qa;
-    qpos[0] = 0, qpos[1] = 0, qpos[2] = lift;
-    qpos[3] = q0.w(), qpos[4] = q0.x(), qpos[5] = q0.y(), qpos[6] = q0.z();
-    mj_forward(m, d);
-    const int steps = static_cast<int>(std::ceil(params.max_settle_time / m->opt.timestep));
-    for (int s = 0; s < steps; ++s) {
-      mj_step(m, d);
-      const mjtNum* v = d->qvel + da;
-      if (s * m->opt.timestep > 0.1 && mju_norm3(v) < 0.002 && mju_norm3(v + 3) < 0.05) break;
+    if (i < params.k) {
+      // drop from a random orientation and let it come to rest
+      const Eigen::Quaterniond q0 = RandomRotation(rng);
+      const double yaw = rng.Uniform(0.0, 2.0 * std::numbers::pi);
+      qpos[0] = 0, qpos[1] = 0, qpos[2] = lift;
+      qpos[3] = q0.w(), qpos[4] = q0.x(), qpos[5] = q0.y(), qpos[6] = q0.z();
+      mj_forward(m, d);
+      const int steps = static_cast<int>(std::ceil(params.max_settle_time / m->opt.timestep));
+      for (int s = 0; s < steps; ++s) {
+        mj_step(m, d);
+        const mjtNum* v = d->qvel + da;
+        if (s * m->opt.timestep > 0.1 && mju_norm3(v) < 0.002 && mju_norm3(v + 3) < 0.05) break;
+      }
+      for (const std::string& w : world.TakeWarnings())
+        throw std::runtime_error("target views of " + object.name + ": " + w);
+      // turn about the vertical through the object and centre it under the camera
+      const Eigen::Quaterniond rest(qpos[3], qpos[4], qpos[5], qpos[6]);
+      const Eigen::Quaterniond turned =
+          Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * rest;
+      qpos[0] = 0, qpos[1] = 0;
+      qpos[3] = turned.w(), qpos[4] = turned.x(), qpos[5] = turned.y(), qpos[6] = turned.z();
+    } else {
+      // a random orientation, held just above the floor somewhere near the centre
+      const Eigen::Quaterniond q = RandomRotation(tilt_rng);
+      qpos[0] = tilt_rng.Uniform(-0.1, 0.1), qpos[1] = tilt_rng.Uniform(-0.1, 0.1);
+      qpos[2] = lift;
+      qpos[3] = q.w(), qpos[4] = q.x(), qpos[5] = q.y(), qpos[6] = q.z();
     }
-    for (const std::string& w : world.TakeWarnings())
-      throw std::runtime_error("target views of " + object.name + ": " + w);
-    // turn about the vertical through the object and centre it under the camera
-    const Eigen::Quaterniond rest(qpos[3], qpos[4], qpos[5], qpos[6]);
-    const Eigen::Quaterniond turned =
-        Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())) * rest;
-    qpos[0] = 0, qpos[1] = 0;
-    qpos[3] = turned.w(), qpos[4] = turned.x(), qpos[5] = turned.y(), qpos[6] = turned.z();
     mju_zero(d->qvel, m->nv);
     mj_forward(m, d);
     Frame f = renderer.Render(m, d, params.camera, kRenderDepth | kRenderModal | kRenderRgb);

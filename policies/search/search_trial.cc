@@ -145,6 +145,7 @@ TargetRecognizer MakeTargetRecognizer(const ObjectModel& target, const Perceptio
                                       const HeapConfig& heap, uint64_t seed, Renderer& renderer) {
   TargetViewParams vp;
   vp.k = config.target_views;
+  vp.tilted = config.target_views_tilted;
   vp.seed = seed;
   vp.bin = heap.bin;
   vp.camera = heap.camera;

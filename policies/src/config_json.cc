@@ -116,6 +116,7 @@ void Fields(V& v, PerceptionConfig& p) {
   v("segmentation", p.segmentation);
   v("recognition", p.recognition);
   v("target_views", p.target_views, InRange{1, 1000});
+  v("target_views_tilted", p.target_views_tilted, InRange{0, 1000});
   v("target_view_settle_time", p.target_view_settle_time, Positive{});
   v("target_view_margin", p.target_view_margin, NonNegative{});
 }

@@ -283,6 +283,34 @@ TEST(PerceptionMetrics, CocoApAndRocAuc) {
   EXPECT_EQ(RocAuc({0.5}, {1}), -1);
 }
 
+TEST_F(PerceptionTest, TiltedViewsShowFacesTheRestingViewsDoNot) {
+  // a box at rest shows one face to the camera; turned at random it shows two or three,
+  // shaded differently, so its pixels spread wider in brightness
+  TargetViewParams vp;
+  vp.k = 3;
+  vp.tilted = 4;
+  const ObjectModel obj = FirstOfFamily("box");
+  const std::vector<TargetView> views = RenderTargetViews(obj, vp, renderer_);
+  ASSERT_EQ(views.size(), 7u);
+  auto spread = [](const TargetView& v) {
+    cv::Mat grey;
+    cv::cvtColor(v.rgb, grey, cv::COLOR_RGB2GRAY);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(grey, mean, sd, v.mask);
+    return sd[0];
+  };
+  double rest = 0, tilted = 0;
+  for (int i = 0; i < 3; ++i) rest = std::max(rest, spread(views[static_cast<size_t>(i)]));
+  for (int i = 3; i < 7; ++i) tilted = std::max(tilted, spread(views[static_cast<size_t>(i)]));
+  EXPECT_GT(tilted, rest + 5) << "grey-level spread, tilted " << tilted << " at rest " << rest;
+  // the resting views are those of k = 3 alone
+  TargetViewParams rest_only = vp;
+  rest_only.tilted = 0;
+  const std::vector<TargetView> alone = RenderTargetViews(obj, rest_only, renderer_);
+  ASSERT_EQ(alone.size(), 3u);
+  EXPECT_EQ(cv::norm(alone[2].rgb, views[2].rgb, cv::NORM_INF), 0.0);
+}
+
 TEST_F(PerceptionTest, TargetViewsRoundTripThroughFiles) {
   TargetViewParams vp;
   vp.k = 3;

@@ -65,7 +65,37 @@ nlohmann::json HeapJson(const HeapPerception& h) {
             {"segment_ms", h.segment_ms},
             {"recognize_ms", h.recognize_ms},
             {"cluster_ms", h.cluster_ms}});
+  j["views"] = nlohmann::json::array();
+  for (const RecognitionView& v : h.views) {
+    j["views"].push_back({{"removed", v.removed},
+                          {"target_visible_fraction", v.target_visible},
+                          {"target_masked", v.target_masked},
+                          {"target_conf", v.target_conf},
+                          {"best_other_conf", v.best_other_conf},
+                          {"chosen", v.chosen},
+                          {"correct", v.correct}});
+  }
   return j;
+}
+
+nlohmann::json BinJson(const VisibilityBin& b) {
+  return {{"visible_from", b.from},
+          {"visible_to", b.to},
+          {"views", b.views},
+          {"target_masked", b.target_masked},
+          {"chosen", b.chosen},
+          {"correct", b.correct},
+          {"wrong", b.wrong},
+          {"recall", b.recall},
+          {"recall_masked", b.recall_masked},
+          {"precision", b.precision},
+          {"wrong_rate", b.wrong_rate}};
+}
+
+void PrintBin(const char* name, const VisibilityBin& b) {
+  std::printf("  %-16s %6d %8.1f%% %8.3f %10.3f %9.3f %9.3f\n", name, b.views,
+              b.views ? 100.0 * b.target_masked / b.views : 0.0, b.recall, b.recall_masked,
+              b.precision, b.wrong_rate);
 }
 
 nlohmann::json TimeJson(const std::vector<double>& v) {
@@ -75,7 +105,7 @@ nlohmann::json TimeJson(const std::vector<double>& v) {
 void RegisterTargetImages(CLI::App& app) {
   struct Args {
     std::string object;
-    int k = 8;
+    int k = 8, tilted = 8;
     uint64_t seed = 0;
     std::string out;
     std::string objects, config;
@@ -83,9 +113,13 @@ void RegisterTargetImages(CLI::App& app) {
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("target-images",
                                      "Render k views of one object alone (stable resting poses, "
-                                     "several yaws), cropped RGB + mask + depth");
+                                     "several yaws) and --tilted more turned at random, cropped "
+                                     "RGB + mask + depth");
   cmd->add_option("--object", a->object, "Object name (as in `objects list`)")->required();
-  cmd->add_option("--k", a->k, "Views")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--k", a->k, "Views at rest")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--tilted", a->tilted, "Views turned at random, held above the floor")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "Seed of the drop orientations and yaws")
       ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder")->required();
@@ -104,6 +138,7 @@ void RegisterTargetImages(CLI::App& app) {
     // the heap's bin, camera and physics; the settle time and margin of trial.perception
     TargetViewParams p;
     p.k = a->k;
+    p.tilted = a->tilted;
     p.seed = a->seed;
     p.bin = config.heap.bin;
     p.camera = config.heap.camera;
@@ -142,8 +177,12 @@ void RegisterPerceptionEval(CLI::App* eval) {
   cmd->add_option("--seed", c.first_seed, "First heap seed (heap i has seed + i)")
       ->capture_default_str();
   AddJobsOption(cmd, a->jobs);
-  cmd->add_option("--k", c.k_views, "Target images per heap")
+  cmd->add_option("--k", c.k_views, "Target images per heap, at rest")
       ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--k-tilted", c.k_tilted,
+                  "Target images per heap turned at random, as objects lie in a heap")
+      ->check(CLI::Range(0, 100))
       ->capture_default_str();
   cmd->add_option("--threshold", c.recognition.threshold,
                   "Recognition threshold t_r (overrides trial.perception.recognition.threshold)")
@@ -157,6 +196,11 @@ void RegisterPerceptionEval(CLI::App* eval) {
                   "Extra noise sigmas (m) for AP vs noise, e.g. 0.0005,0.001,0.002")
       ->delimiter(',')
       ->check(CLI::Range(0.0, 0.05));
+  cmd->add_option("--search-views", c.search_views,
+                  "Views per heap after the first, along a search: each time the largest "
+                  "visible object that is not the target is taken out and the heap settles")
+      ->check(CLI::Range(0, 60))
+      ->capture_default_str();
   cmd->add_option("--min-area", c.min_gt_area,
                   "Ground-truth masks under this many pixels are ignored")
       ->capture_default_str();
@@ -198,8 +242,10 @@ void RegisterPerceptionEval(CLI::App* eval) {
                           {"jobs", config.jobs},
                           {"first_seed", config.first_seed},
                           {"k_views", config.k_views},
+                          {"k_tilted", config.k_tilted},
                           {"threshold", config.recognition.threshold},
                           {"min_gt_area", config.min_gt_area},
+                          {"search_views", config.search_views},
                           {"noise_sigma_m", config.noise_sigma},
                           {"wall_s", wall},
                           {"groups", nlohmann::json::array()},
@@ -239,6 +285,42 @@ void RegisterPerceptionEval(CLI::App* eval) {
                                {"clustering", ApJson(sb)},
                                {"recognition_gt_masks", RecJson(rg)},
                                {"recognition_our_masks", RecJson(rp)}});
+    }
+    // recognition by how much of the target is visible, over the first and the search views
+    {
+      std::vector<const HeapPerception*> hs;
+      for (const HeapPerception& h : results) {
+        if (h.error.empty()) hs.push_back(&h);
+      }
+      const std::vector<VisibilityBin> bins = RecognitionByVisibility(hs);
+      std::printf(
+          "\nrecognition on our masks by the target's visible fraction (first view + %d search "
+          "views per heap, threshold %.2f)\n",
+          config.search_views, config.recognition.threshold);
+      std::printf("  %-16s %6s %9s %8s %10s %9s %9s\n", "visible", "views", "masked", "recall",
+                  "R(masked)", "precision", "wrong");
+      out["recognition_by_visibility"] = nlohmann::json::array();
+      for (const VisibilityBin& b : bins) {
+        char name[32];
+        if (b.to == 0) {
+          std::snprintf(name, sizeof name, "hidden");
+        } else {
+          std::snprintf(name, sizeof name, "%.0f-%.0f%%", 100 * b.from, 100 * b.to);
+        }
+        PrintBin(name, b);
+        out["recognition_by_visibility"].push_back(BinJson(b));
+      }
+      const VisibilityBin quarter = RecognitionAtLeast(hs, 0.25);
+      PrintBin(">= 25%", quarter);
+      std::vector<const HeapPerception*> all = hs;
+      const VisibilityBin every = RecognitionAtLeast(all, -1.0);
+      PrintBin("all views", every);
+      std::printf(
+          "  (masked: one of our masks is the target; recall: views where the chosen mask is the "
+          "target; R(masked): the same over masked views; wrong: a mask not the target chosen, "
+          "per view)\n");
+      out["recognition_at_least_quarter_visible"] = BinJson(quarter);
+      out["recognition_all_views"] = BinJson(every);
     }
     // AP against the noise level
     if (levels.size() > 1) {

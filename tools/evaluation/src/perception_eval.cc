@@ -12,6 +12,7 @@
 #include "mechsearch/base/random.h"
 #include "mechsearch/perception/target_views.h"
 #include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/heap_sim.h"
 #include "mechsearch/sim/renderer.h"
 
 namespace mechsearch {
@@ -29,6 +30,17 @@ cv::Mat ToLabels32(const cv::Mat& gt) {
   cv::Mat out;
   gt.convertTo(out, CV_32SC1);
   return out;
+}
+
+// pixels of label `id` in a CV_16UC1 id image
+int CountLabel(const cv::Mat& modal, int id) {
+  CV_Assert(modal.type() == CV_16UC1);
+  int n = 0;
+  for (int r = 0; r < modal.rows; ++r) {
+    const uint16_t* row = modal.ptr<uint16_t>(r);
+    for (int c = 0; c < modal.cols; ++c) n += row[c] == id;
+  }
+  return n;
 }
 
 }  // namespace
@@ -246,6 +258,7 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
     // the target's image set (a function of the object alone)
     TargetViewParams vp;
     vp.k = config.k_views;
+    vp.tilted = config.k_tilted;
     vp.seed = static_cast<uint64_t>(scene.heap.objects[static_cast<size_t>(target)].set_index);
     vp.bin = bin;
     vp.camera = cam;
@@ -253,6 +266,37 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
     const TargetRecognizer recognizer(
         RenderTargetViews(scene.models[static_cast<size_t>(target)], vp, renderer),
         config.recognition);
+
+    // recognition on our masks of one view: a mask "is" the target when most of it lies on
+    // the target (a target cut in two by an occluder gives two such masks; either is right)
+    std::vector<double> view_conf;
+    std::vector<char> view_is_target;
+    auto recognise = [&](const Frame& frame, const cv::Mat& depth, const Segmentation& ours,
+                         int target_index) {
+      RecognitionView v;
+      const auto t3 = Clock::now();
+      const Recognition rec =
+          RecognizeTarget(recognizer, frame.rgb, depth, cam, ours.labels, ours.count);
+      v.recognize_ms = Ms(t3, Clock::now());
+      std::vector<int> gt_area;
+      const std::vector<std::vector<double>> iou =
+          MaskIous(ours.labels, ours.count, frame.modal, gt_count, &gt_area);
+      view_conf = rec.confidences;
+      view_is_target.assign(static_cast<size_t>(ours.count), 0);
+      for (int p = 0; p < ours.count; ++p) {
+        const double u = iou[static_cast<size_t>(p)][static_cast<size_t>(target_index)];
+        const double area = ours.areas[static_cast<size_t>(p)];
+        const double inter = u * (area + gt_area[static_cast<size_t>(target_index)]) / (1.0 + u);
+        const bool is_target = inter >= config.target_share * area;
+        view_is_target[static_cast<size_t>(p)] = is_target;
+        double& slot = is_target ? v.target_conf : v.best_other_conf;
+        slot = std::max(slot, rec.confidences[static_cast<size_t>(p)]);
+        v.target_masked = v.target_masked || is_target;
+      }
+      v.chosen = rec.target > 0;
+      v.correct = v.chosen && view_is_target[static_cast<size_t>(rec.target - 1)];
+      return v;
+    };
 
     cv::Mat depth0;
     for (size_t l = 0; l < levels.size(); ++l) {
@@ -273,23 +317,12 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       depth0 = depth;
       out.segment_ms = Ms(t0, t1);
       out.cluster_ms = Ms(t1, t2);
-      // recognition on our masks: a mask "is" the target when most of it lies on the target
-      // (a target cut in two by an occluder gives two such masks; either is a right choice)
-      const auto t3 = Clock::now();
-      const Recognition rec =
-          RecognizeTarget(recognizer, f.rgb, depth, cam, ours.labels, ours.count);
-      out.recognize_ms = Ms(t3, Clock::now());
-      std::vector<int> gt_area;
-      const std::vector<std::vector<double>> iou =
-          MaskIous(ours.labels, ours.count, f.modal, gt_count, &gt_area);
-      out.pred_conf = rec.confidences;
-      out.pred_is_target.assign(static_cast<size_t>(ours.count), 0);
-      for (int p = 0; p < ours.count; ++p) {
-        const double v = iou[static_cast<size_t>(p)][static_cast<size_t>(target)];
-        const double area = ours.areas[static_cast<size_t>(p)];
-        const double inter = v * (area + gt_area[static_cast<size_t>(target)]) / (1.0 + v);
-        out.pred_is_target[static_cast<size_t>(p)] = inter >= config.target_share * area;
-      }
+      // recognition on our masks
+      out.views.push_back(recognise(f, depth, ours, target));
+      out.views.back().target_visible = out.target_visible;
+      out.recognize_ms = out.views.back().recognize_ms;
+      out.pred_conf = view_conf;
+      out.pred_is_target = view_is_target;
     }
     // recognition on the ground-truth masks of at least min_gt_area pixels
     const cv::Mat gt = ToLabels32(f.modal);
@@ -299,6 +332,44 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       if (desc[static_cast<size_t>(g)].pixels < config.min_gt_area) continue;
       out.gt_conf.push_back(recognizer.Confidence(desc[static_cast<size_t>(g)]));
       out.gt_is_target.push_back(g == target);
+    }
+    // a search: the largest visible object that is not the target leaves, the heap settles,
+    // and the target is recognised again (main noise level)
+    if (config.search_views <= 0) return;
+    HeapSim sim(std::move(scene));
+    cv::Mat modal = f.modal;
+    for (int v = 1; v <= config.search_views; ++v) {
+      int largest = -1, largest_pixels = 0;
+      for (int k = 0; k < gt_count; ++k) {
+        if (k == target || sim.parked(k)) continue;
+        const int n = CountLabel(modal, k + 1);
+        if (n > largest_pixels) largest = k, largest_pixels = n;
+      }
+      if (largest < 0) break;
+      sim.Park(largest);
+      sim.Settle(1.0, 0.01, 0.2);
+      if (!sim.InBin(target)) break;
+      for (int k = 0; k < gt_count; ++k) {
+        if (k != target && !sim.parked(k) && !sim.InBin(k)) sim.Park(k);
+      }
+      Frame fv =
+          renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
+      cv::Mat depth = fv.depth;
+      if (levels[0] > 0) {
+        DepthNoiseParams np = config.noise;
+        np.sigma = levels[0];
+        depth = ApplyDepthNoise(fv.depth, cam, np, DeriveSeed(out.seed, 177 + v));
+      }
+      const Segmentation ours =
+          SegmentDepth(depth, cam, bin, SegmentationParamsForNoise(levels[0]));
+      RecognitionView view = recognise(fv, depth, ours, target);
+      view.removed = v;
+      const std::vector<cv::Mat> amodal = renderer.RenderAmodal(sim.model(), sim.data(), cam);
+      const int whole = cv::countNonZero(amodal[static_cast<size_t>(target)]);
+      view.target_visible =
+          whole > 0 ? static_cast<double>(CountLabel(fv.modal, target + 1)) / whole : 0.0;
+      out.views.push_back(view);
+      modal = fv.modal;
     }
   };
 
@@ -313,7 +384,7 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
           HeapPerception& out = results[static_cast<size_t>(i)];
           out.error = e.what();
           out.ours.clear(), out.baseline.clear(), out.gt_conf.clear(), out.gt_is_target.clear();
-          out.pred_conf.clear(), out.pred_is_target.clear();
+          out.pred_conf.clear(), out.pred_is_target.clear(), out.views.clear();
         }
         ++done;
       }
@@ -367,6 +438,53 @@ RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>
   s.recall_half_visible = s.half_visible ? static_cast<double>(half_correct) / s.half_visible : 0.0;
   s.auc = RocAuc(all_scores, all_pos);
   return s;
+}
+
+namespace {
+
+void Count(VisibilityBin& b, const RecognitionView& v) {
+  ++b.views;
+  b.target_masked += v.target_masked;
+  b.chosen += v.chosen;
+  b.correct += v.correct;
+  b.wrong += v.chosen && !v.correct;
+}
+
+void Finish(VisibilityBin& b) {
+  auto share = [](int n, int d) { return d > 0 ? static_cast<double>(n) / d : 0.0; };
+  b.recall = share(b.correct, b.views);
+  b.recall_masked = share(b.correct, b.target_masked);
+  b.precision = share(b.correct, b.chosen);
+  b.wrong_rate = share(b.wrong, b.views);
+}
+
+}  // namespace
+
+std::vector<VisibilityBin> RecognitionByVisibility(
+    const std::vector<const HeapPerception*>& heaps) {
+  std::vector<VisibilityBin> bins = {{0, 0}, {0, 0.25}, {0.25, 0.5}, {0.5, 0.75}, {0.75, 1.0}};
+  for (const HeapPerception* h : heaps) {
+    for (const RecognitionView& v : h->views) {
+      size_t i = 0;
+      if (v.target_visible > 0)
+        i = std::min<size_t>(4, 1 + static_cast<size_t>(4 * v.target_visible));
+      Count(bins[i], v);
+    }
+  }
+  for (VisibilityBin& b : bins) Finish(b);
+  return bins;
+}
+
+VisibilityBin RecognitionAtLeast(const std::vector<const HeapPerception*>& heaps,
+                                 double min_visible) {
+  VisibilityBin b{min_visible, 1.0};
+  for (const HeapPerception* h : heaps) {
+    for (const RecognitionView& v : h->views) {
+      if (v.target_visible >= min_visible) Count(b, v);
+    }
+  }
+  Finish(b);
+  return b;
 }
 
 }  // namespace mechsearch

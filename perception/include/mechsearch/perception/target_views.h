@@ -15,7 +15,8 @@
 namespace mechsearch {
 
 struct TargetViewParams {
-  int k = 8;          // views
+  int k = 8;          // views at rest
+  int tilted = 0;     // views after those: turned at random, held above the floor
   uint64_t seed = 0;  // drop orientations and yaws
   BinSpec bin;
   Camera camera = OverheadCamera();
@@ -24,9 +25,12 @@ struct TargetViewParams {
   int margin = 4;                // px around the object in the crop
 };
 
-// k views of `object`: view i is a drop from a random orientation onto the empty bin floor,
-// settled, then turned by a random yaw about its vertical axis. A pure function of
-// (object, params). Throws std::runtime_error on a MuJoCo warning.
+// k + tilted views of `object`: view i < k is a drop from a random orientation onto the empty
+// bin floor, settled, then turned by a random yaw about its vertical axis; the tilted views
+// hold it in a uniformly random orientation just above the floor, anywhere within 0.1 m of the
+// bin's centre, as objects lie in a heap (faces turned from the light look darker and bluer or
+// redder than the same faces at rest). A pure function of (object, params). Throws
+// std::runtime_error on a MuJoCo warning.
 std::vector<TargetView> RenderTargetViews(const ObjectModel& object, const TargetViewParams& params,
                                           Renderer& renderer);
 

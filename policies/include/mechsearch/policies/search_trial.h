@@ -54,12 +54,14 @@ void to_json(nlohmann::json& j, const PerceptionMode& mode);
 void from_json(const nlohmann::json& j, PerceptionMode& mode);
 
 // how the policy sees the heap. The RGB-D stack recognises the target from `target_views`
-// images of it alone, dropped onto the empty bin of the heap's bin, camera and physics.
+// images of it alone, dropped onto the empty bin of the heap's bin, camera and physics, and
+// `target_views_tilted` more of it turned at random (RenderTargetViews).
 struct PerceptionConfig {
   PerceptionMode mode = PerceptionMode::kOracle;
   SegmentationParams segmentation;       // the depth-only segmenter (rgbd)
   RecognitionParams recognition;         // the target comparator (rgbd)
-  int target_views = 8;                  // images of the target per heap (rgbd)
+  int target_views = 8;                  // images of the target at rest per heap (rgbd)
+  int target_views_tilted = 8;           // and turned at random, as in a heap (rgbd)
   double target_view_settle_time = 2.0;  // s simulated per target drop at most
   int target_view_margin = 4;            // px around the target in its crops
 };

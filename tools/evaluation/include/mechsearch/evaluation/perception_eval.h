@@ -62,13 +62,30 @@ struct PerceptionEvalConfig {
   int heaps = 500;                        // in all
   uint64_t first_seed = 0;
   int jobs = 1;
-  int k_views = 8;                  // target images per heap
+  int k_views = 8;                  // target images per heap, at rest
+  int k_tilted = 8;                 // and turned at random (TargetViewParams::tilted)
   double noise_sigma = 0.0;         // m; > 0 also turns on dropout at steep angles and edges
   std::vector<double> noise_sweep;  // m; extra noise levels for AP vs noise
   DepthNoiseParams noise;           // shape of the noise (sigma is taken from the levels)
   RecognitionParams recognition;
   int min_gt_area = 100;      // px: smaller ground-truth masks are ignored
   double target_share = 0.5;  // a predicted mask "is" the target when this share of it lies on it
+  // views along a search after the first: each time the largest visible object that is not
+  // the target leaves the bin (Largest-First with perfect grasps) and the heap settles, so
+  // the target is recognised at every stage of uncovering, not only at the start
+  int search_views = 3;
+};
+
+// recognition on one view of a heap, on our predicted masks
+struct RecognitionView {
+  int removed = 0;             // objects taken out before this view
+  double target_visible = 0;   // the target's modal / amodal pixels in this view
+  bool target_masked = false;  // one of our masks is the target (target_share of it on it)
+  bool chosen = false;         // the best mask is above the threshold
+  bool correct = false;        // ... and it is a target mask
+  double target_conf = -1;     // the best confidence of a target mask (-1: none)
+  double best_other_conf = 0;  // the best confidence of the other masks
+  double recognize_ms = 0;
 };
 
 // everything measured on one heap
@@ -86,6 +103,8 @@ struct HeapPerception {
   std::vector<double> pred_conf;
   std::vector<char> pred_is_target;
   double target_visible = 0;  // modal / amodal of the target
+  // the first view and the search views after it (PerceptionEvalConfig::search_views)
+  std::vector<RecognitionView> views;
   // timings on this frame, ms (one worker thread)
   double segment_ms = 0, cluster_ms = 0, recognize_ms = 0;
 };
@@ -108,5 +127,19 @@ struct RecognitionSummary {
 };
 RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps,
                                         bool ground_truth_masks, double threshold);
+
+// recognition over the views of the heaps by the target's visible fraction: fully hidden
+// (no pixel), then 0-25%, 25-50%, 50-75% and 75-100%
+struct VisibilityBin {
+  double from = 0, to = 0;  // visible fraction; from = to = 0: fully hidden
+  int views = 0, target_masked = 0, chosen = 0, correct = 0;
+  int wrong = 0;  // a mask was chosen that is not the target
+  // correct / views, correct / target_masked, correct / chosen, wrong / views
+  double recall = 0, recall_masked = 0, precision = 0, wrong_rate = 0;
+};
+std::vector<VisibilityBin> RecognitionByVisibility(const std::vector<const HeapPerception*>& heaps);
+// the same figures over every view with at least `min_visible` of the target visible
+VisibilityBin RecognitionAtLeast(const std::vector<const HeapPerception*>& heaps,
+                                 double min_visible);
 
 }  // namespace mechsearch
