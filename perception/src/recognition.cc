@@ -8,9 +8,12 @@ namespace mechsearch {
 namespace {
 
 // hue carries the colour: shading scales a pixel and highlights add white, which leaves hue
-// alone but moves saturation, so saturation bins are coarse
-constexpr int kHueBins = 90;  // 4 degrees each
-constexpr int kSatBins = 4;
+// alone but moves saturation. Objects' hues are drawn at random, so a heap of 15 often holds
+// another within a few degrees of the target's: 2-degree hue bins and 8 saturation bins
+// (with the target also seen turned at random, target_views.h) halve the wrong choices of
+// 4-degree bins and 4 saturation bins at the same recall (docs/perception.md)
+constexpr int kHueBins = 180;
+constexpr int kSatBins = 8;
 constexpr int kBins = kHueBins * kSatBins;
 
 // hue bin (0..89) and saturation bin of an RGB pixel; false when too dark or grey for a hue

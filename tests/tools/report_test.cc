@@ -32,7 +32,8 @@ TrialRecord Trial(const std::string& policy, int n, int heap, bool success, int 
 // a run folder with the given trials
 // (simulator: when given, the manifest holds a configuration of that simulator mode)
 std::filesystem::path RunFolder(const std::string& name, const std::vector<TrialRecord>& trials,
-                                int heaps, const std::string& simulator = "") {
+                                int heaps, const std::string& simulator = "",
+                                const std::string& perception = "oracle") {
   const auto dir = testing::TempDir(name);
   nlohmann::json manifest = {{"policies", {"random", "largest-first"}},
                              {"sizes", {10, 15, 20}},
@@ -45,7 +46,7 @@ std::filesystem::path RunFolder(const std::string& name, const std::vector<Trial
                                {"actions_per_object", 2}}}};
   if (!simulator.empty())
     manifest["config"]["trial"] = {{"simulator", simulator},
-                                   {"perception", {{"mode", "oracle"}}},
+                                   {"perception", {{"mode", perception}}},
                                    {"search", manifest["search"]}};
   WriteFileAtomic(dir / "run.json", manifest.dump());
   std::string lines;
@@ -171,6 +172,26 @@ TEST(StudyReport, TwoSimulatorModesOnTheSameHeapsAreShownSideBySideWithTheSeed) 
   // Fig. 4A of both, side by side
   EXPECT_NE(md.find("fig4a_both_simulators.png"), std::string::npos);
   EXPECT_EQ(ReadPng(out / "fig4a_both_simulators.png").cols, 2 * 960);
+}
+
+TEST(StudyReport, OracleAndRgbdRunsOnTheSameHeapsShowTheGap) {
+  std::vector<TrialRecord> oracle, rgbd;
+  for (int h = 0; h < 4; ++h) {
+    oracle.push_back(Trial("random", 15, h, true, 4));
+    rgbd.push_back(Trial("random", 15, h, h < 3, 5));
+  }
+  const StudyReport a = SummarizeStudy(RunFolder("report_oracle", oracle, 4, "physical"));
+  const StudyReport b =
+      SummarizeStudy(RunFolder("report_rgbd", rgbd, 4, "physical", "rgbd"), &a.heaps);
+  ASSERT_EQ(b.perception, "rgbd");
+  const auto out = testing::TempDir("report_perception_page");
+  WriteStudyReport(a, out, {"command: test"}, &b, &a);
+  const std::string md = ReadFile(out / "report.md");
+  // 100% in 4 actions against 75% in 5: 25 points and 25% more actions
+  EXPECT_NE(md.find("| Random | 15 | 4 | 100.0% | 4.00 +- 0.00 | 4 | 75.0% | 5.00 +- 0.00 | "
+                    "-25.0 | +25% |"),
+            std::string::npos)
+      << md;
 }
 
 TEST(StudyReport, AFolderThatIsNotARunIsRefusedByName) {

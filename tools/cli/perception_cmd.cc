@@ -105,7 +105,7 @@ nlohmann::json TimeJson(const std::vector<double>& v) {
 void RegisterTargetImages(CLI::App& app) {
   struct Args {
     std::string object;
-    int k = 8, tilted = 8;
+    int k = 8, tilted = 24;
     uint64_t seed = 0;
     std::string out;
     std::string objects, config;

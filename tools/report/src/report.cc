@@ -594,17 +594,26 @@ std::string PerceptionComparison(const StudyReport& r, const StudyReport* compar
   md += "| policy | N | " + r.perception + " trials | " + r.perception + " success | " +
         r.perception + " mean actions | " + compare->perception + " trials | " +
         compare->perception + " success | " + compare->perception +
-        " mean actions |\n|---|---|---|---|---|---|---|---|\n";
+        " mean actions | success gap (points) | mean actions gap |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   const StudyReport& left = same_heaps ? *same_heaps : r;
   for (const PolicyStats& s : left.stats) {
     const PolicyStats* c = compare->Find(s.policy, s.num_objects);
     md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " +
           std::to_string(s.trials) + " |" + Fmt(" %.1f%% |", 100 * s.success_rate) +
           Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
-    md += c && c->trials
-              ? " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
-                    Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) + "\n"
-              : std::string(" 0 | - | - |\n");
+    if (!c || !c->trials) {
+      md += " 0 | - | - | - | - |\n";
+      continue;
+    }
+    // the second run against the first: success in points, mean actions in percent
+    md += " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
+          Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) +
+          Fmt(" %+.1f |", 100 * (c->success_rate - s.success_rate)) +
+          (s.mean_actions > 0 && c->successes > 0 && s.successes > 0
+               ? Fmt(" %+.0f%% |", 100 * (c->mean_actions / s.mean_actions - 1))
+               : std::string(" - |")) +
+          "\n";
   }
   const StudyReport& p = compare->perception == "rgbd" ? *compare : left;
   md += "\nPerception's own failure causes (" + p.perception +

@@ -61,7 +61,7 @@ struct PerceptionConfig {
   SegmentationParams segmentation;       // the depth-only segmenter (rgbd)
   RecognitionParams recognition;         // the target comparator (rgbd)
   int target_views = 8;                  // images of the target at rest per heap (rgbd)
-  int target_views_tilted = 8;           // and turned at random, as in a heap (rgbd)
+  int target_views_tilted = 24;          // and turned at random, as in a heap (rgbd)
   double target_view_settle_time = 2.0;  // s simulated per target drop at most
   int target_view_margin = 4;            // px around the target in its crops
 };

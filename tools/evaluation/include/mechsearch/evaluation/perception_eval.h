@@ -63,7 +63,7 @@ struct PerceptionEvalConfig {
   uint64_t first_seed = 0;
   int jobs = 1;
   int k_views = 8;                  // target images per heap, at rest
-  int k_tilted = 8;                 // and turned at random (TargetViewParams::tilted)
+  int k_tilted = 24;                // and turned at random (TargetViewParams::tilted)
   double noise_sigma = 0.0;         // m; > 0 also turns on dropout at steep angles and edges
   std::vector<double> noise_sweep;  // m; extra noise levels for AP vs noise
   DepthNoiseParams noise;           // shape of the noise (sigma is taken from the levels)
