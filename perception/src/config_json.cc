@@ -45,6 +45,8 @@ void Fields(V& v, RecognitionParams& r) {
   v("min_pixels", r.min_pixels, NonNegative{});
   v("colour_scale", r.colour_scale);
   v("size_slack", r.size_slack);
+  v("margin_floor", r.margin_floor);
+  v("margin", r.margin);
 }
 MECHSEARCH_JSON_FIELDS(RecognitionParams)
 

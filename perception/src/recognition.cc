@@ -183,6 +183,11 @@ double TargetRecognizer::Confidence(const MaskDescriptor& d) const {
   return std::clamp(best * bound, 0.0, 1.0);
 }
 
+bool TakesBestAsTarget(double best, double second, const RecognitionParams& params) {
+  // above t_r, or well above every other mask
+  return best > params.threshold || (best > params.margin_floor && best - second >= params.margin);
+}
+
 Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& rgb,
                             const cv::Mat& depth, const Camera& camera, const cv::Mat& labels,
                             int count) {
@@ -191,10 +196,13 @@ Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& r
   for (int k = 0; k < count; ++k) {
     const double c = recognizer.Confidence(d[static_cast<size_t>(k)]);
     out.confidences.push_back(c);
-    if (c > out.best) out.best = c, out.target = k + 1;
+    if (c > out.best) {
+      out.second = out.best, out.best = c, out.target = k + 1;
+    } else if (c > out.second) {
+      out.second = c;
+    }
   }
-  // the best mask is the target only above t_r
-  if (out.best <= recognizer.params().threshold) out.target = 0;
+  if (!TakesBestAsTarget(out.best, out.second, recognizer.params())) out.target = 0;
   return out;
 }
 

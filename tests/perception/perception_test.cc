@@ -283,6 +283,17 @@ TEST(PerceptionMetrics, CocoApAndRocAuc) {
   EXPECT_EQ(RocAuc({0.5}, {1}), -1);
 }
 
+TEST(TargetChoice, AboveTheThresholdOrWellAboveEveryOtherMask) {
+  RecognitionParams p;
+  p.threshold = 0.9, p.margin_floor = 0.6, p.margin = 0.4;
+  EXPECT_TRUE(TakesBestAsTarget(0.95, 0.94, p)) << "above t_r, however close the next";
+  EXPECT_TRUE(TakesBestAsTarget(0.8, 0.3, p)) << "a partial match far above the rest";
+  EXPECT_FALSE(TakesBestAsTarget(0.8, 0.5, p)) << "under t_r and not clear of the next";
+  EXPECT_FALSE(TakesBestAsTarget(0.55, 0.0, p)) << "under the floor";
+  EXPECT_FALSE(TakesBestAsTarget(0.85, 0.0, RecognitionParams{}))
+      << "by default (a floor of 1) only the threshold counts";
+}
+
 TEST_F(PerceptionTest, TiltedViewsShowFacesTheRestingViewsDoNot) {
   // a box at rest shows one face to the camera; turned at random it shows two or three,
   // shaded differently, so its pixels spread wider in brightness

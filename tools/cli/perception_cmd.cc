@@ -244,6 +244,8 @@ void RegisterPerceptionEval(CLI::App* eval) {
                           {"k_views", config.k_views},
                           {"k_tilted", config.k_tilted},
                           {"threshold", config.recognition.threshold},
+                          {"margin_floor", config.recognition.margin_floor},
+                          {"margin", config.recognition.margin},
                           {"min_gt_area", config.min_gt_area},
                           {"search_views", config.search_views},
                           {"noise_sigma_m", config.noise_sigma},
@@ -266,8 +268,8 @@ void RegisterPerceptionEval(CLI::App* eval) {
         base.push_back(&h.baseline[0]);
       }
       const ApSummary so = CocoMaskAp(ours), sb = CocoMaskAp(base);
-      const RecognitionSummary rg = SummarizeRecognition(hs, true, config.recognition.threshold);
-      const RecognitionSummary rp = SummarizeRecognition(hs, false, config.recognition.threshold);
+      const RecognitionSummary rg = SummarizeRecognition(hs, true, config.recognition);
+      const RecognitionSummary rp = SummarizeRecognition(hs, false, config.recognition);
       std::printf("%6s %6zu | %5.1f %5.1f %5.1f %5.1f       | %5.1f %5.1f %5.1f %5.1f\n",
                   g == 0 ? "all" : std::to_string(g).c_str(), hs.size(), so.ap, so.ap50, so.ap75,
                   so.ar, sb.ap, sb.ap50, sb.ap75, sb.ar);
@@ -295,8 +297,10 @@ void RegisterPerceptionEval(CLI::App* eval) {
       const std::vector<VisibilityBin> bins = RecognitionByVisibility(hs);
       std::printf(
           "\nrecognition on our masks by the target's visible fraction (first view + %d search "
-          "views per heap, threshold %.2f)\n",
-          config.search_views, config.recognition.threshold);
+          "views per heap; the best mask is taken above %.2f, or above %.2f and %.2f over the "
+          "next)\n",
+          config.search_views, config.recognition.threshold, config.recognition.margin_floor,
+          config.recognition.margin);
       std::printf("  %-16s %6s %9s %8s %10s %9s %9s\n", "visible", "views", "masked", "recall",
                   "R(masked)", "precision", "wrong");
       out["recognition_by_visibility"] = nlohmann::json::array();

@@ -408,7 +408,7 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
 }
 
 RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps,
-                                        bool ground_truth_masks, double threshold) {
+                                        bool ground_truth_masks, const RecognitionParams& params) {
   RecognitionSummary s;
   std::vector<double> all_scores;
   std::vector<char> all_pos;
@@ -426,7 +426,11 @@ RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>
     if (conf.empty()) continue;
     const size_t best =
         static_cast<size_t>(std::max_element(conf.begin(), conf.end()) - conf.begin());
-    if (conf[best] <= threshold) continue;
+    double second = 0;
+    for (size_t i = 0; i < conf.size(); ++i) {
+      if (i != best) second = std::max(second, conf[i]);
+    }
+    if (!TakesBestAsTarget(conf[best], second, params)) continue;
     ++s.chosen;
     if (pos[best]) {
       ++s.correct;

@@ -33,6 +33,13 @@ struct RecognitionParams {
       0.77;  // Bhattacharyya distance at which the colour cue falls to 1/e (0.9 at 0.25)
   double size_slack =
       1.25;  // a mask may look this much bigger than the target's views (pose, height)
+  // under the threshold, the best mask is still the target when its confidence is above
+  // margin_floor and beats every other mask's by margin: a part of the target that matches
+  // far better than anything else in the view. Off by default (a floor of 1): at 0.6 and 0.4
+  // recall rose from 0.936 to 0.962 at >= 25% visible, but wrong choices over all views from
+  // 0.2% to 2.0%, most where the target is hidden (docs/perception.md)
+  double margin_floor = 1.0;
+  double margin = 0.4;
 };
 MECHSEARCH_DECLARE_JSON(RecognitionParams);
 
@@ -71,9 +78,15 @@ struct Recognition {
   std::vector<double> confidences;  // per instance (index k-1)
   int target = 0;                   // label of the target instance; 0 = no target visible
   double best = 0;                  // highest confidence
+  double second = 0;                // the next highest
 };
 
+// whether the best of several masks (confidence `best`, the next `second`) is taken for the
+// target: above the threshold, or above margin_floor and by margin over the second
+bool TakesBestAsTarget(double best, double second, const RecognitionParams& params);
+
 // scores every instance of `labels` (CV_32SC1, 1..count) and picks the target
+// (TakesBestAsTarget)
 Recognition RecognizeTarget(const TargetRecognizer& recognizer, const cv::Mat& rgb,
                             const cv::Mat& depth, const Camera& camera, const cv::Mat& labels,
                             int count);

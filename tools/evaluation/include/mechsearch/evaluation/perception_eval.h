@@ -125,8 +125,9 @@ struct RecognitionSummary {
   double recall_half_visible = 0;    // recall on heaps whose target is at least half visible
   int half_visible = 0;
 };
+// (the best mask is chosen as RecognizeTarget chooses, TakesBestAsTarget)
 RecognitionSummary SummarizeRecognition(const std::vector<const HeapPerception*>& heaps,
-                                        bool ground_truth_masks, double threshold);
+                                        bool ground_truth_masks, const RecognitionParams& params);
 
 // recognition over the views of the heaps by the target's visible fraction: fully hidden
 // (no pixel), then 0-25%, 25-50%, 50-75% and 75-100%
