@@ -316,8 +316,7 @@ void RegisterPerceptionEval(CLI::App* eval) {
       }
       const VisibilityBin quarter = RecognitionAtLeast(hs, 0.25);
       PrintBin(">= 25%", quarter);
-      std::vector<const HeapPerception*> all = hs;
-      const VisibilityBin every = RecognitionAtLeast(all, -1.0);
+      const VisibilityBin every = RecognitionAtLeast(hs, -1.0);
       PrintBin("all views", every);
       std::printf(
           "  (masked: one of our masks is the target; recall: views where the chosen mask is the "

@@ -32,16 +32,25 @@ cv::Mat ToLabels32(const cv::Mat& gt) {
   return out;
 }
 
-// pixels of label `id` in a CV_16UC1 id image
-int CountLabel(const cv::Mat& modal, int id) {
+// pixels of each label 1..count of a CV_16UC1 id image (index k - 1), in one pass
+std::vector<int> LabelCounts(const cv::Mat& modal, int count) {
   CV_Assert(modal.type() == CV_16UC1);
-  int n = 0;
+  std::vector<int> n(static_cast<size_t>(count), 0);
   for (int r = 0; r < modal.rows; ++r) {
     const uint16_t* row = modal.ptr<uint16_t>(r);
-    for (int c = 0; c < modal.cols; ++c) n += row[c] == id;
+    for (int c = 0; c < modal.cols; ++c) {
+      if (row[c] > 0 && row[c] <= count) ++n[row[c] - 1u];
+    }
   }
   return n;
 }
+
+// recognition on our masks of one view, and which of the masks are the target
+struct ViewRecognition {
+  RecognitionView view;
+  std::vector<double> conf;     // per mask
+  std::vector<char> is_target;  // per mask
+};
 
 }  // namespace
 
@@ -269,11 +278,10 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
 
     // recognition on our masks of one view: a mask "is" the target when most of it lies on
     // the target (a target cut in two by an occluder gives two such masks; either is right)
-    std::vector<double> view_conf;
-    std::vector<char> view_is_target;
     auto recognise = [&](const Frame& frame, const cv::Mat& depth, const Segmentation& ours,
                          int target_index) {
-      RecognitionView v;
+      ViewRecognition out_view;
+      RecognitionView& v = out_view.view;
       const auto t3 = Clock::now();
       const Recognition rec =
           RecognizeTarget(recognizer, frame.rgb, depth, cam, ours.labels, ours.count);
@@ -281,7 +289,8 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       std::vector<int> gt_area;
       const std::vector<std::vector<double>> iou =
           MaskIous(ours.labels, ours.count, frame.modal, gt_count, &gt_area);
-      view_conf = rec.confidences;
+      std::vector<char>& view_is_target = out_view.is_target;
+      out_view.conf = rec.confidences;
       view_is_target.assign(static_cast<size_t>(ours.count), 0);
       for (int p = 0; p < ours.count; ++p) {
         const double u = iou[static_cast<size_t>(p)][static_cast<size_t>(target_index)];
@@ -295,17 +304,19 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       }
       v.chosen = rec.target > 0;
       v.correct = v.chosen && view_is_target[static_cast<size_t>(rec.target - 1)];
-      return v;
+      return out_view;
+    };
+    // the depth image at a noise level (0: as rendered)
+    auto noisy = [&](const cv::Mat& depth, double sigma, uint64_t stream) {
+      if (sigma <= 0) return depth;
+      DepthNoiseParams np = config.noise;
+      np.sigma = sigma;
+      return ApplyDepthNoise(depth, cam, np, DeriveSeed(out.seed, stream));
     };
 
     cv::Mat depth0;
     for (size_t l = 0; l < levels.size(); ++l) {
-      cv::Mat depth = f.depth;
-      if (levels[l] > 0) {
-        DepthNoiseParams np = config.noise;
-        np.sigma = levels[l];
-        depth = ApplyDepthNoise(f.depth, cam, np, DeriveSeed(out.seed, 77 + l));
-      }
+      const cv::Mat depth = noisy(f.depth, levels[l], 77 + l);
       const auto t0 = Clock::now();
       Segmentation ours = SegmentDepth(depth, cam, bin, SegmentationParamsForNoise(levels[l]));
       const auto t1 = Clock::now();
@@ -318,11 +329,12 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       out.segment_ms = Ms(t0, t1);
       out.cluster_ms = Ms(t1, t2);
       // recognition on our masks
-      out.views.push_back(recognise(f, depth, ours, target));
-      out.views.back().target_visible = out.target_visible;
-      out.recognize_ms = out.views.back().recognize_ms;
-      out.pred_conf = view_conf;
-      out.pred_is_target = view_is_target;
+      ViewRecognition first = recognise(f, depth, ours, target);
+      first.view.target_visible = out.target_visible;
+      out.recognize_ms = first.view.recognize_ms;
+      out.views.push_back(first.view);
+      out.pred_conf = std::move(first.conf);
+      out.pred_is_target = std::move(first.is_target);
     }
     // recognition on the ground-truth masks of at least min_gt_area pixels
     const cv::Mat gt = ToLabels32(f.modal);
@@ -337,12 +349,12 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
     // and the target is recognised again (main noise level)
     if (config.search_views <= 0) return;
     HeapSim sim(std::move(scene));
-    cv::Mat modal = f.modal;
+    std::vector<int> visible = LabelCounts(f.modal, gt_count);
     for (int v = 1; v <= config.search_views; ++v) {
       int largest = -1, largest_pixels = 0;
       for (int k = 0; k < gt_count; ++k) {
         if (k == target || sim.parked(k)) continue;
-        const int n = CountLabel(modal, k + 1);
+        const int n = visible[static_cast<size_t>(k)];
         if (n > largest_pixels) largest = k, largest_pixels = n;
       }
       if (largest < 0) break;
@@ -354,22 +366,17 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       }
       Frame fv =
           renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
-      cv::Mat depth = fv.depth;
-      if (levels[0] > 0) {
-        DepthNoiseParams np = config.noise;
-        np.sigma = levels[0];
-        depth = ApplyDepthNoise(fv.depth, cam, np, DeriveSeed(out.seed, 177 + v));
-      }
+      const cv::Mat depth = noisy(fv.depth, levels[0], 177 + static_cast<uint64_t>(v));
       const Segmentation ours =
           SegmentDepth(depth, cam, bin, SegmentationParamsForNoise(levels[0]));
-      RecognitionView view = recognise(fv, depth, ours, target);
+      RecognitionView view = recognise(fv, depth, ours, target).view;
       view.removed = v;
+      visible = LabelCounts(fv.modal, gt_count);
       const std::vector<cv::Mat> amodal = renderer.RenderAmodal(sim.model(), sim.data(), cam);
       const int whole = cv::countNonZero(amodal[static_cast<size_t>(target)]);
       view.target_visible =
-          whole > 0 ? static_cast<double>(CountLabel(fv.modal, target + 1)) / whole : 0.0;
+          whole > 0 ? static_cast<double>(visible[static_cast<size_t>(target)]) / whole : 0.0;
       out.views.push_back(view);
-      modal = fv.modal;
     }
   };
 
