@@ -17,6 +17,7 @@ mechsearch_add_library(policies
   search/preempted_random_search.cc
   search/largest_first_search.cc
   search/largest_first_memory_search.cc
+  search/occluders_first_search.cc
   search/search_trial.cc
 )
 target_link_libraries(mechsearch_policies

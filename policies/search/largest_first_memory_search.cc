@@ -9,9 +9,7 @@
 #include "search_policies.h"
 
 namespace mechsearch::search {
-namespace {
 
-// failed grasps since the last action that changed the scene, by the label they fall on now
 std::map<int, int> RecentFailures(const Observation& obs) {
   std::map<int, int> failures;
   for (const PastAction& a : obs.history) {
@@ -25,20 +23,26 @@ std::map<int, int> RecentFailures(const Observation& obs) {
   return failures;
 }
 
+void FailedGraspsWait(std::vector<int>& labels, const Observation& obs) {
+  // what failed waits, the fewer failures the sooner
+  const std::map<int, int> failures = RecentFailures(obs);
+  auto failed = [&](int label) {
+    const auto it = failures.find(label);
+    return it == failures.end() ? 0 : it->second;
+  };
+  std::stable_sort(labels.begin(), labels.end(),
+                   [&](int a, int b) { return failed(a) < failed(b); });
+}
+
+namespace {
+
 class LargestFirstMemorySearch final : public SearchPolicy {
  public:
   explicit LargestFirstMemorySearch(bool pushing) : pushing_(pushing) {}
   bool pushes() const override { return pushing_; }
   std::vector<int> Prioritize(const Observation& obs, Rng& /*rng*/) const override {
     std::vector<int> labels = LargestFirstOrder(obs);
-    // then what failed waits, the fewer failures the sooner
-    const std::map<int, int> failures = RecentFailures(obs);
-    auto failed = [&](int label) {
-      const auto it = failures.find(label);
-      return it == failures.end() ? 0 : it->second;
-    };
-    std::stable_sort(labels.begin(), labels.end(),
-                     [&](int a, int b) { return failed(a) < failed(b); });
+    FailedGraspsWait(labels, obs);
     return labels;
   }
 

@@ -31,6 +31,9 @@ PolicyRegistry PolicyRegistry::Builtin() {
   registry.Add({"largest-first-memory", "Largest-First + Memory", search::MakeLargestFirstMemory});
   registry.Add({"largest-first-memory-push", "Largest-First + Memory + Pushing",
                 search::MakeLargestFirstMemoryPushing});
+  registry.Add({"occluders-first", "Occluders-First", search::MakeOccludersFirst});
+  registry.Add(
+      {"occluders-first-push", "Occluders-First + Pushing", search::MakeOccludersFirstPushing});
   return registry;
 }
 

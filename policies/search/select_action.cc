@@ -33,7 +33,7 @@ OwnedPlanners::OwnedPlanners(const ToolSpec& tools, const PlannerConfig& config)
 double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config,
                       const Observation& obs, int label) {
   if (label == obs.target_label && label > 0) return config.t_thresh;
-  return policy.pushes() ? config.t_high : config.t_thresh;
+  return policy.raises_threshold_on_others() ? config.t_high : config.t_thresh;
 }
 
 Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,

@@ -64,7 +64,7 @@ TEST(SearchPolicy, RegistryHasTheFiveSeedPoliciesAndRejectsUnknownNames) {
   EXPECT_EQ(ExpandPolicyNames({"largest-first", "seed", "random"}).size(), 5u);  // no duplicates
   // all: the seed's five, then mechsearch's own
   const std::vector<std::string> all = ExpandPolicyNames({"all"});
-  ASSERT_EQ(all.size(), 7u);
+  ASSERT_EQ(all.size(), 9u);
   EXPECT_EQ(std::vector<std::string>(all.begin(), all.begin() + 5), seed);
   EXPECT_EQ(all[5], "largest-first-memory");
   try {
@@ -161,9 +161,10 @@ TEST(PolicyRegistry, BuiltinHasTheFiveSeedPoliciesInTheSeedsOrderThenItsOwn) {
   EXPECT_EQ(NamesOf(builtin),
             (std::vector<std::string>{"random", "preempted-random", "preempted-random-push",
                                       "largest-first", "largest-first-push", "largest-first-memory",
-                                      "largest-first-memory-push"}));
-  for (const SearchPolicyEntry& e : builtin.entries())
-    EXPECT_EQ(e.seed, e.name.find("memory") == std::string::npos) << e.name;
+                                      "largest-first-memory-push", "occluders-first",
+                                      "occluders-first-push"}));
+  for (size_t i = 0; i < builtin.entries().size(); ++i)
+    EXPECT_EQ(builtin.entries()[i].seed, i < 5) << builtin.entries()[i].name;
   EXPECT_EQ(builtin.Find("largest-first-push").title, "Largest-First + Pushing");
   EXPECT_TRUE(builtin.Make("preempted-random-push")->pushes());
   // the free functions are the built-in registry
@@ -177,7 +178,7 @@ TEST(PolicyRegistry, BuiltinHasTheFiveSeedPoliciesInTheSeedsOrderThenItsOwn) {
 TEST(PolicyRegistry, AddAppendsAPolicyThatFindMakeAndExpandSeeAndLeavesBuiltinAlone) {
   PolicyRegistry registry = PolicyRegistry::Builtin();
   registry.Add(HighestLabelFirstEntry());
-  ASSERT_EQ(registry.entries().size(), 8u);
+  ASSERT_EQ(registry.entries().size(), 10u);
   EXPECT_EQ(registry.entries().back().name, "highest-label");
   EXPECT_EQ(registry.Find("highest-label").title, "Highest Label");
   const std::unique_ptr<SearchPolicy> policy = registry.Make("highest-label");
@@ -186,11 +187,11 @@ TEST(PolicyRegistry, AddAppendsAPolicyThatFindMakeAndExpandSeeAndLeavesBuiltinAl
   EXPECT_EQ(registry.Expand({"highest-label", "random"}),
             (std::vector<std::string>{"highest-label", "random"}));
   EXPECT_EQ(registry.Expand({"all"}).back(), "highest-label");
-  EXPECT_EQ(registry.Expand({"all"}).size(), 8u);
+  EXPECT_EQ(registry.Expand({"all"}).size(), 10u);
   EXPECT_EQ(registry.Expand({"seed"}).size(), 5u);  // not one of the seed's
   // other registries, the built-in one included, do not see it
-  EXPECT_EQ(PolicyRegistry::Builtin().entries().size(), 7u);
-  EXPECT_EQ(ExpandPolicyNames({"all"}).size(), 7u);
+  EXPECT_EQ(PolicyRegistry::Builtin().entries().size(), 9u);
+  EXPECT_EQ(ExpandPolicyNames({"all"}).size(), 9u);
   EXPECT_THROW(FindSearchPolicy("highest-label"), std::invalid_argument);
   EXPECT_TRUE(PolicyRegistry().entries().empty());
 }
@@ -214,7 +215,7 @@ TEST(PolicyRegistry, AddRefusesATakenEmptyOrReservedNameAndAMissingFactory) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'random'"), std::string::npos);
   }
-  EXPECT_EQ(registry.entries().size(), 8u);  // nothing refused was added
+  EXPECT_EQ(registry.entries().size(), 10u);  // nothing refused was added
 }
 
 TEST(PolicyRegistry, FindOfAnUnknownNameNamesTheKnownOnes) {
@@ -228,7 +229,7 @@ TEST(PolicyRegistry, FindOfAnUnknownNameNamesTheKnownOnes) {
         std::string(e.what()),
         "unknown policy 'largest-last' (known: random, preempted-random, preempted-random-push, "
         "largest-first, largest-first-push, largest-first-memory, largest-first-memory-push, "
-        "highest-label, or all, seed)");
+        "occluders-first, occluders-first-push, highest-label, or all, seed)");
   }
   EXPECT_THROW(registry.Make("largest-last"), std::invalid_argument);
   EXPECT_THROW(registry.Expand({"random", "largest-last"}), std::invalid_argument);

@@ -70,10 +70,11 @@ def test_the_planners_run_on_a_given_depth_and_mask(objects):
 def test_the_cpp_policies_are_listed_the_seeds_five_first():
     names = [p["name"] for p in mechsearch.policies()]
     assert names == ["random", "preempted-random", "preempted-random-push", "largest-first",
-                     "largest-first-push", "largest-first-memory", "largest-first-memory-push"]
+                     "largest-first-push", "largest-first-memory", "largest-first-memory-push",
+                     "occluders-first", "occluders-first-push"]
     assert [p["pushes"] for p in mechsearch.policies()] == [False, False, True, False, True,
-                                                             False, True]
-    assert [p["seed"] for p in mechsearch.policies()] == [True] * 5 + [False] * 2
+                                                             False, True, False, True]
+    assert [p["seed"] for p in mechsearch.policies()] == [True] * 5 + [False] * 4
 
 
 def priority_by_label(obs):

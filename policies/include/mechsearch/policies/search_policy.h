@@ -32,6 +32,9 @@ class SearchPolicy {
   // true for the "+ Pushing" variants: pushes when no grasp qualifies, and grasps other
   // objects only above t_high
   virtual bool pushes() const = 0;
+  // whether objects other than the target need t_high rather than t_thresh: the seed's rule
+  // for the policies that push (a push is then tried before a weak grasp of another object)
+  virtual bool raises_threshold_on_others() const { return pushes(); }
   // every label visible in obs, in the order the policy tries them
   virtual std::vector<int> Prioritize(const Observation& obs, Rng& rng) const = 0;
 };
