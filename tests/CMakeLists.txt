@@ -42,6 +42,7 @@ mechsearch_test(policies_test
   policies/execution_speedups_test.cc
   policies/config_test.cc
   policies/search_test.cc
+  policies/occluders_first_test.cc
   policies/seed_simulator_test.cc
   LIBS mechsearch_policies mechsearch_perception)
 

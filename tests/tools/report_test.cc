@@ -1,4 +1,5 @@
 // The study report: statistics from trial lines, the seed's findings, and the plots.
+#include <functional>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -135,6 +136,114 @@ TEST(StudyReport, ARestrictionToSomeHeapsCountsOnlyTheirTrials) {
   const StudyReport killed = SummarizeStudy(dir);
   EXPECT_DOUBLE_EQ(killed.wall_s, 7.5);
   EXPECT_EQ(killed.code_versions, std::vector<std::string>{"k"});
+}
+
+// rewrites a run folder's manifest with `change` applied
+void ChangeManifest(const std::filesystem::path& dir,
+                    const std::function<void(nlohmann::json&)>& change) {
+  nlohmann::json m = nlohmann::json::parse(ReadFile(dir / "run.json"));
+  change(m);
+  WriteFileAtomic(dir / "run.json", m.dump());
+}
+
+// a run of the seed's two policies and one of another policy on the same four heaps at N = 15
+struct TwoRuns {
+  std::filesystem::path seed_policies, other_policy;
+};
+TwoRuns RunsOfTheSameHeaps(const std::string& name) {
+  std::vector<TrialRecord> a, b;
+  for (int h = 0; h < 4; ++h) {
+    a.push_back(Trial("random", 15, h, true, 6));
+    a.push_back(Trial("largest-first", 15, h, true, 4));
+    b.push_back(Trial("occluders-first", 15, h, h < 3, 2, TrialEnd::kNoAction));
+  }
+  for (auto* trials : {&a, &b})
+    for (TrialRecord& t : *trials) t.heap_seed = 100 + static_cast<uint64_t>(t.heap_index);
+  TwoRuns runs{RunFolder(name + "_a", a, 4, "seed"), RunFolder(name + "_b", b, 4, "seed")};
+  ChangeManifest(runs.seed_policies, [](nlohmann::json& m) { m["sizes"] = {15}; });
+  ChangeManifest(runs.other_policy, [](nlohmann::json& m) {
+    m["sizes"] = {15};
+    m["policies"] = {"occluders-first"};
+    m["config"]["trial"]["new_key"] = 1;  // set by a newer version only
+  });
+  return runs;
+}
+
+TEST(StudyReport, PoliciesOfAnotherRunOfTheSameHeapsJoinTheTables) {
+  const TwoRuns runs = RunsOfTheSameHeaps("report_join");
+  StudyReport r = SummarizeStudy(runs.seed_policies);
+  const std::vector<std::string> lines = AddPoliciesOf(r, SummarizeStudy(runs.other_policy));
+  EXPECT_EQ(r.policies, (std::vector<std::string>{"random", "largest-first", "occluders-first"}));
+  const PolicyStats* s = r.Find("occluders-first", 15);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->trials, 4);
+  EXPECT_DOUBLE_EQ(s->success_rate, 0.75);
+  EXPECT_EQ(r.trials_present, 12);
+  EXPECT_EQ(r.trials_expected, 12);
+  EXPECT_DOUBLE_EQ(r.wall_s, 20.0);  // both runs' invocations
+  // the provenance names the key only the added run sets
+  bool named = false;
+  for (const std::string& l : lines) named = named || l.find("config.trial.new_key") != l.npos;
+  EXPECT_TRUE(named);
+  // the seed's findings are about its policies only: the new one's 75% is not "outside"
+  for (const Finding& f : r.findings) {
+    EXPECT_EQ(f.evidence.find("Occluders-First"), std::string::npos) << f.claim;
+  }
+  // the page shows it in Table I, beside the human's reference row
+  const auto out = testing::TempDir("report_join_page");
+  WriteStudyReport(r, out, lines);
+  const std::string md = ReadFile(out / "report.md");
+  EXPECT_NE(md.find("| Occluders-First | 75.0% | 2.00 +- 0.00 | - | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| *Human supervisor (seed, physical robot, its own heaps)* | - | - | *98%* | "
+                    "*3.06* |"),
+            std::string::npos)
+      << md;
+}
+
+TEST(StudyReport, ARunOfOtherHeapsOrAnotherConfigurationIsRefusedAndChangesNothing) {
+  auto refused = [](const std::string& name, const std::function<void(nlohmann::json&)>& change,
+                    const std::string& why) {
+    const TwoRuns runs = RunsOfTheSameHeaps(name);
+    ChangeManifest(runs.other_policy, change);
+    StudyReport r = SummarizeStudy(runs.seed_policies);
+    try {
+      AddPoliciesOf(r, SummarizeStudy(runs.other_policy));
+      ADD_FAILURE() << "joined: " << why;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(r.policies.size(), 2u);
+    EXPECT_EQ(r.trials_present, 8);
+  };
+  refused(
+      "report_join_seed", [](nlohmann::json& m) { m["seed"] = 7; }, "seed");
+  refused(
+      "report_join_heaps", [](nlohmann::json& m) { m["heaps"] = 5; }, "heaps");
+  refused(
+      "report_join_size", [](nlohmann::json& m) { m["sizes"] = {20}; }, "heap size 20");
+  refused(
+      "report_join_value",
+      [](nlohmann::json& m) { m["config"]["trial"]["search"]["t_high"] = 0.5; },
+      "config.trial.search.t_high");
+  refused(
+      "report_join_sim", [](nlohmann::json& m) { m["config"]["trial"]["simulator"] = "physical"; },
+      "simulator");
+  refused(
+      "report_join_twice", [](nlohmann::json& m) { m["policies"] = {"largest-first"}; },
+      "largest-first is in both");
+  // the same manifest, but a heap made from another seed
+  const TwoRuns runs = RunsOfTheSameHeaps("report_join_heap_seed");
+  std::vector<TrialRecord> b;
+  for (int h = 0; h < 4; ++h) {
+    b.push_back(Trial("occluders-first", 15, h, true, 2));
+    b.back().heap_seed = h == 2 ? 999 : 100 + static_cast<uint64_t>(h);
+  }
+  std::string lines;
+  for (const TrialRecord& t : b) lines += TrialToJson(t).dump() + "\n";
+  WriteFileAtomic(runs.other_policy / "trials.jsonl", lines);
+  StudyReport r = SummarizeStudy(runs.seed_policies);
+  EXPECT_THROW(AddPoliciesOf(r, SummarizeStudy(runs.other_policy)), std::invalid_argument);
+  EXPECT_EQ(r.policies.size(), 2u);
 }
 
 TEST(StudyReport, TwoSimulatorModesOnTheSameHeapsAreShownSideBySideWithTheSeed) {

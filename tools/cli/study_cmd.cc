@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -33,14 +34,36 @@ std::string MachineDescription() {
   return std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " + model;
 }
 
+// a run with the policies of other runs of the same heaps added (their provenance in `lines`)
+StudyReport RunWithOthers(const std::string& run_dir, const std::vector<std::string>& with,
+                          const std::set<std::pair<int, int>>* only_heaps,
+                          std::vector<std::string>* lines) {
+  StudyReport r = SummarizeStudy(run_dir, only_heaps);
+  for (const std::string& dir : with) {
+    std::vector<std::string> added;
+    try {
+      added = AddPoliciesOf(r, SummarizeStudy(dir, only_heaps));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(dir + " cannot join " + run_dir + ": " + e.what());
+    }
+    if (!lines) continue;
+    std::string line = "added to `" + run_dir + "`: `" + dir + "`";
+    for (const std::string& a : added) line += "; " + a;
+    lines->push_back(line);
+  }
+  return r;
+}
+
 void Report(const std::string& run_dir, const std::string& out, const std::string& command,
-            const std::string& compare = "") {
-  StudyReport r = SummarizeStudy(run_dir);
+            const std::string& compare = "", const std::vector<std::string>& with = {},
+            const std::vector<std::string>& compare_with = {}) {
+  std::vector<std::string> joined;
+  StudyReport r = RunWithOthers(run_dir, with, nullptr, &joined);
   std::optional<StudyReport> other, same_heaps;
   if (!compare.empty()) {
-    other = SummarizeStudy(compare);
+    other = RunWithOthers(compare, compare_with, nullptr, &joined);
     // like for like: this run restricted to the heaps the other one has
-    same_heaps = SummarizeStudy(run_dir, &other->heaps);
+    same_heaps = RunWithOthers(run_dir, with, &other->heaps, nullptr);
   }
   std::printf("Table I (%s simulator, %s perception):\n%s", r.simulator.c_str(),
               r.perception.c_str(), FormatTableI(r).c_str());
@@ -55,6 +78,7 @@ void Report(const std::string& run_dir, const std::string& out, const std::strin
         other->perception + " perception, " + std::to_string(other->heaps.size()) +
         " heaps of all sizes; the side-by-side table uses only those heaps of this run)");
   }
+  provenance.insert(provenance.end(), joined.begin(), joined.end());
   WriteStudyReport(r, out, provenance, other ? &*other : nullptr,
                    same_heaps ? &*same_heaps : nullptr);
   std::printf("report: %d of %d trials, %.0f s wall -> %s/report.md\n", r.trials_present,
@@ -213,6 +237,7 @@ void RegisterStudyCommands(CLI::App& app) {
   {
     struct Args {
       std::string run, out, command, compare;
+      std::vector<std::string> with, compare_with;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = study->add_subcommand("report",
@@ -227,7 +252,16 @@ void RegisterStudyCommands(CLI::App& app) {
            "--compare", a->compare,
            "A second run folder of the same heaps (e.g. --perception rgbd): Table I side by side")
         ->check(CLI::ExistingDirectory);
-    cmd->callback([a] { Report(a->run, a->out, a->command, a->compare); });
+    cmd->add_option("--with", a->with,
+                    "Run folders of other policies on the same heaps (same sizes, heaps, seed, "
+                    "objects, simulator, perception; equal wherever both configurations set a "
+                    "key), reported beside the run's own; each folder's code version and "
+                    "configuration keys set by only one run go in the page's provenance")
+        ->check(CLI::ExistingDirectory);
+    cmd->add_option("--compare-with", a->compare_with, "Like --with, for the --compare run")
+        ->check(CLI::ExistingDirectory);
+    cmd->callback(
+        [a] { Report(a->run, a->out, a->command, a->compare, a->with, a->compare_with); });
   }
   RegisterReproduceCommand(*study, "reproduce");
 }

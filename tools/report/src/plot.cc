@@ -13,7 +13,21 @@ namespace {
 // colour-blind-friendly palette (Okabe-Ito), RGB like every image here
 const cv::Scalar kColors[] = {{0, 0, 0},    {230, 159, 0},   {86, 180, 233}, {0, 158, 115},
                               {213, 94, 0}, {204, 121, 167}, {0, 114, 178}};
+const cv::Scalar kReferenceColor = {110, 110, 110};
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+
+// a dashed segment: 10 px on, 6 px off
+void DashedLine(cv::Mat& img, cv::Point a, cv::Point b, cv::Scalar c) {
+  const double length = std::hypot(b.x - a.x, b.y - a.y);
+  for (double t = 0; t < length; t += 16) {
+    const double u = std::min(t + 10, length);
+    auto at = [&](double d) {
+      return cv::Point(static_cast<int>(std::lround(a.x + (b.x - a.x) * d / length)),
+                       static_cast<int>(std::lround(a.y + (b.y - a.y) * d / length)));
+    };
+    cv::line(img, at(t), at(u), c, 2, cv::LINE_AA);
+  }
+}
 
 std::string TickText(double v, double step) {
   char buf[32];
@@ -140,9 +154,11 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   // series
   for (size_t k = 0; k < series.size(); ++k) {
     const PlotSeries& s = series[k];
-    const cv::Scalar c = kColors[k % std::size(kColors)];
+    const cv::Scalar c = s.reference ? kReferenceColor : kColors[k % std::size(kColors)];
     for (size_t i = 0; i + 1 < s.x.size(); ++i) {
-      if (s.steps) {
+      if (s.reference) {
+        DashedLine(img, px(s.x[i], s.y[i]), px(s.x[i + 1], s.y[i + 1]), c);
+      } else if (s.steps) {
         const cv::Point corner = px(s.x[i + 1], s.y[i]);
         cv::line(img, px(s.x[i], s.y[i]), corner, c, 2, cv::LINE_AA);
         cv::line(img, corner, px(s.x[i + 1], s.y[i + 1]), c, 2, cv::LINE_AA);
@@ -175,9 +191,12 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
     cv::rectangle(img, box, cv::Scalar(180, 180, 180), 1);
   }
   for (size_t k = 0; k < series.size(); ++k) {
-    const cv::Scalar c = kColors[k % std::size(kColors)];
+    const cv::Scalar c = series[k].reference ? kReferenceColor : kColors[k % std::size(kColors)];
     const int y = box.y + 16 + row * static_cast<int>(k);
-    cv::line(img, {box.x + 8, y}, {box.x + 40, y}, c, 2, cv::LINE_AA);
+    if (series[k].reference)
+      DashedLine(img, {box.x + 8, y}, {box.x + 40, y}, c);
+    else
+      cv::line(img, {box.x + 8, y}, {box.x + 40, y}, c, 2, cv::LINE_AA);
     if (series[k].markers) Marker(img, {box.x + 24, y}, static_cast<int>(k), c);
     Text(img, series[k].label, {box.x + 48, y + 5}, 0.5);
   }

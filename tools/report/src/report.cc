@@ -29,6 +29,11 @@ std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
   return buf;
 }
 
+// the seed's human supervisor choosing the actions on the physical robot (section VI, its own
+// heaps): the reference the issue-16 policies are measured against
+constexpr const char* kHumanTitle = "Human supervisor (seed, physical robot, its own heaps)";
+constexpr double kHumanSuccess = 0.98, kHumanMeanActions = 3.06;
+
 std::string TitleOf(const std::string& name) {
   for (const SearchPolicyEntry& e : SearchPolicies()) {
     if (name == e.name) return e.title;
@@ -54,7 +59,7 @@ void FitLine(const std::vector<double>& x, const std::vector<double>& y, double&
 const char* kEnds[] = {"no_action",  "push_limit", "target_removed",
                        "step_limit", "sim_error",  "wrong_target"};
 
-void CheckFindings(StudyReport& r) {
+void CheckFindingsOf(StudyReport& r) {
   auto stats = [&](const std::string& p, int n) { return r.Find(p, n); };
   auto has = [&](const std::string& p) {
     return std::find(r.policies.begin(), r.policies.end(), p) != r.policies.end();
@@ -171,6 +176,22 @@ void CheckFindings(StudyReport& r) {
   }
 }
 
+// the seed's findings are claims about its five policies: they are checked on those alone
+void CheckFindings(StudyReport& r) {
+  auto seed = [](const std::string& name) {
+    for (const SearchPolicyEntry& e : SearchPolicies()) {
+      if (e.name == name) return e.seed;
+    }
+    return false;
+  };
+  StudyReport five = r;
+  std::erase_if(five.policies, [&](const std::string& p) { return !seed(p); });
+  std::erase_if(five.stats, [&](const PolicyStats& s) { return !seed(s.policy); });
+  five.findings.clear();
+  CheckFindingsOf(five);
+  r.findings = std::move(five.findings);
+}
+
 }  // namespace
 
 const std::vector<SeedRow>& SeedSimulationTables() {
@@ -249,6 +270,7 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
     if (only_heaps && !only_heaps->count({t.num_objects, t.heap_index})) continue;
     ++r.trials_present;
     r.heaps.insert({t.num_objects, t.heap_index});
+    r.heap_seeds[{t.num_objects, t.heap_index}] = t.heap_seed;
     auto it = std::find_if(r.stats.begin(), r.stats.end(), [&](const PolicyStats& s) {
       return s.policy == t.policy && s.num_objects == t.num_objects;
     });
@@ -328,6 +350,92 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
   return r;
 }
 
+namespace {
+
+// the keys set by only one of two configurations; throws for a key both set differently
+void CompareConfigs(const nlohmann::json& a, const nlohmann::json& b, const std::string& path,
+                    std::vector<std::string>& only_one) {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [key, value] : a.items()) {
+      if (b.contains(key))
+        CompareConfigs(value, b.at(key), path + "." + key, only_one);
+      else
+        only_one.push_back(path + "." + key + " (only in the first run: " + value.dump() + ")");
+    }
+    for (const auto& [key, value] : b.items()) {
+      if (!a.contains(key))
+        only_one.push_back(path + "." + key + " (only in the added run: " + value.dump() + ")");
+    }
+    return;
+  }
+  if (a != b)
+    throw std::invalid_argument("configuration " + path + " differs: " + a.dump() + " against " +
+                                b.dump());
+}
+
+}  // namespace
+
+std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other) {
+  // the same heaps: the manifest's study fields, the simulator and the perception
+  for (int n : other.sizes) {
+    if (std::find(r.sizes.begin(), r.sizes.end(), n) == r.sizes.end())
+      throw std::invalid_argument("heap size " + std::to_string(n) + " is not in the first run");
+  }
+  for (const auto& [heap, seed] : other.heap_seeds) {
+    const auto it = r.heap_seeds.find(heap);
+    if (it != r.heap_seeds.end() && it->second != seed)
+      throw std::invalid_argument("heap " + std::to_string(heap.second) + " at N = " +
+                                  std::to_string(heap.first) + " was made from another seed");
+  }
+  for (const char* key : {"heaps", "seed", "shard", "objects"}) {
+    const nlohmann::json a = r.manifest.value(key, nlohmann::json()),
+                         b = other.manifest.value(key, nlohmann::json());
+    if (a != b)
+      throw std::invalid_argument(std::string("not the same heaps: ") + key + " is " + a.dump() +
+                                  " against " + b.dump());
+  }
+  if (r.simulator != other.simulator)
+    throw std::invalid_argument("simulator " + r.simulator + " against " + other.simulator);
+  if (r.perception != other.perception)
+    throw std::invalid_argument("perception " + r.perception + " against " + other.perception);
+  std::vector<std::string> lines;
+  CompareConfigs(r.manifest.value("config", nlohmann::json::object()),
+                 other.manifest.value("config", nlohmann::json::object()), "config", lines);
+  for (const std::string& p : other.policies) {
+    if (std::find(r.policies.begin(), r.policies.end(), p) != r.policies.end())
+      throw std::invalid_argument("policy " + p + " is in both runs");
+  }
+  // the other's policies, trials and invocations join this report's
+  r.policies.insert(r.policies.end(), other.policies.begin(), other.policies.end());
+  r.stats.insert(r.stats.end(), other.stats.begin(), other.stats.end());
+  r.trials_present += other.trials_present;
+  r.trials_expected += other.trials_expected;
+  r.heaps_failed = std::max(r.heaps_failed, other.heaps_failed);
+  r.sim_errors += other.sim_errors;
+  r.spin_limited += other.spin_limited;
+  r.views_target_visible += other.views_target_visible;
+  r.views_target_recognised += other.views_target_recognised;
+  r.views_wrong_target += other.views_wrong_target;
+  r.views_target_missed += other.views_target_missed;
+  r.wall_s += other.wall_s;
+  r.sessions += other.sessions;
+  std::set<std::string> versions(r.code_versions.begin(), r.code_versions.end());
+  versions.insert(other.code_versions.begin(), other.code_versions.end());
+  r.code_versions.assign(versions.begin(), versions.end());
+  std::set<int> workers(r.workers.begin(), r.workers.end());
+  workers.insert(other.workers.begin(), other.workers.end());
+  r.workers.assign(workers.begin(), workers.end());
+  r.heaps.insert(other.heaps.begin(), other.heaps.end());
+  r.heap_seeds.insert(other.heap_seeds.begin(), other.heap_seeds.end());
+  r.manifest["policies"] = r.policies;
+  CheckFindings(r);
+  std::string versions_of_other;
+  for (const std::string& v : other.code_versions)
+    versions_of_other += (versions_of_other.empty() ? "`" : ", `") + v + "`";
+  lines.insert(lines.begin(), "its code: " + versions_of_other);
+  return lines;
+}
+
 std::string FormatTableI(const StudyReport& r) {
   std::string out;
   char line[256];
@@ -363,6 +471,15 @@ cv::Mat Fig4aImage(const StudyReport& r, const std::string& title, double y_at_l
     }
     series.push_back(s);
   }
+  // the human's mean, a level line: it was measured once, not per heap size
+  PlotSeries human;
+  human.label = Fmt("Human supervisor (seed, physical robot): %.2f", kHumanMeanActions);
+  human.markers = false;
+  human.reference = true;
+  human.x = {static_cast<double>(*std::min_element(r.sizes.begin(), r.sizes.end())),
+             static_cast<double>(*std::max_element(r.sizes.begin(), r.sizes.end()))};
+  human.y = {kHumanMeanActions, kHumanMeanActions};
+  series.push_back(human);
   PlotSpec spec;
   spec.title = title;
   spec.x_label = "heap size N (objects)";
@@ -494,7 +611,8 @@ std::string SolvedWithinTable(const StudyReport& r) {
   }
   md +=
       "\nFor reference, the seed's human supervisor choosing the actions on the physical robot "
-      "(section VI, its own heaps): 98% success, 3.06 mean actions.\n\n";
+      "(section VI, its own heaps): " +
+      Fmt("%.0f%% success, %.2f mean actions.\n\n", 100 * kHumanSuccess, kHumanMeanActions);
   return md;
 }
 
@@ -536,6 +654,10 @@ std::string TableI(const StudyReport& r) {
     }
     md += found ? "\n" : " - | - |\n";
   }
+  // the seed's human supervisor, for reference (not a simulation, not our heaps)
+  md += "| *" + std::string(kHumanTitle) + "* |";
+  for (size_t i = 0; i < r.sizes.size(); ++i) md += " - | - |";
+  md += Fmt(" *%.0f%%* | *%.2f* |\n", 100 * kHumanSuccess, kHumanMeanActions);
   return md;
 }
 
@@ -701,7 +823,9 @@ std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
       "## Fig. 4\n\n![mean actions against heap size](fig4a_mean_actions.png)\n\n![cumulative "
       "successful extractions](" +
       fig4b + ")\n\n";
-  md += "## The seed's findings, checked\n\n| finding | ours | evidence |\n|---|---|---|\n";
+  md +=
+      "## The seed's findings, checked on its five policies\n\n| finding | ours | evidence "
+      "|\n|---|---|---|\n";
   for (const Finding& f : r.findings)
     md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence +
           " |\n";

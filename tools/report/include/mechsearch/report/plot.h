@@ -15,7 +15,8 @@ struct PlotSeries {
   std::vector<double> x, y;
   std::vector<double> error;  // optional: +- error bar per point
   bool markers = true;
-  bool steps = false;  // a staircase (cumulative counts) instead of straight segments
+  bool steps = false;      // a staircase (cumulative counts) instead of straight segments
+  bool reference = false;  // a reference, not a measurement: dashed, in grey
 };
 
 struct PlotSpec {

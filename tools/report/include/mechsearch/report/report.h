@@ -3,6 +3,7 @@
 // against our figures. Reads a bench run folder; writes a markdown page with its plots.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -65,7 +66,8 @@ struct StudyReport {
   std::vector<std::string> code_versions;
   std::vector<int> workers;
   std::vector<Finding> findings;
-  std::set<std::pair<int, int>> heaps;  // (N, heap index) of the trials counted
+  std::set<std::pair<int, int>> heaps;                 // (N, heap index) of the trials counted
+  std::map<std::pair<int, int>, uint64_t> heap_seeds;  // and the seed each heap was made from
 
   const PolicyStats* Find(const std::string& policy, int n) const;
 };
@@ -76,6 +78,15 @@ struct StudyReport {
 // comparison with another run over fewer heaps)
 StudyReport SummarizeStudy(const std::filesystem::path& run_dir,
                            const std::set<std::pair<int, int>>* only_heaps = nullptr);
+
+// adds the policies of `other`, a run of the same heaps, to `report`: sizes among report's,
+// the same heaps per size, seed, shards and object set, the same heap seeds wherever both
+// have a trial, the same simulator and perception, and equal values wherever both
+// configurations set a key. Returns, for the page's provenance, the keys that
+// only one of the two sets (a run made before the key existed) and other's code versions.
+// Throws std::invalid_argument naming what differs, or a policy both runs hold; `report` is
+// left unchanged then.
+std::vector<std::string> AddPoliciesOf(StudyReport& report, const StudyReport& other);
 
 // Table I as text (the terminal's summary)
 std::string FormatTableI(const StudyReport& report);
