@@ -24,7 +24,7 @@ from typing import Callable, Iterable, Sequence, Union
 
 from . import _core
 from ._core import ObjectSet, Renderer, Heap, default_config, resolve_config, heap_seed, trial_seed
-from ._core import read_trials, write_png, colorize_depth, colorize_labels, label_at
+from ._core import read_trials, write_png, colorize_depth, colorize_labels, label_at, occluders_first_order
 from .env import SearchEnv
 
 __version__ = _core.__version__
@@ -33,7 +33,7 @@ __all__ = [
     "SearchEnv", "ObjectSet", "Renderer", "Heap", "generate_objects", "import_meshes",
     "generate_heap", "plan", "policies", "bench", "default_config", "resolve_config",
     "heap_seed", "trial_seed", "read_trials", "builtin_objects", "write_png", "colorize_depth",
-    "colorize_labels", "label_at",
+    "colorize_labels", "label_at", "occluders_first_order",
 ]
 
 _builtin = None

@@ -20,6 +20,7 @@
 #include "mechsearch/base/version.h"
 #include "mechsearch/models/isolated_import.h"
 #include "mechsearch/models/procedural.h"
+#include "mechsearch/policies/occlusion.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/sim/image_io.h"
 #include "mechsearch/study/study.h"
@@ -195,6 +196,26 @@ py::dict ObservationDict(const Observation& obs) {
   }
   d["history"] = history;
   return d;
+}
+
+// a camera from a policy observation's intrinsics (3 x 3) and camera pose (4 x 4)
+Camera CameraOf(const py::handle& intrinsics, const py::handle& camera_pose, cv::Size size) {
+  const auto k = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(intrinsics);
+  const auto t =
+      py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(camera_pose);
+  if (!k || k.ndim() != 2 || k.shape(0) != 3 || k.shape(1) != 3)
+    throw std::invalid_argument("intrinsics: expected (3, 3)");
+  if (!t || t.ndim() != 2 || t.shape(0) != 4 || t.shape(1) != 4)
+    throw std::invalid_argument("camera_pose: expected (4, 4)");
+  Camera camera;
+  camera.width = size.width, camera.height = size.height;
+  camera.fx = k.at(0, 0), camera.fy = k.at(1, 1);
+  camera.cx = k.at(0, 2), camera.cy = k.at(1, 2);
+  Eigen::Matrix4d pose;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) pose(i, j) = t.at(i, j);
+  camera.world_from_camera.matrix() = pose;
+  return camera;
 }
 
 // a Python callable as a search policy: obs dict (with a "seed" from the trial's policy
@@ -635,29 +656,39 @@ PYBIND11_MODULE(_core, m) {
       [](const py::array_t<uint16_t, py::array::c_style>& labels, const py::array& intrinsics,
          const py::array& camera_pose, const py::handle& world) {
         if (labels.ndim() != 2) throw std::invalid_argument("labels: expected (H, W)");
-        const auto k =
-            py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(intrinsics);
-        const auto t =
-            py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(camera_pose);
-        if (!k || k.ndim() != 2 || k.shape(0) != 3 || k.shape(1) != 3)
-          throw std::invalid_argument("intrinsics: expected (3, 3)");
-        if (!t || t.ndim() != 2 || t.shape(0) != 4 || t.shape(1) != 4)
-          throw std::invalid_argument("camera_pose: expected (4, 4)");
         Observation obs;
         // a header over the array's pixels, read only here
         obs.labels = cv::Mat(static_cast<int>(labels.shape(0)), static_cast<int>(labels.shape(1)),
                              CV_16UC1, const_cast<uint16_t*>(labels.data()));
-        obs.camera.width = obs.labels.cols, obs.camera.height = obs.labels.rows;
-        obs.camera.fx = k.at(0, 0), obs.camera.fy = k.at(1, 1);
-        obs.camera.cx = k.at(0, 2), obs.camera.cy = k.at(1, 2);
-        Eigen::Matrix4d pose;
-        for (int i = 0; i < 4; ++i)
-          for (int j = 0; j < 4; ++j) pose(i, j) = t.at(i, j);
-        obs.camera.world_from_camera.matrix() = pose;
+        obs.camera = CameraOf(intrinsics, camera_pose, obs.labels.size());
         return obs.LabelAt(Vector3(world, "world"));
       },
       "labels"_a, "intrinsics"_a, "camera_pose"_a, "world"_a,
       "The label at the pixel a world point projects to (0: none), as the C++ policies find it");
+  // Occluders-First's order of an observation (for ablations in Python)
+  m.def(
+      "occluders_first_order",
+      [](const py::dict& obs, bool near, double radius, double margin) {
+        auto get = [&](const char* key) -> py::object {
+          if (!obs.contains(key)) throw std::invalid_argument(std::string("obs: no '") + key + "'");
+          return obs[key];
+        };
+        cv::Mat depth = ArrayImage(get("depth"), CV_32F, 1, "depth");
+        cv::Mat labels = ArrayImage(get("labels"), CV_16U, 1, "labels");
+        if (depth.size() != labels.size())
+          throw std::invalid_argument("labels: not the size of depth");
+        if (!(radius > 0) || !std::isfinite(margin))
+          throw std::invalid_argument("radius must be positive and margin finite");
+        const Camera camera = CameraOf(get("intrinsics"), get("camera_pose"), depth.size());
+        const int target = get("target_label").cast<int>();
+        py::gil_scoped_release release;
+        const Observation o = MakeObservation(depth, cv::Mat(), labels, camera, BinSpec{}, target);
+        return OccludersFirstOrder(o, {radius, margin}, near);
+      },
+      "obs"_a, "near"_a = true, "radius"_a = OccluderParams{}.radius,
+      "margin"_a = OccluderParams{}.margin,
+      "Occluders-First's order of a policy observation: the visible target, the objects that "
+      "cover it, then (near) those within radius of it, then the rest by visible area");
 
   // images for people
   m.def(

@@ -154,3 +154,33 @@ def test_gymnasium_registration_when_importable(tmp_path):
          "print(gymnasium.registry['mechsearch/Search-v0'], issubclass(e.SearchEnv, gymnasium.Env))"],
         env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["mechsearch.env:SearchEnv", "True"]
+
+
+def overhead_observation(target_label):
+    """Four boxes seen from 0.8 m straight above (the C++ test's scene): 1 the target, 2 on its
+    right edge and higher, 3 touching its left edge and lower, 4 the largest, far away."""
+    labels = np.zeros((384, 512), np.uint16)
+    depth = np.full((384, 512), 0.8, np.float32)
+    boxes = [((200, 150, 60, 60), 0.04), ((245, 160, 40, 30), 0.08),
+             ((160, 150, 38, 60), 0.02), ((380, 250, 100, 100), 0.03)]
+    for k, ((x, y, w, h), height) in enumerate(boxes):
+        labels[y:y + h, x:x + w] = k + 1
+        depth[y:y + h, x:x + w] = 0.8 - height
+    intrinsics = np.array([[552.5, 0, 255.5], [0, 552.5, 191.5], [0, 0, 1]])
+    pose = np.array([[1, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 0.8], [0, 0, 0, 1]], float)
+    return {"depth": depth, "labels": labels, "intrinsics": intrinsics, "camera_pose": pose,
+            "target_label": target_label}
+
+
+def test_occluders_first_order_is_the_cpp_policys_order():
+    obs = overhead_observation(1)
+    assert mechsearch.occluders_first_order(obs) == [1, 2, 3, 4]
+    assert mechsearch.occluders_first_order(obs, near=False) == [1, 2, 4, 3]
+    # the target hidden: Largest-First's order (box 1 is now an object like the others)
+    assert mechsearch.occluders_first_order(overhead_observation(0)) == [4, 1, 3, 2]
+    with pytest.raises(ValueError):
+        mechsearch.occluders_first_order(dict(obs, depth=obs["depth"][:10]))
+    with pytest.raises(ValueError):
+        mechsearch.occluders_first_order({k: v for k, v in obs.items() if k != "labels"})
+    with pytest.raises(ValueError):
+        mechsearch.occluders_first_order(obs, radius=0)
