@@ -105,8 +105,23 @@ void RegisterRolloutCommand(CLI::App& app) {
                         r.on_target ? " (target)" : "", r.quality,
                         r.success ? "ok" : (r.reason.empty() ? "failed" : r.reason.c_str()));
           std::snprintf(name, sizeof(name), "action_%02d.png", step);
-          WritePng(std::filesystem::path(a->out) / name,
-                   DrawAction(obs, obs.Mask(d.label), d.action, caption));
+          cv::Mat picture = DrawAction(obs, obs.Mask(d.label), d.action, caption);
+          // the target's visible part, outlined in yellow on black (when it is not the goal)
+          if (obs.target_label > 0 && obs.target_label != d.label) {
+            std::vector<std::vector<cv::Point>> outline;
+            cv::findContours(obs.Mask(obs.target_label), outline, cv::RETR_EXTERNAL,
+                             cv::CHAIN_APPROX_NONE);
+            cv::drawContours(picture, outline, -1, cv::Scalar(0, 0, 0), 4, cv::LINE_AA);
+            cv::drawContours(picture, outline, -1, cv::Scalar(255, 230, 0), 2, cv::LINE_AA);
+          }
+          // a legend for it at the bottom
+          const char* legend = r.on_target            ? "target: white (the goal)"
+                               : obs.target_label > 0 ? "target: yellow"
+                                                      : "target: hidden";
+          cv::rectangle(picture, {0, picture.rows - 20, 190, 20}, cv::Scalar(0, 0, 0), cv::FILLED);
+          cv::putText(picture, legend, {6, picture.rows - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                      cv::Scalar(255, 230, 0), 1, cv::LINE_AA);
+          WritePng(std::filesystem::path(a->out) / name, picture);
         });
     sim.set_step_observer({});
     if (video.isOpened()) video.release();
