@@ -57,20 +57,37 @@ def test_the_python_memory_policy_gives_the_cpp_trials(objects, tmp_path):
     assert remembered > 0  # the memory was used
 
 
+def test_the_python_occluders_first_gives_the_cpp_trials(objects, tmp_path):
+    from occluders_ablation import occluders_policy
+
+    python = occluders_policy("python-occluders-first")
+    mechsearch.bench(["occluders-first", python], tmp_path / "run", num_objects=10, heaps=3,
+                     objects=objects, config={"trial": {"simulator": "seed"}}, progress=False)
+    trials = mechsearch.read_trials(str(tmp_path / "run/trials.jsonl"))
+    by = {(t["policy"], t["heap_index"]): t for t in trials}
+    for i in range(3):
+        a, b = (outcome(by[(p, i)]) for p in ("python-occluders-first", "occluders-first"))
+        assert dict(a, policy=None) == dict(b, policy=None), f"heap {i}"
+    # the trials are not all alike: its order did something
+    assert sum(by[("occluders-first", i)]["num_actions"] for i in range(3)) > 3
+
+
 @pytest.mark.parametrize("script,args", [
     ("memory_ablation.py", ["--heaps", "1", "--num-objects", "5", "--jobs", "1"]),
+    ("occluders_ablation.py", ["--heaps", "1", "--num-objects", "5", "--jobs", "1"]),
     ("random_policy.py", ["--episodes", "1", "--num-objects", "5"]),
     ("largest_first.py", ["--heaps", "1", "--num-objects", "5"]),
     ("rollout_frames.py", ["--num-objects", "5"]),
 ])
 def test_each_example_runs(objects, tmp_path, script, args):
     extra = (["--out", str(tmp_path / "frames")] if script == "rollout_frames.py" else
-             ["--out", str(tmp_path / "run")] if script == "memory_ablation.py" else [])
+             ["--out", str(tmp_path / "run")] if script.endswith("_ablation.py") else [])
     out = subprocess.run([sys.executable, os.path.join(EXAMPLES, script), "--objects",
                           str(objects.dir)] + args + extra, capture_output=True, text=True,
                          timeout=300, env=dict(os.environ))
     assert out.returncode == 0, out.stderr
-    assert ("4 trials run" if script == "memory_ablation.py" else "actions") in out.stdout
+    trials = {"memory_ablation.py": "4 trials run", "occluders_ablation.py": "8 trials run"}
+    assert trials.get(script, "actions") in out.stdout
     if script == "rollout_frames.py":
         frames = sorted(os.listdir(tmp_path / "frames"))
         assert frames and all(f.endswith(".png") for f in frames)
