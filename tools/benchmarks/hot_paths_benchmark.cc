@@ -1,6 +1,7 @@
 // Microbenchmarks of the hot paths (Google Benchmark; not tests): one physics step of a
 // 15-object heap, one depth + mask render, the observation's deprojection, mask
-// extraction, and each planner on the largest visible object. Uses the built-in object set.
+// extraction, each planner on the largest visible object, and each search policy's ordering
+// (its decision without the planners). Uses the built-in object set.
 #include <benchmark/benchmark.h>
 
 #include <mujoco/mujoco.h>
@@ -12,6 +13,7 @@
 #include "mechsearch/models/procedural.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/policies/planner.h"
+#include "mechsearch/policies/search_policy.h"
 #include "mechsearch/sim/heap_sim.h"
 
 namespace mechsearch {
@@ -105,6 +107,32 @@ BENCHMARK(BM_Planner)
     ->Arg(static_cast<int>(Primitive::kParallelJaw))
     ->Arg(static_cast<int>(Primitive::kPush))
     ->Unit(benchmark::kMillisecond);
+
+// a policy's order of the visible objects, with the target visible (the heap's own target if
+// it shows, else the visible object of median area stands for it)
+void BM_Prioritize(benchmark::State& state, const std::string& name) {
+  Fixture& f = Fixture::Get();
+  Observation obs = f.obs;
+  if (obs.target_label <= 0) {
+    std::vector<std::pair<int, int>> by_area;
+    const std::vector<int> area = obs.LabelAreas();
+    for (int l : obs.Labels()) by_area.push_back({area[static_cast<size_t>(l)], l});
+    std::sort(by_area.begin(), by_area.end());
+    obs.target_label = by_area[by_area.size() / 2].second;
+  }
+  const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(name);
+  Rng rng(1);
+  for (auto _ : state) {
+    std::vector<int> order = policy->Prioritize(obs, rng);
+    benchmark::DoNotOptimize(order.data());
+  }
+}
+BENCHMARK_CAPTURE(BM_Prioritize, largest_first, std::string("largest-first"))
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Prioritize, largest_first_memory, std::string("largest-first-memory"))
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Prioritize, occluders_first, std::string("occluders-first"))
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace mechsearch
