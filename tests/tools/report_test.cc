@@ -200,6 +200,41 @@ TEST(StudyReport, PoliciesOfAnotherRunOfTheSameHeapsJoinTheTables) {
       << md;
 }
 
+TEST(StudyReport, APolicyRunAtOneSizeInEachOfTwoRunsJoinsAsOnePolicy) {
+  // the first run: random and largest-first at N = 10 and 15, largest-first's N = 15 not run
+  std::vector<TrialRecord> a, b;
+  for (int h = 0; h < 2; ++h) {
+    a.push_back(Trial("random", 10, h, true, 5));
+    a.push_back(Trial("random", 15, h, true, 7));
+    a.push_back(Trial("largest-first", 10, h, true, 3));
+    b.push_back(Trial("largest-first", 15, h, h == 0, 4, TrialEnd::kNoAction));
+  }
+  for (auto* trials : {&a, &b})
+    for (TrialRecord& t : *trials) t.heap_seed = 100 + static_cast<uint64_t>(t.heap_index);
+  const auto first = RunFolder("report_join_sizes_a", a, 2, "seed");
+  const auto second = RunFolder("report_join_sizes_b", b, 2, "seed");
+  ChangeManifest(first, [](nlohmann::json& m) { m["sizes"] = {10, 15}; });
+  ChangeManifest(second, [](nlohmann::json& m) {
+    m["sizes"] = {15};
+    m["policies"] = {"largest-first"};
+  });
+  StudyReport r = SummarizeStudy(first);
+  EXPECT_EQ(r.trials_expected, 8);
+  AddPoliciesOf(r, SummarizeStudy(second));
+  EXPECT_EQ(r.policies, (std::vector<std::string>{"random", "largest-first"}));
+  ASSERT_NE(r.Find("largest-first", 15), nullptr);
+  EXPECT_EQ(r.Find("largest-first", 15)->trials, 2);
+  EXPECT_DOUBLE_EQ(r.Find("largest-first", 15)->success_rate, 0.5);
+  EXPECT_EQ(r.Find("largest-first", 10)->trials, 2);
+  EXPECT_EQ(r.trials_present, 8);
+  EXPECT_EQ(r.trials_expected, 8);  // the empty entry was expected by both runs
+  // listed by policy, then size
+  ASSERT_EQ(r.stats.size(), 4u);
+  EXPECT_EQ(r.stats[2].policy, "largest-first");
+  EXPECT_EQ(r.stats[2].num_objects, 10);
+  EXPECT_EQ(r.stats[3].num_objects, 15);
+}
+
 TEST(StudyReport, ARunOfOtherHeapsOrAnotherConfigurationIsRefusedAndChangesNothing) {
   auto refused = [](const std::string& name, const std::function<void(nlohmann::json&)>& change,
                     const std::string& why) {
@@ -228,9 +263,27 @@ TEST(StudyReport, ARunOfOtherHeapsOrAnotherConfigurationIsRefusedAndChangesNothi
   refused(
       "report_join_sim", [](nlohmann::json& m) { m["config"]["trial"]["simulator"] = "physical"; },
       "simulator");
-  refused(
-      "report_join_twice", [](nlohmann::json& m) { m["policies"] = {"largest-first"}; },
-      "largest-first is in both");
+  // a policy both runs hold at the same size (the trials say largest-first at N = 15)
+  {
+    const TwoRuns runs = RunsOfTheSameHeaps("report_join_twice");
+    std::vector<TrialRecord> b;
+    for (int h = 0; h < 4; ++h) b.push_back(Trial("largest-first", 15, h, true, 2));
+    for (TrialRecord& t : b) t.heap_seed = 100 + static_cast<uint64_t>(t.heap_index);
+    std::string lines;
+    for (const TrialRecord& t : b) lines += TrialToJson(t).dump() + "\n";
+    WriteFileAtomic(runs.other_policy / "trials.jsonl", lines);
+    ChangeManifest(runs.other_policy, [](nlohmann::json& m) { m["policies"] = {"largest-first"}; });
+    StudyReport r = SummarizeStudy(runs.seed_policies);
+    try {
+      AddPoliciesOf(r, SummarizeStudy(runs.other_policy));
+      ADD_FAILURE() << "joined a policy twice";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("largest-first at N = 15 is in both runs"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(r.trials_present, 8);
+  }
   // the same manifest, but a heap made from another seed
   const TwoRuns runs = RunsOfTheSameHeaps("report_join_heap_seed");
   std::vector<TrialRecord> b;

@@ -401,15 +401,41 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
   std::vector<std::string> lines;
   CompareConfigs(r.manifest.value("config", nlohmann::json::object()),
                  other.manifest.value("config", nlohmann::json::object()), "config", lines);
-  for (const std::string& p : other.policies) {
-    if (std::find(r.policies.begin(), r.policies.end(), p) != r.policies.end())
-      throw std::invalid_argument("policy " + p + " is in both runs");
+  // a policy may be in both runs at other heap sizes, never at the same one
+  int replaced = 0;
+  for (const PolicyStats& s : other.stats) {
+    const PolicyStats* mine = r.Find(s.policy, s.num_objects);
+    if (!mine) continue;
+    if (mine->trials > 0 && s.trials > 0)
+      throw std::invalid_argument("policy " + s.policy +
+                                  " at N = " + std::to_string(s.num_objects) + " is in both runs");
+    ++replaced;  // one of the two is empty: it was expected by both
   }
   // the other's policies, trials and invocations join this report's
-  r.policies.insert(r.policies.end(), other.policies.begin(), other.policies.end());
-  r.stats.insert(r.stats.end(), other.stats.begin(), other.stats.end());
+  for (const std::string& p : other.policies) {
+    if (std::find(r.policies.begin(), r.policies.end(), p) == r.policies.end())
+      r.policies.push_back(p);
+  }
+  for (const PolicyStats& s : other.stats) {
+    const auto mine = std::find_if(r.stats.begin(), r.stats.end(), [&](const PolicyStats& m) {
+      return m.policy == s.policy && m.num_objects == s.num_objects;
+    });
+    if (mine == r.stats.end())
+      r.stats.push_back(s);
+    else if (s.trials > 0)
+      *mine = s;  // this run's entry was empty: the other run has the trials
+  }
+  // listed by policy, then by size
+  auto rank = [&](const PolicyStats& s) {
+    return std::pair(std::find(r.policies.begin(), r.policies.end(), s.policy) - r.policies.begin(),
+                     std::find(r.sizes.begin(), r.sizes.end(), s.num_objects) - r.sizes.begin());
+  };
+  std::stable_sort(r.stats.begin(), r.stats.end(),
+                   [&](const PolicyStats& a, const PolicyStats& b) { return rank(a) < rank(b); });
   r.trials_present += other.trials_present;
-  r.trials_expected += other.trials_expected;
+  // the replaced entries were expected by both runs
+  r.trials_expected += other.trials_expected - replaced * r.manifest.at("heaps").get<int>() /
+                                                   r.manifest.at("shard").at("count").get<int>();
   r.heaps_failed = std::max(r.heaps_failed, other.heaps_failed);
   r.sim_errors += other.sim_errors;
   r.spin_limited += other.spin_limited;

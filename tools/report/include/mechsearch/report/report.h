@@ -84,8 +84,9 @@ StudyReport SummarizeStudy(const std::filesystem::path& run_dir,
 // have a trial, the same simulator and perception, and equal values wherever both
 // configurations set a key. Returns, for the page's provenance, the keys that
 // only one of the two sets (a run made before the key existed) and other's code versions.
-// Throws std::invalid_argument naming what differs, or a policy both runs hold; `report` is
-// left unchanged then.
+// A policy may be in both runs at different heap sizes (e.g. one run per size). Throws
+// std::invalid_argument naming what differs, or a policy both runs hold at the same size;
+// `report` is left unchanged then.
 std::vector<std::string> AddPoliciesOf(StudyReport& report, const StudyReport& other);
 
 // Table I as text (the terminal's summary)
