@@ -110,7 +110,7 @@ if(TARGET mechsearch_python)
                "MECHSEARCH_TEST_PYTHON_DIR=${MECHSEARCH_PYTHON_INSTALL_DIR}")
 
   # the Python package's tests (pytest), one ctest entry per file, on the build tree's package
-  foreach(suite test_env test_core test_examples)
+  foreach(suite test_env test_core test_examples test_tools)
     add_test(NAME python_${suite}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/${suite}.py)
