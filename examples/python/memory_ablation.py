@@ -13,6 +13,7 @@ then `mechsearch study report out/ablation --out out/ablation/report`.
 """
 
 import argparse
+import json
 
 import mechsearch
 from largest_first import largest_first_priority
@@ -46,26 +47,36 @@ def memory_policy(name, target_waits=True, cleared_on_change=True, pushes=False)
     prioritize.pushes = pushes
     return prioritize
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def run_ablation(description, policies, default_simulator="physical"):
+    """Parses the ablation scripts' options and runs `policies` on the same heaps by bench."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--out", required=True)
     parser.add_argument("--num-objects", type=int, default=15)
     parser.add_argument("--heaps", type=int, default=200)
     parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--simulator", default="physical", choices=["physical", "seed"])
+    parser.add_argument("--simulator", default=default_simulator, choices=["physical", "seed"])
+    parser.add_argument("--config", default=None, help="a configuration file (JSON) to start from")
     parser.add_argument("--objects", default=None, help="object set folder (default: built-in)")
     parser.add_argument("--resume", action="store_true")
     args = parser.parse_args()
-    policies = [
+    config = {}
+    if args.config:
+        with open(args.config) as f:
+            config = json.load(f)
+    config.setdefault("trial", {})["simulator"] = args.simulator
+    r = mechsearch.bench(policies, args.out, num_objects=args.num_objects, heaps=args.heaps,
+                         jobs=args.jobs, objects=args.objects, resume=args.resume, config=config)
+    print(f"{r['trials_run']} trials run ({r['trials_skipped']} already there) in "
+          f"{r['wall_s']:.0f} s -> {args.out}")
+
+
+def main():
+    run_ablation(__doc__.splitlines()[0], [
         "largest-first", "largest-first-memory",
         memory_policy("memory-target-first", target_waits=False),
         memory_policy("memory-never-cleared", cleared_on_change=False),
-    ]
-    r = mechsearch.bench(policies, args.out, num_objects=args.num_objects, heaps=args.heaps,
-                         jobs=args.jobs, objects=args.objects, resume=args.resume,
-                         config={"trial": {"simulator": args.simulator}})
-    print(f"{r['trials_run']} trials run ({r['trials_skipped']} already there) in "
-          f"{r['wall_s']:.0f} s -> {args.out}")
+    ])
+
 
 if __name__ == "__main__":
     main()

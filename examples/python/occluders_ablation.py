@@ -18,10 +18,8 @@ off; the C++ policies give the rest on the same heaps:
 then `mechsearch study report out/occ_ablation --out out/occ_ablation/report`.
 """
 
-import argparse
-
 import mechsearch
-from memory_ablation import label_at
+from memory_ablation import label_at, run_ablation
 
 
 def failed_grasps_wait(obs, labels):
@@ -52,34 +50,14 @@ def occluders_policy(name, memory=True, near=True, pushes=False):
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", required=True)
-    parser.add_argument("--num-objects", type=int, default=15)
-    parser.add_argument("--heaps", type=int, default=200)
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--simulator", default="seed", choices=["physical", "seed"])
-    parser.add_argument("--config", default=None, help="a configuration file (JSON) to start from")
-    parser.add_argument("--objects", default=None, help="object set folder (default: built-in)")
-    parser.add_argument("--resume", action="store_true")
-    args = parser.parse_args()
-    policies = [
+    run_ablation(__doc__.splitlines()[0], [
         "largest-first", "largest-first-memory", "occluders-first",
         occluders_policy("occluders-no-memory", memory=False),
         occluders_policy("occluders-no-near", near=False),
         "occluders-first-push",
         occluders_policy("occluders-push-seed-rule", pushes=True),
         "largest-first-push",
-    ]
-    config = {}
-    if args.config:
-        import json
-        with open(args.config) as f:
-            config = json.load(f)
-    config.setdefault("trial", {})["simulator"] = args.simulator
-    r = mechsearch.bench(policies, args.out, num_objects=args.num_objects, heaps=args.heaps,
-                         jobs=args.jobs, objects=args.objects, resume=args.resume, config=config)
-    print(f"{r['trials_run']} trials run ({r['trials_skipped']} already there) in "
-          f"{r['wall_s']:.0f} s -> {args.out}")
+    ], default_simulator="seed")
 
 
 if __name__ == "__main__":
