@@ -22,25 +22,31 @@ def label_at(obs, world):
     """The label at the pixel a world point projects to (0: none), as the C++ policy finds it."""
     return mechsearch.label_at(obs["labels"], obs["intrinsics"], obs["camera_pose"], world)
 
+def recent_failures(obs, cleared_on_change=True):
+    """Failed grasps by the label their grasp point falls on now, since the scene last changed
+    (a grasp that got its object out, or an executed push); with cleared_on_change=False,
+    over the whole trial."""
+    failures = {}
+    for a in obs["history"]:
+        if a["success"]:
+            if cleared_on_change:
+                failures.clear()
+            continue
+        if a["primitive"] == "push":
+            continue
+        label = label_at(obs, a["position"])
+        if label > 0:
+            failures[label] = failures.get(label, 0) + 1
+    return failures
+
 def memory_policy(name, target_waits=True, cleared_on_change=True, pushes=False):
     """Largest-First + Memory with the given ideas on or off."""
 
     def prioritize(obs):
         labels = largest_first_priority(obs)
-        target = int(obs["target_label"])
-        failures = {}
-        for a in obs["history"]:
-            if a["success"]:
-                if cleared_on_change:
-                    failures.clear()
-                continue
-            if a["primitive"] == "push":
-                continue
-            label = label_at(obs, a["position"])
-            if label > 0:
-                failures[label] = failures.get(label, 0) + 1
+        failures = recent_failures(obs, cleared_on_change)
         if not target_waits:
-            failures.pop(target, None)
+            failures.pop(int(obs["target_label"]), None)
         return sorted(labels, key=lambda l: failures.get(l, 0))  # stable: ties keep the order
 
     prioritize.policy_name = name

@@ -19,21 +19,12 @@ then `mechsearch study report out/occ_ablation --out out/occ_ablation/report`.
 """
 
 import mechsearch
-from memory_ablation import label_at, run_ablation
+from memory_ablation import recent_failures, run_ablation
 
 
 def failed_grasps_wait(obs, labels):
     """Largest-First + Memory's rule: grasps that failed since the scene last changed wait."""
-    failures = {}
-    for a in obs["history"]:
-        if a["success"]:
-            failures.clear()
-            continue
-        if a["primitive"] == "push":
-            continue
-        label = label_at(obs, a["position"])
-        if label > 0:
-            failures[label] = failures.get(label, 0) + 1
+    failures = recent_failures(obs)
     return sorted(labels, key=lambda l: failures.get(l, 0))  # stable: ties keep the order
 
 
