@@ -10,9 +10,11 @@
 namespace mechsearch {
 namespace {
 
-// colour-blind-friendly palette (Okabe-Ito), RGB like every image here
-const cv::Scalar kColors[] = {{0, 0, 0},    {230, 159, 0},   {86, 180, 233}, {0, 158, 115},
-                              {213, 94, 0}, {204, 121, 167}, {0, 114, 178}};
+// colour-blind-friendly palette (Okabe-Ito, without its yellow), then three darker colours
+// for plots of more series; RGB like every image here
+const cv::Scalar kColors[] = {{0, 0, 0},      {230, 159, 0},   {86, 180, 233}, {0, 158, 115},
+                              {213, 94, 0},   {204, 121, 167}, {0, 114, 178},  {140, 30, 60},
+                              {110, 110, 20}, {70, 40, 140}};
 const cv::Scalar kReferenceColor = {110, 110, 110};
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
 
