@@ -20,6 +20,7 @@
 #include "mechsearch/base/version.h"
 #include "mechsearch/models/isolated_import.h"
 #include "mechsearch/models/procedural.h"
+#include "mechsearch/perception/depth.h"
 #include "mechsearch/policies/occlusion.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/sim/image_io.h"
@@ -682,7 +683,10 @@ PYBIND11_MODULE(_core, m) {
         const Camera camera = CameraOf(get("intrinsics"), get("camera_pose"), depth.size());
         const int target = get("target_label").cast<int>();
         py::gil_scoped_release release;
-        const Observation o = MakeObservation(depth, cv::Mat(), labels, camera, BinSpec{}, target);
+        // the order reads depth, labels and world points, not normals: those are not made
+        Observation o;
+        o.depth = depth, o.labels = labels, o.camera = camera, o.target_label = target;
+        o.points = WorldPointImage(depth, camera);
         return OccludersFirstOrder(o, {radius, margin}, near);
       },
       "obs"_a, "near"_a = true, "radius"_a = OccluderParams{}.radius,

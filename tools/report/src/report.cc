@@ -34,11 +34,17 @@ std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
 constexpr const char* kHumanTitle = "Human supervisor (seed, physical robot, its own heaps)";
 constexpr double kHumanSuccess = 0.98, kHumanMeanActions = 3.06;
 
-std::string TitleOf(const std::string& name) {
+// the built-in registry's entry of a policy; null for a policy of a program's own
+const SearchPolicyEntry* EntryOf(const std::string& name) {
   for (const SearchPolicyEntry& e : SearchPolicies()) {
-    if (name == e.name) return e.title;
+    if (name == e.name) return &e;
   }
-  return name;
+  return nullptr;
+}
+
+std::string TitleOf(const std::string& name) {
+  const SearchPolicyEntry* e = EntryOf(name);
+  return e ? e->title : name;
 }
 
 // least-squares line y = a + b x and its R^2
@@ -179,10 +185,8 @@ void CheckFindingsOf(StudyReport& r) {
 // the seed's findings are claims about its five policies: they are checked on those alone
 void CheckFindings(StudyReport& r) {
   auto seed = [](const std::string& name) {
-    for (const SearchPolicyEntry& e : SearchPolicies()) {
-      if (e.name == name) return e.seed;
-    }
-    return false;
+    const SearchPolicyEntry* e = EntryOf(name);
+    return e && e->seed;
   };
   StudyReport five = r;
   std::erase_if(five.policies, [&](const std::string& p) { return !seed(p); });
