@@ -10,6 +10,8 @@ packages=(
   libmujoco-dev libqhull-dev libccd-dev liblodepng-dev libtinyxml2-dev
   # geometry and meshes
   libeigen3-dev libassimp-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+  # real meshes for the perception tests (tools/objects/make_real_mesh_set.sh)
+  assimp-testmodels
   # headless rendering: EGL through glvnd, Mesa's EGL and llvmpipe for CPU-only machines
   libegl-dev libopengl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   # perception and images

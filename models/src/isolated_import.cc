@@ -46,6 +46,8 @@ json RequestJson(const fs::path& file, const ImportOptions& o, const ImportIsola
           {"options",
            {{"units", static_cast<int>(o.units)},
             {"scale", o.scale},
+            {"fit_longest", o.fit_longest},
+            {"name_suffix", o.name_suffix},
             {"density", o.density},
             {"max_hulls", o.max_hulls},
             {"max_hull_vertices", o.max_hull_vertices},
@@ -60,6 +62,8 @@ ImportOptions OptionsFromJson(const json& j) {
   if (units < 0 || units > 2) throw std::runtime_error("unknown length unit");
   o.units = static_cast<LengthUnit>(units);
   o.scale = j.at("scale").get<double>();
+  o.fit_longest = j.at("fit_longest").get<double>();
+  o.name_suffix = j.at("name_suffix").get<std::string>();
   o.density = j.at("density").get<double>();
   o.max_hulls = j.at("max_hulls").get<int>();
   o.max_hull_vertices = j.at("max_hull_vertices").get<int>();

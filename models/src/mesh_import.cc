@@ -76,9 +76,9 @@ std::string Number(double v) {
   return buf;
 }
 
-// file stem reduced to [A-Za-z0-9_-]
-std::string SanitizedName(const std::filesystem::path& file) {
-  std::string name = file.stem().string();
+// file stem (and the caller's suffix) reduced to [A-Za-z0-9_-]
+std::string SanitizedName(const std::filesystem::path& file, const std::string& suffix) {
+  std::string name = file.stem().string() + suffix;
   for (char& c : name) {
     bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
               c == '_' || c == '-';
@@ -89,12 +89,18 @@ std::string SanitizedName(const std::filesystem::path& file) {
 
 // every option that changes the result, in a stable text form
 std::string OptionsKey(const ImportOptions& o) {
-  char buf[256];
+  char buf[320];
   std::snprintf(buf, sizeof(buf),
                 "%s units=%d scale=%.17g density=%.17g hulls=%d verts=%d min=%.17g max=%.17g",
                 kPipelineVersion, static_cast<int>(o.units), o.scale, o.density, o.max_hulls,
                 o.max_hull_vertices, o.min_longest_side, o.max_longest_side);
-  return buf;
+  std::string key = buf;
+  // a fitted size is a new key (and colour); unfitted imports keep their old keys
+  if (o.fit_longest > 0.0) {
+    std::snprintf(buf, sizeof(buf), " fit=%.17g", o.fit_longest);
+    key += buf;
+  }
+  return key;
 }
 
 // a saturated, not too dark colour picked by the content hash (hsv to rgb)
@@ -213,6 +219,9 @@ void FillReport(const ObjectModel& object, ImportReport& report) {
 // options that cannot give a sane object; empty when they can
 std::string CheckOptions(const ImportOptions& options) {
   if (!(options.scale > 0.0) || !std::isfinite(options.scale)) return "invalid scale (must be > 0)";
+  if (!(options.fit_longest >= 0.0) || !std::isfinite(options.fit_longest)) {
+    return "invalid fitted size (must be >= 0 m)";
+  }
   if (!(options.density > 0.0) || !std::isfinite(options.density)) {
     return "invalid density (must be > 0)";
   }
@@ -272,6 +281,12 @@ std::string ReadTrianglesInMetres(const std::filesystem::path& file, const Impor
   const double factor = MetresPerUnit(options.units) * options.scale;
   for (Eigen::Vector3d& v : mesh.vertices) v *= factor;
   if (!AllFinite(mesh)) return "non-finite vertex coordinates after scaling (overflow)";
+  // fitted: the longest side of its box becomes the asked size
+  if (options.fit_longest > 0.0) {
+    const double longest = BoundsOf(mesh.vertices).Size().maxCoeff();
+    if (!(longest > 0.0)) return "degenerate: all vertices at one point (nothing to fit)";
+    for (Eigen::Vector3d& v : mesh.vertices) v *= options.fit_longest / longest;
+  }
   return "";
 }
 
@@ -369,7 +384,7 @@ ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& o
     if (!why.empty()) return fail(why);
 
     // cache lookup: content plus every option
-    const std::string name = SanitizedName(file);
+    const std::string name = SanitizedName(file, options.name_suffix);
     const std::string key = ContentHash(bytes + '\n' + OptionsKey(options));
     CacheEntry cache;
     if (!options.cache_dir.empty()) {

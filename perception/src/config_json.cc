@@ -21,8 +21,21 @@ void Fields(V& v, ForegroundParams& f) {
 MECHSEARCH_JSON_FIELDS(ForegroundParams)
 
 template <class V>
+void Fields(V& v, ColourCueParams& c) {
+  v("use", c.use);
+  v("edge", c.edge, NonNegative{});
+  v("merge", c.merge, NonNegative{});
+  v("merge_across_jump", c.merge_across_jump, NonNegative{});
+  v("min_shared", c.min_shared, NonNegative{});
+  v("dark", c.dark, InRange{0, 255});
+  v("keep_creases", c.keep_creases);
+}
+MECHSEARCH_JSON_FIELDS(ColourCueParams)
+
+template <class V>
 void Fields(V& v, SegmentationParams& s) {
   v("foreground", s.foreground);
+  v("colour", s.colour);
   v("smooth", s.smooth);
   v("jump", s.jump);
   v("jump_rel", s.jump_rel);

@@ -212,7 +212,7 @@ Perception Perceive(const cv::Mat& depth_m, const cv::Mat& rgb, const Camera& ca
   using Clock = std::chrono::steady_clock;
   Perception out;
   const auto t0 = Clock::now();
-  out.segmentation = SegmentDepth(depth_m, camera, bin, params);
+  out.segmentation = SegmentRgbd(depth_m, rgb, camera, bin, params);
   const auto t1 = Clock::now();
   out.recognition = RecognizeTarget(recognizer, rgb, depth_m, camera, out.segmentation.labels,
                                     out.segmentation.count);

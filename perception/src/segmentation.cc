@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <unordered_map>
 
@@ -140,6 +141,80 @@ void MergeCavities(cv::Mat& labels, const cv::Mat& depth, int n, double enclosed
   }
 }
 
+// each pixel's chromaticity (r, g over r + g + b) and whether it is bright enough to trust
+struct Chromaticity {
+  cv::Mat rg;       // CV_32FC2
+  cv::Mat trusted;  // CV_8UC1, 255 where the mean channel value is at least `dark`
+};
+Chromaticity ChromaticityOf(const cv::Mat& rgb, double dark) {
+  CV_Assert(rgb.type() == CV_8UC3);
+  Chromaticity out{cv::Mat(rgb.size(), CV_32FC2), cv::Mat(rgb.size(), CV_8UC1)};
+  const float min_sum = static_cast<float>(3.0 * dark);
+  for (int r = 0; r < rgb.rows; ++r) {
+    const cv::Vec3b* p = rgb.ptr<cv::Vec3b>(r);
+    cv::Vec2f* q = out.rg.ptr<cv::Vec2f>(r);
+    unsigned char* t = out.trusted.ptr<unsigned char>(r);
+    for (int c = 0; c < rgb.cols; ++c) {
+      const float sum = static_cast<float>(p[c][0]) + p[c][1] + p[c][2];
+      t[c] = sum >= min_sum && sum > 0.0f ? 255 : 0;
+      q[c] = sum > 0.0f ? cv::Vec2f(p[c][0] / sum, p[c][1] / sum) : cv::Vec2f(0.0f, 0.0f);
+    }
+  }
+  return out;
+}
+
+// merges neighbouring regions (labels 1..n-1) whose mean chromaticities lie closer than
+// params.merge, when they share at least params.min_shared boundary pixel pairs; where most of
+// that boundary is a depth jump (one lies on the other) the colours must agree within
+// params.merge_across_jump
+void MergeSameColour(cv::Mat& labels, const Chromaticity& chroma, const cv::Mat& depth, int n,
+                     const ColourCueParams& params, float jump) {
+  const int rows = labels.rows, cols = labels.cols;
+  std::vector<cv::Vec2d> sum(static_cast<size_t>(n), cv::Vec2d(0, 0));
+  std::vector<int> count(static_cast<size_t>(n), 0);
+  struct Boundary {
+    int pixels = 0, jumps = 0;
+  };
+  std::map<std::pair<int, int>, Boundary> shared;
+  auto touch = [&](int a, int b, float za, float zb) {
+    Boundary& s = shared[{std::min(a, b), std::max(a, b)}];
+    ++s.pixels;
+    s.jumps += std::abs(za - zb) > jump;
+  };
+  for (int r = 0; r < rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    const int* l2 = r + 1 < rows ? labels.ptr<int>(r + 1) : nullptr;
+    const float* z = depth.ptr<float>(r);
+    const float* z2 = r + 1 < rows ? depth.ptr<float>(r + 1) : nullptr;
+    const cv::Vec2f* q = chroma.rg.ptr<cv::Vec2f>(r);
+    const unsigned char* t = chroma.trusted.ptr<unsigned char>(r);
+    for (int c = 0; c < cols; ++c) {
+      const int k = l[c];
+      if (k <= 0) continue;
+      if (t[c])
+        sum[static_cast<size_t>(k)] += cv::Vec2d(q[c][0], q[c][1]), ++count[static_cast<size_t>(k)];
+      if (c + 1 < cols && l[c + 1] > 0 && l[c + 1] != k) touch(k, l[c + 1], z[c], z[c + 1]);
+      if (l2 && l2[c] > 0 && l2[c] != k) touch(k, l2[c], z[c], z2[c]);
+    }
+  }
+  DisjointSets sets(static_cast<size_t>(n));
+  for (const auto& [pair, boundary] : shared) {
+    const size_t a = static_cast<size_t>(pair.first), b = static_cast<size_t>(pair.second);
+    if (boundary.pixels < params.min_shared || !count[a] || !count[b]) continue;
+    const double tolerance =
+        2 * boundary.jumps > boundary.pixels ? params.merge_across_jump : params.merge;
+    if (cv::norm(sum[a] / count[a] - sum[b] / count[b]) < tolerance) {
+      sets.Union(pair.first, pair.second);
+    }
+  }
+  for (int r = 0; r < rows; ++r) {
+    int* l = labels.ptr<int>(r);
+    for (int c = 0; c < cols; ++c) {
+      if (l[c] > 0) l[c] = sets.Find(l[c]);
+    }
+  }
+}
+
 }  // namespace
 
 double InstanceScore(int area) { return 1.0 - std::exp(-static_cast<double>(area) / 1500.0); }
@@ -182,8 +257,11 @@ cv::Mat ForegroundMask(const cv::Mat& depth_m, const Camera& camera, const BinSp
   return mask;
 }
 
-Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const BinSpec& bin,
-                          const SegmentationParams& params) {
+namespace {
+
+// the edge-and-grow segmenter; rgb (may be null) adds the colour cues
+Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& camera,
+                     const BinSpec& bin, const SegmentationParams& params) {
   cv::Mat depth = CleanDepth(depth_m);
   if (params.smooth >= 3) {
     cv::Mat smoothed;
@@ -194,6 +272,14 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
   }
   const cv::Mat fg = ForegroundMask(depth, camera, bin, params.foreground);
   const int rows = depth.rows, cols = depth.cols;
+  // colour, where given: chromaticity and where it can be trusted
+  std::optional<Chromaticity> chroma;
+  if (rgb) {
+    CV_Assert(rgb->size() == depth.size());
+    chroma = ChromaticityOf(*rgb, params.colour.dark);
+  }
+  const double colour_edge = params.colour.edge;
+  const bool creases_everywhere = !chroma || params.colour.keep_creases;
 
   // edges: depth jumps to a neighbour and concave creases (second differences) in 4 directions
   cv::Mat edge(depth.size(), CV_8UC1, cv::Scalar(0));
@@ -232,7 +318,17 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
             }
           }
         }
+        // a colour change to the next pixel (both trusted): both sides become edge
+        if (chroma && r1 >= 0 && r1 < rows && c1 >= 0 && c1 < cols &&
+            chroma->trusted.at<unsigned char>(r, c) && chroma->trusted.at<unsigned char>(r1, c1) &&
+            cv::norm(chroma->rg.at<cv::Vec2f>(r, c) - chroma->rg.at<cv::Vec2f>(r1, c1)) >
+                colour_edge) {
+          e[c] = 255;
+          edge.at<unsigned char>(r1, c1) = 255;
+        }
         // concave crease: the pixel lies farther than the mean of its two neighbours at +-s
+        // (with colour, only where the colour cannot tell: an object's own creases stay whole)
+        if (!creases_everywhere && chroma->trusted.at<unsigned char>(r, c)) continue;
         const int ra = r - s * d[1], ca = c - s * d[0], rb = r + s * d[1], cb = c + s * d[0];
         if (ra < 0 || ra >= rows || rb < 0 || rb >= rows || ca < 0 || ca >= cols || cb < 0 ||
             cb >= cols)
@@ -295,6 +391,8 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
   if (params.merge_cavities)
     MergeCavities(labels, depth, n, params.cavity_enclosed, params.cavity_open,
                   params.cavity_depth);
+  // with colour: neighbouring regions of one colour are one object (split by its own shape)
+  if (chroma) MergeSameColour(labels, *chroma, depth, n, params.colour, jump);
 
   // holes (no return) next to an instance join it, up to hole_fill pixels deep
   std::vector<int> frontier, next;
@@ -317,6 +415,18 @@ Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const Bi
     std::swap(frontier, next);
   }
   return Finish(labels, n, params.min_area);
+}
+
+}  // namespace
+
+Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const BinSpec& bin,
+                          const SegmentationParams& params) {
+  return Segment(depth_m, nullptr, camera, bin, params);
+}
+
+Segmentation SegmentRgbd(const cv::Mat& depth_m, const cv::Mat& rgb, const Camera& camera,
+                         const BinSpec& bin, const SegmentationParams& params) {
+  return Segment(depth_m, params.colour.use ? &rgb : nullptr, camera, bin, params);
 }
 
 Segmentation ClusterEuclidean(const cv::Mat& depth_m, const Camera& camera, const BinSpec& bin,

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -176,6 +177,34 @@ TEST_F(MeshImportTest, UnitsAndScale) {
   o = Import(Path("mm cube.obj"), options);
   ASSERT_TRUE(report_.ok) << report_.error;
   EXPECT_NEAR(o.LongestSide(), 0.1, 1e-9);
+}
+
+// a fitted size sets the longest side whatever the file's units, keeps the shape, and is a
+// new object (name suffix, colour); a mesh 3 m long fits where as is it is absurd
+TEST_F(MeshImportTest, FittedSizeAndNameSuffix) {
+  WriteOff(Path("ell.off"), LShape(1.0, 0.6));  // 3 m long in metres
+  ImportOptions options;
+  ImportMesh(Path("ell.off"), options, report_);
+  EXPECT_FALSE(report_.ok);
+  EXPECT_NE(report_.error.find("absurd size"), std::string::npos);
+  options.fit_longest = 0.12;
+  options.name_suffix = "_v0";
+  const ObjectModel small = Import(Path("ell.off"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_EQ(small.name, "ell_v0");
+  EXPECT_NEAR(small.LongestSide(), 0.12, 1e-9);
+  options.fit_longest = 0.2;
+  options.name_suffix = "_v1";
+  const ObjectModel big = Import(Path("ell.off"), options);
+  ASSERT_TRUE(report_.ok) << report_.error;
+  EXPECT_NEAR(big.LongestSide(), 0.2, 1e-9);
+  // the same shape: volume with the cube of the scale, mass with it
+  EXPECT_NEAR(big.mesh_volume / small.mesh_volume, std::pow(0.2 / 0.12, 3), 1e-6);
+  EXPECT_NE(big.rgba, small.rgba);
+  options.fit_longest = std::numeric_limits<double>::quiet_NaN();
+  ImportMesh(Path("ell.off"), options, report_);
+  EXPECT_FALSE(report_.ok);
+  EXPECT_NE(report_.error.find("fitted size"), std::string::npos);
 }
 
 TEST_F(MeshImportTest, LargeMeshIsSimplified) {

@@ -177,6 +177,67 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
   EXPECT_GT(p.recognition.best, 0.9);
 }
 
+// a V-shaped trough of one colour: two wings that meet in a concave crease along y
+ObjectModel Trough(const Eigen::Vector4f& rgba) {
+  ObjectModel o;
+  o.name = "trough";
+  o.family = "box";
+  for (double side : {-1.0, 1.0}) {
+    std::vector<Eigen::Vector3d> wing;
+    for (double y : {-0.05, 0.05}) {
+      // each wing reaches a little past the middle, so no crack shows between them
+      wing.emplace_back(-side * 0.004, y, 0.0);
+      wing.emplace_back(-side * 0.004, y, 0.012);
+      wing.emplace_back(side * 0.08, y, 0.04);
+      wing.emplace_back(side * 0.08, y, 0.052);
+    }
+    o.hulls.push_back(wing);
+    const TriMesh part = ConvexHullMesh(wing);
+    const int base = static_cast<int>(o.visual.vertices.size());
+    o.visual.vertices.insert(o.visual.vertices.end(), part.vertices.begin(), part.vertices.end());
+    for (const Eigen::Vector3i& f : part.faces)
+      o.visual.faces.push_back(f + Eigen::Vector3i::Constant(base));
+  }
+  SetMassFromHulls(o, 500);
+  o.rgba = rgba;
+  return o;
+}
+
+// the colour cues split what depth cannot (two objects side by side at one height, of two
+// colours) and keep whole what depth splits (one object's own concave crease)
+TEST_F(PerceptionTest, ColourSplitsNeighboursAtOneHeightAndKeepsCreasedObjectsWhole) {
+  models_.push_back(Plate(0.1, 0.1, 0.03, Eigen::Vector4f(0.8f, 0.2f, 0.2f, 1)));
+  models_.push_back(Plate(0.1, 0.1, 0.03, Eigen::Vector4f(0.2f, 0.3f, 0.85f, 1)));
+  models_.push_back(Trough(Eigen::Vector4f(0.2f, 0.75f, 0.3f, 1)));
+  DropApart({}, 3);
+  // the plates touch along x = -0.1; the trough lies apart, its valley on the floor
+  Hold(0, {-0.15, 0.0, 0.015});
+  Hold(1, {-0.05, 0.0, 0.015});
+  double lowest = 0;  // the trough's model frame is its centre of mass
+  for (const auto& hull : models_[2].hulls) {
+    for (const Eigen::Vector3d& v : hull) lowest = std::min(lowest, v.z());
+  }
+  Hold(2, {0.15, 0.0, 0.0005 - lowest});
+  mj_forward(world_->model(), world_->data());
+  const Frame f = RenderAll();
+  const Segmentation depth_only = SegmentDepth(f.depth, spec_.camera, spec_.bin);
+  const Segmentation rgbd = SegmentRgbd(f.depth, f.rgb, spec_.camera, spec_.bin);
+  const cv::Mat plate0 = f.modal == 1, plate1 = f.modal == 2, trough = f.modal == 3;
+  ASSERT_GT(cv::countNonZero(trough), 2000);
+  // depth alone: the plates are one surface, the trough two wings
+  EXPECT_LT(BestIou(depth_only, plate0), 0.7);
+  EXPECT_LT(BestIou(depth_only, trough), 0.7);
+  // with colour: three objects, each whole
+  EXPECT_EQ(rgbd.count, 3);
+  EXPECT_GT(BestIou(rgbd, plate0), 0.9);
+  EXPECT_GT(BestIou(rgbd, plate1), 0.9);
+  EXPECT_GT(BestIou(rgbd, trough), 0.9);
+  // and colour off is depth alone
+  SegmentationParams off;
+  off.colour.use = false;
+  EXPECT_EQ(SegmentRgbd(f.depth, f.rgb, spec_.camera, spec_.bin, off).count, depth_only.count);
+}
+
 TEST_F(PerceptionTest, EmptyBinGivesNoMasks) {
   world_.emplace(World::FromXml(BuildMjcf(spec_)));
   mj_forward(world_->model(), world_->data());

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -142,6 +143,38 @@ TEST_F(ObjectsImportTest, FilesThatCrashOrHangTheReaderFailAloneAndTheRestImport
   EXPECT_EQ(run.lines.at(hang.string()), "FAIL timed out after 2 s while reading the mesh");
   EXPECT_NE(run.output.find("imported 2 of 4 files"), std::string::npos) << run.output;
   EXPECT_EQ(IndexedNames(), (std::set<std::string>{"good", "other"}));
+}
+
+// --fit-size with --variants: each file K times, sized over the range, named STEM_vK; bad
+// ranges and --variants without sizes are refused with the flag named, nothing written
+TEST_F(ObjectsImportTest, VariantsSpreadTheFittedSizeAndBadRangesAreRefused) {
+  const fs::path a = Input("a.obj", CubeObj());
+  ImportRun run = Run({a}, {"--no-cache", "--fit-size", "0.1-0.2", "--variants", "2"});
+  ASSERT_EQ(run.status.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("imported 2 of 2 objects (1 files x 2 variants)"), std::string::npos)
+      << run.output;
+  EXPECT_EQ(IndexedNames(), (std::set<std::string>{"a_v0", "a_v1"}));
+  const ObjectSet set = ObjectSet::Open(dir_ / "set");
+  std::vector<double> sides;
+  for (size_t i = 0; i < set.size(); ++i) sides.push_back(set.Load(i).LongestSide());
+  std::sort(sides.begin(), sides.end());
+  EXPECT_NEAR(sides[0], 0.125, 1e-6);  // cell centres of [0.1, 0.2] in two (stored as float)
+  EXPECT_NEAR(sides[1], 0.175, 1e-6);
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--variants", "3"},
+                                              {"--fit-size", "0.2-0.1"},
+                                              {"--fit-size", "big"},
+                                              {"--fit-size", "-0.1"},
+                                              {"--fit-size", "0.1-0.2x"}}) {
+    fs::remove_all(dir_ / "set");
+    std::vector<std::string> args = {"--no-cache"};
+    args.insert(args.end(), bad.begin(), bad.end());
+    run = Run({a}, args);
+    EXPECT_NE(run.status.exit_code, 0) << bad.back();
+    EXPECT_NE(run.output.find(bad[0] == "--variants" ? "--variants" : "--fit-size"),
+              std::string::npos)
+        << run.output;
+    EXPECT_FALSE(fs::exists(dir_ / "set" / "objects.json")) << bad.back();
+  }
 }
 
 TEST_F(ObjectsImportTest, TheTestSeamCrashesTheWorkerOnPurpose) {

@@ -2,10 +2,12 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 #include <tuple>
 
@@ -30,6 +32,8 @@ struct ImportArgs {
   std::string out;
   std::string units = "m";
   double scale = 1.0;
+  std::string fit_size;  // "L" or "MIN-MAX", metres; empty: as scaled
+  int variants = 1;
   double density = 500.0;
   int max_hulls = 16;
   int jobs = 0;
@@ -42,7 +46,8 @@ struct ImportArgs {
 
 // every mesh file under the given paths (folders are searched recursively)
 std::vector<std::filesystem::path> ExpandPaths(const std::vector<std::string>& paths) {
-  static const std::vector<std::string> kExt = {".obj", ".stl", ".ply", ".off", ".gltf", ".glb"};
+  static const std::vector<std::string> kExt = {".obj", ".stl", ".ply", ".off",  ".gltf",
+                                                ".glb", ".dae", ".3ds", ".ms3d", ".blend"};
   std::vector<std::filesystem::path> out;
   for (const std::string& p : paths) {
     if (std::filesystem::is_directory(p)) {
@@ -60,6 +65,34 @@ std::vector<std::filesystem::path> ExpandPaths(const std::vector<std::string>& p
     }
   }
   return out;
+}
+
+// the longest side of each variant: K sizes spread evenly over [MIN, MAX] (cell centres)
+std::vector<double> VariantSizes(const std::string& fit_size, int variants) {
+  if (fit_size.empty()) {
+    if (variants > 1) throw std::runtime_error("--variants needs --fit-size (the sizes to vary)");
+    return {0.0};
+  }
+  double lo = 0.0, hi = 0.0;
+  const size_t dash = fit_size.find('-', 1);
+  try {
+    size_t used = 0;
+    lo = std::stod(fit_size.substr(0, dash), &used);
+    if (used != (dash == std::string::npos ? fit_size.size() : dash))
+      throw std::invalid_argument("");
+    hi = dash == std::string::npos ? lo : std::stod(fit_size.substr(dash + 1), &used);
+    if (dash != std::string::npos && used != fit_size.size() - dash - 1) {
+      throw std::invalid_argument("");
+    }
+  } catch (const std::logic_error&) {
+    throw std::runtime_error("--fit-size wants L or MIN-MAX in metres, e.g. 0.08-0.2: " + fit_size);
+  }
+  if (!(lo > 0.0) || !(hi >= lo) || !std::isfinite(hi)) {
+    throw std::runtime_error("--fit-size wants 0 < MIN <= MAX: " + fit_size);
+  }
+  std::vector<double> sizes;
+  for (int k = 0; k < variants; ++k) sizes.push_back(lo + (hi - lo) * (k + 0.5) / variants);
+  return sizes;
 }
 
 int RunImport(const ImportArgs& a) {
@@ -87,6 +120,19 @@ int RunImport(const ImportArgs& a) {
   }
   const std::vector<std::filesystem::path> files = ExpandPaths(a.paths);
   if (files.empty()) throw std::runtime_error("no mesh files found in the given paths");
+  // one job per (file, variant): each variant its own size, name and colour
+  const std::vector<double> sizes = VariantSizes(a.fit_size, a.variants);
+  struct Job {
+    std::filesystem::path file;
+    double fit = 0.0;
+    std::string suffix;
+  };
+  std::vector<Job> jobs_list;
+  for (const std::filesystem::path& f : files) {
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      jobs_list.push_back({f, sizes[k], sizes.size() > 1 ? "_v" + std::to_string(k) : ""});
+    }
+  }
   // what a killed batch left in the temporary folder
   RemoveStaleImportFolders();
   // the index lists every object already in the folder; it is rewritten after each import
@@ -100,11 +146,15 @@ int RunImport(const ImportArgs& a) {
   const auto start = Clock::now();
   // each worker thread imports whole files, one child process each; a line per file
   auto work = [&] {
-    for (size_t i = next++; i < files.size(); i = next++) {
+    for (size_t i = next++; i < jobs_list.size(); i = next++) {
+      const std::filesystem::path& file = jobs_list[i].file;
       ImportIsolation iso = isolation;
-      if (auto it = faults.find(files[i].string()); it != faults.end()) iso.fault = it->second;
+      if (auto it = faults.find(file.string()); it != faults.end()) iso.fault = it->second;
+      ImportOptions job_opt = opt;
+      job_opt.fit_longest = jobs_list[i].fit;
+      job_opt.name_suffix = jobs_list[i].suffix;
       ObjectSummary summary;
-      ImportReport r = ImportMeshIsolated(files[i], opt, iso, a.out, summary);
+      ImportReport r = ImportMeshIsolated(file, job_opt, iso, a.out, summary);
       std::lock_guard<std::mutex> lock(mutex);
       if (r.ok) {
         try {
@@ -120,22 +170,29 @@ int RunImport(const ImportArgs& a) {
         }
       }
       if (r.ok) {
-        std::printf("ok    %s: %d hulls, hull/mesh volume %.3f, mass %.3f kg%s%s (%.2f s)\n",
-                    files[i].string().c_str(), r.hull_count, r.hull_volume_ratio, r.mass,
-                    r.repaired ? ", repaired" : "", r.cached ? ", cached" : "", r.seconds);
+        std::printf("ok    %s%s: %d hulls, hull/mesh volume %.3f, mass %.3f kg%s%s (%.2f s)\n",
+                    file.string().c_str(), jobs_list[i].suffix.c_str(), r.hull_count,
+                    r.hull_volume_ratio, r.mass, r.repaired ? ", repaired" : "",
+                    r.cached ? ", cached" : "", r.seconds);
       } else {
-        std::printf("FAIL  %s: %s\n", files[i].string().c_str(), r.error.c_str());
+        std::printf("FAIL  %s%s: %s\n", file.string().c_str(), jobs_list[i].suffix.c_str(),
+                    r.error.c_str());
       }
       std::fflush(stdout);
     }
   };
   std::vector<std::thread> threads;
-  const int jobs = std::min<int>(ResolveJobs(a.jobs), static_cast<int>(files.size()));
+  const int jobs = std::min<int>(ResolveJobs(a.jobs), static_cast<int>(jobs_list.size()));
   for (int j = 0; j < jobs; ++j) threads.emplace_back(work);
   for (std::thread& t : threads) t.join();
-  const int failed = static_cast<int>(files.size()) - good;
-  std::printf("imported %d of %zu files into %s, %d failed (%.1f s)\n", good.load(), files.size(),
-              a.out.c_str(), failed, std::chrono::duration<double>(Clock::now() - start).count());
+  const int failed = static_cast<int>(jobs_list.size()) - good;
+  const std::string what = sizes.size() == 1
+                               ? "files"
+                               : "objects (" + std::to_string(files.size()) + " files x " +
+                                     std::to_string(sizes.size()) + " variants)";
+  std::printf("imported %d of %zu %s into %s, %d failed (%.1f s)\n", good.load(), jobs_list.size(),
+              what.c_str(), a.out.c_str(), failed,
+              std::chrono::duration<double>(Clock::now() - start).count());
   return failed == 0 ? 0 : 1;
 }
 
@@ -177,7 +234,8 @@ void RegisterObjectsCommand(CLI::App& app) {
   auto args = std::make_shared<ImportArgs>();
   CLI::App* im = objects->add_subcommand(
       "import",
-      "Import meshes (OBJ, STL, PLY, OFF, glTF/GLB): repair, decompose, add mass. Each file "
+      "Import meshes (OBJ, STL, PLY, OFF, glTF/GLB, Collada, 3DS, MS3D, Blender): repair, "
+      "decompose, add mass. Each file "
       "runs in its own process: one that crashes the reader, hangs or runs out of memory "
       "fails alone. The set's index is rewritten after every object; exit status 1 when any "
       "file failed");
@@ -188,6 +246,14 @@ void RegisterObjectsCommand(CLI::App& app) {
       ->capture_default_str();
   im->add_option("--scale", args->scale, "Extra scale factor after the unit conversion")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  im->add_option("--fit-size", args->fit_size,
+                 "Scale each object so its longest side is L, or with --variants K, K sizes "
+                 "spread evenly over MIN-MAX (m), e.g. 0.08-0.25 for household sizes");
+  im->add_option("--variants", args->variants,
+                 "Objects per file, each with its own size (--fit-size) and colour, named "
+                 "STEM_v0, STEM_v1, ...")
+      ->check(CLI::Range(1, 100))
       ->capture_default_str();
   im->add_option("--density", args->density, "Density, kg/m^3")
       ->check(CLI::Range(1.0, 30000.0))

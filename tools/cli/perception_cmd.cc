@@ -206,6 +206,13 @@ void RegisterPerceptionEval(CLI::App* eval) {
       ->capture_default_str();
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config_file);
+  cmd->add_option("--pictures", c.pictures,
+                  "Write the first view of the first this many heaps as PNGs (colour | true "
+                  "instances | ours, the target outlined in yellow) into --pictures-dir")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--pictures-dir", c.pictures_dir, "Folder of those pictures")
+      ->capture_default_str();
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->callback([a] {
     ObjectSet set = OpenObjectSet(a->objects);
@@ -216,6 +223,7 @@ void RegisterPerceptionEval(CLI::App* eval) {
     const SimulationConfig file = LoadCommandConfig(a->config_file);
     config.heap = file.heap;
     if (a->cmd->count("--threshold") == 0) config.recognition = file.trial.perception.recognition;
+    config.colour = file.trial.perception.segmentation.colour;
     const auto t0 = Clock::now();
     const std::vector<HeapPerception> results =
         EvaluatePerception(set, config, [&](int done, int total) {
@@ -247,6 +255,7 @@ void RegisterPerceptionEval(CLI::App* eval) {
                           {"margin_floor", config.recognition.margin_floor},
                           {"margin", config.recognition.margin},
                           {"min_gt_area", config.min_gt_area},
+                          {"colour_cues", config.colour},
                           {"search_views", config.search_views},
                           {"noise_sigma_m", config.noise_sigma},
                           {"wall_s", wall},
@@ -256,23 +265,26 @@ void RegisterPerceptionEval(CLI::App* eval) {
         "\nmask AP/AR (COCO, IoU .50:.05:.95; ground truth under %d px ignored), noise sigma %.4f "
         "m\n",
         config.min_gt_area, config.noise_sigma);
-    std::printf("%6s %6s | %-28s | %-28s\n", "N", "heaps", "ours: AP  AP50  AP75   AR",
-                "clustering: AP AP50 AP75 AR");
+    std::printf("%6s %6s | %-26s | %-26s | %-26s\n", "N", "heaps", "ours: AP  AP50  AP75  AR",
+                "depth only: AP AP50 AP75 AR", "clustering: AP AP50 AP75 AR");
     for (int g : groups) {
       std::vector<const HeapPerception*> hs;
-      std::vector<const ImageMatches*> ours, base;
+      std::vector<const ImageMatches*> ours, depth_only, base;
       for (const HeapPerception& h : results) {
         if (!h.error.empty() || (g != 0 && h.num_objects != g)) continue;
         hs.push_back(&h);
         ours.push_back(&h.ours[0]);
+        depth_only.push_back(&h.ours_depth[0]);
         base.push_back(&h.baseline[0]);
       }
-      const ApSummary so = CocoMaskAp(ours), sb = CocoMaskAp(base);
+      const ApSummary so = CocoMaskAp(ours), sd = CocoMaskAp(depth_only), sb = CocoMaskAp(base);
       const RecognitionSummary rg = SummarizeRecognition(hs, true, config.recognition);
       const RecognitionSummary rp = SummarizeRecognition(hs, false, config.recognition);
-      std::printf("%6s %6zu | %5.1f %5.1f %5.1f %5.1f       | %5.1f %5.1f %5.1f %5.1f\n",
-                  g == 0 ? "all" : std::to_string(g).c_str(), hs.size(), so.ap, so.ap50, so.ap75,
-                  so.ar, sb.ap, sb.ap50, sb.ap75, sb.ar);
+      std::printf(
+          "%6s %6zu | %5.1f %5.1f %5.1f %5.1f    | %5.1f %5.1f %5.1f %5.1f    | %5.1f %5.1f %5.1f "
+          "%5.1f\n",
+          g == 0 ? "all" : std::to_string(g).c_str(), hs.size(), so.ap, so.ap50, so.ap75, so.ar,
+          sd.ap, sd.ap50, sd.ap75, sd.ar, sb.ap, sb.ap50, sb.ap75, sb.ar);
       std::printf(
           "       recognition, ground-truth masks: P %.3f R %.3f AUC %.3f (R on >= half visible "
           "%.3f, %d heaps)\n",
@@ -284,6 +296,7 @@ void RegisterPerceptionEval(CLI::App* eval) {
       out["groups"].push_back({{"num_objects", g == 0 ? "all" : std::to_string(g)},
                                {"heaps", hs.size()},
                                {"ours", ApJson(so)},
+                               {"ours_depth_only", ApJson(sd)},
                                {"clustering", ApJson(sb)},
                                {"recognition_gt_masks", RecJson(rg)},
                                {"recognition_our_masks", RecJson(rp)}});
@@ -343,16 +356,19 @@ void RegisterPerceptionEval(CLI::App* eval) {
       }
     }
     // per-frame times (each measured on one worker thread)
-    std::vector<double> seg, clus, rec, both;
+    std::vector<double> seg, seg_depth, clus, rec, both;
     for (const HeapPerception& h : results) {
       if (!h.error.empty()) continue;
       seg.push_back(h.segment_ms), clus.push_back(h.cluster_ms), rec.push_back(h.recognize_ms);
+      seg_depth.push_back(h.depth_segment_ms);
       both.push_back(h.segment_ms + h.recognize_ms);
     }
     std::printf("\nper %dx%d frame, one thread each (%d workers): median / p95 ms\n", 512, 384,
                 config.jobs);
     std::printf("  segmentation (ours)      %7.2f / %7.2f\n", Quantile(seg, 0.5),
                 Quantile(seg, 0.95));
+    std::printf("  segmentation, depth only %7.2f / %7.2f\n", Quantile(seg_depth, 0.5),
+                Quantile(seg_depth, 0.95));
     std::printf("  recognition (our masks)  %7.2f / %7.2f\n", Quantile(rec, 0.5),
                 Quantile(rec, 0.95));
     std::printf("  segmentation+recognition %7.2f / %7.2f\n", Quantile(both, 0.5),
@@ -361,6 +377,7 @@ void RegisterPerceptionEval(CLI::App* eval) {
                 Quantile(clus, 0.95));
     std::printf("%d heaps (%d failed) in %.1f s\n", config.heaps, failed, wall);
     out["timing"] = {{"segmentation", TimeJson(seg)},
+                     {"segmentation_depth_only", TimeJson(seg_depth)},
                      {"recognition", TimeJson(rec)},
                      {"segmentation_plus_recognition", TimeJson(both)},
                      {"clustering", TimeJson(clus)}};

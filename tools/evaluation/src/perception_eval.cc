@@ -4,15 +4,19 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <numeric>
 #include <thread>
 
+#include <opencv2/imgproc.hpp>
+
 #include "mechsearch/base/random.h"
 #include "mechsearch/perception/target_views.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/heap_sim.h"
+#include "mechsearch/sim/image_io.h"
 #include "mechsearch/sim/renderer.h"
 
 namespace mechsearch {
@@ -230,10 +234,34 @@ ClusteringParams ClusteringParamsForNoise(double sigma) {
   return p;
 }
 
+// one view for people: the colour image, the true instances, ours from depth alone and
+// ours with the colour cues side by side, the target's true outline in yellow on each
+void WriteSegmentationPicture(const std::string& dir, uint64_t seed, const Frame& f,
+                              const Segmentation& depth_only, const Segmentation& ours,
+                              int target) {
+  auto colourized = [](const cv::Mat& labels32) {
+    cv::Mat labels16;
+    labels32.convertTo(labels16, CV_16U);
+    return ColorizeLabels(labels16);
+  };
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(f.modal == target + 1, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<cv::Mat> panels = {f.rgb.clone(), ColorizeLabels(f.modal),
+                                 colourized(depth_only.labels), colourized(ours.labels)};
+  for (cv::Mat& p : panels) cv::drawContours(p, outline, -1, cv::Scalar(255, 255, 0), 1);
+  cv::Mat row;
+  cv::hconcat(panels, row);
+  std::filesystem::create_directories(dir);
+  WritePng(std::filesystem::path(dir) / ("heap_" + std::to_string(seed) + ".png"), row);
+}
+
 std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
                                                const PerceptionEvalConfig& config,
                                                const std::function<void(int, int)>& progress) {
   const int total = std::max(0, config.heaps);
+  if (config.pictures > 0 && config.pictures_dir.empty()) {
+    throw std::runtime_error("pictures asked for without a folder to write them into");
+  }
   std::vector<HeapPerception> results(static_cast<size_t>(total));
   std::vector<double> levels = {config.noise_sigma};
   levels.insert(levels.end(), config.noise_sweep.begin(), config.noise_sweep.end());
@@ -314,20 +342,34 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       return ApplyDepthNoise(depth, cam, np, DeriveSeed(out.seed, stream));
     };
 
+    // our segmenter's parameters at a noise level, with the loop's colour cues
+    auto segmentation_params = [&](double sigma) {
+      SegmentationParams sp = SegmentationParamsForNoise(sigma);
+      sp.colour = config.colour;
+      return sp;
+    };
     cv::Mat depth0;
     for (size_t l = 0; l < levels.size(); ++l) {
       const cv::Mat depth = noisy(f.depth, levels[l], 77 + l);
+      const SegmentationParams sp = segmentation_params(levels[l]);
       const auto t0 = Clock::now();
-      Segmentation ours = SegmentDepth(depth, cam, bin, SegmentationParamsForNoise(levels[l]));
+      Segmentation ours = SegmentRgbd(depth, f.rgb, cam, bin, sp);
       const auto t1 = Clock::now();
       Segmentation base = ClusterEuclidean(depth, cam, bin, ClusteringParamsForNoise(levels[l]));
       const auto t2 = Clock::now();
+      const Segmentation depth_only = SegmentDepth(depth, cam, bin, sp);
+      const auto t3 = Clock::now();
       out.ours.push_back(MatchInstances(ours, f.modal, gt_count, config.min_gt_area));
+      out.ours_depth.push_back(MatchInstances(depth_only, f.modal, gt_count, config.min_gt_area));
       out.baseline.push_back(MatchInstances(base, f.modal, gt_count, config.min_gt_area));
       if (l != 0) continue;
       depth0 = depth;
+      if (i < config.pictures) {
+        WriteSegmentationPicture(config.pictures_dir, out.seed, f, depth_only, ours, target);
+      }
       out.segment_ms = Ms(t0, t1);
       out.cluster_ms = Ms(t1, t2);
+      out.depth_segment_ms = Ms(t2, t3);
       // recognition on our masks
       ViewRecognition first = recognise(f, depth, ours, target);
       first.view.target_visible = out.target_visible;
@@ -368,7 +410,7 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
           renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
       const cv::Mat depth = noisy(fv.depth, levels[0], 177 + static_cast<uint64_t>(v));
       const Segmentation ours =
-          SegmentDepth(depth, cam, bin, SegmentationParamsForNoise(levels[0]));
+          SegmentRgbd(depth, fv.rgb, cam, bin, segmentation_params(levels[0]));
       RecognitionView view = recognise(fv, depth, ours, target).view;
       view.removed = v;
       visible = LabelCounts(fv.modal, gt_count);
@@ -390,7 +432,8 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
         } catch (const std::runtime_error& e) {
           HeapPerception& out = results[static_cast<size_t>(i)];
           out.error = e.what();
-          out.ours.clear(), out.baseline.clear(), out.gt_conf.clear(), out.gt_is_target.clear();
+          out.ours.clear(), out.ours_depth.clear(), out.baseline.clear(), out.gt_conf.clear(),
+              out.gt_is_target.clear();
           out.pred_conf.clear(), out.pred_is_target.clear(), out.views.clear();
         }
         ++done;

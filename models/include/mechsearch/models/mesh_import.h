@@ -16,6 +16,8 @@ enum class LengthUnit { kMillimetre, kCentimetre, kMetre };
 struct ImportOptions {
   LengthUnit units = LengthUnit::kMetre;
   double scale = 1.0;               // applied after the unit conversion
+  double fit_longest = 0.0;         // m; > 0: then scaled so that its longest side is this
+  std::string name_suffix;          // appended to the name taken from the file's stem
   double density = 500.0;           // kg/m^3
   int max_hulls = 16;               // convex parts per object at most
   int max_hull_vertices = 32;       // vertices per convex part at most

@@ -31,10 +31,24 @@ struct ForegroundParams {
 };
 MECHSEARCH_DECLARE_JSON(ForegroundParams);
 
+// the colour cues of SegmentRgbd. Colour is compared as chromaticity (r, g over r + g + b),
+// which shading scales away: a face turned from the light keeps its chromaticity.
+struct ColourCueParams {
+  bool use = true;       // SegmentRgbd uses the colour image (false: depth only)
+  double edge = 0.05;    // chromaticity distance between neighbours that is an edge
+  double merge = 0.012;  // adjacent regions whose mean chromaticities are closer are one
+  double merge_across_jump = 0.012;  // ... the same where their boundary is a depth jump
+  int min_shared = 3;                // px: ... when they share at least this much boundary
+  double dark = 20.0;         // mean channel value under which a pixel's colour is not trusted
+  bool keep_creases = false;  // creases split regions even where the colour runs on
+};
+MECHSEARCH_DECLARE_JSON(ColourCueParams);
+
 // parameters of the edge-and-grow segmenter (defaults for a 512x384 overhead view at ~0.8 m)
 struct SegmentationParams {
   ForegroundParams foreground;
-  int smooth = 0;  // median filter aperture on depth before edges (0: none; 3 or 5)
+  ColourCueParams colour;  // SegmentRgbd only
+  int smooth = 0;          // median filter aperture on depth before edges (0: none; 3 or 5)
   double jump =
       0.004;  // m: a neighbour farther than this (plus `jump_rel` x depth) is another surface
   double jump_rel = 0.0;       // relative part of the jump threshold
@@ -62,6 +76,14 @@ cv::Mat ForegroundMask(const cv::Mat& depth_m, const Camera& camera, const BinSp
 // depth_m: CV_32FC1 metres, planar z; 0, negative or NaN = no return.
 Segmentation SegmentDepth(const cv::Mat& depth_m, const Camera& camera, const BinSpec& bin,
                           const SegmentationParams& params = {});
+
+// our segmenter with the colour image (CV_8UC3 RGB, the depth's size) as well: an edge
+// also where the colour changes, a concave crease no edge where the colour runs on across
+// it (params.colour.keep_creases), and neighbouring regions of one colour merged. The
+// renderer paints each object one colour, so this cue is stronger here than on textured
+// real objects. With params.colour.use false it is SegmentDepth.
+Segmentation SegmentRgbd(const cv::Mat& depth_m, const cv::Mat& rgb, const Camera& camera,
+                         const BinSpec& bin, const SegmentationParams& params = {});
 
 // the baseline: Euclidean clustering of the foreground point cloud (points closer than
 // `tolerance` join one cluster), the classic method SD Mask R-CNN was compared against.

@@ -68,12 +68,16 @@ struct PerceptionEvalConfig {
   std::vector<double> noise_sweep;  // m; extra noise levels for AP vs noise
   DepthNoiseParams noise;           // shape of the noise (sigma is taken from the levels)
   RecognitionParams recognition;
+  ColourCueParams colour;     // our segmenter's colour cues ("ours"; "ours_depth" has none)
   int min_gt_area = 100;      // px: smaller ground-truth masks are ignored
   double target_share = 0.5;  // a predicted mask "is" the target when this share of it lies on it
   // views along a search after the first: each time the largest visible object that is not
   // the target leaves the bin (Largest-First with perfect grasps) and the heap settles, so
   // the target is recognised at every stage of uncovering, not only at the start
   int search_views = 3;
+  // the first `pictures` heaps' first views as PNGs in pictures_dir (RGB | truth | ours)
+  int pictures = 0;
+  std::string pictures_dir;
 };
 
 // recognition on one view of a heap, on our predicted masks
@@ -93,8 +97,9 @@ struct HeapPerception {
   uint64_t seed = 0;
   int num_objects = 0;
   std::string error;  // non-empty: the heap failed and is left out
-  // per noise level (0: the main level, then the sweep)
-  std::vector<ImageMatches> ours, baseline;
+  // per noise level (0: the main level, then the sweep): our segmenter as the RGB-D loop
+  // runs it (with the colour cues), the same from depth alone, and the clustering baseline
+  std::vector<ImageMatches> ours, ours_depth, baseline;
   // recognition on ground-truth masks (objects of at least min_gt_area pixels)
   std::vector<double> gt_conf;
   std::vector<char> gt_is_target;
@@ -106,7 +111,7 @@ struct HeapPerception {
   // the first view and the search views after it (PerceptionEvalConfig::search_views)
   std::vector<RecognitionView> views;
   // timings on this frame, ms (one worker thread)
-  double segment_ms = 0, cluster_ms = 0, recognize_ms = 0;
+  double segment_ms = 0, depth_segment_ms = 0, cluster_ms = 0, recognize_ms = 0;
 };
 
 // generates, renders and evaluates config.heaps heaps on config.jobs threads (one renderer
