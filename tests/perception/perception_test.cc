@@ -159,9 +159,10 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
   cv::Mat gt;
   f.modal.convertTo(gt, CV_32SC1);
   const Recognition on_gt = RecognizeTarget(recognizer, f.rgb, f.depth, spec_.camera, gt, 3);
-  EXPECT_GT(on_gt.confidences[0], 0.9);
-  EXPECT_LT(on_gt.confidences[1], 0.9);
-  EXPECT_LT(on_gt.confidences[2], 0.9);
+  const double t_r = recognizer.params().threshold;
+  EXPECT_GT(on_gt.confidences[0], t_r);
+  EXPECT_LT(on_gt.confidences[1], t_r);
+  EXPECT_LT(on_gt.confidences[2], t_r);
   EXPECT_EQ(on_gt.target, 1);
   RecordProperty("visible_fraction", std::to_string(visible));
   RecordProperty("target_confidence", std::to_string(on_gt.confidences[0]));
@@ -174,7 +175,7 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
   EXPECT_GT(
       static_cast<double>(cv::countNonZero(chosen & modal)) / cv::countNonZero(chosen | modal),
       0.7);
-  EXPECT_GT(p.recognition.best, 0.9);
+  EXPECT_GT(p.recognition.best, t_r);
 }
 
 // a V-shaped trough of one colour: two wings that meet in a concave crease along y

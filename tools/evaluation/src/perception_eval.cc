@@ -248,7 +248,12 @@ void WriteSegmentationPicture(const std::string& dir, uint64_t seed, const Frame
   cv::findContours(f.modal == target + 1, outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   std::vector<cv::Mat> panels = {f.rgb.clone(), ColorizeLabels(f.modal),
                                  colourized(depth_only.labels), colourized(ours.labels)};
-  for (cv::Mat& p : panels) cv::drawContours(p, outline, -1, cv::Scalar(255, 255, 0), 1);
+  const char* titles[] = {"colour", "true instances", "ours, depth only", "ours, RGB-D"};
+  for (size_t k = 0; k < panels.size(); ++k) {
+    cv::drawContours(panels[k], outline, -1, cv::Scalar(255, 255, 0), 1);
+    cv::putText(panels[k], titles[k], {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.55,
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  }
   cv::Mat row;
   cv::hconcat(panels, row);
   std::filesystem::create_directories(dir);

@@ -27,8 +27,11 @@ struct TargetView {
 };
 
 struct RecognitionParams {
-  double threshold = 0.9;  // t_r: the best mask is the target above this confidence
-  int min_pixels = 25;     // masks with fewer pixels score 0
+  // t_r: the best mask is the target above this confidence. The seed's 0.9 is on its
+  // Siamese network's scale, not this one's: 0.85 was chosen on heap seeds 1000-1099
+  // (recall at >= 25% visible 0.929 -> 0.946, wrong choices 3.2% -> 3.4%; docs/perception.md)
+  double threshold = 0.85;
+  int min_pixels = 25;  // masks with fewer pixels score 0
   double colour_scale =
       0.77;  // Bhattacharyya distance at which the colour cue falls to 1/e (0.9 at 0.25)
   double size_slack =
