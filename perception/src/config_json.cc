@@ -60,6 +60,7 @@ void Fields(V& v, RecognitionParams& r) {
   v("size_slack", r.size_slack);
   v("margin_floor", r.margin_floor);
   v("margin", r.margin);
+  v("width_bound", r.width_bound);
 }
 MECHSEARCH_JSON_FIELDS(RecognitionParams)
 

@@ -147,6 +147,7 @@ TargetRecognizer::TargetRecognizer(const std::vector<TargetView>& views, Recogni
     views_.push_back(ToDescriptor(acc[0]));
     max_area_ = std::max(max_area_, views_.back().area_m2);
     max_length_ = std::max(max_length_, views_.back().length_m);
+    max_width_ = std::max(max_width_, views_.back().width_m);
   }
 }
 
@@ -164,10 +165,13 @@ double TargetRecognizer::Confidence(const MaskDescriptor& d) const {
   if (d.pixels < params_.min_pixels || views_.empty()) return 0.0;
   // bigger or longer than the object can ever look: not the target in any view
   double bound = 1.0;
-  if (d.length_m > 0 && max_length_ > 0) {
-    const double over = d.length_m / (params_.size_slack * max_length_) - 1.0;
-    if (over > 0) bound *= std::exp(-(over / 0.15) * (over / 0.15));
-  }
+  auto within = [&](double extent, double most) {
+    const double over = extent / (params_.size_slack * most) - 1.0;
+    if (extent > 0 && most > 0 && over > 0) bound *= std::exp(-(over / 0.15) * (over / 0.15));
+  };
+  // longer, or wider (its shorter extent), than the target looks in any of its views
+  within(d.length_m, max_length_);
+  if (params_.width_bound) within(d.width_m, max_width_);
   double best = 0.0;
   for (const MaskDescriptor& v : views_) {
     const double dist = Bhattacharyya(d.hist, v.hist);

@@ -178,6 +178,36 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
   EXPECT_GT(p.recognition.best, t_r);
 }
 
+// the case: an object of the target's colour but another shape (as wide as it is
+// long, with the target's area) is not the target; the target beside it is
+TEST_F(PerceptionTest, SameColourOtherShapeIsNotTheTarget) {
+  const Eigen::Vector4f colour(0.85f, 0.45f, 0.15f, 1.0f);
+  models_.push_back(Plate(0.2, 0.04, 0.03, colour));   // the target: long and narrow
+  models_.push_back(Plate(0.09, 0.09, 0.03, colour));  // same colour, about its area, square
+  DropApart({}, 2);
+  Hold(0, {-0.1, 0.0, 0.015});
+  Hold(1, {0.12, 0.0, 0.015});
+  mj_forward(world_->model(), world_->data());
+  TargetViewParams vp;
+  vp.k = 8;
+  vp.tilted = 24;
+  const TargetRecognizer recognizer(RenderTargetViews(models_[0], vp, renderer_));
+  const Frame f = RenderAll();
+  cv::Mat gt;
+  f.modal.convertTo(gt, CV_32SC1);
+  const Recognition r = RecognizeTarget(recognizer, f.rgb, f.depth, spec_.camera, gt, 2);
+  const double t_r = recognizer.params().threshold;
+  EXPECT_GT(r.confidences[0], t_r);
+  EXPECT_LT(r.confidences[1], t_r);
+  EXPECT_EQ(r.target, 1);
+  // without the width bound the square one passes for the target: the bound is what decides
+  RecognitionParams no_width;
+  no_width.width_bound = false;
+  const TargetRecognizer colour_and_size(RenderTargetViews(models_[0], vp, renderer_), no_width);
+  const Recognition r2 = RecognizeTarget(colour_and_size, f.rgb, f.depth, spec_.camera, gt, 2);
+  EXPECT_GT(r2.confidences[1], t_r);
+}
+
 // a V-shaped trough of one colour: two wings that meet in a concave crease along y
 ObjectModel Trough(const Eigen::Vector4f& rgba) {
   ObjectModel o;

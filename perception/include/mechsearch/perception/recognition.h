@@ -43,6 +43,9 @@ struct RecognitionParams {
   // 0.2% to 2.0%, most where the target is hidden (docs/perception.md)
   double margin_floor = 1.0;
   double margin = 0.4;
+  // a mask wider (its shorter principal extent) than size_slack x the widest view of the
+  // target is not the target: a part of it is never wider than all of it in some pose
+  bool width_bound = true;
 };
 MECHSEARCH_DECLARE_JSON(RecognitionParams);
 
@@ -74,7 +77,7 @@ class TargetRecognizer {
  private:
   RecognitionParams params_;
   std::vector<MaskDescriptor> views_;
-  double max_area_ = 0, max_length_ = 0;
+  double max_area_ = 0, max_length_ = 0, max_width_ = 0;
 };
 
 struct Recognition {
