@@ -1,10 +1,14 @@
 // Perception evaluation: recognition by the target's visible fraction over hand-made views,
 // and a short evaluation whose search views uncover the target.
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
+#include "../support/scratch_dir.h"
 #include "../support/test_objects.h"
 #include "mechsearch/evaluation/perception_eval.h"
+#include "mechsearch/sim/image_io.h"
 
 namespace mechsearch {
 namespace {
@@ -76,6 +80,38 @@ TEST_F(PerceptionEvalTest, SearchViewsUncoverTheTargetAndDoNotDependOnJobs) {
       EXPECT_EQ(two[h].views[v].target_conf, one[h].views[v].target_conf);
     }
   }
+}
+
+// "ours" is the configured segmenter: with the colour cues off it is the depth-only one, and
+// a configured min_area is honoured; the pictures asked for are written
+TEST_F(PerceptionEvalTest, OursIsTheConfiguredSegmenter) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  PerceptionEvalConfig config;
+  config.sizes = {6};
+  config.heaps = 1;
+  config.search_views = 0;
+  config.k_views = 2;
+  config.k_tilted = 0;
+  auto detections = [](const ImageMatches& m) { return m.scores.size(); };
+  const std::filesystem::path pictures = testing::FreshScratchDir("perception_eval_pictures");
+  config.pictures = 1;
+  config.pictures_dir = pictures.string();
+  const HeapPerception with_colour = EvaluatePerception(set, config).at(0);
+  ASSERT_TRUE(with_colour.error.empty()) << with_colour.error;
+  // colour | truth | depth only | RGB-D, each the camera's size
+  const cv::Size picture =
+      CheckPngHeader(pictures / ("heap_" + std::to_string(with_colour.seed) + ".png"));
+  EXPECT_EQ(picture, cv::Size(4 * config.heap.camera.width, config.heap.camera.height));
+  std::filesystem::remove_all(pictures);
+  config.pictures = 0;
+  config.segmentation.colour.use = false;
+  const HeapPerception off = EvaluatePerception(set, config).at(0);
+  EXPECT_EQ(off.ours[0].scores, off.ours_depth[0].scores);
+  EXPECT_EQ(off.ours_depth[0].scores, with_colour.ours_depth[0].scores);
+  config.segmentation.min_area = 100000;  // bigger than the image: nothing is left
+  const HeapPerception none = EvaluatePerception(set, config).at(0);
+  EXPECT_EQ(detections(none.ours[0]), 0u);
+  EXPECT_GT(detections(off.ours[0]), 0u);
 }
 
 }  // namespace

@@ -223,7 +223,7 @@ void RegisterPerceptionEval(CLI::App* eval) {
     const SimulationConfig file = LoadCommandConfig(a->config_file);
     config.heap = file.heap;
     if (a->cmd->count("--threshold") == 0) config.recognition = file.trial.perception.recognition;
-    config.colour = file.trial.perception.segmentation.colour;
+    config.segmentation = file.trial.perception.segmentation;
     const auto t0 = Clock::now();
     const std::vector<HeapPerception> results =
         EvaluatePerception(set, config, [&](int done, int total) {
@@ -255,7 +255,7 @@ void RegisterPerceptionEval(CLI::App* eval) {
                           {"margin_floor", config.recognition.margin_floor},
                           {"margin", config.recognition.margin},
                           {"min_gt_area", config.min_gt_area},
-                          {"colour_cues", config.colour},
+                          {"segmentation", config.segmentation},
                           {"search_views", config.search_views},
                           {"noise_sigma_m", config.noise_sigma},
                           {"wall_s", wall},

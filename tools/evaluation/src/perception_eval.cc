@@ -9,6 +9,7 @@
 #include <mutex>
 #include <numeric>
 #include <thread>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -214,8 +215,8 @@ ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_det
   return out;
 }
 
-SegmentationParams SegmentationParamsForNoise(double sigma) {
-  SegmentationParams p;
+SegmentationParams SegmentationParamsForNoise(double sigma, SegmentationParams base) {
+  SegmentationParams p = std::move(base);
   if (sigma <= 0) return p;
   // a median filter first; thresholds above what the filtered noise reaches
   p.smooth = 5;
@@ -347,11 +348,9 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
       return ApplyDepthNoise(depth, cam, np, DeriveSeed(out.seed, stream));
     };
 
-    // our segmenter's parameters at a noise level, with the loop's colour cues
+    // our segmenter's parameters (the loop's) adapted to a noise level
     auto segmentation_params = [&](double sigma) {
-      SegmentationParams sp = SegmentationParamsForNoise(sigma);
-      sp.colour = config.colour;
-      return sp;
+      return SegmentationParamsForNoise(sigma, config.segmentation);
     };
     cv::Mat depth0;
     for (size_t l = 0; l < levels.size(); ++l) {

@@ -53,7 +53,7 @@ ApSummary CocoMaskAp(const std::vector<const ImageMatches*>& images, int max_det
 // area under the ROC curve of scores for positives vs negatives (ties count half); -1 if
 
 // segmenter parameters adapted to depth noise of standard deviation sigma (m)
-SegmentationParams SegmentationParamsForNoise(double sigma);
+SegmentationParams SegmentationParamsForNoise(double sigma, SegmentationParams base = {});
 ClusteringParams ClusteringParamsForNoise(double sigma);
 
 struct PerceptionEvalConfig {
@@ -68,8 +68,8 @@ struct PerceptionEvalConfig {
   std::vector<double> noise_sweep;  // m; extra noise levels for AP vs noise
   DepthNoiseParams noise;           // shape of the noise (sigma is taken from the levels)
   RecognitionParams recognition;
-  ColourCueParams colour;     // our segmenter's colour cues ("ours"; "ours_depth" has none)
-  int min_gt_area = 100;      // px: smaller ground-truth masks are ignored
+  SegmentationParams segmentation;  // ours ("ours_depth": the same without the colour cues)
+  int min_gt_area = 100;            // px: smaller ground-truth masks are ignored
   double target_share = 0.5;  // a predicted mask "is" the target when this share of it lies on it
   // views along a search after the first: each time the largest visible object that is not
   // the target leaves the bin (Largest-First with perfect grasps) and the heap settles, so
