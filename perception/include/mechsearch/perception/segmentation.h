@@ -51,12 +51,13 @@ struct SegmentationParams {
   int smooth = 0;          // median filter aperture on depth before edges (0: none; 3 or 5)
   double jump =
       0.004;  // m: a neighbour farther than this (plus `jump_rel` x depth) is another surface
-  double jump_rel = 0.0;       // relative part of the jump threshold
-  double slope_ratio = 2.5;    // ... and the step must exceed this times the slope beside it
-  int crease_step = 2;         // px: second differences over +-step
-  double crease = 0.0022;      // m: a concave second difference above this is a crease
-  int min_seed = 40;           // px: edge-free regions smaller than this do not seed an instance
-  int min_area = 80;           // px: final instances smaller than this are dropped
+  double jump_rel = 0.0;     // relative part of the jump threshold
+  double slope_ratio = 2.5;  // ... and the step must exceed this times the slope beside it
+  int crease_step = 2;       // px: second differences over +-step
+  double crease = 0.0022;    // m: a concave second difference above this is a crease
+  int min_seed = 20;         // px: edge-free regions smaller than this do not seed an instance
+  int min_area = 40;         // px: final instances smaller than this are dropped (40 and 20
+                      // from 80 and 40 on heap seeds 1000-1099: sliver recall 0.547 -> 0.606)
   int hole_fill = 4;           // px: invalid pixels (holes, NaN) this close to an instance join it
   bool merge_cavities = true;  // merge a region seen through another's opening into it ...
   double cavity_enclosed =
