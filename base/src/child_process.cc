@@ -37,9 +37,11 @@ void WriteAll(int fd, const void* buf, size_t n) {
 
 // the child's side between fork and exec: only async-signal-safe calls
 [[noreturn]] void ExecChild(char* const* argv, const ChildLimits& limits, const char* output,
-                            int report_fd) {
-  // die with the thread that started us, so a killed parent leaves no orphan
+                            int report_fd, pid_t parent) {
+  // die with the thread that started us, so a killed parent leaves no orphan; a parent
+  // killed between the fork and here sent no signal, so look whether it is still ours
   ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(127);
   // no core files from crashes we expect to see
   struct rlimit no_core = {0, 0};
   ::setrlimit(RLIMIT_CORE, &no_core);
@@ -83,6 +85,7 @@ ChildStatus RunChild(const std::vector<std::string>& argv, const ChildLimits& li
     return status;
   }
   const auto start = Clock::now();
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     status.error = std::string("cannot fork: ") + std::strerror(errno);
@@ -90,7 +93,7 @@ ChildStatus RunChild(const std::vector<std::string>& argv, const ChildLimits& li
     ::close(pipe_fd[1]);
     return status;
   }
-  if (pid == 0) ExecChild(cargv.data(), limits, output.c_str(), pipe_fd[1]);
+  if (pid == 0) ExecChild(cargv.data(), limits, output.c_str(), pipe_fd[1], parent);
   ::close(pipe_fd[1]);
   int report[2] = {0, 0};
   ssize_t got;

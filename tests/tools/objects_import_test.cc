@@ -216,11 +216,31 @@ TEST_F(ObjectsImportTest, AKilledBatchKeepsWhatItFinishedAndARerunFinishesTheRes
          Slurp(index).find("\"a\"") == std::string::npos) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  // ... and b's worker is running (hung)
+  const std::string request = "mechsearch-import-" + std::to_string(pid) + "-";
+  auto workers_left = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator("/proc")) {
+      const std::string cmdline = Slurp(e.path() / "cmdline");
+      n += cmdline.find(request) != std::string::npos;
+    }
+    return n;
+  };
+  while (std::chrono::steady_clock::now() < deadline && workers_left() == 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_GT(workers_left(), 0) << "b's worker never started";
   ::kill(pid, SIGKILL);
   int wstatus = 0;
   ::waitpid(pid, &wstatus, 0);
   ASSERT_TRUE(WIFSIGNALED(wstatus)) << "the batch ended before it was killed";
   EXPECT_EQ(IndexedNames(), (std::set<std::string>{"a"}));
+  // the worker that hung on b goes with its batch: no orphan is left sleeping
+  const auto gone_by = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (workers_left() > 0 && std::chrono::steady_clock::now() < gone_by) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(workers_left(), 0);
   // the same command again, without the fault, finishes the rest; a comes from the cache
   const ImportRun rerun = Run({a, b, c}, common);
   ASSERT_EQ(rerun.status.end, ChildStatus::End::kExited) << rerun.output;
