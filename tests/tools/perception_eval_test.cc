@@ -56,14 +56,20 @@ TEST(RecognitionByVisibility, BinsViewsByVisibleFractionAndCountsWrongChoices) {
 
 class PerceptionEvalTest : public testing::MujocoTest {};
 
-TEST_F(PerceptionEvalTest, SearchViewsUncoverTheTargetAndDoNotDependOnJobs) {
-  const ObjectSet& set = testing::SmallObjectSet();
+// a small evaluation: heaps of 6, few target views
+PerceptionEvalConfig SmallEval(int heaps, int search_views, int k_tilted) {
   PerceptionEvalConfig config;
   config.sizes = {6};
-  config.heaps = 2;
-  config.search_views = 3;
+  config.heaps = heaps;
+  config.search_views = search_views;
   config.k_views = 2;
-  config.k_tilted = 2;
+  config.k_tilted = k_tilted;
+  return config;
+}
+
+TEST_F(PerceptionEvalTest, SearchViewsUncoverTheTargetAndDoNotDependOnJobs) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  PerceptionEvalConfig config = SmallEval(2, 3, 2);
   const std::vector<HeapPerception> one = EvaluatePerception(set, config);
   config.jobs = 2;
   const std::vector<HeapPerception> two = EvaluatePerception(set, config);
@@ -86,12 +92,7 @@ TEST_F(PerceptionEvalTest, SearchViewsUncoverTheTargetAndDoNotDependOnJobs) {
 // a configured min_area is honoured; the pictures asked for are written
 TEST_F(PerceptionEvalTest, OursIsTheConfiguredSegmenter) {
   const ObjectSet& set = testing::SmallObjectSet();
-  PerceptionEvalConfig config;
-  config.sizes = {6};
-  config.heaps = 1;
-  config.search_views = 0;
-  config.k_views = 2;
-  config.k_tilted = 0;
+  PerceptionEvalConfig config = SmallEval(1, 0, 0);
   auto detections = [](const ImageMatches& m) { return m.scores.size(); };
   const std::filesystem::path pictures = testing::FreshScratchDir("perception_eval_pictures");
   config.pictures = 1;
