@@ -91,6 +91,12 @@ class PerceptionTest : public testing::MujocoTest {
     q[3] = 1, q[4] = q[5] = q[6] = 0;
     mju_zero(world_->data()->qvel + ObjectDofAddress(world_->model(), k), 6);
   }
+  // recognition on the frame's ground-truth masks (objects 1..count)
+  Recognition RecognizeOnTruth(const TargetRecognizer& recognizer, const Frame& f, int count) {
+    cv::Mat gt;
+    f.modal.convertTo(gt, CV_32SC1);
+    return RecognizeTarget(recognizer, f.rgb, f.depth, spec_.camera, gt, count);
+  }
   Frame RenderAll() {
     return renderer_.Render(world_->model(), world_->data(), spec_.camera,
                             kRenderDepth | kRenderModal | kRenderRgb);
@@ -156,9 +162,7 @@ TEST_F(PerceptionTest, HalfOccludedTargetIsRecognised) {
   ASSERT_GT(visible, 0.35);
   ASSERT_LT(visible, 0.65);
   // on the ground-truth masks: the target scores above t_r, the other objects below
-  cv::Mat gt;
-  f.modal.convertTo(gt, CV_32SC1);
-  const Recognition on_gt = RecognizeTarget(recognizer, f.rgb, f.depth, spec_.camera, gt, 3);
+  const Recognition on_gt = RecognizeOnTruth(recognizer, f, 3);
   const double t_r = recognizer.params().threshold;
   EXPECT_GT(on_gt.confidences[0], t_r);
   EXPECT_LT(on_gt.confidences[1], t_r);
@@ -193,9 +197,7 @@ TEST_F(PerceptionTest, SameColourOtherShapeIsNotTheTarget) {
   vp.tilted = 24;
   const TargetRecognizer recognizer(RenderTargetViews(models_[0], vp, renderer_));
   const Frame f = RenderAll();
-  cv::Mat gt;
-  f.modal.convertTo(gt, CV_32SC1);
-  const Recognition r = RecognizeTarget(recognizer, f.rgb, f.depth, spec_.camera, gt, 2);
+  const Recognition r = RecognizeOnTruth(recognizer, f, 2);
   const double t_r = recognizer.params().threshold;
   EXPECT_GT(r.confidences[0], t_r);
   EXPECT_LT(r.confidences[1], t_r);
@@ -204,7 +206,7 @@ TEST_F(PerceptionTest, SameColourOtherShapeIsNotTheTarget) {
   RecognitionParams no_width;
   no_width.width_bound = false;
   const TargetRecognizer colour_and_size(RenderTargetViews(models_[0], vp, renderer_), no_width);
-  const Recognition r2 = RecognizeTarget(colour_and_size, f.rgb, f.depth, spec_.camera, gt, 2);
+  const Recognition r2 = RecognizeOnTruth(colour_and_size, f, 2);
   EXPECT_GT(r2.confidences[1], t_r);
 }
 
