@@ -12,6 +12,7 @@ mechsearch_add_library(sim
   src/heap.cc
   src/heap_statistics.cc
   src/heap_sim.cc
+  src/heap_store.cc
   src/heap_output.cc
   src/image_io.cc
   src/mjcf.cc

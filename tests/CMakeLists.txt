@@ -32,6 +32,7 @@ mechsearch_test(sim_test
   sim/render_test.cc
   sim/heap_test.cc
   sim/heap_statistics_test.cc
+  sim/heap_store_test.cc
   sim/wrench_rollout_test.cc
   sim/approach_check_test.cc
   LIBS mechsearch_sim mechsearch_perception)

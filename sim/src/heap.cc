@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 
 #include "mechsearch/base/random.h"
+#include "mechsearch/sim/heap_store.h"
 
 namespace mechsearch {
 namespace {
@@ -341,7 +342,71 @@ const ObjectModel& HeapGenerator::Model(int index) {
   return it->second;
 }
 
+void HeapGenerator::UseStore(std::filesystem::path root, std::string code_version) {
+  store_root_ = std::move(root);
+  store_code_version_ = std::move(code_version);
+  store_.reset();
+}
+
+std::optional<HeapScene> HeapGenerator::LoadStored(uint64_t seed, Renderer& renderer) {
+  if (!store_) {
+    const HeapStoreInputs inputs{store_code_version_, objects_.ContentHash(),
+                                 renderer.context().renderer(), nlohmann::json(config_)};
+    store_ = std::make_shared<const HeapStore>(store_root_, inputs);
+  }
+  std::string problem;
+  std::optional<StoredHeap> stored = store_->Find(seed, &problem);
+  // the stored heap must be the one this seed's drop plan starts
+  HeapDropPlan plan;
+  if (stored) {
+    plan = PlanHeapDrop(objects_, config_, seed, stored->heap.attempt);
+    bool same = stored->heap.objects.size() == plan.drops.size();
+    for (size_t k = 0; same && k < plan.drops.size(); ++k)
+      same = stored->heap.objects[k].set_index == plan.drops[k].set_index;
+    if (!same) {
+      problem = "heap store: " + store_->FileOf(seed).string() + ": not the heap of its drop plan";
+      stored.reset();
+    }
+  }
+  if (!stored) {
+    if (!problem.empty()) std::fprintf(stderr, "%s; generating it again\n", problem.c_str());
+    return std::nullopt;
+  }
+  // the same model as the generating attempt: its plan and its contact buffers
+  HeapScene out;
+  auto t0 = Clock::now();
+  for (const HeapDrop& drop : plan.drops) out.models.push_back(Model(drop.set_index));
+  auto t1 = Clock::now();
+  SetUpParkedScene(config_, plan, stored->buffer_scale, out);
+  std::string xml = BuildMjcf(out.spec);
+  auto t2 = Clock::now();
+  out.world.emplace(World::FromXml(xml));
+  auto t3 = Clock::now();
+  // and its settled state
+  World& world = *out.world;
+  if (!RestoreWorldState(*stored, world.model(), world.data())) {
+    std::fprintf(stderr, "heap store: %s: its state does not fit the model; generating it again\n",
+                 store_->FileOf(seed).string().c_str());
+    return std::nullopt;
+  }
+  mj_forward(world.model(), world.data());
+  // mj_forward normalises the quaternions in qpos, which is not idempotent in floating point:
+  // the stored bits go back, as the generating run left them
+  mju_copy(world.data()->qpos, stored->qpos.data(), world.model()->nq);
+  out.heap = std::move(stored->heap);
+  out.heap.timings = {Seconds(t0, t1), Seconds(t1, t2), Seconds(t2, t3), 0, 0, 0};
+  return out;
+}
+
 HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
+  last_from_store_ = false;
+  if (!store_root_.empty()) {
+    std::optional<HeapScene> loaded = LoadStored(seed, renderer);
+    if (loaded) {
+      last_from_store_ = true;
+      return std::move(*loaded);
+    }
+  }
   HeapScene out;
   std::vector<std::string> notes;
   int buffer_scale = 1;
@@ -371,6 +436,14 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
   std::vector<cv::Mat> amodal = renderer.RenderAmodal(world.model(), world.data(), config_.camera);
   ChooseTarget(out.heap, frame.modal, amodal);
   out.heap.timings.render = Seconds(t0, Clock::now());
+  // kept for the next run on the same heaps
+  if (store_) {
+    StoredHeap stored;
+    stored.heap = out.heap;
+    stored.buffer_scale = buffer_scale;
+    CaptureWorldState(world.model(), world.data(), stored);
+    store_->Put(stored);
+  }
   return out;
 }
 

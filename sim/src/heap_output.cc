@@ -1,5 +1,9 @@
 #include "mechsearch/sim/heap_output.h"
 
+#include <stdexcept>
+#include <string>
+#include <vector>
+
 #include <opencv2/imgproc.hpp>
 
 #include "mechsearch/base/io.h"
@@ -21,6 +25,7 @@ json HeapToJson(const Heap& heap) {
          {"position", {o.position.x(), o.position.y(), o.position.z()}},
          {"quaternion_wxyz",
           {o.orientation.w(), o.orientation.x(), o.orientation.y(), o.orientation.z()}},
+         {"drop_xy", {o.drop_xy.x(), o.drop_xy.y()}},
          {"modal_pixels", o.modal_pixels},
          {"amodal_pixels", o.amodal_pixels},
          {"visible_fraction", o.visible_fraction}});
@@ -42,6 +47,36 @@ json HeapToJson(const Heap& heap) {
         {"render", t.render},
         {"total", t.Total()},
         {"steps", t.steps}}}};
+}
+
+Heap HeapFromJson(const json& j) {
+  Heap heap;
+  heap.seed = j.at("seed").get<uint64_t>();
+  heap.attempt = j.at("attempt").get<int>();
+  heap.target = j.at("target").get<int>();
+  heap.notes = j.at("notes").get<std::vector<std::string>>();
+  for (const json& o : j.at("objects")) {
+    HeapObject h;
+    h.name = o.at("name").get<std::string>();
+    h.set_index = o.at("set_index").get<int>();
+    h.in_bin = o.at("in_bin").get<bool>();
+    const json &p = o.at("position"), &q = o.at("quaternion_wxyz"), &xy = o.at("drop_xy");
+    h.position = {p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()};
+    h.orientation = Eigen::Quaterniond(q.at(0).get<double>(), q.at(1).get<double>(),
+                                       q.at(2).get<double>(), q.at(3).get<double>());
+    h.drop_xy = {xy.at(0).get<double>(), xy.at(1).get<double>()};
+    h.modal_pixels = o.at("modal_pixels").get<int>();
+    h.amodal_pixels = o.at("amodal_pixels").get<int>();
+    h.visible_fraction = o.at("visible_fraction").get<double>();
+    heap.objects.push_back(std::move(h));
+  }
+  if (heap.target < -1 || heap.target >= static_cast<int>(heap.objects.size()))
+    throw std::invalid_argument("target " + std::to_string(heap.target) + " is not an object");
+  const json& t = j.at("timings_s");
+  heap.timings = {t.at("load").get<double>(),    t.at("build").get<double>(),
+                  t.at("compile").get<double>(), t.at("settle").get<double>(),
+                  t.at("render").get<double>(),  t.at("steps").get<int>()};
+  return heap;
 }
 
 json CameraToJson(const Camera& c) {

@@ -108,6 +108,36 @@ TEST_F(BenchTest, TheSeedsSimulatorIsIdenticalForOneAndTwoWorkersAndCachesItsTab
   EXPECT_FALSE(std::filesystem::is_empty(set.dir() / "grasps"));
 }
 
+TEST_F(BenchTest, AHeapStoreGivesTheSameTrialsAndTheSecondRunGeneratesNoHeap) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  BenchConfig c = Small();
+  c.code_version = "0.0.0+test";  // a version that names its code, as a committed build's
+  c.workers = 2;
+  const auto plain = testing::TempDir("bench_store_plain"), cold = testing::TempDir("bench_cold"),
+             warm = testing::TempDir("bench_warm"), store = testing::TempDir("bench_store");
+  RunBench(set, c, plain, false);
+  c.heap_store = store;
+  const BenchResult r1 = RunBench(set, c, cold, false);
+  EXPECT_EQ(r1.heaps_generated, 4);
+  EXPECT_EQ(r1.heaps_loaded, 0);
+  const BenchResult r2 = RunBench(set, c, warm, false);
+  EXPECT_EQ(r2.heaps_generated, 0);
+  EXPECT_EQ(r2.heaps_loaded, 4);
+  // the same trials with and without the store, cold or warm; the store is not in run.json
+  const auto reference = Trials(plain);
+  ASSERT_EQ(reference.size(), 8u);
+  EXPECT_EQ(Trials(cold), reference);
+  EXPECT_EQ(Trials(warm), reference);
+  EXPECT_EQ(ReadFile(warm / "run.json"), ReadFile(plain / "run.json"));
+  // the session line says where the heaps came from
+  EXPECT_NE(ReadFile(warm / "sessions.jsonl").find("\"heaps_from_store\":4"), std::string::npos);
+  // a build from a modified tree is refused before any trial runs
+  c.code_version = "0.0.0+test-dirty";
+  const auto dirty = testing::TempDir("bench_store_dirty");
+  EXPECT_THROW(RunBench(set, c, dirty, false), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(dirty / "trials.jsonl"));
+}
+
 TEST_F(BenchTest, ShardsMergeIntoTheSameTrialsAsOneRun) {
   const ObjectSet& set = testing::SmallObjectSet();
   BenchConfig c = Small();

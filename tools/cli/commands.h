@@ -50,6 +50,7 @@ struct StudyArgs {
   // configuration file, the other commands apply it only when given
   std::string simulator = "physical";
   bool simulator_default_applies = false;
+  std::string heap_store;   // settled heaps reused across runs; empty: off
   CLI::App* cmd = nullptr;  // to tell flags given from defaults
 };
 void AddStudyOptions(CLI::App* cmd, StudyArgs& args);

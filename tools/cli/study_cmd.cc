@@ -119,6 +119,11 @@ void AddStudyOptions(CLI::App* cmd, StudyArgs& a) {
       ->check(CLI::IsMember({"oracle", "rgbd"}))
       ->capture_default_str();
   AddSimulatorOption(cmd, a.simulator);
+  cmd->add_option("--heap-store", a.heap_store,
+                  "Keep settled heaps in this folder and load them on the next run of the same "
+                  "heaps (same object set, heap configuration, seeds, code version and GL "
+                  "renderer) instead of dropping them again; the trials are the same bit for "
+                  "bit. Needs a build from a committed tree");
 }
 
 std::string PolicyNameList() {
@@ -135,6 +140,7 @@ BenchConfig StudyConfig(const StudyArgs& a) {
   c.heaps = a.heaps;
   c.seed = a.seed;
   c.workers = ResolveJobs(a.jobs);
+  c.heap_store = a.heap_store;
   // the configuration file, then the flags that were given
   const SimulationConfig config = LoadCommandConfig(a.config);
   c.heap = config.heap;
@@ -170,6 +176,10 @@ BenchResult RunStudy(const ObjectSet& set, const BenchConfig& c, const std::stri
       "wall, %.2f trials/s\n",
       r.trials_run, r.trials_skipped, r.trials_run + r.trials_skipped, r.trials_total,
       r.heaps_failed, r.wall_s, r.wall_s > 0 ? r.trials_run / r.wall_s : 0.0);
+  if (!c.heap_store.empty()) {
+    std::printf("study: heap store %s: %d heaps loaded, %d generated and stored\n",
+                c.heap_store.string().c_str(), r.heaps_loaded, r.heaps_generated);
+  }
   return r;
 }
 

@@ -23,6 +23,7 @@
 #include "mechsearch/base/json_read.h"
 #include "mechsearch/perception/target_views.h"
 #include "mechsearch/policies/config.h"
+#include "mechsearch/sim/heap_store.h"
 
 namespace mechsearch {
 namespace {
@@ -306,17 +307,24 @@ struct Worker {
   OwnedPlanners planners;
 };
 
-// one heap: generated once, then every pending policy from the same settled state; each
-// finished trial is appended (and counted in `finished`) as soon as it ends
+// heaps that failed, came from the heap store, or were generated (and stored, with a store)
+struct HeapCounts {
+  std::atomic<int> failed{0}, loaded{0}, generated{0};
+};
+
+// one heap: generated (or loaded from the heap store) once, then every pending policy from
+// the same settled state; each finished trial is appended (and counted in `finished`) as
+// soon as it ends
 void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig& config,
                  const PolicyRegistry& registry, Worker& w, LineAppender& appender,
-                 std::atomic<int>& finished, std::atomic<int>& heaps_failed) {
+                 std::atomic<int>& finished, HeapCounts& heaps) {
   const uint64_t heap_seed = BenchHeapSeed(config.seed, u.size, u.index);
   auto gen = w.generators.find(u.size);
   if (gen == w.generators.end()) {
     HeapConfig hc = config.heap;
     hc.num_objects = u.size;
     gen = w.generators.emplace(u.size, HeapGenerator(objects, hc)).first;
+    if (!config.heap_store.empty()) gen->second.UseStore(config.heap_store, config.code_version);
   }
   // the study's identity of a trial, whatever the trial itself recorded
   auto stamp = [&](TrialRecord& t, const std::string& policy, double heap_s) {
@@ -337,7 +345,7 @@ void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig&
   }
   const double heap_s = std::chrono::duration<double>(Clock::now() - heap_start).count();
   if (!sim) {
-    ++heaps_failed;
+    ++heaps.failed;
     for (const std::string& p : u.policies) {
       TrialRecord t;
       stamp(t, p, heap_s);
@@ -348,6 +356,7 @@ void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig&
     }
     return;
   }
+  ++(gen->second.last_from_store() ? heaps.loaded : heaps.generated);
   const SimSnapshot settled = sim->Save();
   // RGB-D perception recognises the target from k images of it alone, made once per heap
   std::optional<TargetRecognizer> recognizer;
@@ -380,6 +389,12 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
                      bool resume, const std::function<void(int, int)>& progress,
                      const PolicyRegistry& registry) {
   const auto start = Clock::now();
+  // a store keyed by a code version that does not name its code could mix two codes' heaps
+  if (!config.heap_store.empty() && !CodeVersionIsClean(config.code_version)) {
+    throw std::invalid_argument("--heap-store: this build's code version '" + config.code_version +
+                                "' does not name its code (built from a modified tree); commit "
+                                "and rebuild, or run without the store");
+  }
   // every object file is read once first: a broken one stops the run with its name, rather
   // than failing each heap that draws it (and failing it for good)
   for (size_t i = 0; i < objects.size(); ++i) objects.Load(i);
@@ -405,7 +420,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
 
   // the workers take heaps in order until none is left or one fails
   std::atomic<size_t> next{0};
-  std::atomic<int> finished{0}, heaps_failed{0};
+  std::atomic<int> finished{0};
+  HeapCounts heaps;
   std::atomic<bool> stop{false};
   std::string fatal;
   std::mutex fatal_mutex;
@@ -413,7 +429,7 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
     try {
       Worker w{{}, Renderer(), MakeTrialPlanners(config.heap.tools, config.trial, tables.get())};
       for (size_t i = next++; i < units.size() && !stop; i = next++) {
-        RunHeapUnit(units[i], objects, config, registry, w, appender, finished, heaps_failed);
+        RunHeapUnit(units[i], objects, config, registry, w, appender, finished, heaps);
       }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(fatal_mutex);
@@ -428,6 +444,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
                           {"wall_s", std::chrono::duration<double>(Clock::now() - start).count()},
                           {"trials_run", finished.load()},
                           {"trials_skipped", result.trials_skipped},
+                          {"heaps_generated", heaps.generated.load()},
+                          {"heaps_from_store", heaps.loaded.load()},
                           {"workers", config.workers},
                           {"code_version", config.code_version},
                           {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
@@ -450,7 +468,9 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   for (std::thread& t : threads) t.join();
   if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
   result.trials_run = finished.load();
-  result.heaps_failed = heaps_failed.load();
+  result.heaps_failed = heaps.failed.load();
+  result.heaps_loaded = heaps.loaded.load();
+  result.heaps_generated = heaps.generated.load();
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
 
   // one line per invocation: what the report's wall time and throughput add up

@@ -2,8 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +20,8 @@
 #include "mechsearch/sim/world.h"
 
 namespace mechsearch {
+
+class HeapStore;
 
 // the most objects a heap may hold
 inline constexpr int kMaxHeapObjects = 60;
@@ -127,8 +131,19 @@ class HeapGenerator {
 
   const HeapConfig& config() const { return config_; }
 
+  // keeps settled heaps under `root` (sim/heap_store.h): Generate then loads a stored heap
+  // instead of dropping it (the same scene bit for bit) and stores each heap it generates.
+  // The store's folder is made on the first Generate, whose renderer is part of the key.
+  // Generate throws std::invalid_argument for a code version that does not name its code.
+  void UseStore(std::filesystem::path root, std::string code_version);
+  // whether the last Generate loaded its heap from the store
+  bool last_from_store() const { return last_from_store_; }
+
  private:
   const ObjectModel& Model(int index);
+  // the stored heap of a seed rebuilt into a scene; nullopt when there is none or it does
+  // not fit (a line on stderr says why, and the heap is generated again)
+  std::optional<HeapScene> LoadStored(uint64_t seed, Renderer& renderer);
   enum class Outcome { kOk, kBlowUp, kBufferFull };
   // one attempt with contact buffers scaled by buffer_scale; a blow-up adds a note
   Outcome TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out);
@@ -136,6 +151,10 @@ class HeapGenerator {
   const ObjectSet& objects_;
   HeapConfig config_;
   std::map<int, ObjectModel> cache_;
+  std::filesystem::path store_root_;
+  std::string store_code_version_;
+  std::shared_ptr<const HeapStore> store_;  // made on first use
+  bool last_from_store_ = false;
 };
 
 // a scene of given objects at given poses (no drop, no settling): for hand-made test

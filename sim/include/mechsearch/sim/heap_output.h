@@ -12,6 +12,9 @@ namespace mechsearch {
 
 // the heap as JSON: objects, poses, target, visible fractions, timings, notes
 nlohmann::json HeapToJson(const Heap& heap);
+// the inverse of HeapToJson (exact when the JSON went through MessagePack, whose numbers keep
+// every bit); throws nlohmann::json::exception or std::invalid_argument for a malformed one
+Heap HeapFromJson(const nlohmann::json& j);
 // intrinsics (K, size), world_from_camera (4x4, OpenCV frame), depth conventions
 nlohmann::json CameraToJson(const Camera& camera);
 

@@ -32,6 +32,10 @@ struct BenchConfig {
   TrialConfig trial;
   std::string code_version =
       CodeVersion();  // recorded in run.json: a run never mixes code versions
+  // settled heaps are loaded from and saved to this folder (sim/heap_store.h); empty: off.
+  // Not in run.json: a loaded heap is the generated one bit for bit, so no trial depends on
+  // it. Needs a code version that names its code (not "-dirty")
+  std::filesystem::path heap_store;
 };
 
 // the format of run.json this code writes
@@ -53,6 +57,8 @@ struct BenchResult {
   int trials_skipped = 0;  // already in trials.jsonl (resume)
   int trials_run = 0;
   int heaps_failed = 0;
+  int heaps_loaded = 0;     // from the heap store
+  int heaps_generated = 0;  // dropped and settled by this run
   double wall_s = 0;
 };
 
