@@ -10,4 +10,23 @@ const char* GitCommit() { return MECHSEARCH_GIT_COMMIT; }
 
 std::string CodeVersion() { return std::string(ProjectVersion()) + "+" + GitCommit(); }
 
+std::string BuildDescription() {
+#if defined(__clang__)
+  std::string s = "Clang " __clang_version__;
+#elif defined(__GNUC__)
+  std::string s = "GCC " __VERSION__;
+#else
+  std::string s = "unknown compiler";
+#endif
+#ifdef __OPTIMIZE__
+  s += ", optimised";
+#else
+  s += ", not optimised";
+#endif
+#ifdef NDEBUG
+  s += ", NDEBUG";
+#endif
+  return s;
+}
+
 }  // namespace mechsearch

@@ -350,9 +350,19 @@ void HeapGenerator::UseStore(std::filesystem::path root, std::string code_versio
 
 std::optional<HeapScene> HeapGenerator::LoadStored(uint64_t seed, Renderer& renderer) {
   if (!store_) {
-    const HeapStoreInputs inputs{store_code_version_, objects_.ContentHash(),
-                                 renderer.context().renderer(), nlohmann::json(config_)};
-    store_ = std::make_shared<const HeapStore>(store_root_, inputs);
+    HeapStoreInputs inputs;
+    inputs.code_version = store_code_version_;
+    inputs.gl_renderer = renderer.context().renderer() + ", " + renderer.context().version();
+    inputs.heap_config = nlohmann::json(config_);
+    // a store that cannot be used is a cache miss for good: said once, and the heaps generated
+    try {
+      inputs.objects_hash = objects_.ContentHash();
+      store_ = std::make_shared<const HeapStore>(store_root_, inputs);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "%s; heaps are generated and not stored\n", e.what());
+      store_root_.clear();
+      return std::nullopt;
+    }
   }
   std::string problem;
   std::optional<StoredHeap> stored = store_->Find(seed, &problem);
@@ -384,15 +394,14 @@ std::optional<HeapScene> HeapGenerator::LoadStored(uint64_t seed, Renderer& rend
   auto t3 = Clock::now();
   // and its settled state
   World& world = *out.world;
-  if (!RestoreWorldState(*stored, world.model(), world.data())) {
+  if (!ApplyState(stored->state, world.model(), world.data())) {
     std::fprintf(stderr, "heap store: %s: its state does not fit the model; generating it again\n",
                  store_->FileOf(seed).string().c_str());
     return std::nullopt;
   }
+  // the state was kept before the generating run's last mj_forward, which normalises the
+  // quaternions in qpos (not idempotent in floating point): the same call gives the same bits
   mj_forward(world.model(), world.data());
-  // mj_forward normalises the quaternions in qpos, which is not idempotent in floating point:
-  // the stored bits go back, as the generating run left them
-  mju_copy(world.data()->qpos, stored->qpos.data(), world.model()->nq);
   out.heap = std::move(stored->heap);
   out.heap.timings = {Seconds(t0, t1), Seconds(t1, t2), Seconds(t2, t3), 0, 0, 0};
   return out;
@@ -408,11 +417,12 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
     }
   }
   HeapScene out;
+  WorldState settled;
   std::vector<std::string> notes;
   int buffer_scale = 1;
   for (int attempt = 0;;) {
     out = HeapScene();
-    const Outcome outcome = TryGenerate(seed, attempt, buffer_scale, out);
+    const Outcome outcome = TryGenerate(seed, attempt, buffer_scale, out, settled);
     if (outcome == Outcome::kOk) break;
     // a full contact buffer is our sizing, not the heap's fault: grow it and rerun
     if (outcome == Outcome::kBufferFull && buffer_scale < 16) {
@@ -441,14 +451,21 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
     StoredHeap stored;
     stored.heap = out.heap;
     stored.buffer_scale = buffer_scale;
-    CaptureWorldState(world.model(), world.data(), stored);
-    store_->Put(stored);
+    stored.state = std::move(settled);
+    try {
+      store_->Put(stored);
+    } catch (const std::runtime_error& e) {
+      // the heap is good; only the store failed
+      std::fprintf(stderr, "heap store: %s; heaps are generated and not stored\n", e.what());
+      store_.reset();
+      store_root_.clear();
+    }
   }
   return out;
 }
 
 HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, int buffer_scale,
-                                                  HeapScene& out) {
+                                                  HeapScene& out, WorldState& settled) {
   const HeapConfig& cfg = config_;
   Heap& heap = out.heap;
   heap.seed = seed;
@@ -495,6 +512,7 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
 
   RemoveEscapedObjects(run);
   mju_zero(run.d->qvel, run.m->nv);
+  settled = CaptureState(run.m, run.d);  // what a heap store keeps
   mj_forward(run.m, run.d);
   RecordFinalPoses(run);
   return Outcome::kOk;

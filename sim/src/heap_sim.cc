@@ -331,15 +331,8 @@ void HeapSim::PlaceGripper(const Eigen::Vector3d& position, const Eigen::Quatern
 
 SimSnapshot HeapSim::Save() const {
   const mjModel* m = world_.model();
-  const mjData* d = world_.data();
   SimSnapshot s;
-  s.qpos.assign(d->qpos, d->qpos + m->nq);
-  s.qvel.assign(d->qvel, d->qvel + m->nv);
-  s.act.assign(d->act, d->act + m->na);
-  s.ctrl.assign(d->ctrl, d->ctrl + m->nu);
-  s.mocap_pos.assign(d->mocap_pos, d->mocap_pos + 3 * m->nmocap);
-  s.mocap_quat.assign(d->mocap_quat, d->mocap_quat + 4 * m->nmocap);
-  s.time = d->time;
+  static_cast<WorldState&>(s) = CaptureState(m, world_.data());
   s.parked = parked_;
   s.eq_active.assign(m->eq_active, m->eq_active + m->neq);
   return s;
@@ -348,15 +341,11 @@ SimSnapshot HeapSim::Save() const {
 void HeapSim::Restore(const SimSnapshot& s) {
   const mjModel* m = world_.model();
   mjData* d = world_.data();
+  if (!StateFits(s, m))
+    throw std::invalid_argument("HeapSim::Restore: a snapshot of another model");
   // reset clears warm starts and contacts so a restored state replays bit for bit
   mj_resetData(m, d);
-  mju_copy(d->qpos, s.qpos.data(), m->nq);
-  mju_copy(d->qvel, s.qvel.data(), m->nv);
-  mju_copy(d->act, s.act.data(), m->na);
-  mju_copy(d->ctrl, s.ctrl.data(), m->nu);
-  mju_copy(d->mocap_pos, s.mocap_pos.data(), 3 * m->nmocap);
-  mju_copy(d->mocap_quat, s.mocap_quat.data(), 4 * m->nmocap);
-  d->time = s.time;
+  ApplyState(s, m, d);
   parked_ = s.parked;
   std::copy(s.eq_active.begin(), s.eq_active.end(), world_.model()->eq_active);
   mj_forward(m, d);

@@ -22,6 +22,8 @@ json InputsToJson(const HeapStoreInputs& in) {
   return {{"code_version", in.code_version},
           {"objects_content_hash", in.objects_hash},
           {"gl_renderer", in.gl_renderer},
+          {"mujoco_version", in.mujoco_version},
+          {"build", in.build},
           {"heap", in.heap_config}};
 }
 
@@ -51,9 +53,15 @@ HeapStore::HeapStore(const fs::path& root, const HeapStoreInputs& inputs) {
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec) throw std::runtime_error("heap store " + dir_.string() + ": " + ec.message());
-  // what the key stands for, for a person looking into the store
-  if (!fs::exists(dir_ / "inputs.json", ec)) {
-    WriteFileAtomic(dir_ / "inputs.json", InputsToJson(inputs).dump(2) + "\n");
+  // what the key stands for, for a person looking into the store; a folder of the same key
+  // made from other inputs is not used
+  const fs::path inputs_file = dir_ / "inputs.json";
+  const std::string inputs_pretty = InputsToJson(inputs).dump(2) + "\n";
+  if (!fs::exists(inputs_file, ec)) {
+    WriteFileAtomic(inputs_file, inputs_pretty);
+  } else if (ReadFile(inputs_file) != inputs_pretty) {
+    throw std::runtime_error("heap store " + inputs_file.string() +
+                             ": made from other inputs than this run's under the same key");
   }
 }
 
@@ -78,13 +86,14 @@ std::optional<StoredHeap> HeapStore::Find(uint64_t seed, std::string* problem) c
     }
     s.buffer_scale = j.at("buffer_scale").get<int>();
     if (s.buffer_scale < 1) throw std::invalid_argument("buffer scale below 1");
-    s.qpos = Array<mjtNum>(j, "qpos");
-    s.qvel = Array<mjtNum>(j, "qvel");
-    s.act = Array<mjtNum>(j, "act");
-    s.ctrl = Array<mjtNum>(j, "ctrl");
-    s.mocap_pos = Array<mjtNum>(j, "mocap_pos");
-    s.mocap_quat = Array<mjtNum>(j, "mocap_quat");
-    s.time = j.at("time").get<mjtNum>();
+    WorldState& w = s.state;
+    w.qpos = Array<mjtNum>(j, "qpos");
+    w.qvel = Array<mjtNum>(j, "qvel");
+    w.act = Array<mjtNum>(j, "act");
+    w.ctrl = Array<mjtNum>(j, "ctrl");
+    w.mocap_pos = Array<mjtNum>(j, "mocap_pos");
+    w.mocap_quat = Array<mjtNum>(j, "mocap_quat");
+    w.time = j.at("time").get<mjtNum>();
     return s;
   } catch (const std::exception& e) {
     if (problem) *problem = "heap store: " + file.string() + ": " + e.what();
@@ -93,47 +102,20 @@ std::optional<StoredHeap> HeapStore::Find(uint64_t seed, std::string* problem) c
 }
 
 void HeapStore::Put(const StoredHeap& s) const {
+  const WorldState& w = s.state;
   const json j = {{"format", kStoredHeapFormat},
                   {"heap", HeapToJson(s.heap)},
                   {"buffer_scale", s.buffer_scale},
-                  {"qpos", s.qpos},
-                  {"qvel", s.qvel},
-                  {"act", s.act},
-                  {"ctrl", s.ctrl},
-                  {"mocap_pos", s.mocap_pos},
-                  {"mocap_quat", s.mocap_quat},
-                  {"time", s.time}};
+                  {"qpos", w.qpos},
+                  {"qvel", w.qvel},
+                  {"act", w.act},
+                  {"ctrl", w.ctrl},
+                  {"mocap_pos", w.mocap_pos},
+                  {"mocap_quat", w.mocap_quat},
+                  {"time", w.time}};
   const std::vector<std::uint8_t> bytes = json::to_msgpack(j);
   WriteFileAtomic(FileOf(s.heap.seed),
                   std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
-}
-
-void CaptureWorldState(const mjModel* m, const mjData* d, StoredHeap& out) {
-  out.qpos.assign(d->qpos, d->qpos + m->nq);
-  out.qvel.assign(d->qvel, d->qvel + m->nv);
-  out.act.assign(d->act, d->act + m->na);
-  out.ctrl.assign(d->ctrl, d->ctrl + m->nu);
-  out.mocap_pos.assign(d->mocap_pos, d->mocap_pos + 3 * m->nmocap);
-  out.mocap_quat.assign(d->mocap_quat, d->mocap_quat + 4 * m->nmocap);
-  out.time = d->time;
-}
-
-bool RestoreWorldState(const StoredHeap& s, const mjModel* m, mjData* d) {
-  auto fits = [](const std::vector<mjtNum>& v, int n) {
-    return v.size() == static_cast<size_t>(n);
-  };
-  if (!fits(s.qpos, m->nq) || !fits(s.qvel, m->nv) || !fits(s.act, m->na) || !fits(s.ctrl, m->nu) ||
-      !fits(s.mocap_pos, 3 * m->nmocap) || !fits(s.mocap_quat, 4 * m->nmocap)) {
-    return false;
-  }
-  mju_copy(d->qpos, s.qpos.data(), m->nq);
-  mju_copy(d->qvel, s.qvel.data(), m->nv);
-  mju_copy(d->act, s.act.data(), m->na);
-  mju_copy(d->ctrl, s.ctrl.data(), m->nu);
-  mju_copy(d->mocap_pos, s.mocap_pos.data(), 3 * m->nmocap);
-  mju_copy(d->mocap_quat, s.mocap_quat.data(), 4 * m->nmocap);
-  d->time = s.time;
-  return true;
 }
 
 }  // namespace mechsearch

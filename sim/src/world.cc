@@ -58,4 +58,36 @@ void World::CopyStateFrom(const World& other) {
   mj_forward(model_.get(), data_.get());
 }
 
+WorldState CaptureState(const mjModel* m, const mjData* d) {
+  WorldState s;
+  s.qpos.assign(d->qpos, d->qpos + m->nq);
+  s.qvel.assign(d->qvel, d->qvel + m->nv);
+  s.act.assign(d->act, d->act + m->na);
+  s.ctrl.assign(d->ctrl, d->ctrl + m->nu);
+  s.mocap_pos.assign(d->mocap_pos, d->mocap_pos + 3 * m->nmocap);
+  s.mocap_quat.assign(d->mocap_quat, d->mocap_quat + 4 * m->nmocap);
+  s.time = d->time;
+  return s;
+}
+
+bool StateFits(const WorldState& s, const mjModel* m) {
+  auto fits = [](const std::vector<mjtNum>& v, int n) {
+    return v.size() == static_cast<size_t>(n);
+  };
+  return fits(s.qpos, m->nq) && fits(s.qvel, m->nv) && fits(s.act, m->na) && fits(s.ctrl, m->nu) &&
+         fits(s.mocap_pos, 3 * m->nmocap) && fits(s.mocap_quat, 4 * m->nmocap);
+}
+
+bool ApplyState(const WorldState& s, const mjModel* m, mjData* d) {
+  if (!StateFits(s, m)) return false;
+  mju_copy(d->qpos, s.qpos.data(), m->nq);
+  mju_copy(d->qvel, s.qvel.data(), m->nv);
+  mju_copy(d->act, s.act.data(), m->na);
+  mju_copy(d->ctrl, s.ctrl.data(), m->nu);
+  mju_copy(d->mocap_pos, s.mocap_pos.data(), 3 * m->nmocap);
+  mju_copy(d->mocap_quat, s.mocap_quat.data(), 4 * m->nmocap);
+  d->time = s.time;
+  return true;
+}
+
 }  // namespace mechsearch

@@ -1,11 +1,13 @@
 // The heap store: a stored heap loads as the generated one bit for bit, under a key that
 // every input of the heap changes; a damaged file is generated again, never trusted.
 #include <fstream>
+#include <set>
 
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
 #include "../support/scratch_dir.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/heap_sim.h"
 #include "mechsearch/sim/heap_store.h"
@@ -33,9 +35,17 @@ void ExpectSameState(const HeapScene& a, const HeapScene& b) {
   ASSERT_EQ(ma->nv, mb->nv);
   ASSERT_EQ(ma->ngeom, mb->ngeom);
   ASSERT_EQ(ma->nconmax, mb->nconmax);
-  for (int i = 0; i < ma->nq; ++i)
-    EXPECT_EQ(a.world->data()->qpos[i], b.world->data()->qpos[i]) << i;
-  for (int i = 0; i < ma->nv; ++i) EXPECT_EQ(a.world->data()->qvel[i], b.world->data()->qvel[i]);
+  const mjData *da = a.world->data(), *db = b.world->data();
+  for (int i = 0; i < ma->nq; ++i) EXPECT_EQ(da->qpos[i], db->qpos[i]) << "qpos " << i;
+  for (int i = 0; i < ma->nv; ++i) EXPECT_EQ(da->qvel[i], db->qvel[i]) << "qvel " << i;
+  EXPECT_EQ(CaptureState(ma, da).ctrl, CaptureState(mb, db).ctrl);
+  EXPECT_EQ(CaptureState(ma, da).mocap_pos, CaptureState(mb, db).mocap_pos);
+  EXPECT_EQ(CaptureState(ma, da).mocap_quat, CaptureState(mb, db).mocap_quat);
+  EXPECT_EQ(da->time, db->time);
+  // what mj_forward derives from them: poses and contacts
+  for (int i = 0; i < 3 * ma->nbody; ++i) EXPECT_EQ(da->xpos[i], db->xpos[i]) << "xpos " << i;
+  for (int i = 0; i < 4 * ma->nbody; ++i) EXPECT_EQ(da->xquat[i], db->xquat[i]) << "xquat " << i;
+  EXPECT_EQ(da->ncon, db->ncon);
 }
 
 TEST_F(HeapStoreTest, StoredHeapLoadsAsTheGeneratedOneAndSimulatesTheSame) {
@@ -95,29 +105,46 @@ TEST_F(HeapStoreTest, StoredHeapLoadsAsTheGeneratedOneAndSimulatesTheSame) {
 
 TEST_F(HeapStoreTest, EveryInputOfTheHeapChangesTheKey) {
   const auto root = testing::FreshScratchDir("heap_store_key");
-  const HeapStoreInputs base{kCleanVersion, "set-a", "llvmpipe", nlohmann::json(Config())};
+  HeapStoreInputs base;
+  base.code_version = kCleanVersion;
+  base.objects_hash = "set-a";
+  base.gl_renderer = "llvmpipe";
+  base.heap_config = nlohmann::json(Config());
   const std::string key = HeapStore(root, base).key();
   EXPECT_EQ(HeapStore(root, base).key(), key);  // a pure function of the inputs
-  HeapStoreInputs code = base, set = base, gl = base, heap = base;
+  HeapStoreInputs code = base, set = base, gl = base, heap = base, mujoco = base, build = base;
   code.code_version = "0.0.0+other";
   set.objects_hash = "set-b";
   gl.gl_renderer = "NVIDIA H100";
   HeapConfig friction = Config();
   friction.physics.friction = 0.5;
   heap.heap_config = nlohmann::json(friction);
-  for (const HeapStoreInputs& other : {code, set, gl, heap}) {
-    EXPECT_NE(HeapStore(root, other).key(), key) << nlohmann::json(other.heap_config).dump();
+  mujoco.mujoco_version = "3.1.0";
+  build.build = "Clang 14.0.6, not optimised";
+  std::set<std::string> keys = {key};
+  for (const HeapStoreInputs& other : {code, set, gl, heap, mujoco, build}) {
+    EXPECT_TRUE(keys.insert(HeapStore(root, other).key()).second)
+        << "a key repeated for " << nlohmann::json(other.heap_config).dump();
   }
-  // a generator with another configuration does not load this one's heaps
+  // a folder of this key whose inputs.json names other inputs is not used
+  const HeapStore store(root, base);
+  WriteFileAtomic(store.dir() / "inputs.json", "{\"code_version\": \"else\"}\n");
+  EXPECT_THROW(HeapStore(root, base), std::runtime_error);
+  // generators of two sizes keep their heaps apart
+  const auto two = testing::FreshScratchDir("heap_store_sizes");
   HeapGenerator first(testing::SmallObjectSet(), Config());
-  first.UseStore(root, kCleanVersion);
+  first.UseStore(two, kCleanVersion);
   first.Generate(3, renderer_);
   HeapConfig more = Config();
   more.num_objects = 7;
   HeapGenerator other(testing::SmallObjectSet(), more);
-  other.UseStore(root, kCleanVersion);
+  other.UseStore(two, kCleanVersion);
   other.Generate(3, renderer_);
   EXPECT_FALSE(other.last_from_store());
+  int folders = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(two))
+    folders += entry.is_directory();
+  EXPECT_EQ(folders, 2);
 }
 
 TEST_F(HeapStoreTest, ABuildFromAModifiedTreeIsRefused) {
@@ -135,13 +162,30 @@ TEST_F(HeapStoreTest, ABuildFromAModifiedTreeIsRefused) {
   }
 }
 
+TEST_F(HeapStoreTest, AStoreThatCannotBeMadeLeavesTheHeapsGenerated) {
+  // the store's root is a file: no folder can be made under it
+  const auto scratch = testing::FreshScratchDir("heap_store_unusable");
+  WriteFileAtomic(scratch / "file", "not a folder");
+  HeapGenerator plain(testing::SmallObjectSet(), Config());
+  HeapGenerator g(testing::SmallObjectSet(), Config());
+  g.UseStore(scratch / "file", kCleanVersion);
+  const HeapScene scene = g.Generate(3, renderer_);
+  EXPECT_FALSE(g.last_from_store());
+  EXPECT_EQ(scene.heap.target, plain.Generate(3, renderer_).heap.target);
+  EXPECT_GT(scene.heap.timings.steps, 0);
+}
+
 TEST_F(HeapStoreTest, ADamagedFileIsGeneratedAgainAndReplaced) {
   const auto root = testing::FreshScratchDir("heap_store_damaged");
   HeapGenerator first(testing::SmallObjectSet(), Config());
   first.UseStore(root, kCleanVersion);
   const HeapScene generated = first.Generate(4, renderer_);
-  const HeapStore store(root, {kCleanVersion, testing::SmallObjectSet().ContentHash(),
-                               renderer_.context().renderer(), nlohmann::json(Config())});
+  HeapStoreInputs inputs;
+  inputs.code_version = kCleanVersion;
+  inputs.objects_hash = testing::SmallObjectSet().ContentHash();
+  inputs.gl_renderer = renderer_.context().renderer() + ", " + renderer_.context().version();
+  inputs.heap_config = nlohmann::json(Config());
+  const HeapStore store(root, inputs);
   ASSERT_TRUE(std::filesystem::exists(store.FileOf(4)));
   // a torn file: the store says why, naming it, and does not load it
   const auto size = std::filesystem::file_size(store.FileOf(4));

@@ -131,6 +131,12 @@ TEST_F(BenchTest, AHeapStoreGivesTheSameTrialsAndTheSecondRunGeneratesNoHeap) {
   EXPECT_EQ(ReadFile(warm / "run.json"), ReadFile(plain / "run.json"));
   // the session line says where the heaps came from
   EXPECT_NE(ReadFile(warm / "sessions.jsonl").find("\"heaps_from_store\":4"), std::string::npos);
+  // a store that cannot be a folder is refused before any trial runs
+  c.heap_store = warm / "trials.jsonl";
+  const auto unusable = testing::TempDir("bench_store_unusable");
+  EXPECT_THROW(RunBench(set, c, unusable, false), std::invalid_argument);
+  EXPECT_FALSE(std::filesystem::exists(unusable / "trials.jsonl"));
+  c.heap_store = store;
   // a build from a modified tree is refused before any trial runs
   c.code_version = "0.0.0+test-dirty";
   const auto dirty = testing::TempDir("bench_store_dirty");

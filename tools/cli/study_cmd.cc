@@ -121,9 +121,11 @@ void AddStudyOptions(CLI::App* cmd, StudyArgs& a) {
   AddSimulatorOption(cmd, a.simulator);
   cmd->add_option("--heap-store", a.heap_store,
                   "Keep settled heaps in this folder and load them on the next run of the same "
-                  "heaps (same object set, heap configuration, seeds, code version and GL "
-                  "renderer) instead of dropping them again; the trials are the same bit for "
-                  "bit. Needs a build from a committed tree");
+                  "heaps (same object set, heap configuration, seeds, code version, build, MuJoCo "
+                  "and GL driver) instead of dropping them again; the trials are the same bit "
+                  "for bit. Needs a build from a committed tree; a stored file that cannot be "
+                  "read is generated again, a store that cannot be written is warned of once "
+                  "and the heaps are generated");
 }
 
 std::string PolicyNameList() {

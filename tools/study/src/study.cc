@@ -395,6 +395,15 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
                                 "' does not name its code (built from a modified tree); commit "
                                 "and rebuild, or run without the store");
   }
+  if (!config.heap_store.empty()) {
+    std::error_code ec;
+    fs::create_directories(config.heap_store, ec);
+    if (ec || !fs::is_directory(config.heap_store, ec)) {
+      throw std::invalid_argument("--heap-store " + config.heap_store.string() +
+                                  ": cannot make the folder (" +
+                                  (ec ? ec.message() : std::string("not a folder")) + ")");
+    }
+  }
   // every object file is read once first: a broken one stops the run with its name, rather
   // than failing each heap that draws it (and failing it for good)
   for (size_t i = 0; i < objects.size(); ++i) objects.Load(i);

@@ -15,4 +15,8 @@ const char* GitCommit();
 // "0.2.0+<commit>": what run manifests record as the code version
 std::string CodeVersion();
 
+// how this library was compiled: the compiler and its version, optimised or not, assertions on
+// or off (e.g. "GCC 12.2.0, optimised, NDEBUG"); one commit built two ways can round apart
+std::string BuildDescription();
+
 }  // namespace mechsearch

@@ -132,9 +132,11 @@ class HeapGenerator {
   const HeapConfig& config() const { return config_; }
 
   // keeps settled heaps under `root` (sim/heap_store.h): Generate then loads a stored heap
-  // instead of dropping it (the same scene bit for bit) and stores each heap it generates.
-  // The store's folder is made on the first Generate, whose renderer is part of the key.
-  // Generate throws std::invalid_argument for a code version that does not name its code.
+  // instead of dropping it (the same model and state bit for bit; the timings are of the
+  // loading, with no steps) and stores each heap it generates. The store's folder is made on
+  // the first Generate, whose renderer is part of the key. A store that cannot be read or
+  // written is said once on stderr and left alone: the heaps are generated. Generate throws
+  // std::invalid_argument for a code version that does not name its code.
   void UseStore(std::filesystem::path root, std::string code_version);
   // whether the last Generate loaded its heap from the store
   bool last_from_store() const { return last_from_store_; }
@@ -146,7 +148,9 @@ class HeapGenerator {
   std::optional<HeapScene> LoadStored(uint64_t seed, Renderer& renderer);
   enum class Outcome { kOk, kBlowUp, kBufferFull };
   // one attempt with contact buffers scaled by buffer_scale; a blow-up adds a note
-  Outcome TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out);
+  // `settled`: the world's state before the last mj_forward, for the store
+  Outcome TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out,
+                      WorldState& settled);
 
   const ObjectSet& objects_;
   HeapConfig config_;

@@ -25,10 +25,9 @@ struct ToolIndex {
   bool present() const { return cup_mocap >= 0; }
 };
 
-// a full copy of the simulation state. Value type.
-struct SimSnapshot {
-  std::vector<mjtNum> qpos, qvel, act, ctrl, mocap_pos, mocap_quat;
-  mjtNum time = 0;
+// a full copy of the simulation state: the world's, which objects are parked, which welds
+// are on. Value type.
+struct SimSnapshot : WorldState {
   std::vector<char> parked;
   std::vector<mjtByte> eq_active;  // suction welds live in the model
 };

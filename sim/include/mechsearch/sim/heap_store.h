@@ -1,8 +1,10 @@
 // Settled heaps kept on disk and reused across runs. A heap is a pure function of the object
-// set, the heap configuration, the seed, the code and the GL renderer that chose its target,
-// so a second study on the same heaps can load each one instead of dropping and settling it
-// again. A loaded heap is the generated one bit for bit: the same model is compiled from the
-// same drop plan and the settled state is copied back exactly (tests/sim/heap_store_test.cc).
+// set, the heap configuration, the seed, the code (its commit, how it was compiled, MuJoCo's
+// version) and the GL renderer that chose its target, so a second study on the same heaps can
+// load each one instead of dropping and settling it again. A loaded heap is the generated one
+// bit for bit: the same model is compiled from the same drop plan and the settled state is put
+// back exactly (tests/sim/heap_store_test.cc); only the solver's warm start is not kept, which
+// HeapSim::Restore clears before every trial anyway.
 #pragma once
 
 #include <cstdint>
@@ -13,25 +15,29 @@
 
 #include <mujoco/mujoco.h>
 
+#include "mechsearch/base/version.h"
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/world.h"
 
 namespace mechsearch {
 
 // what the store keeps of one heap: its record and the settled state of its world
 struct StoredHeap {
-  Heap heap;             // timings are those of the run that generated it
+  Heap heap;             // as generated (a loaded heap's timings are those of its loading)
   int buffer_scale = 1;  // the contact buffers the successful attempt compiled with
-  std::vector<mjtNum> qpos, qvel, act, ctrl, mocap_pos, mocap_quat;
-  mjtNum time = 0;
+  WorldState state;      // the settled world before its last mj_forward
 };
 
 // the inputs a stored heap depends on, other than its seed
 struct HeapStoreInputs {
   std::string code_version;    // CodeVersion() of the generating build
   std::string objects_hash;    // ObjectSet::ContentHash()
-  std::string gl_renderer;     // GL_RENDERER of the context that rendered the target masks
+  std::string gl_renderer;     // GL_RENDERER and GL_VERSION of the context that rendered the
+                               // target masks (the driver's version is in GL_VERSION)
   nlohmann::json heap_config;  // the HeapConfig, num_objects included
+  std::string mujoco_version = mj_versionString();
+  std::string build = BuildDescription();  // compiler, optimisation
 };
 
 // a version string that names its code: not empty and not built from a modified tree
@@ -41,10 +47,12 @@ bool CodeVersionIsClean(const std::string& code_version);
 // every input. Value type; copyable.
 class HeapStore {
  public:
-  // writes root/heaps-<key>/inputs.json (what the key stands for) when it is not there yet.
+  // writes root/heaps-<key>/inputs.json (what the key stands for) when it is not there yet;
+  // one that is there must say the same.
   // Throws std::invalid_argument for a code version that does not name its code (a build
   // from a modified tree, "-dirty"): two such builds could differ and share a key.
-  // Throws std::runtime_error naming the folder when it cannot be made.
+  // Throws std::runtime_error naming the folder when it cannot be made or written, or when
+  // its inputs.json names other inputs (a hash collision, or a folder copied in by hand).
   HeapStore(const std::filesystem::path& root, const HeapStoreInputs& inputs);
 
   const std::filesystem::path& dir() const { return dir_; }
@@ -62,11 +70,5 @@ class HeapStore {
   std::filesystem::path dir_;
   std::string key_;
 };
-
-// the state of a world that a stored heap keeps
-void CaptureWorldState(const mjModel* m, const mjData* d, StoredHeap& out);
-// puts a stored state into a world compiled from the same model; false when the sizes do not
-// match the model (then nothing is changed)
-bool RestoreWorldState(const StoredHeap& stored, const mjModel* m, mjData* d);
 
 }  // namespace mechsearch

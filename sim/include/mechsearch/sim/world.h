@@ -45,4 +45,19 @@ class World {
   DataPtr data_;
 };
 
+// the state mj_step advances and reads besides the model: positions, velocities, actuator
+// activations and controls, mocap poses and time. Value type.
+struct WorldState {
+  std::vector<mjtNum> qpos, qvel, act, ctrl, mocap_pos, mocap_quat;
+  mjtNum time = 0;
+};
+
+// the state of d
+WorldState CaptureState(const mjModel* m, const mjData* d);
+// whether a state's sizes are those of a model
+bool StateFits(const WorldState& state, const mjModel* m);
+// puts a state into d (derived quantities are left for mj_forward); false, with d unchanged,
+// when the state's sizes are not the model's
+bool ApplyState(const WorldState& state, const mjModel* m, mjData* d);
+
 }  // namespace mechsearch
