@@ -359,8 +359,7 @@ std::optional<HeapScene> HeapGenerator::LoadStored(uint64_t seed, Renderer& rend
       inputs.objects_hash = objects_.ContentHash();
       store_ = std::make_shared<const HeapStore>(store_root_, inputs);
     } catch (const std::runtime_error& e) {
-      std::fprintf(stderr, "%s; heaps are generated and not stored\n", e.what());
-      store_root_.clear();
+      DropStore(e.what());
       return std::nullopt;
     }
   }
@@ -384,14 +383,8 @@ std::optional<HeapScene> HeapGenerator::LoadStored(uint64_t seed, Renderer& rend
   }
   // the same model as the generating attempt: its plan and its contact buffers
   HeapScene out;
-  auto t0 = Clock::now();
-  for (const HeapDrop& drop : plan.drops) out.models.push_back(Model(drop.set_index));
-  auto t1 = Clock::now();
-  SetUpParkedScene(config_, plan, stored->buffer_scale, out);
-  std::string xml = BuildMjcf(out.spec);
-  auto t2 = Clock::now();
-  out.world.emplace(World::FromXml(xml));
-  auto t3 = Clock::now();
+  CompileParkedScene(plan, stored->buffer_scale, out);
+  const HeapTimings compiled = out.heap.timings;
   // and its settled state
   World& world = *out.world;
   if (!ApplyState(stored->state, world.model(), world.data())) {
@@ -403,8 +396,29 @@ std::optional<HeapScene> HeapGenerator::LoadStored(uint64_t seed, Renderer& rend
   // quaternions in qpos (not idempotent in floating point): the same call gives the same bits
   mj_forward(world.model(), world.data());
   out.heap = std::move(stored->heap);
-  out.heap.timings = {Seconds(t0, t1), Seconds(t1, t2), Seconds(t2, t3), 0, 0, 0};
+  out.heap.timings = compiled;
   return out;
+}
+
+void HeapGenerator::CompileParkedScene(const HeapDropPlan& plan, int buffer_scale, HeapScene& out) {
+  HeapTimings& timings = out.heap.timings;
+  auto t0 = Clock::now();
+  out.models.reserve(plan.drops.size());
+  for (const HeapDrop& drop : plan.drops) out.models.push_back(Model(drop.set_index));
+  auto t1 = Clock::now();
+  timings.load = Seconds(t0, t1);
+  SetUpParkedScene(config_, plan, buffer_scale, out);
+  std::string xml = BuildMjcf(out.spec);
+  auto t2 = Clock::now();
+  timings.build = Seconds(t1, t2);
+  out.world.emplace(World::FromXml(xml));
+  timings.compile = Seconds(t2, Clock::now());
+}
+
+void HeapGenerator::DropStore(const std::string& reason) {
+  std::fprintf(stderr, "%s; heaps are generated and not stored\n", reason.c_str());
+  store_.reset();
+  store_root_.clear();
 }
 
 HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
@@ -455,10 +469,7 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
     try {
       store_->Put(stored);
     } catch (const std::runtime_error& e) {
-      // the heap is good; only the store failed
-      std::fprintf(stderr, "heap store: %s; heaps are generated and not stored\n", e.what());
-      store_.reset();
-      store_root_.clear();
+      DropStore(std::string("heap store: ") + e.what());  // the heap is good; the store is not
     }
   }
   return out;
@@ -470,30 +481,19 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   Heap& heap = out.heap;
   heap.seed = seed;
   heap.attempt = attempt;
-  auto t0 = Clock::now();
 
   // the sampled objects and drop poses (PlanHeapDrop: the same for every engine)
   const HeapDropPlan plan = PlanHeapDrop(objects_, cfg, seed, attempt);
-  out.models.reserve(static_cast<size_t>(cfg.num_objects));
-  for (const HeapDrop& drop : plan.drops) {
-    out.models.push_back(Model(drop.set_index));
+  // one model holds every object; those not yet dropped wait at parking spots
+  CompileParkedScene(plan, buffer_scale, out);
+  for (size_t k = 0; k < plan.drops.size(); ++k) {
     HeapObject o;
-    o.set_index = drop.set_index;
-    o.name = out.models.back().name;
-    o.drop_xy = drop.xy;
+    o.set_index = plan.drops[k].set_index;
+    o.name = out.models[k].name;
+    o.drop_xy = plan.drops[k].xy;
     heap.objects.push_back(o);
   }
-  auto t1 = Clock::now();
-  heap.timings.load = Seconds(t0, t1);
-
-  // one model holds every object; those not yet dropped wait at parking spots
-  SetUpParkedScene(cfg, plan, buffer_scale, out);
-  std::string xml = BuildMjcf(out.spec);
-  auto t2 = Clock::now();
-  heap.timings.build = Seconds(t1, t2);
-  out.world.emplace(World::FromXml(xml));
   auto t3 = Clock::now();
-  heap.timings.compile = Seconds(t2, t3);
 
   // drop one by one, settle, and check the solver kept the heap together
   DropRun run(cfg, plan, out);

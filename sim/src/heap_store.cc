@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/json_fields.h"
 #include "mechsearch/base/json_read.h"
 #include "mechsearch/sim/heap_output.h"
 
@@ -16,7 +17,7 @@ using nlohmann::json;
 namespace {
 
 // the file format of a stored heap; a file of another format is not read
-constexpr const char* kStoredHeapFormat = "mechsearch-stored-heap-1";
+constexpr const char* kStoredHeapFormat = "mechsearch-stored-heap-2";
 
 json InputsToJson(const HeapStoreInputs& in) {
   return {{"code_version", in.code_version},
@@ -27,12 +28,20 @@ json InputsToJson(const HeapStoreInputs& in) {
           {"heap", in.heap_config}};
 }
 
-template <class T>
-std::vector<T> Array(const json& j, const char* key) {
-  return j.at(key).get<std::vector<T>>();
-}
-
 }  // namespace
+
+// the world state's JSON, one field list both ways
+template <class V>
+void Fields(V& v, WorldState& w) {
+  v("qpos", w.qpos);
+  v("qvel", w.qvel);
+  v("act", w.act);
+  v("ctrl", w.ctrl);
+  v("mocap_pos", w.mocap_pos);
+  v("mocap_quat", w.mocap_quat);
+  v("time", w.time);
+}
+MECHSEARCH_JSON_FIELDS(WorldState)
 
 bool CodeVersionIsClean(const std::string& code_version) {
   return !code_version.empty() && code_version.find("dirty") == std::string::npos &&
@@ -86,14 +95,7 @@ std::optional<StoredHeap> HeapStore::Find(uint64_t seed, std::string* problem) c
     }
     s.buffer_scale = j.at("buffer_scale").get<int>();
     if (s.buffer_scale < 1) throw std::invalid_argument("buffer scale below 1");
-    WorldState& w = s.state;
-    w.qpos = Array<mjtNum>(j, "qpos");
-    w.qvel = Array<mjtNum>(j, "qvel");
-    w.act = Array<mjtNum>(j, "act");
-    w.ctrl = Array<mjtNum>(j, "ctrl");
-    w.mocap_pos = Array<mjtNum>(j, "mocap_pos");
-    w.mocap_quat = Array<mjtNum>(j, "mocap_quat");
-    w.time = j.at("time").get<mjtNum>();
+    s.state = j.at("state").get<WorldState>();
     return s;
   } catch (const std::exception& e) {
     if (problem) *problem = "heap store: " + file.string() + ": " + e.what();
@@ -102,17 +104,10 @@ std::optional<StoredHeap> HeapStore::Find(uint64_t seed, std::string* problem) c
 }
 
 void HeapStore::Put(const StoredHeap& s) const {
-  const WorldState& w = s.state;
   const json j = {{"format", kStoredHeapFormat},
                   {"heap", HeapToJson(s.heap)},
                   {"buffer_scale", s.buffer_scale},
-                  {"qpos", w.qpos},
-                  {"qvel", w.qvel},
-                  {"act", w.act},
-                  {"ctrl", w.ctrl},
-                  {"mocap_pos", w.mocap_pos},
-                  {"mocap_quat", w.mocap_quat},
-                  {"time", w.time}};
+                  {"state", s.state}};
   const std::vector<std::uint8_t> bytes = json::to_msgpack(j);
   WriteFileAtomic(FileOf(s.heap.seed),
                   std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));

@@ -148,6 +148,11 @@ class HeapGenerator {
   std::optional<HeapScene> LoadStored(uint64_t seed, Renderer& renderer);
   enum class Outcome { kOk, kBlowUp, kBufferFull };
   // one attempt with contact buffers scaled by buffer_scale; a blow-up adds a note
+  // loads the plan's objects and compiles their parked scene into out (models, spec, world,
+  // the load, build and compile timings): what a generated and a loaded heap share
+  void CompileParkedScene(const HeapDropPlan& plan, int buffer_scale, HeapScene& out);
+  // stops using the store, saying why once on stderr
+  void DropStore(const std::string& reason);
   // `settled`: the world's state before the last mj_forward, for the store
   Outcome TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out,
                       WorldState& settled);
