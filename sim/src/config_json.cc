@@ -94,6 +94,7 @@ void Fields(V& v, PhysicsOptions& p) {
   v("solver", p.solver, OneOf{{"Newton", "CG", "PGS"}});
   v("tolerance", p.tolerance, InRange{0.0, 1e-2});
   v("cone", p.cone, OneOf{{"pyramidal", "elliptic"}});
+  v("jacobian", p.jacobian, OneOf{{"auto", "dense", "sparse"}});
   v("friction", p.friction, NonNegative{});
   v("impratio", p.impratio, Positive{});
   v("condim", p.condim, OneOf{{1, 3, 4, 6}});

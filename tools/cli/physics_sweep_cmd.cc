@@ -62,6 +62,7 @@ std::vector<Setting> Settings() {
       {"iterations 10", [](HeapConfig& c) { c.physics.iterations = 10; }},
       {"iterations 50", [](HeapConfig& c) { c.physics.iterations = 50; }},
       {"elliptic cone", [](HeapConfig& c) { c.physics.cone = "elliptic"; }},
+      {"dense jacobian", [](HeapConfig& c) { c.physics.jacobian = "dense"; }},
       {"solver tolerance 1e-6", [](HeapConfig& c) { c.physics.tolerance = 1e-6; }},
       {"CG solver", [](HeapConfig& c) { c.physics.solver = "CG"; }},
       {"impratio 1", [](HeapConfig& c) { c.physics.impratio = 1.0; }},

@@ -34,6 +34,9 @@ struct PhysicsOptions {
   std::string solver = "Newton";  // MuJoCo's constraint solver: Newton, CG or PGS
   double tolerance = 1e-8;        // the solver stops when the cost improves by less (MuJoCo's)
   std::string cone = "pyramidal";
+  // how MuJoCo stores the constraint Jacobian: auto (sparse from 60 degrees of freedom),
+  // dense or sparse. The same physics; the order of floating-point sums differs
+  std::string jacobian = "auto";
   double friction = 0.8;
   double impratio = 10.0;            // stiff friction relative to normal force: grasps hold
   int condim = 3;                    // 3 sliding; 4 adds torsional, 6 rolling friction
