@@ -153,14 +153,12 @@ bool DropObjects(DropRun& run) {
   for (int k = 0; k < cfg.num_objects && ok; ++k) {
     const double radius = run.models[static_cast<size_t>(k)].BoundingRadius();
     const double top = HeapTop(run, k);
-    const double z = DropHeight(cfg, top, radius);
     const Eigen::Vector2d& xy = run.plan.drops[static_cast<size_t>(k)].xy;
     // the fall down to just above the heap touches nothing: take it in closed form
-    double start = z, fallen = 0.0;  // where stepping starts, and the s of fall skipped
-    const double clear = top + radius + kDropClearance, g = std::abs(run.m->opt.gravity[2]);
-    if (cfg.closed_form_fall && z > clear && g > 0)
-      start = clear, fallen = std::sqrt(2.0 * (z - clear) / g);
-    SetPose(run.m, run.d, k, {xy.x(), xy.y(), start}, run.Rotation(k));
+    const double g = std::abs(run.m->opt.gravity[2]);
+    const DropStart drop = StartOfDrop(cfg, top, radius, g);
+    const double fallen = drop.fallen_s;
+    SetPose(run.m, run.d, k, {xy.x(), xy.y(), drop.z}, run.Rotation(k));
     if (fallen > 0) run.d->qvel[ObjectDofAddress(run.m, k) + 2] = -g * fallen;
     mj_forward(run.m, run.d);
     const int max_steps = static_cast<int>(std::ceil((cfg.max_drop_time - fallen) / dt));
@@ -325,6 +323,14 @@ HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, ui
 
 double DropHeight(const HeapConfig& config, double heap_top, double radius) {
   return std::max(config.drop_height, heap_top + radius + kDropClearance);
+}
+
+DropStart StartOfDrop(const HeapConfig& config, double heap_top, double radius, double gravity) {
+  DropStart start{DropHeight(config, heap_top, radius), 0.0};
+  const double clear = heap_top + radius + kDropClearance;
+  if (config.closed_form_fall && start.z > clear && gravity > 0)
+    start = {clear, std::sqrt(2.0 * (start.z - clear) / gravity)};
+  return start;
 }
 
 HeapGenerator::HeapGenerator(const ObjectSet& objects, HeapConfig config)

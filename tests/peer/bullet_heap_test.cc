@@ -5,6 +5,7 @@
 #include "../support/test_objects.h"
 #include "mechsearch/peer/bullet_heap.h"
 #include "mechsearch/sim/heap.h"
+#include "mechsearch/sim/world.h"
 
 namespace mechsearch {
 namespace {
@@ -37,6 +38,63 @@ TEST(BulletHeap, DroppedBoxRestsOnTheFloorAtItsHalfHeight) {
   EXPECT_GT((o.orientation * Eigen::Vector3d::UnitZ()).z(), 0.999);
   EXPECT_LT(heap.max_penetration, 0.002);
   EXPECT_GT(heap.simulated_time, 0.0);
+}
+
+// the damping the peer applies is the one MuJoCo's Euler step gives a damped free joint
+TEST_F(BulletHeapTest, DampingMatchesOneMujocoStepOfADampedFreeBody) {
+  const double mass = 0.05, damping = 0.02, h = 0.004;
+  const Eigen::Vector3d inertia(2e-5, 3e-5, 4e-6);
+  const std::string xml =
+      "<mujoco><option timestep='0.004' gravity='0 0 0'/><worldbody><body>"
+      "<joint type='free' damping='0.02'/>"
+      "<inertial pos='0 0 0' mass='0.05' diaginertia='2e-5 3e-5 4e-6'/>"
+      "</body></worldbody></mujoco>";
+  World world = World::FromXml(xml);
+  mjModel* m = world.model();
+  mjData* d = world.data();
+  // moving along a slant and spinning about one principal axis (no gyroscopic torque)
+  for (int axis = 0; axis < 3; ++axis) {
+    mj_resetData(m, d);
+    BodyVelocity v;
+    v.linear = {0.3, -0.2, 0.5};
+    v.angular = 7.0 * Eigen::Vector3d::Unit(axis);
+    for (int i = 0; i < 3; ++i) d->qvel[i] = v.linear[i], d->qvel[3 + i] = v.angular[i];
+    mj_step(m, d);
+    const BodyVelocity damped =
+        DampLikeMujoco(v, 1.0 / mass, inertia.cwiseInverse().asDiagonal(), damping, h);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(damped.linear[i], d->qvel[i], 1e-12) << "axis " << axis;
+      EXPECT_NEAR(damped.angular[i], d->qvel[3 + i], 1e-9) << "axis " << axis;
+    }
+    // and it damps: on the thin axis the spin loses h d / I, a large share, in one step
+    EXPECT_NEAR(damped.angular[axis], 7.0 / (1.0 + h * damping / inertia[axis]), 1e-12);
+  }
+}
+
+// the free fall to just above the heap is taken in closed form, as in the MuJoCo generator:
+// the same landing for fewer steps
+TEST(BulletHeap, ClosedFormFallLandsTheSameForFewerSteps) {
+  const ObjectModel box = testing::BoxObject("box", {0.06, 0.04, 0.03});
+  HeapDropPlan plan;
+  HeapDrop drop;
+  drop.name = box.name;
+  drop.set_index = 0;
+  drop.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  plan.drops.push_back(drop);
+  HeapConfig stepped;
+  stepped.num_objects = 1;
+  stepped.closed_form_fall = false;
+  HeapConfig closed = stepped;
+  closed.closed_form_fall = true;
+  const BulletHeap a = SimulateBulletHeap(plan, {&box}, stepped);
+  const BulletHeap b = SimulateBulletHeap(plan, {&box}, closed);
+  ASSERT_FALSE(a.blew_up || b.blew_up);
+  // 0.2 m down to 1 cm over the box's bounding sphere: about 0.17 s, 43 steps of 4 ms
+  const DropStart start = StartOfDrop(closed, 0.0, box.BoundingRadius(), 9.81);
+  EXPECT_GT(start.fallen_s, 0.15);
+  EXPECT_LT(b.steps, a.steps - 30);
+  EXPECT_NEAR(b.objects[0].position.z(), a.objects[0].position.z(), 0.002);
+  EXPECT_NEAR(b.objects[0].position.x(), a.objects[0].position.x(), 0.01);
 }
 
 TEST_F(BulletHeapTest, PlanIsPureAndIsTheOneTheMujocoGeneratorDrops) {

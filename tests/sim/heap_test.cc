@@ -134,5 +134,27 @@ TEST(ChooseTarget, SmallestModalToAmodalRatioWins) {
   EXPECT_EQ(heap.target, 2);
 }
 
+// a drop starts 1 cm over the heap falling at the speed of the fall it skipped; without the
+// closed form, or when the spawn point is already that low, it starts at the spawn height
+TEST(StartOfDrop, SkipsTheFreeFallDownToJustAboveTheHeap) {
+  HeapConfig config;
+  config.drop_height = 0.2;
+  config.closed_form_fall = true;
+  const double g = 9.81, radius = 0.04, top = 0.05;
+  const DropStart start = StartOfDrop(config, top, radius, g);
+  EXPECT_DOUBLE_EQ(start.z, top + radius + 0.01);
+  // free fall: the height lost is g t^2 / 2
+  EXPECT_NEAR(0.5 * g * start.fallen_s * start.fallen_s, 0.2 - start.z, 1e-12);
+  config.closed_form_fall = false;
+  const DropStart stepped = StartOfDrop(config, top, radius, g);
+  EXPECT_DOUBLE_EQ(stepped.z, 0.2);
+  EXPECT_EQ(stepped.fallen_s, 0.0);
+  // a heap as high as the drop height: the spawn point is raised and nothing is skipped
+  config.closed_form_fall = true;
+  const DropStart high = StartOfDrop(config, 0.19, radius, g);
+  EXPECT_DOUBLE_EQ(high.z, DropHeight(config, 0.19, radius));
+  EXPECT_EQ(high.fallen_s, 0.0);
+}
+
 }  // namespace
 }  // namespace mechsearch

@@ -30,6 +30,9 @@ btQuaternion Bt(const Eigen::Quaterniond& q) {
 Eigen::Vector3d Eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Quaterniond Eig(const btQuaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 
+// MuJoCo's default gravity, m/s^2 (the heap model does not change it)
+constexpr double kGravity = 9.81;
+
 // Bullet multiplies the two bodies' frictions; MuJoCo takes the larger. sqrt(mu) on every
 // body gives each contact the configured mu.
 btScalar BodyFriction(const HeapConfig& config) {
@@ -86,7 +89,7 @@ class BulletWorld {
   BulletWorld(const HeapConfig& config, const BulletOptions& options)
       : dispatcher_(&collision_config_),
         world_(&dispatcher_, &broadphase_, &solver_, &collision_config_) {
-    world_.setGravity(btVector3(0, 0, btScalar(-9.81)));
+    world_.setGravity(btVector3(0, 0, btScalar(-kGravity)));
     const BinSpec& b = config.bin;
     // the floor: a plane through z = 0
     floor_ = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), btScalar(0));
@@ -152,6 +155,15 @@ class BulletWorld {
 
 }  // namespace
 
+BodyVelocity DampLikeMujoco(const BodyVelocity& velocity, double inv_mass,
+                            const Eigen::Matrix3d& inv_inertia, double damping, double h) {
+  BodyVelocity out;
+  out.linear = velocity.linear / (1.0 + h * damping * inv_mass);
+  const Eigen::Matrix3d a = Eigen::Matrix3d::Identity() + h * damping * inv_inertia;
+  out.angular = a.partialPivLu().solve(velocity.angular);
+  return out;
+}
+
 std::string BulletVersion() {
   const int v = btGetVersion();
   return std::to_string(v / 100) + "." + std::to_string(v % 100);
@@ -180,8 +192,28 @@ BulletHeap SimulateBulletHeap(const HeapDropPlan& plan,
 
   const btScalar dt = static_cast<btScalar>(cfg.physics.timestep);
   std::string failure;
+  // the free joints' damping of the MuJoCo model (physics.object_damping, the same value on
+  // all six degrees of freedom), integrated implicitly as MuJoCo's Euler step does:
+  // v <- v / (1 + h d / m) and w <- (1 + h d I^-1)^-1 w, I the world inertia. Bullet's own
+  // damping is a fraction per second on a scalar, which no setting makes equal to this
+  const double damping = cfg.physics.object_damping;
+  auto damp = [&] {
+    if (damping <= 0) return;
+    for (btRigidBody* b : bodies) {
+      const btMatrix3x3& bt_inv_inertia = b->getInvInertiaTensorWorld();
+      Eigen::Matrix3d inv_inertia;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) inv_inertia(r, c) = bt_inv_inertia[r][c];
+      const BodyVelocity v =
+          DampLikeMujoco({Eig(b->getLinearVelocity()), Eig(b->getAngularVelocity())},
+                         b->getInvMass(), inv_inertia, damping, cfg.physics.timestep);
+      b->setLinearVelocity(Bt(v.linear));
+      b->setAngularVelocity(Bt(v.angular));
+    }
+  };
   // one fixed step (maxSubSteps 0: exactly dt, no interpolation); false on a blow-up
   auto step = [&] {
+    damp();
     world.stepSimulation(dt, 0);
     ++heap.steps;
     for (size_t k = 0; k < bodies.size(); ++k) {
@@ -214,16 +246,23 @@ BulletHeap SimulateBulletHeap(const HeapDropPlan& plan,
   bool ok = true;
   for (int k = 0; k < n && ok; ++k) {
     const HeapDrop& drop = plan.drops[static_cast<size_t>(k)];
-    const double z = DropHeight(cfg, heap_top(), models[static_cast<size_t>(k)]->BoundingRadius());
+    // the same start as MuJoCo's: the free fall down to just above the heap in closed form
+    const DropStart start =
+        StartOfDrop(cfg, heap_top(), models[static_cast<size_t>(k)]->BoundingRadius(), kGravity);
     btTransform pose;
-    pose.setOrigin(Bt(Eigen::Vector3d(drop.xy.x(), drop.xy.y(), z)));
+    pose.setOrigin(Bt(Eigen::Vector3d(drop.xy.x(), drop.xy.y(), start.z)));
     pose.setRotation(Bt(drop.orientation * shapes[static_cast<size_t>(k)].principal));
     bodies.push_back(bw.AddBody(shapes[static_cast<size_t>(k)],
                                 models[static_cast<size_t>(k)]->mass, pose, cfg));
-    const int max_steps = static_cast<int>(std::ceil(cfg.max_drop_time / cfg.physics.timestep));
+    if (start.fallen_s > 0) {
+      bodies.back()->setLinearVelocity(
+          btVector3(0, 0, static_cast<btScalar>(-kGravity * start.fallen_s)));
+    }
+    const int max_steps =
+        static_cast<int>(std::ceil((cfg.max_drop_time - start.fallen_s) / cfg.physics.timestep));
     for (int s = 0; s < max_steps && ok; ++s) {
       ok = step();
-      if (ok && s * cfg.physics.timestep > cfg.min_drop_time &&
+      if (ok && start.fallen_s + s * cfg.physics.timestep > cfg.min_drop_time &&
           at_rest(cfg.quiet_factor * cfg.rest_linear, cfg.quiet_factor * cfg.rest_angular)) {
         break;
       }

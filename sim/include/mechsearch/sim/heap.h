@@ -111,6 +111,16 @@ HeapDropPlan PlanHeapDrop(const ObjectSet& objects, const HeapConfig& config, ui
 // is `heap_top` (m above the floor): the drop height, raised to clear the heap
 double DropHeight(const HeapConfig& config, double heap_top, double radius);
 
+// where a drop's stepping starts. The fall from the spawn height (DropHeight) to just above
+// the heap touches nothing, so with config.closed_form_fall it is taken in closed form: the
+// object starts at `z` falling at gravity x fallen_s. Without it, z is the spawn height and
+// fallen_s 0. Every engine drops by this rule (issue 7).
+struct DropStart {
+  double z = 0.0;         // m above the floor
+  double fallen_s = 0.0;  // s of free fall already taken
+};
+DropStart StartOfDrop(const HeapConfig& config, double heap_top, double radius, double gravity);
+
 // a heap with its live simulation, ready to render or act on. Move-only.
 struct HeapScene {
   Heap heap;

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/sim/heap.h"
 
@@ -18,6 +20,20 @@ struct BulletOptions {
   // surface matches the hull (Bullet's default margin, 4 cm, is as large as the objects)
   double margin = 0.001;
 };
+
+// a rigid body's velocity: linear of its centre of mass and angular, world frame
+struct BodyVelocity {
+  Eigen::Vector3d linear = Eigen::Vector3d::Zero();   // m/s
+  Eigen::Vector3d angular = Eigen::Vector3d::Zero();  // rad/s
+};
+
+// one step of the damping MuJoCo gives a free joint with `damping` on all six degrees of
+// freedom, integrated implicitly as its Euler step does: v / (1 + h d / m) and
+// (1 + h d I^-1)^-1 w, with I^-1 the inverse inertia in the world frame. Bullet's own damping
+// (a fraction per second of a scalar speed) cannot express it; the peer applies this before
+// each step.
+BodyVelocity DampLikeMujoco(const BodyVelocity& velocity, double inv_mass,
+                            const Eigen::Matrix3d& inv_inertia, double damping, double h);
 
 // one Bullet heap: final poses and the figures the peer comparison reports.
 struct BulletHeap {
