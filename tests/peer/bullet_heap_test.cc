@@ -43,11 +43,11 @@ TEST(BulletHeap, DroppedBoxRestsOnTheFloorAtItsHalfHeight) {
 // the damping the peer applies is the one MuJoCo's Euler step gives a damped free joint
 TEST_F(BulletHeapTest, DampingMatchesOneMujocoStepOfADampedFreeBody) {
   const double mass = 0.05, damping = 0.02, h = 0.004;
-  const Eigen::Vector3d inertia(2e-5, 3e-5, 4e-6);
+  const Eigen::Vector3d inertia(2e-5, 3e-5, 1.2e-5);
   const std::string xml =
       "<mujoco><option timestep='0.004' gravity='0 0 0'/><worldbody><body>"
       "<joint type='free' damping='0.02'/>"
-      "<inertial pos='0 0 0' mass='0.05' diaginertia='2e-5 3e-5 4e-6'/>"
+      "<inertial pos='0 0 0' mass='0.05' diaginertia='2e-5 3e-5 1.2e-5'/>"
       "</body></worldbody></mujoco>";
   World world = World::FromXml(xml);
   mjModel* m = world.model();
