@@ -57,3 +57,48 @@ def test_paired_refuses_a_trial_twice_and_a_heap_of_another_seed(tmp_path):
     assert out.returncode != 0 and "another seed" in out.stderr
     out = paired(str(tmp_path / "missing"))
     assert out.returncode != 0 and "missing" in out.stderr
+
+
+def budget(*args):
+    return subprocess.run([sys.executable, os.path.join(TOOLS, "budget.py"), *args],
+                          capture_output=True, text=True, timeout=60)
+
+
+def timed_trial(policy, heap, wall_s, heap_s, actions):
+    t = trial(policy, heap, len(actions))
+    t.update({"wall_s": wall_s, "heap_s": heap_s,
+              "actions": [{"execute_ms": e, "render_ms": r, "plan_ms": p} for e, r, p in actions]})
+    return t
+
+
+def test_budget_shares_a_heap_between_its_trials_and_sets_the_target_against_them(tmp_path):
+    # heap 0: generated in 1 s, two trials; each 0.5 s of wall, 0.3 s executing, 0.1 rendering,
+    # 0.05 planning: 0.5 s of heap, 0.3, 0.1, 0.05 and 0.05 of the rest per trial
+    run = run_folder(tmp_path / "run", [
+        timed_trial("random", 0, 0.5, 1.0, [(200, 60, 30), (100, 40, 20)]),
+        timed_trial("largest-first", 0, 0.5, 1.0, [(300, 100, 50)]),
+    ])
+    # 1 trial in 1/60 min on 2 workers: 2 worker-seconds per trial allowed
+    out = budget(run, "--workers", "2", "--target-minutes", str(1 / 60), "--target-trials", "1",
+                 "--json", str(tmp_path / "b.json"))
+    assert out.returncode == 0, out.stderr
+    rows = {r["num_objects"]: r for r in json.load(open(tmp_path / "b.json"))["rows"]}
+    r = rows[15]
+    assert r["trials"] == 2 and abs(r["actions_per_trial"] - 1.5) < 1e-12
+    for part, want in (("heap", 0.5), ("execute", 0.3), ("render", 0.1), ("plan", 0.05),
+                       ("other", 0.05)):
+        assert abs(r[part + "_s"] - want) < 1e-12, part
+    assert abs(r["worker_s_per_trial"] - 1.0) < 1e-12
+    assert abs(r["trials_per_s_on_workers"] - 2.0) < 1e-12
+    assert abs(r["target_worker_s_per_trial"] - 2.0) < 1e-12
+    assert abs(r["over_target"] - 0.5) < 1e-12
+    assert abs(r["execute_s_allowed"] - 1.3) < 1e-12
+    assert rows["all"]["trials"] == 2
+
+
+def test_budget_refuses_trials_without_timings_and_a_missing_run(tmp_path):
+    run = run_folder(tmp_path / "run", [trial("random", 0, 3)])
+    out = budget(run)
+    assert out.returncode != 0 and "without wall_s" in out.stderr
+    out = budget(str(tmp_path / "missing"))
+    assert out.returncode != 0 and "missing" in out.stderr
