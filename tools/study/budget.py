@@ -18,27 +18,20 @@ import os
 import sys
 from collections import defaultdict
 
+from trial_lines import trial_lines
+
 PARTS = ("heap", "execute", "render", "plan", "other")
 
 
 def load(folder):
-    path = os.path.join(folder, "trials.jsonl")
-    try:
-        handle = open(path)
-    except OSError as e:
-        sys.exit(f"{path}: {e.strerror}")
     trials = []
-    with handle:
-        for n, line in enumerate(handle, 1):
-            if not line.endswith("\n"):
-                continue  # a line being written
-            t = json.loads(line)
-            for key in ("num_objects", "heap_index", "wall_s", "heap_s", "actions"):
-                if key not in t:
-                    sys.exit(f"{path}:{n}: a trial without {key}")
-            trials.append(t)
+    for path, number, t in trial_lines(folder):
+        for key in ("num_objects", "heap_index", "wall_s", "heap_s", "actions"):
+            if key not in t:
+                sys.exit(f"{path}:{number}: a trial without {key}")
+        trials.append(t)
     if not trials:
-        sys.exit(f"{path}: no trials")
+        sys.exit(f"{os.path.join(folder, 'trials.jsonl')}: no trials")
     return trials
 
 

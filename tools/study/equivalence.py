@@ -14,20 +14,13 @@ import math
 import os
 import sys
 
+from trial_lines import trial_lines
+
 
 def load(folder):
-    path = os.path.join(folder, "trials.jsonl")
-    try:
-        handle = open(path)
-    except OSError as e:
-        sys.exit(f"{path}: {e.strerror}")
     trials = {}
-    with handle:
-        for line in handle:
-            if not line.endswith("\n"):
-                continue  # a line being written
-            t = json.loads(line)
-            trials[(t["num_objects"], t["heap_index"], t["policy"])] = t
+    for _, _, t in trial_lines(folder):
+        trials[(t["num_objects"], t["heap_index"], t["policy"])] = t
     return trials
 
 

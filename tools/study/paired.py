@@ -16,36 +16,29 @@ import math
 import os
 import sys
 
+from trial_lines import trial_lines
+
 
 def load(folders):
     """(N, heap, policy) -> trial, over every folder; exits naming a clash"""
     trials, seeds = {}, {}
     for folder in folders:
-        path = os.path.join(folder, "trials.jsonl")
-        try:
-            handle = open(path)
-        except OSError as e:
-            sys.exit(f"{path}: {e.strerror}")
-        with handle:
-            for number, line in enumerate(handle, 1):
-                if not line.endswith("\n"):
-                    continue  # a line being written
-                try:
-                    t = json.loads(line)
-                    key = (t["num_objects"], t["heap_index"], t["policy"])
-                    heap = key[:2]
-                    seed = t["heap_seed"]
-                except (ValueError, KeyError) as e:
-                    sys.exit(f"{path}:{number}: not a trial line ({e})")
-                if t.get("end") == "heap_failed":
-                    continue
-                if key in trials:
-                    sys.exit(f"{path}:{number}: {key[2]} on heap {key[1]} at N = {key[0]} "
-                             f"is already in {trials[key][1]}")
-                if seeds.setdefault(heap, (seed, path))[0] != seed:
-                    sys.exit(f"{path}:{number}: heap {heap[1]} at N = {heap[0]} was made from "
-                             f"another seed than in {seeds[heap][1]}: not the same heaps")
-                trials[key] = (t, path)
+        for path, number, t in trial_lines(folder):
+            try:
+                key = (t["num_objects"], t["heap_index"], t["policy"])
+                heap = key[:2]
+                seed = t["heap_seed"]
+            except (TypeError, KeyError) as e:
+                sys.exit(f"{path}:{number}: not a trial line ({e})")
+            if t.get("end") == "heap_failed":
+                continue
+            if key in trials:
+                sys.exit(f"{path}:{number}: {key[2]} on heap {key[1]} at N = {key[0]} "
+                         f"is already in {trials[key][1]}")
+            if seeds.setdefault(heap, (seed, path))[0] != seed:
+                sys.exit(f"{path}:{number}: heap {heap[1]} at N = {heap[0]} was made from "
+                         f"another seed than in {seeds[heap][1]}: not the same heaps")
+            trials[key] = (t, path)
     return {k: t for k, (t, _) in trials.items()}
 
 
