@@ -93,6 +93,7 @@ void Fields(V& v, PhysicsOptions& p) {
   v("iterations", p.iterations, InRange{1, 1000});
   v("solver", p.solver, OneOf{{"Newton", "CG", "PGS"}});
   v("tolerance", p.tolerance, InRange{0.0, 1e-2});
+  v("noslip_iterations", p.noslip_iterations, InRange{0, 1000});
   v("cone", p.cone, OneOf{{"pyramidal", "elliptic"}});
   v("jacobian", p.jacobian, OneOf{{"auto", "dense", "sparse"}});
   v("friction", p.friction, NonNegative{});

@@ -59,7 +59,8 @@ void AppendOptions(std::ostringstream& x, const SceneSpec& scene) {
   x << "  <option timestep=\"" << Num(scene.physics.timestep) << "\" iterations=\""
     << scene.physics.iterations << "\" solver=\"" << scene.physics.solver << "\" tolerance=\""
     << Num(scene.physics.tolerance) << "\" cone=\"" << scene.physics.cone << "\" impratio=\""
-    << Num(scene.physics.impratio) << "\" jacobian=\"" << scene.physics.jacobian << "\">\n";
+    << Num(scene.physics.impratio) << "\" jacobian=\"" << scene.physics.jacobian
+    << "\" noslip_iterations=\"" << scene.physics.noslip_iterations << "\">\n";
   x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable")
     << "\"/>\n  </option>\n";
   // MuJoCo's automatic stack is 5 njmax^2 numbers (hundreds of MB); the Newton solver

@@ -63,6 +63,8 @@ std::vector<Setting> Settings() {
       {"iterations 50", [](HeapConfig& c) { c.physics.iterations = 50; }},
       {"elliptic cone", [](HeapConfig& c) { c.physics.cone = "elliptic"; }},
       {"dense jacobian", [](HeapConfig& c) { c.physics.jacobian = "dense"; }},
+      {"noslip 10", [](HeapConfig& c) { c.physics.noslip_iterations = 10; }},
+      {"noslip 3", [](HeapConfig& c) { c.physics.noslip_iterations = 3; }},
       {"solver tolerance 1e-6", [](HeapConfig& c) { c.physics.tolerance = 1e-6; }},
       {"CG solver", [](HeapConfig& c) { c.physics.solver = "CG"; }},
       {"impratio 1", [](HeapConfig& c) { c.physics.impratio = 1.0; }},

@@ -33,6 +33,9 @@ struct PhysicsOptions {
   int iterations = 20;
   std::string solver = "Newton";  // MuJoCo's constraint solver: Newton, CG or PGS
   double tolerance = 1e-8;        // the solver stops when the cost improves by less (MuJoCo's)
+  // MuJoCo's noslip post-pass: iterations of a solver that removes the slip the soft
+  // friction constraints allow (0: off, MuJoCo's default)
+  int noslip_iterations = 0;
   std::string cone = "pyramidal";
   // how MuJoCo stores the constraint Jacobian: auto (sparse from 60 degrees of freedom),
   // dense or sparse. The same physics; the order of floating-point sums differs
