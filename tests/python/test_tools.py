@@ -2,6 +2,7 @@
 are not of the same heaps."""
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -102,3 +103,32 @@ def test_budget_refuses_trials_without_timings_and_a_missing_run(tmp_path):
     assert out.returncode != 0 and "without wall_s" in out.stderr
     out = budget(str(tmp_path / "missing"))
     assert out.returncode != 0 and "missing" in out.stderr
+
+
+def test_pool_adds_up_disjoint_sets_exactly(tmp_path):
+    # set a: 4 trials, wins in 2 and 4 actions; set b: 2 trials, wins in 6 and 8 (each its mean
+    # and standard error with n - 1); pooled: 6 trials, wins in 2, 4, 6, 8
+    def figures(trials, wins):
+        m = sum(wins) / len(wins)
+        var = sum((w - m) ** 2 for w in wins) / (len(wins) - 1)
+        return {"trials": trials, "success": len(wins) / trials, "mean_actions": m,
+                "se_actions": math.sqrt(var / len(wins))}
+    sets = []
+    for name, (trials, wins) in {"a": (4, [2, 4]), "b": (2, [6, 8])}.items():
+        path = tmp_path / f"{name}.json"
+        path.write_text(json.dumps([{"policy": "random", "before": figures(trials, wins),
+                                     "after": figures(trials, wins)}]))
+        sets.append(str(path))
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "pool.py"), *sets, "--json",
+                          str(tmp_path / "p.json")], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    row = json.load(open(tmp_path / "p.json"))["rows"][0]
+    pooled = figures(6, [2, 4, 6, 8])
+    for k in ("trials", "success", "mean_actions", "se_actions"):
+        assert abs(row["before"][k] - pooled[k]) < 1e-12, k
+    assert row["success_diff_se_diff"] == 0 and row["actions_diff_se_diff"] == 0
+    # a policy missing from one set is refused
+    (tmp_path / "c.json").write_text(json.dumps([]))
+    out = subprocess.run([sys.executable, os.path.join(TOOLS, "pool.py"), sets[0],
+                          str(tmp_path / "c.json")], capture_output=True, text=True, timeout=60)
+    assert out.returncode != 0 and "in 1 of the 2 sets" in out.stderr
