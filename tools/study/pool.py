@@ -58,10 +58,16 @@ def main():
     ap.add_argument("sets", nargs="+", help="equivalence.py JSON files of disjoint heap sets")
     ap.add_argument("--json", help="write the pooled figures here")
     args = ap.parse_args()
+    sets = [rows_of(path) for path in args.sets]
+    # older files name no heap size: then the sets must be of one size, pooled by policy
+    by_size = all("num_objects" in r for rows in sets for r in rows)
+    sizes = {r["num_objects"] for rows in sets for r in rows if "num_objects" in r}
+    if not by_size and len(sizes) > 1:
+        sys.exit(f"a set names no heap size and the others name several: {sorted(sizes)}")
     groups = {}
-    for path in args.sets:
-        for r in rows_of(path):
-            key = (r.get("num_objects"), r["policy"])
+    for rows in sets:
+        for r in rows:
+            key = (r.get("num_objects") if by_size else next(iter(sizes), None), r["policy"])
             g = groups.setdefault(key, {"before": [], "after": [], "sets": 0})
             g["before"].append(sums(r["before"]))
             g["after"].append(sums(r["after"]))
