@@ -157,7 +157,7 @@ bool DropObjects(DropRun& run) {
     // the fall down to just above the heap touches nothing: take it in closed form
     const double g = std::abs(run.m->opt.gravity[2]);
     const DropStart drop = StartOfDrop(cfg, top, radius, g);
-    const double fallen = drop.fallen_s;
+    const double fallen = drop.fallen_s;  // s of fall not stepped
     SetPose(run.m, run.d, k, {xy.x(), xy.y(), drop.z}, run.Rotation(k));
     if (fallen > 0) run.d->qvel[ObjectDofAddress(run.m, k) + 2] = -g * fallen;
     mj_forward(run.m, run.d);

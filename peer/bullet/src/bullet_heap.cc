@@ -29,6 +29,12 @@ btQuaternion Bt(const Eigen::Quaterniond& q) {
 }
 Eigen::Vector3d Eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 Eigen::Quaterniond Eig(const btQuaternion& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+Eigen::Matrix3d Eig(const btMatrix3x3& m) {
+  Eigen::Matrix3d out;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out(r, c) = m[r][c];
+  return out;
+}
 
 // MuJoCo's default gravity, m/s^2 (the heap model does not change it)
 constexpr double kGravity = 9.81;
@@ -192,21 +198,14 @@ BulletHeap SimulateBulletHeap(const HeapDropPlan& plan,
 
   const btScalar dt = static_cast<btScalar>(cfg.physics.timestep);
   std::string failure;
-  // the free joints' damping of the MuJoCo model (physics.object_damping, the same value on
-  // all six degrees of freedom), integrated implicitly as MuJoCo's Euler step does:
-  // v <- v / (1 + h d / m) and w <- (1 + h d I^-1)^-1 w, I the world inertia. Bullet's own
-  // damping is a fraction per second on a scalar, which no setting makes equal to this
+  // the MuJoCo model's free-joint damping (DampLikeMujoco), before each step
   const double damping = cfg.physics.object_damping;
   auto damp = [&] {
     if (damping <= 0) return;
     for (btRigidBody* b : bodies) {
-      const btMatrix3x3& bt_inv_inertia = b->getInvInertiaTensorWorld();
-      Eigen::Matrix3d inv_inertia;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) inv_inertia(r, c) = bt_inv_inertia[r][c];
-      const BodyVelocity v =
-          DampLikeMujoco({Eig(b->getLinearVelocity()), Eig(b->getAngularVelocity())},
-                         b->getInvMass(), inv_inertia, damping, cfg.physics.timestep);
+      const BodyVelocity v = DampLikeMujoco(
+          {Eig(b->getLinearVelocity()), Eig(b->getAngularVelocity())}, b->getInvMass(),
+          Eig(b->getInvInertiaTensorWorld()), damping, cfg.physics.timestep);
       b->setLinearVelocity(Bt(v.linear));
       b->setAngularVelocity(Bt(v.angular));
     }
