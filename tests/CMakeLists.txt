@@ -81,6 +81,8 @@ mechsearch_test(tools_test
   tools/perception_eval_test.cc
   tools/slurm_scripts_test.cc
   LIBS mechsearch_cluster mechsearch_study mechsearch_evaluation mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
+# the report's test reads a committed study's trials (docs/study/*/trials.jsonl.zst)
+target_compile_definitions(tools_test PRIVATE MECHSEARCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # the Bullet peer baseline, only when Bullet was found
 if(TARGET mechsearch_peer_bullet)

@@ -20,6 +20,8 @@ packages=(
   libcli11-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format
   # optional peer baseline: Bullet 3.24 (mechsearch peer, issue 7)
   libbullet-dev
+  # the committed studies keep their trials as trials.jsonl.zst (the report's tests read one)
+  zstd
   # the Python package (python/): bindings, the interpreter's headers, arrays, its tests
   pybind11-dev python3-dev python3-numpy python3-pytest
   # mechsearch slurm: the test brings up a single-node Slurm 22.05 with its own munge

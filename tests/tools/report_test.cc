@@ -1,8 +1,10 @@
 // The study report: statistics from trial lines, the seed's findings, and the plots.
+#include <cstdlib>
 #include <functional>
 #include <set>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "../support/mujoco_test.h"
 #include "mechsearch/base/io.h"
@@ -90,21 +92,23 @@ TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
   std::vector<TrialRecord> trials;
   // random needs more actions than largest-first, both grow linearly with N
   for (int n : {10, 15, 20}) {
-    for (int h = 0; h < 10; ++h) {
+    for (int h = 0; h < 40; ++h) {
       trials.push_back(Trial("random", n, h, true, n / 2 + h % 2));
       trials.push_back(Trial("largest-first", n, h, true, n / 5 + h % 2));
     }
   }
-  const StudyReport r = SummarizeStudy(RunFolder("report_findings", trials, 10));
+  const StudyReport r = SummarizeStudy(RunFolder("report_findings", trials, 40));
   bool saw_linear = false, saw_success = false;
   for (const Finding& f : r.findings) {
     if (f.claim.find("linearly") != std::string::npos) {
       saw_linear = true;
-      EXPECT_TRUE(f.holds) << f.evidence;
+      EXPECT_EQ(f.verdict, Verdict::kHolds) << f.evidence;
     }
     if (f.claim.find("85%") != std::string::npos) {
       saw_success = true;
-      EXPECT_FALSE(f.holds) << "100% success is outside 85-97%: " << f.evidence;
+      // 40 of 40 is 100%, but Wilson's interval [91.2%, 100%] overlaps 85-97%
+      EXPECT_EQ(f.verdict, Verdict::kCannotTell) << f.evidence;
+      EXPECT_GT(f.heaps_to_decide, 40) << f.evidence;
     }
   }
   EXPECT_TRUE(saw_linear);
@@ -115,6 +119,15 @@ TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
   const std::string md = ReadFile(out / "report.md");
   EXPECT_NE(md.find("Table I"), std::string::npos);
   EXPECT_NE(md.find("11.26"), std::string::npos);  // the seed's Random figure beside ours
+  EXPECT_NE(md.find("100.0% [91.2, 100.0]"), std::string::npos);  // success with its interval
+  EXPECT_NE(md.find("cannot tell with these trials"), std::string::npos);
+  // the JSON carries the intervals and verdicts too
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out / "report.json"));
+  EXPECT_NEAR(j.at("stats").at(0).at("success_ci").at(0).get<double>(), 40 / (40 + 3.8415), 1e-4);
+  int cannot_tell = 0;
+  for (const nlohmann::json& f : j.at("findings"))
+    cannot_tell += f.at("verdict") == "cannot tell with these trials";
+  EXPECT_EQ(cannot_tell, 1);  // the success range
   EXPECT_EQ(ReadPng(out / "fig4a_mean_actions.png").cols, 960);
   EXPECT_EQ(ReadPng(out / "fig4b_cumulative_n15.png").rows, 620);
 }
@@ -193,7 +206,9 @@ TEST(StudyReport, PoliciesOfAnotherRunOfTheSameHeapsJoinTheTables) {
   const auto out = testing::TempDir("report_join_page");
   WriteStudyReport(r, out, lines);
   const std::string md = ReadFile(out / "report.md");
-  EXPECT_NE(md.find("| Occluders-First | 75.0% | 2.00 +- 0.00 | - | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Occluders-First | 75.0% [30.1, 95.4] | 2.00 +- 0.00 [2.00, 2.00] | - | - |"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("| *Human supervisor (seed, physical robot, its own heaps)* | - | - | *98%* | "
                     "*3.06* |"),
             std::string::npos)
@@ -374,17 +389,41 @@ TEST(LinePlot, TicksAreRoundAndCoverTheRange) {
   for (size_t i = 1; i < t.size(); ++i) EXPECT_NEAR(t[i] - t[i - 1], 0.2, 1e-12);
 }
 
+PlotSeries Series(const std::string& label, std::vector<double> x, std::vector<double> y) {
+  PlotSeries s;
+  s.label = label, s.x = std::move(x), s.y = std::move(y);
+  return s;
+}
+
+TEST(LinePlot, ABandIsShadedBetweenItsBoundsAndMustMatchTheSeries) {
+  PlotSpec spec;
+  PlotSeries s = Series("band", {0, 10}, {5, 5});
+  s.markers = false;
+  s.band_low = {0, 0}, s.band_high = {10, 10};
+  const cv::Mat shaded = DrawLinePlot(spec, {s});
+  s.band_low.clear(), s.band_high.clear();
+  const cv::Mat plain = DrawLinePlot(spec, {s});
+  // the band tints the area away from the line, which stays drawn on top
+  cv::Mat diff;
+  cv::absdiff(shaded, plain, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(diff), 20000);
+  s.band_low = {0};
+  s.band_high = {1};
+  EXPECT_THROW(DrawLinePlot(spec, {s}), std::invalid_argument);
+}
+
 TEST(LinePlot, DrawsSeriesAndRejectsMismatchedSizes) {
   PlotSpec spec;
   spec.title = "t";
-  const cv::Mat img = DrawLinePlot(spec, {{"a", {1, 2, 3}, {1, 4, 9}, {}, true, false},
-                                          {"b", {1, 2, 3}, {2, 3, 4}, {}, true, false}});
+  const cv::Mat img =
+      DrawLinePlot(spec, {Series("a", {1, 2, 3}, {1, 4, 9}), Series("b", {1, 2, 3}, {2, 3, 4})});
   EXPECT_EQ(img.size(), cv::Size(960, 620));
   // something other than white, grey and black was drawn: the second series' colour
   cv::Mat channels[3];
   cv::split(img, channels);
   EXPECT_GT(cv::countNonZero(channels[0] != channels[2]), 100);
-  EXPECT_THROW(DrawLinePlot(spec, {{"bad", {1, 2}, {1}, {}, true, false}}), std::invalid_argument);
+  EXPECT_THROW(DrawLinePlot(spec, {Series("bad", {1, 2}, {1})}), std::invalid_argument);
 }
 
 }  // namespace
@@ -452,6 +491,53 @@ TEST(PolicyStats, SolvedWithinCountsSuccessesUpToKActionsOverAllTrials) {
   EXPECT_DOUBLE_EQ(s.SolvedWithin(10), 0.75);
   s.trials = 0;
   EXPECT_DOUBLE_EQ(s.SolvedWithin(10), 0.0);
+}
+
+// the committed 1000-heap physical study at N = 15, unpacked into a run folder
+std::filesystem::path CommittedRun() {
+  const std::filesystem::path src = MECHSEARCH_SOURCE_DIR "/docs/study/physical1000_n15";
+  const auto dir = testing::TempDir("report_committed");
+  std::filesystem::copy_file(src / "run.json", dir / "run.json",
+                             std::filesystem::copy_options::overwrite_existing);
+  const std::string unpack = "zstd -dcq '" + (src / "trials.jsonl.zst").string() + "' > '" +
+                             (dir / "trials.jsonl").string() + "'";
+  EXPECT_EQ(std::system(unpack.c_str()), 0) << unpack;
+  return dir;
+}
+
+const Finding& FindingAbout(const StudyReport& r, const std::string& words) {
+  for (const Finding& f : r.findings) {
+    if (f.claim.find(words) != std::string::npos) return f;
+  }
+  ADD_FAILURE() << "no finding about " << words;
+  return r.findings.front();
+}
+
+TEST(StudyReport, AFindingThatFourHeapsCannotTellTheCommittedThousandDecide) {
+  const auto dir = CommittedRun();
+  std::set<std::pair<int, int>> four;
+  for (int h = 0; h < 4; ++h) four.insert({15, h});
+  const StudyReport few = SummarizeStudy(dir, &four), all = SummarizeStudy(dir);
+  ASSERT_EQ(few.Find("largest-first", 15)->trials, 4);
+  ASSERT_EQ(all.Find("largest-first", 15)->trials, 1000);
+  // the order of mean actions: cannot be told at 4 heaps, holds at 1000
+  const Finding& order = FindingAbout(few, "ordered");
+  EXPECT_EQ(order.verdict, Verdict::kCannotTell) << order.evidence;
+  EXPECT_GT(order.heaps_to_decide, 4) << order.evidence;
+  EXPECT_EQ(FindingAbout(all, "ordered").verdict, Verdict::kHolds);
+  // Largest-First's success against 85-97%: 4 heaps cannot place it, 1000 put it at 70%
+  const Verdict lf4 = VerdictWithin(few.Find("largest-first", 15)->success_ci, 0.85, 0.97);
+  EXPECT_EQ(lf4, Verdict::kCannotTell);
+  EXPECT_EQ(FindingAbout(all, "85%").verdict, Verdict::kDoesNotHold);
+  EXPECT_NE(FindingAbout(few, "85%")
+                .evidence.find("Largest-First N=15: 75.0% [30.1, 95.4] (cannot "
+                               "tell)"),
+            std::string::npos);
+  // the intervals of 1000 trials are narrow and hold the rate
+  const PolicyStats& lf = *all.Find("largest-first", 15);
+  EXPECT_TRUE(lf.success_ci.Contains(lf.success_rate));
+  EXPECT_LT(lf.success_ci.high - lf.success_ci.low, 0.06);
+  EXPECT_TRUE(lf.actions_ci.Contains(lf.mean_actions));
 }
 
 }  // namespace

@@ -55,10 +55,9 @@ void RegisterScalingCommand(CLI::App& app) {
     const HeapConfig base = LoadCommandConfig(a->config).heap;
     Renderer renderer;
     // scaling: per size the median phases; per heap its hulls per object and step cost
-    PlotSeries total_series{"total", {}, {}, {}, true, false},
-        settle_series{"drop + settle", {}, {}, {}, true, false},
-        compile_series{"compile", {}, {}, {}, true, false},
-        render_series{"render (masks)", {}, {}, {}, true, false};
+    PlotSeries total_series, settle_series, compile_series, render_series;
+    total_series.label = "total", settle_series.label = "drop + settle";
+    compile_series.label = "compile", render_series.label = "render (masks)";
     std::map<int, std::vector<std::pair<double, double>>>
         hulls_vs_step;  // per size: (hulls per object, ms per step)
     std::printf("renderer: %s (%s)\n", renderer.context().renderer().c_str(),
@@ -131,7 +130,8 @@ void RegisterScalingCommand(CLI::App& app) {
       std::map<int, std::vector<double>> by_hulls;
       for (const auto& [hulls, ms] : samples)
         by_hulls[static_cast<int>(std::floor(hulls))].push_back(ms);
-      PlotSeries series{"N = " + std::to_string(n), {}, {}, {}, true, false};
+      PlotSeries series;
+      series.label = "N = " + std::to_string(n);
       for (const auto& [h, ms] : by_hulls) {
         std::printf("%5d  %d-%d %15zu %10.3f\n", n, h, h + 1, ms.size(), Median(ms));
         out["step_ms_by_hulls_per_object"].push_back({{"num_objects", n},

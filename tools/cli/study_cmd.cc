@@ -67,8 +67,7 @@ void Report(const std::string& run_dir, const std::string& out, const std::strin
   }
   std::printf("Table I (%s simulator, %s perception):\n%s", r.simulator.c_str(),
               r.perception.c_str(), FormatTableI(r).c_str());
-  for (const Finding& f : r.findings)
-    std::printf("  [%s] %s\n", f.holds ? "holds" : "does not hold", f.claim.c_str());
+  std::printf("The seed's findings (95%% intervals):\n%s", FormatFindings(r).c_str());
   std::vector<std::string> provenance = {"machine: " + MachineDescription(),
                                          "run folder: `" + run_dir + "`"};
   if (!command.empty()) provenance.insert(provenance.begin(), "command: `" + command + "`");

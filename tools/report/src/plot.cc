@@ -94,13 +94,17 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   // data range
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const PlotSeries& s : series) {
-    if (s.x.size() != s.y.size() || (!s.error.empty() && s.error.size() != s.y.size())) {
-      throw std::invalid_argument("plot series '" + s.label + "': x, y and error sizes differ");
+    const bool band = !s.band_low.empty() || !s.band_high.empty();
+    if (s.x.size() != s.y.size() || (!s.error.empty() && s.error.size() != s.y.size()) ||
+        (band && (s.band_low.size() != s.y.size() || s.band_high.size() != s.y.size()))) {
+      throw std::invalid_argument("plot series '" + s.label +
+                                  "': x, y, error and band sizes differ");
     }
     for (size_t i = 0; i < s.x.size(); ++i) {
       const double e = s.error.empty() ? 0.0 : s.error[i];
       x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]);
       y0 = std::min(y0, s.y[i] - e), y1 = std::max(y1, s.y[i] + e);
+      if (band) y0 = std::min(y0, s.band_low[i]), y1 = std::max(y1, s.band_high[i]);
     }
   }
   if (x0 > x1) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
@@ -152,6 +156,27 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
     const int top = std::max(0, area.y + (area.height - rotated.rows) / 2);
     if (top + rotated.rows <= img.rows && 14 + rotated.cols <= img.cols)
       rotated.copyTo(img(cv::Rect(14, top, rotated.cols, rotated.rows)));
+  }
+  // the bands first, each blended on its own, so that overlaps mix and every line stays on top
+  {
+    for (size_t k = 0; k < series.size(); ++k) {
+      const PlotSeries& s = series[k];
+      if (s.band_low.empty()) continue;
+      const cv::Scalar c = s.reference ? kReferenceColor : kColors[k % std::size(kColors)];
+      // the upper edge forwards and the lower edge back, each a staircase for a step series
+      std::vector<cv::Point> outline;
+      for (size_t i = 0; i < s.x.size(); ++i) {
+        if (s.steps && i > 0) outline.push_back(px(s.x[i], s.band_high[i - 1]));
+        outline.push_back(px(s.x[i], s.band_high[i]));
+      }
+      for (size_t i = s.x.size(); i-- > 0;) {
+        outline.push_back(px(s.x[i], s.band_low[i]));
+        if (s.steps && i > 0) outline.push_back(px(s.x[i], s.band_low[i - 1]));
+      }
+      cv::Mat shaded = img.clone();
+      cv::fillPoly(shaded, std::vector<std::vector<cv::Point>>{outline}, c, cv::LINE_AA);
+      cv::addWeighted(shaded, 0.18, img, 0.82, 0, img);
+    }
   }
   // series
   for (size_t k = 0; k < series.size(); ++k) {

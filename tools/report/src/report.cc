@@ -10,8 +10,10 @@
 
 #include <opencv2/core.hpp>
 
+#include "internal.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/json_read.h"
+#include "mechsearch/base/random.h"
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/report/plot.h"
 #include "mechsearch/sim/heap.h"
@@ -22,179 +24,17 @@ namespace mechsearch {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
-  char buf[128];
-  std::snprintf(buf, sizeof(buf), format, a, b, c);
-  return buf;
-}
+using report_internal::Fmt;
+using report_internal::RateText;
+using report_internal::TitleOf;
 
 // the seed's human supervisor choosing the actions on the physical robot (section VI, its own
 // heaps): the reference the issue-16 policies are measured against
 constexpr const char* kHumanTitle = "Human supervisor (seed, physical robot, its own heaps)";
 constexpr double kHumanSuccess = 0.98, kHumanMeanActions = 3.06;
 
-// the built-in registry's entry of a policy; null for a policy of a program's own
-const SearchPolicyEntry* EntryOf(const std::string& name) {
-  for (const SearchPolicyEntry& e : SearchPolicies()) {
-    if (name == e.name) return &e;
-  }
-  return nullptr;
-}
-
-std::string TitleOf(const std::string& name) {
-  const SearchPolicyEntry* e = EntryOf(name);
-  return e ? e->title : name;
-}
-
-// least-squares line y = a + b x and its R^2
-void FitLine(const std::vector<double>& x, const std::vector<double>& y, double& slope,
-             double& r2) {
-  const double n = static_cast<double>(x.size());
-  const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n,
-               my = std::accumulate(y.begin(), y.end(), 0.0) / n;
-  double sxx = 0, sxy = 0, syy = 0;
-  for (size_t i = 0; i < x.size(); ++i) {
-    sxx += (x[i] - mx) * (x[i] - mx), sxy += (x[i] - mx) * (y[i] - my),
-        syy += (y[i] - my) * (y[i] - my);
-  }
-  slope = sxx > 0 ? sxy / sxx : 0;
-  r2 = sxx > 0 && syy > 0 ? sxy * sxy / (sxx * syy) : 1.0;
-}
-
 const char* kEnds[] = {"no_action",  "push_limit", "target_removed",
                        "step_limit", "sim_error",  "wrong_target"};
-
-void CheckFindingsOf(StudyReport& r) {
-  auto stats = [&](const std::string& p, int n) { return r.Find(p, n); };
-  auto has = [&](const std::string& p) {
-    return std::find(r.policies.begin(), r.policies.end(), p) != r.policies.end();
-  };
-  // 1: mean actions Random > Preempted Random > Largest-First
-  if (has("random") && has("preempted-random") && has("largest-first")) {
-    Finding f{"Mean actions are ordered Random > Preempted Random > Largest-First", true, ""};
-    for (int n : r.sizes) {
-      const PolicyStats *a = stats("random", n), *b = stats("preempted-random", n),
-                        *c = stats("largest-first", n);
-      if (!a || !b || !c || !a->successes || !b->successes || !c->successes) continue;
-      const bool ok = a->mean_actions > b->mean_actions && b->mean_actions > c->mean_actions;
-      f.holds = f.holds && ok;
-      f.evidence += Fmt("N=%.0f: %.2f", n, a->mean_actions) +
-                    Fmt(" > %.2f > %.2f", b->mean_actions, c->mean_actions) +
-                    (ok ? " (holds); " : " (does not hold); ");
-    }
-    r.findings.push_back(f);
-  }
-  // 2: success between 85% and 97% for every policy
-  {
-    Finding f{"Success is between about 85% and 97% for every policy", true, ""};
-    double lo = 1, hi = 0;
-    std::string outside;
-    for (const PolicyStats& s : r.stats) {
-      if (!s.trials) continue;
-      lo = std::min(lo, s.success_rate), hi = std::max(hi, s.success_rate);
-      if (s.success_rate < 0.85 || s.success_rate > 0.97) {
-        f.holds = false;
-        outside += s.title + Fmt(" N=%.0f: %.1f%%; ", s.num_objects, 100 * s.success_rate);
-      }
-    }
-    f.evidence = Fmt("range %.1f%% to %.1f%%", 100 * lo, 100 * hi) +
-                 (outside.empty() ? "" : "; outside: " + outside);
-    r.findings.push_back(f);
-  }
-  // 3: pushing raises success
-  {
-    Finding f{"Pushing raises success (each policy + Pushing against the same policy without)",
-              true, ""};
-    int compared = 0;
-    for (const auto& [base, pushing] : {std::pair{"preempted-random", "preempted-random-push"},
-                                        std::pair{"largest-first", "largest-first-push"}}) {
-      if (!has(base) || !has(pushing)) continue;
-      for (int n : r.sizes) {
-        const PolicyStats *a = stats(base, n), *b = stats(pushing, n);
-        if (!a || !b || !a->trials || !b->trials) continue;
-        ++compared;
-        const bool ok = b->success_rate > a->success_rate;
-        f.holds = f.holds && ok;
-        f.evidence +=
-            TitleOf(pushing) +
-            Fmt(" N=%.0f: %.1f%% vs %.1f%%", n, 100 * b->success_rate, 100 * a->success_rate) +
-            (ok ? "; " : " (not higher); ");
-      }
-    }
-    if (compared) r.findings.push_back(f);
-  }
-  // 4: mean actions grow about linearly with heap size
-  if (r.sizes.size() >= 3) {
-    Finding f{
-        "Mean actions grow about linearly with heap size (line fit R^2 >= 0.95, positive slope)",
-        true, ""};
-    for (const std::string& p : r.policies) {
-      std::vector<double> x, y;
-      for (int n : r.sizes) {
-        const PolicyStats* s = stats(p, n);
-        if (s && s->successes) x.push_back(n), y.push_back(s->mean_actions);
-      }
-      if (x.size() < 3) continue;
-      double slope = 0, r2 = 0;
-      FitLine(x, y, slope, r2);
-      const bool ok = slope > 0 && r2 >= 0.95;
-      f.holds = f.holds && ok;
-      f.evidence += TitleOf(p) + Fmt(": %.3f actions per object, R^2 %.3f; ", slope, r2);
-    }
-    r.findings.push_back(f);
-  }
-  // 5: suction chosen more often than parallel jaw; pushes a few percent
-  {
-    Finding f{"Suction is chosen more often than parallel-jaw grasps", true, ""};
-    Finding g{"Pushes are a few percent (1-10%) of the actions of the policies that push", true,
-              ""};
-    int pushers = 0;
-    for (const PolicyStats& s : r.stats) {
-      const int all = s.suction + s.jaw + s.push;
-      if (!all) continue;
-      if (s.suction <= s.jaw) {
-        f.holds = false;
-        f.evidence +=
-            s.title + Fmt(" N=%.0f: %.0f suction vs %.0f jaw; ", s.num_objects, s.suction, s.jaw);
-      }
-      if (s.policy.find("push") != std::string::npos) {
-        ++pushers;
-        const double share = static_cast<double>(s.push) / all;
-        if (share < 0.01 || share > 0.10) g.holds = false;
-        g.evidence += s.title + Fmt(" N=%.0f: %.1f%%; ", s.num_objects, 100 * share);
-      }
-    }
-    double suction = 0, jaw = 0, all = 0;
-    for (const PolicyStats& s : r.stats)
-      suction += s.suction, jaw += s.jaw, all += s.suction + s.jaw + s.push;
-    if (all > 0)
-      f.evidence = Fmt("over all trials %.1f%% suction, %.1f%% parallel jaw; ", 100 * suction / all,
-                       100 * jaw / all) +
-                   f.evidence;
-    r.findings.push_back(f);
-    if (pushers) r.findings.push_back(g);
-  }
-  // evidence lists end without their last separator
-  for (Finding& f : r.findings) {
-    while (!f.evidence.empty() && (f.evidence.back() == ' ' || f.evidence.back() == ';'))
-      f.evidence.pop_back();
-  }
-}
-
-// the seed's findings are claims about its five policies: they are checked on those alone
-void CheckFindings(StudyReport& r) {
-  auto seed = [](const std::string& name) {
-    const SearchPolicyEntry* e = EntryOf(name);
-    return e && e->seed;
-  };
-  StudyReport five = r;
-  std::erase_if(five.policies, [&](const std::string& p) { return !seed(p); });
-  std::erase_if(five.stats, [&](const PolicyStats& s) { return !seed(s.policy); });
-  five.findings.clear();
-  CheckFindingsOf(five);
-  r.findings = std::move(five.findings);
-}
 
 }  // namespace
 
@@ -216,6 +56,25 @@ const PolicyStats* StudyReport::Find(const std::string& policy, int n) const {
   }
   return nullptr;
 }
+
+namespace {
+
+// a cell's rate and mean with their intervals; the bootstrap's seed is the cell's own
+void SummarizeCell(PolicyStats& s) {
+  std::sort(s.success_actions.begin(), s.success_actions.end());
+  std::sort(s.outcomes.begin(), s.outcomes.end(), [](const TrialOutcome& a, const TrialOutcome& b) {
+    return a.heap_index < b.heap_index;
+  });
+  s.success_rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0.0;
+  s.success_ci = WilsonInterval(s.successes, s.trials);
+  const std::vector<double> actions(s.success_actions.begin(), s.success_actions.end());
+  const MeanEstimate m = EstimateMean(actions);
+  s.mean_actions = m.mean, s.se_actions = m.se;
+  s.actions_ci = BootstrapMeanInterval(
+      actions, 2000, DeriveSeed(report_internal::StableHash(s.policy), s.num_objects));
+}
+
+}  // namespace
 
 StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, int>>* only_heaps) {
   StudyReport r;
@@ -296,25 +155,17 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
       ++s.successes;
       s.success_actions.push_back(t.num_actions());
     }
+    TrialOutcome o{t.heap_index, t.success, t.num_actions()};
     for (const ActionRecord& a : t.actions) {
-      s.suction += a.primitive == Primitive::kSuction;
-      s.jaw += a.primitive == Primitive::kParallelJaw;
-      s.push += a.primitive == Primitive::kPush;
+      o.suction += a.primitive == Primitive::kSuction;
+      o.jaw += a.primitive == Primitive::kParallelJaw;
+      o.push += a.primitive == Primitive::kPush;
     }
+    s.suction += o.suction, s.jaw += o.jaw, s.push += o.push;
+    s.outcomes.push_back(o);
   }
   r.heaps_failed = static_cast<int>(failed_heaps.size());
-  for (PolicyStats& s : r.stats) {
-    std::sort(s.success_actions.begin(), s.success_actions.end());
-    s.success_rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0.0;
-    const double k = static_cast<double>(s.success_actions.size());
-    if (k > 0)
-      s.mean_actions = std::accumulate(s.success_actions.begin(), s.success_actions.end(), 0.0) / k;
-    if (k > 1) {
-      double ss = 0;
-      for (int a : s.success_actions) ss += (a - s.mean_actions) * (a - s.mean_actions);
-      s.se_actions = std::sqrt(ss / (k - 1)) / std::sqrt(k);
-    }
-  }
+  for (PolicyStats& s : r.stats) SummarizeCell(s);
   // the invocations: wall time, workers, code versions
   std::error_code ec;
   std::set<std::string> versions;
@@ -347,10 +198,13 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
       } catch (const std::exception&) {
       }
     }
+    // a folder without its invocations still names the code that made it
+    if (versions.empty() && r.manifest.contains("code_version"))
+      versions.insert(r.manifest.at("code_version").get<std::string>());
     r.code_versions.assign(versions.begin(), versions.end());
     r.workers.assign(workers.begin(), workers.end());
   }
-  CheckFindings(r);
+  report_internal::CheckFindings(r);
   return r;
 }
 
@@ -458,7 +312,7 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
   r.heaps.insert(other.heaps.begin(), other.heaps.end());
   r.heap_seeds.insert(other.heap_seeds.begin(), other.heap_seeds.end());
   r.manifest["policies"] = r.policies;
-  CheckFindings(r);
+  report_internal::CheckFindings(r);
   std::string versions_of_other;
   for (const std::string& v : other.code_versions)
     versions_of_other += (versions_of_other.empty() ? "`" : ", `") + v + "`";
@@ -468,20 +322,54 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
 
 std::string FormatTableI(const StudyReport& r) {
   std::string out;
-  char line[256];
-  std::snprintf(
-      line, sizeof(line), "%-28s %4s %7s %9s %16s  %s\n", "policy", "N", "trials", "success",
-      "mean actions",
-      "failures (no action / push limit / target removed / step limit / sim error / wrong target)");
+  char line[320];
+  std::snprintf(line, sizeof(line), "%-28s %4s %7s %23s %30s  %s\n", "policy", "N", "trials",
+                "success [95% interval]", "mean actions +- SE [95%]",
+                "failures (no action / push limit / target removed / step limit / sim error / "
+                "wrong target)");
   out += line;
   for (const PolicyStats& s : r.stats) {
     auto end = [&](const char* e) { return s.ends.count(e) ? s.ends.at(e) : 0; };
-    std::snprintf(line, sizeof(line),
-                  "%-28s %4d %7d %8.1f%% %9.2f +- %4.2f  %d / %d / %d / %d / %d / %d\n",
-                  s.title.c_str(), s.num_objects, s.trials, 100 * s.success_rate, s.mean_actions,
-                  s.se_actions, end("no_action"), end("push_limit"), end("target_removed"),
-                  end("step_limit"), end("sim_error"), end("wrong_target"));
+    const std::string rate = RateText(s.success_rate, s.success_ci);
+    const std::string mean = s.successes
+                                 ? Fmt("%.2f +- %.2f", s.mean_actions, s.se_actions) +
+                                       Fmt(" [%.2f, %.2f]", s.actions_ci.low, s.actions_ci.high)
+                                 : std::string("-");
+    std::snprintf(line, sizeof(line), "%-28s %4d %7d %23s %30s  %d / %d / %d / %d / %d / %d\n",
+                  s.title.c_str(), s.num_objects, s.trials, rate.c_str(), mean.c_str(),
+                  end("no_action"), end("push_limit"), end("target_removed"), end("step_limit"),
+                  end("sim_error"), end("wrong_target"));
     out += line;
+  }
+  return out;
+}
+
+std::string FormatFindings(const StudyReport& r) {
+  std::string out;
+  int undecided = 0, decided_by_1000 = 0;
+  for (const Finding& f : r.findings) {
+    out += "  [" + std::string(VerdictName(f.verdict)) + "] " + f.claim;
+    if (f.verdict == Verdict::kCannotTell) {
+      ++undecided;
+      if (f.heaps_to_decide > 0) {
+        out += Fmt(" (about %.0f heaps per policy and size would decide it)",
+                   static_cast<double>(f.heaps_to_decide));
+        decided_by_1000 += f.heaps_to_decide <= 1000;
+      } else if (f.heaps_to_decide < 0) {
+        out += " (no number of heaps would: the difference is measured as none)";
+      }
+    }
+    out += "\n";
+  }
+  int most_trials = 0;
+  for (const PolicyStats& s : r.stats) most_trials = std::max(most_trials, s.trials);
+  if (undecided > 0) {
+    out += Fmt("  %.0f of %.0f findings cannot be told from these trials", undecided,
+               static_cast<double>(r.findings.size()));
+    out += most_trials < 1000
+               ? Fmt("; --heaps 1000 would decide %.0f of them if the figures stayed as measured\n",
+                     decided_by_1000)
+               : std::string("\n");
   }
   return out;
 }
@@ -559,13 +447,17 @@ void DrawFig4b(const StudyReport& r, int n_mid, const fs::path& file) {
     for (int k = 0; k <= 2 * n_mid; ++k) {
       while (st && i < st->success_actions.size() && st->success_actions[i] <= k) ++count, ++i;
       s.x.push_back(k), s.y.push_back(count);
+      // the band: Wilson's 95% interval of the share solved within k, in trials
+      const int trials = st ? st->trials : 0;
+      const Interval ci = WilsonInterval(count, trials);
+      s.band_low.push_back(ci.low * trials), s.band_high.push_back(ci.high * trials);
     }
     series.push_back(s);
   }
   PlotSpec spec;
   const PolicyStats* any = r.Find(r.policies.front(), n_mid);
   spec.title = "Cumulative successful extractions, N = " + std::to_string(n_mid) + " (" +
-               std::to_string(any ? any->trials : 0) + " heaps per policy)";
+               std::to_string(any ? any->trials : 0) + " heaps per policy, 95% bands)";
   spec.x_label = "number of actions";
   spec.y_label = "successful extractions";
   spec.legend_bottom_right = true;
@@ -591,11 +483,16 @@ std::string ProvenanceSection(const StudyReport& r, const std::vector<std::strin
         "--resume` on the same folder "
         "completes the study\n";
   }
-  md += Fmt("- wall time %.0f s over ", r.wall_s) + std::to_string(r.sessions) +
-        " invocation(s), workers ";
-  for (size_t i = 0; i < r.workers.size(); ++i)
-    md += (i ? ", " : "") + std::to_string(r.workers[i]);
-  md += Fmt("; throughput %.2f trials/s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0) + "\n";
+  if (r.sessions == 0) {
+    md += "- wall time: not known (the folder keeps no sessions.jsonl)\n";
+  } else {
+    md += Fmt("- wall time %.0f s over ", r.wall_s) + std::to_string(r.sessions) +
+          " invocation(s), workers ";
+    for (size_t i = 0; i < r.workers.size(); ++i)
+      md += (i ? ", " : "") + std::to_string(r.workers[i]);
+    md +=
+        Fmt("; throughput %.2f trials/s", r.wall_s > 0 ? r.trials_present / r.wall_s : 0.0) + "\n";
+  }
   md += "- code: ";
   for (size_t i = 0; i < r.code_versions.size(); ++i)
     md += (i ? ", " : "") + std::string("`") + r.code_versions[i] + "`";
@@ -656,38 +553,97 @@ double PolicyStats::SolvedWithin(int k) const {
 
 namespace {
 
-// Table I: success rate and mean actions beside the seed's
+// "9.33 +- 0.12 [9.10, 9.57]": a mean over successes, its SE and bootstrap interval
+std::string MeanText(const PolicyStats& s) {
+  if (!s.successes) return "-";
+  return Fmt("%.2f +- %.2f", s.mean_actions, s.se_actions) +
+         Fmt(" [%.2f, %.2f]", s.actions_ci.low, s.actions_ci.high);
+}
+
+// ours against a published figure with its SE: "-3.6 (2.4 SE, outside noise)"
+std::string AgainstSeed(double ours, double se_ours, double seed, double se_seed, double scale,
+                        const char* format) {
+  const DifferenceEstimate d = IndependentDifference(seed, se_seed, ours, se_ours);
+  const double z = d.se > 0 ? std::abs(d.difference) / d.se : 0;
+  return Fmt(format, scale * d.difference) + Fmt(" (%.1f SE, ", z) +
+         (WithinNoise(d) ? "within noise)" : "outside noise)");
+}
+
+// the seed's row of a policy, null for a policy the seed did not run
+const SeedRow* SeedRowOf(const std::string& policy) {
+  for (const SeedRow& row : SeedSimulationTables()) {
+    if (TitleOf(policy) == row.title) return &row;
+  }
+  return nullptr;
+}
+
+// Table I: success rate and mean actions with their intervals, beside the seed's
 std::string TableI(const StudyReport& r) {
+  const bool has15 = std::find(r.sizes.begin(), r.sizes.end(), 15) != r.sizes.end();
   std::string md;
-  md += "## Table I: success rate and mean actions (over successes, +- standard error)\n\n";
-  md += "| policy |";
+  md +=
+      "## Table I: success rate and mean actions\n\nSuccess with Wilson's 95% interval; mean "
+      "actions over successes +- standard error, with the 95% bootstrap interval.";
+  if (has15)
+    md +=
+        " Ours at N = 15 against the seed's: the difference in units of the standard error of "
+        "the difference (the seed's own, n = 1000 trials), within noise when within 2.";
+  md += "\n\n| policy |";
   for (int n : r.sizes)
     md += " N=" + std::to_string(n) + " success | N=" + std::to_string(n) + " mean actions |";
-  md += " seed N=15 success | seed N=15 mean actions |\n|---|";
+  md += " seed N=15 success | seed N=15 mean actions |";
+  if (has15) md += " N=15 success - seed's | N=15 mean actions - seed's |";
+  md += "\n|---|";
   for (size_t i = 0; i < r.sizes.size(); ++i) md += "---|---|";
-  md += "---|---|\n";
+  md += has15 ? "---|---|---|---|\n" : "---|---|\n";
   for (const std::string& p : r.policies) {
     md += "| " + TitleOf(p) + " |";
     for (int n : r.sizes) {
       const PolicyStats* s = r.Find(p, n);
-      md += s && s->trials ? Fmt(" %.1f%% |", 100 * s->success_rate) +
-                                 Fmt(" %.2f +- %.2f |", s->mean_actions, s->se_actions)
-                           : std::string(" - | - |");
+      if (!s || !s->trials) {
+        md += " - | - |";
+        continue;
+      }
+      md += ' ';
+      md += RateText(s->success_rate, s->success_ci);
+      md += " | ";
+      md += MeanText(*s);
+      md += " |";
     }
-    bool found = false;
-    for (const SeedRow& row : SeedSimulationTables()) {
-      if (TitleOf(p) == row.title) {
-        md += Fmt(" %.1f%% |", 100 * row.success_rate) +
-              Fmt(" %.2f +- %.2f |", row.mean_actions, row.se_actions);
-        found = true;
+    const SeedRow* row = SeedRowOf(p);
+    if (!row) {
+      md += has15 ? " - | - | - | - |\n" : " - | - |\n";
+      continue;
+    }
+    md += Fmt(" %.1f%% |", 100 * row->success_rate) +
+          Fmt(" %.2f +- %.2f |", row->mean_actions, row->se_actions);
+    if (has15) {
+      const PolicyStats* s = r.Find(p, 15);
+      if (s && s->trials) {
+        const double se_seed = std::sqrt(row->success_rate * (1 - row->success_rate) / 1000),
+                     // Wilson's half-width keeps a rate of 0 or 1 on few trials uncertain
+            se_ours = std::max(std::sqrt(s->success_rate * (1 - s->success_rate) / s->trials),
+                               s->success_ci.HalfWidth() / NormalCritical());
+        md +=
+            " " +
+            AgainstSeed(s->success_rate, se_ours, row->success_rate, se_seed, 100, "%+.1f points") +
+            " |";
+        md += s->successes > 1 ? " " +
+                                     AgainstSeed(s->mean_actions, s->se_actions, row->mean_actions,
+                                                 row->se_actions, 1, "%+.2f") +
+                                     " |"
+                               : std::string(" - |");
+      } else {
+        md += " - | - |";
       }
     }
-    md += found ? "\n" : " - | - |\n";
+    md += "\n";
   }
   // the seed's human supervisor, for reference (not a simulation, not our heaps)
   md += "| *" + std::string(kHumanTitle) + "* |";
   for (size_t i = 0; i < r.sizes.size(); ++i) md += " - | - |";
-  md += Fmt(" *%.0f%%* | *%.2f* |\n", 100 * kHumanSuccess, kHumanMeanActions);
+  md += Fmt(" *%.0f%%* | *%.2f* |", 100 * kHumanSuccess, kHumanMeanActions) +
+        (has15 ? " - | - |\n" : "\n");
   return md;
 }
 
@@ -854,11 +810,20 @@ std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
       "successful extractions](" +
       fig4b + ")\n\n";
   md +=
-      "## The seed's findings, checked on its five policies\n\n| finding | ours | evidence "
-      "|\n|---|---|---|\n";
-  for (const Finding& f : r.findings)
-    md += "| " + f.claim + " | " + (f.holds ? "holds" : "does not hold") + " | " + f.evidence +
+      "## The seed's findings, checked on its five policies\n\nEach is decided by 95% intervals: "
+      "\"holds\" or \"does not hold\" only when the interval of every part is clear of the claim's "
+      "threshold, else \"cannot tell with these trials\", with the heaps per policy and size that "
+      "would decide it if the figures stayed as measured.\n\n| finding | ours | heaps that would "
+      "decide it | evidence (95% intervals) |\n|---|---|---|---|\n";
+  for (const Finding& f : r.findings) {
+    const std::string heaps = f.verdict != Verdict::kCannotTell ? "decided"
+                              : f.heaps_to_decide > 0
+                                  ? Fmt("about %.0f", static_cast<double>(f.heaps_to_decide))
+                              : f.heaps_to_decide < 0 ? "none: a difference measured as none"
+                                                      : "too few successes to say";
+    md += "| " + f.claim + " | " + VerdictName(f.verdict) + " | " + heaps + " | " + f.evidence +
           " |\n";
+  }
   md += "\n";
 
   return md;
@@ -874,8 +839,10 @@ nlohmann::json ReportJson(const StudyReport& r) {
                      {"trials", s.trials},
                      {"successes", s.successes},
                      {"success_rate", s.success_rate},
+                     {"success_ci", {s.success_ci.low, s.success_ci.high}},
                      {"mean_actions", s.mean_actions},
                      {"se_actions", s.se_actions},
+                     {"actions_ci", {s.actions_ci.low, s.actions_ci.high}},
                      {"solved_within_5", s.SolvedWithin(5)},
                      {"solved_within_10", s.SolvedWithin(10)},
                      {"ends", s.ends},
@@ -885,7 +852,10 @@ nlohmann::json ReportJson(const StudyReport& r) {
   }
   nlohmann::json findings = nlohmann::json::array();
   for (const Finding& f : r.findings)
-    findings.push_back({{"claim", f.claim}, {"holds", f.holds}, {"evidence", f.evidence}});
+    findings.push_back({{"claim", f.claim},
+                        {"verdict", VerdictName(f.verdict)},
+                        {"heaps_to_decide", f.heaps_to_decide},
+                        {"evidence", f.evidence}});
   return {{"manifest", r.manifest},
           {"trials_present", r.trials_present},
           {"trials_expected", r.trials_expected},

@@ -1,5 +1,5 @@
 // Line plots drawn with OpenCV (no plotting library on the machines): axes with round
-// ticks, axis titles with units, a legend, markers and error bars.
+// ticks, axis titles with units, a legend, markers, error bars and shaded confidence bands.
 #pragma once
 
 #include <string>
@@ -17,6 +17,8 @@ struct PlotSeries {
   bool markers = true;
   bool steps = false;      // a staircase (cumulative counts) instead of straight segments
   bool reference = false;  // a reference, not a measurement: dashed, in grey
+  // optional: a confidence band from band_low to band_high per point, shaded under the line
+  std::vector<double> band_low, band_high;
 };
 
 struct PlotSpec {

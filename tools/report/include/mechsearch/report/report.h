@@ -13,9 +13,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include "mechsearch/base/statistics.h"
 #include "mechsearch/policies/search_trial.h"
 
 namespace mechsearch {
+
+// one trial as the statistics see it. Value type.
+struct TrialOutcome {
+  int heap_index = 0;
+  bool success = false;
+  int actions = 0, suction = 0, jaw = 0, push = 0;
+};
 
 // one policy at one heap size. Value type.
 struct PolicyStats {
@@ -24,20 +32,27 @@ struct PolicyStats {
   int trials = 0;  // trials with a heap (heap failures excluded)
   int successes = 0;
   double success_rate = 0;
+  Interval success_ci;                 // Wilson's 95% interval
   double mean_actions = 0;             // over successes
   double se_actions = 0;               // standard error of that mean
+  Interval actions_ci;                 // its 95% percentile bootstrap interval (seeded)
   std::map<std::string, int> ends;     // trials by how they ended
   int suction = 0, jaw = 0, push = 0;  // actions by primitive, all trials
   std::vector<int> success_actions;    // actions of each success, ascending
+  std::vector<TrialOutcome> outcomes;  // every trial, by heap index
   // the share of trials solved within k actions (a fair measure when success rates differ)
   double SolvedWithin(int k) const;
 };
 
-// a claim of the seed and whether our figures bear it out
+// a claim of the seed and what our figures' 95% intervals say of it. Value type.
 struct Finding {
   std::string claim;
-  bool holds = false;
+  Verdict verdict = Verdict::kCannotTell;
   std::string evidence;
+  // when it cannot tell: the heaps per policy and size that would decide it if the figures
+  // stayed as measured (the largest over its undecided parts); -1 when no number would (a
+  // difference measured as none), 0 when it is decided or the trials are too few to say
+  long heaps_to_decide = 0;
 };
 
 // the seed's published simulation numbers (Tables I and II, 15-object heaps, 1000 trials)
@@ -89,8 +104,12 @@ StudyReport SummarizeStudy(const std::filesystem::path& run_dir,
 // `report` is left unchanged then.
 std::vector<std::string> AddPoliciesOf(StudyReport& report, const StudyReport& other);
 
-// Table I as text (the terminal's summary)
+// Table I as text (the terminal's summary), with the 95% intervals
 std::string FormatTableI(const StudyReport& report);
+
+// the findings as text, one a line with its verdict, the heaps that would decide those that
+// cannot be told, and one line on what 1000 heaps would decide
+std::string FormatFindings(const StudyReport& report);
 
 // writes out_dir/report.md, report.json, fig4a_mean_actions.png and fig4b_cumulative_nN.png.
 // `provenance` lines (command, machine) go at the top of the page.

@@ -1,0 +1,50 @@
+// What the report's files share and the library keeps to itself: text formatting, policy
+// titles and the seed's findings.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "mechsearch/policies/search_policy.h"
+#include "mechsearch/report/report.h"
+
+namespace mechsearch::report_internal {
+
+// printf-style formatting of up to three numbers
+inline std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof(buf), format, a, b, c);
+  return buf;
+}
+
+// the built-in registry's entry of a policy; null for a policy of a program's own
+inline const SearchPolicyEntry* EntryOf(const std::string& name) {
+  for (const SearchPolicyEntry& e : SearchPolicies()) {
+    if (name == e.name) return &e;
+  }
+  return nullptr;
+}
+
+inline std::string TitleOf(const std::string& name) {
+  const SearchPolicyEntry* e = EntryOf(name);
+  return e ? e->title : name;
+}
+
+// FNV-1a of a name: a seed that is the same on every platform and in every run
+inline uint64_t StableHash(const std::string& name) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (const unsigned char c : name) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+// "85.2% [82.9, 87.3]": a rate with its interval, in percent
+inline std::string RateText(double rate, const Interval& ci) {
+  return Fmt("%.1f%% [%.1f, %.1f]", 100 * rate, 100 * ci.low, 100 * ci.high);
+}
+
+// the seed's findings on its five policies, each decided by the 95% intervals of our figures
+// (replaces report.findings)
+void CheckFindings(StudyReport& report);
+
+}  // namespace mechsearch::report_internal
