@@ -3,10 +3,11 @@
 # installed into lib/python3.X/dist-packages under the prefix.
 
 # the compiled module (benchmarks/ holds the measurement of the Python overhead)
-pybind11_add_module(mechsearch_python MODULE NO_EXTRAS src/module.cc src/episode.cc src/arrays.cc)
+pybind11_add_module(mechsearch_python MODULE NO_EXTRAS src/module.cc src/episode.cc src/arrays.cc
+                    src/statistics.cc)
 set_target_properties(mechsearch_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mechsearch)
-target_link_libraries(mechsearch_python PRIVATE mechsearch_study mechsearch_policies mechsearch_sim
+target_link_libraries(mechsearch_python PRIVATE mechsearch_report mechsearch_study mechsearch_policies mechsearch_sim
                       mechsearch_perception mechsearch_models mechsearch_base mechsearch_warnings)
 # the isolated importer's worker, installed or in this build tree
 target_compile_definitions(mechsearch_python PRIVATE

@@ -220,6 +220,15 @@ DifferenceEstimate PairedRateDifference(const std::vector<char>& a, const std::v
   }
   DifferenceEstimate e = PairedDifference(x, y, confidence);
   e.p_value = McNemarExactP(only_a, only_b);
+  // Agresti and Min's interval: half a pair added to each cell, so that no discordant pair
+  // (every heap solved by both, or by neither) is not read as certainty
+  const double m = static_cast<double>(a.size()) + 2;
+  const double pa = (static_cast<double>(only_a) + 0.5) / m,
+               pb = (static_cast<double>(only_b) + 0.5) / m;
+  const double centre = pb - pa;
+  e.se = std::sqrt(std::max(0.0, (pa + pb - centre * centre) / m));
+  const double z = NormalCritical(confidence);
+  e.ci = {std::max(-1.0, centre - z * e.se), std::min(1.0, centre + z * e.se)};
   return e;
 }
 

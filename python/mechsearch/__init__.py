@@ -15,6 +15,9 @@ The core is C++ (mechsearch._core); this package gives it Python signatures:
 - ``policies``: the C++ policies (the seed's five, then mechsearch's own); ``bench``: a study
   over the same heaps as ``mechsearch study run``, with built-in or Python policies, writing
   the same trials.jsonl.
+- ``statistics``: the reports' intervals and tests (Wilson, t, bootstrap, paired differences,
+  McNemar); ``compare_studies``: two runs on their shared heaps, as ``mechsearch study
+  compare``.
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ from typing import Callable, Iterable, Sequence, Union
 from . import _core
 from ._core import ObjectSet, Renderer, Heap, default_config, resolve_config, heap_seed, trial_seed
 from ._core import read_trials, write_png, colorize_depth, colorize_labels, label_at, occluders_first_order
+from ._core import compare_studies
+from . import statistics
 from .env import SearchEnv
 
 __version__ = _core.__version__
@@ -33,7 +38,7 @@ __all__ = [
     "SearchEnv", "ObjectSet", "Renderer", "Heap", "generate_objects", "import_meshes",
     "generate_heap", "plan", "policies", "bench", "default_config", "resolve_config",
     "heap_seed", "trial_seed", "read_trials", "builtin_objects", "write_png", "colorize_depth",
-    "colorize_labels", "label_at", "occluders_first_order",
+    "colorize_labels", "label_at", "occluders_first_order", "statistics", "compare_studies",
 ]
 
 _builtin = None

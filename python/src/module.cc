@@ -25,6 +25,7 @@
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/sim/image_io.h"
 #include "mechsearch/study/study.h"
+#include "statistics.h"
 
 namespace mechsearch::python {
 namespace {
@@ -715,6 +716,7 @@ PYBIND11_MODULE(_core, m) {
         return ImageArray(ColorizeLabels(ArrayImage(labels, CV_16U, 1, "labels")));
       },
       "A distinct colour per id (0 stays black)");
+  BindStatistics(m);
   m.def("read_trials", [](const fs::path& file) {
     py::list l;
     for (const TrialRecord& t : ReadTrials(file)) l.append(ToPython(TrialToJson(t)));

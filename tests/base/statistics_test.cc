@@ -107,6 +107,15 @@ TEST(Statistics, McNemarCountsOnlyTheDiscordantPairs) {
   const DifferenceEstimate d = PairedRateDifference({1, 1, 0, 0, 0, 1}, {1, 0, 1, 1, 1, 1});
   EXPECT_NEAR(d.difference, 2.0 / 6, 1e-12);
   EXPECT_DOUBLE_EQ(d.p_value, McNemarExactP(1, 3));
+  // Agresti-Min: (3.5 - 1.5) / 8 +- 1.96 sqrt(((1.5 + 3.5) / 8 - 0.25^2) / 8)
+  const double half = NormalCritical() * std::sqrt((5.0 / 8 - 0.0625) / 8);
+  EXPECT_NEAR(d.ci.low, 0.25 - half, 1e-12);
+  EXPECT_NEAR(d.ci.high, 0.25 + half, 1e-12);
+  // four heaps every one solved by both: no difference seen, and none ruled out
+  const DifferenceEstimate same = PairedRateDifference({1, 1, 1, 1}, {1, 1, 1, 1});
+  EXPECT_EQ(same.difference, 0.0);
+  EXPECT_LT(same.ci.low, -0.2);
+  EXPECT_GT(same.ci.high, 0.2);
 }
 
 TEST(Statistics, IndependentDifferenceAndTheNoiseCriterion) {

@@ -1,5 +1,5 @@
-"""The study scripts in tools/study: figures from hand-made trial lines, refusals of runs that
-are not of the same heaps."""
+"""The study scripts in tools/study and `mechsearch study compare` from Python: figures from
+trial lines, refusals of runs that are not of the same heaps."""
 
 import json
 import math
@@ -24,40 +24,71 @@ def trial(policy, heap, actions, success=True, seed=None):
             "heap_seed": 1000 + heap if seed is None else seed, "actions": []}
 
 
-def paired(*args):
-    return subprocess.run([sys.executable, os.path.join(TOOLS, "paired.py"), *args],
-                          capture_output=True, text=True, timeout=60)
+DOCS = os.path.join(os.path.dirname(__file__), "..", "..", "docs")
 
 
-def test_paired_compares_on_the_heaps_both_solve(tmp_path):
-    # the baseline solves heaps 0-3 in 6 actions; the new policy 0-2 in 3, fails heap 3, solves 4
-    a = run_folder(tmp_path / "a", [trial("largest-first", h, 6) for h in range(4)] +
-                   [trial("largest-first", 4, 30, success=False)])
-    b = run_folder(tmp_path / "b", [trial("new", h, 3) for h in range(3)] +
-                   [trial("new", 3, 30, success=False), trial("new", 4, 9)])
-    out = paired(a, b, "--json", str(tmp_path / "p.json"))
+def committed_run(path, name):
+    """a committed study's trials (docs/physical_mode/NAME/trials.jsonl.zst) as a run folder"""
+    os.makedirs(path, exist_ok=True)
+    with open(os.path.join(path, "trials.jsonl"), "wb") as f:
+        subprocess.run(["zstd", "-dcq", os.path.join(DOCS, "physical_mode", name,
+                                                     "trials.jsonl.zst")], stdout=f, check=True)
+    return str(path)
+
+
+def test_compare_in_python_equals_the_command_and_the_trials(tmp_path):
+    import mechsearch
+    before = committed_run(tmp_path / "before", "study_before")
+    after = committed_run(tmp_path / "after", "study_after")
+    out = subprocess.run([os.environ["MECHSEARCH_CLI"], "study", "compare", before, after,
+                          "--json", str(tmp_path / "c.json")], capture_output=True, text=True,
+                         timeout=120)
     assert out.returncode == 0, out.stderr
-    rows = {r["policy"]: r for r in json.load(open(tmp_path / "p.json"))["rows"]}
-    new = rows["new"]
-    assert new["trials"] == 5 and abs(new["success_rate"] - 0.8) < 1e-12
-    assert new["both_solve"] == 3
-    assert new["mean_actions_on_both"] == 3 and new["baseline_mean_actions_on_both"] == 6
-    assert abs(new["ratio_on_both"] - 0.5) < 1e-12
-    assert abs(new["mean_actions"] - 4.5) < 1e-12  # (3 + 3 + 3 + 9) / 4 over its own successes
-    assert abs(new["within_5"] - 0.6) < 1e-12 and abs(new["within_10"] - 0.8) < 1e-12
-    assert "both_solve" not in rows["largest-first"]
+    command = json.load(open(tmp_path / "c.json"))
+    assert mechsearch.compare_studies([before], [after]) == command
+    # each row from the trial lines by hand: rates, discordant pairs, McNemar's p
+    lines = {}
+    for side, folder in (("a", before), ("b", after)):
+        for line in open(os.path.join(folder, "trials.jsonl")):
+            t = json.loads(line)
+            lines[(side, t["num_objects"], t["policy"], t["heap_index"])] = t
+    for row in command["rows"]:
+        n, policy = row["num_objects"], row["a"]["policy"]
+        heaps = [h for (s, m, p, h) in lines if s == "a" and m == n and p == policy
+                 and ("b", n, policy, h) in lines]
+        a = [lines[("a", n, policy, h)]["success"] for h in heaps]
+        b = [lines[("b", n, policy, h)]["success"] for h in heaps]
+        assert row["a"]["trials"] == len(heaps)
+        assert abs(row["a"]["success_rate"] - sum(a) / len(a)) < 1e-12
+        assert abs(row["success_difference"]["difference"] - (sum(b) - sum(a)) / len(a)) < 1e-12
+        only_a = sum(x and not y for x, y in zip(a, b))
+        only_b = sum(y and not x for x, y in zip(a, b))
+        k, m = min(only_a, only_b), only_a + only_b
+        p = min(1.0, 2 * sum(math.comb(m, i) for i in range(k + 1)) / 2 ** m) if m else 1.0
+        assert abs(row["success_difference"]["p_value"] - p) < 1e-9
+        assert row["both_solve"] == sum(x and y for x, y in zip(a, b))
+    assert "identical action for action" in out.stdout
 
 
-def test_paired_refuses_a_trial_twice_and_a_heap_of_another_seed(tmp_path):
-    a = run_folder(tmp_path / "a", [trial("largest-first", 0, 6)])
-    twice = run_folder(tmp_path / "twice", [trial("largest-first", 0, 5)])
-    other = run_folder(tmp_path / "other", [trial("new", 0, 3, seed=7)])
-    out = paired(a, twice)
-    assert out.returncode != 0 and "already in" in out.stderr
-    out = paired(a, other)
-    assert out.returncode != 0 and "another seed" in out.stderr
-    out = paired(str(tmp_path / "missing"))
+def test_compare_refuses_a_trial_twice_on_one_side_and_a_missing_run(tmp_path):
+    before = committed_run(tmp_path / "before", "study_before")
+    twice = committed_run(tmp_path / "twice", "study_before")
+    out = subprocess.run([os.environ["MECHSEARCH_CLI"], "study", "compare", before, before,
+                          "--a-also", twice], capture_output=True, text=True, timeout=120)
+    assert out.returncode != 0 and "is also in" in out.stderr
+    out = subprocess.run([os.environ["MECHSEARCH_CLI"], "study", "compare", before,
+                          str(tmp_path / "missing")], capture_output=True, text=True, timeout=60)
     assert out.returncode != 0 and "missing" in out.stderr
+
+
+def test_statistics_match_known_values():
+    from mechsearch import statistics
+    low, high = statistics.wilson_interval(8, 10)
+    assert abs(low - 0.4902) < 1e-4 and abs(high - 0.9433) < 1e-4
+    assert abs(statistics.mcnemar_exact_p(1, 9) - 22 / 1024) < 1e-12
+    d = statistics.paired_difference([1, 2, 3], [2, 4, 6])
+    assert d["difference"] == 2 and abs(d["se"] - 1 / math.sqrt(3)) < 1e-12
+    assert statistics.within_noise(0.01, 0.01) and not statistics.within_noise(0.03, 0.01)
 
 
 def budget(*args):
@@ -103,35 +134,6 @@ def test_budget_refuses_trials_without_timings_and_a_missing_run(tmp_path):
     assert out.returncode != 0 and "without wall_s" in out.stderr
     out = budget(str(tmp_path / "missing"))
     assert out.returncode != 0 and "missing" in out.stderr
-
-
-def test_pool_adds_up_disjoint_sets_exactly(tmp_path):
-    # set a: 4 trials, wins in 2 and 4 actions; set b: 2 trials, wins in 6 and 8 (each its mean
-    # and standard error with n - 1); pooled: 6 trials, wins in 2, 4, 6, 8
-    def figures(trials, wins):
-        m = sum(wins) / len(wins)
-        var = sum((w - m) ** 2 for w in wins) / (len(wins) - 1)
-        return {"trials": trials, "success": len(wins) / trials, "mean_actions": m,
-                "se_actions": math.sqrt(var / len(wins))}
-    sets = []
-    for name, (trials, wins) in {"a": (4, [2, 4]), "b": (2, [6, 8])}.items():
-        path = tmp_path / f"{name}.json"
-        path.write_text(json.dumps([{"policy": "random", "before": figures(trials, wins),
-                                     "after": figures(trials, wins)}]))
-        sets.append(str(path))
-    out = subprocess.run([sys.executable, os.path.join(TOOLS, "pool.py"), *sets, "--json",
-                          str(tmp_path / "p.json")], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0, out.stderr
-    row = json.load(open(tmp_path / "p.json"))["rows"][0]
-    pooled = figures(6, [2, 4, 6, 8])
-    for k in ("trials", "success", "mean_actions", "se_actions"):
-        assert abs(row["before"][k] - pooled[k]) < 1e-12, k
-    assert row["success_diff_se_diff"] == 0 and row["actions_diff_se_diff"] == 0
-    # a policy missing from one set is refused
-    (tmp_path / "c.json").write_text(json.dumps([]))
-    out = subprocess.run([sys.executable, os.path.join(TOOLS, "pool.py"), sets[0],
-                          str(tmp_path / "c.json")], capture_output=True, text=True, timeout=60)
-    assert out.returncode != 0 and "in 1 of the 2 sets" in out.stderr
 
 
 EVAL_TOOLS = os.path.join(os.path.dirname(__file__), "..", "..", "tools", "evaluation", "scripts")

@@ -9,6 +9,7 @@
 #include "../support/mujoco_test.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/profile/profile.h"
+#include "mechsearch/report/compare.h"
 #include "mechsearch/report/plot.h"
 #include "mechsearch/report/report.h"
 #include "mechsearch/sim/image_io.h"
@@ -491,6 +492,66 @@ TEST(PolicyStats, SolvedWithinCountsSuccessesUpToKActionsOverAllTrials) {
   EXPECT_DOUBLE_EQ(s.SolvedWithin(10), 0.75);
   s.trials = 0;
   EXPECT_DOUBLE_EQ(s.SolvedWithin(10), 0.0);
+}
+
+CompareConfig Sides(std::vector<std::filesystem::path> a, std::vector<std::filesystem::path> b,
+                    const std::string& baseline = "") {
+  CompareConfig c;
+  c.a = std::move(a), c.b = std::move(b), c.baseline = baseline;
+  return c;
+}
+
+TEST(CompareStudies, PairsTheSharedHeapsAndCountsIdenticalTrials) {
+  // before: heaps 0-3 solved in 4 actions, heap 4 failed; after: heaps 0-2 the same trials,
+  // heap 3 failed, heap 4 solved in 2, heap 5 only in after (not shared)
+  std::vector<TrialRecord> before, after;
+  for (int h = 0; h < 4; ++h) before.push_back(Trial("random", 15, h, true, 4));
+  before.push_back(Trial("random", 15, 4, false, 30, TrialEnd::kStepLimit));
+  for (int h = 0; h < 3; ++h) after.push_back(Trial("random", 15, h, true, 4));
+  after.push_back(Trial("random", 15, 3, false, 30, TrialEnd::kStepLimit));
+  after.push_back(Trial("random", 15, 4, true, 2));
+  after.push_back(Trial("random", 15, 5, true, 9));
+  const auto a = RunFolder("compare_a", before, 6), b = RunFolder("compare_b", after, 6);
+  const ComparisonResult r = CompareStudies(Sides({a}, {b}));
+  ASSERT_EQ(r.rows.size(), 1u);
+  const ComparisonRow& row = r.rows[0];
+  EXPECT_EQ(row.a.trials, 5);
+  EXPECT_DOUBLE_EQ(row.a.success_rate, 0.8);
+  EXPECT_DOUBLE_EQ(row.success.difference, 0.0);  // one heap lost, one gained
+  EXPECT_DOUBLE_EQ(row.success.p_value, 1.0);
+  EXPECT_EQ(row.both_solve, 3);
+  EXPECT_DOUBLE_EQ(row.actions.difference, 0.0);
+  EXPECT_TRUE(row.within_noise);
+  EXPECT_EQ(row.identical, 3);
+  EXPECT_EQ(r.shared_trials, 5);
+  // the JSON and the table carry the same figures
+  const nlohmann::json j = ComparisonToJson(r);
+  EXPECT_EQ(j.at("rows").at(0).at("both_solve"), 3);
+  EXPECT_NE(FormatComparison(r).find("5 trials on shared heaps, 3 identical"), std::string::npos);
+  // a baseline: every policy of b against random of a
+  std::vector<TrialRecord> other = after;
+  for (TrialRecord& t : other) t.policy = "largest-first";
+  const auto c = RunFolder("compare_c", other, 6);
+  const ComparisonResult vs = CompareStudies(Sides({a}, {c}, "random"));
+  ASSERT_EQ(vs.rows.size(), 1u);
+  EXPECT_EQ(vs.rows[0].b.policy, "largest-first");
+  EXPECT_EQ(vs.rows[0].identical, 0);  // another policy is never "identical"
+}
+
+TEST(CompareStudies, ATrialTwiceOnOneSideOrAnotherHeapSeedIsRefused) {
+  const auto a = RunFolder("compare_twice_a", {Trial("random", 15, 0, true, 3)}, 1);
+  EXPECT_THROW(CompareStudies(Sides({a, a}, {a})), std::invalid_argument);
+  TrialRecord moved = Trial("random", 15, 0, true, 3);
+  moved.heap_seed = 99;
+  const auto b = RunFolder("compare_twice_b", {moved}, 1);
+  try {
+    CompareStudies(Sides({a}, {b}));
+    ADD_FAILURE() << "another heap seed was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("another seed"), std::string::npos) << e.what();
+  }
+  const auto empty = RunFolder("compare_none", {Trial("random", 10, 0, true, 3)}, 1);
+  EXPECT_THROW(CompareStudies(Sides({a}, {empty})), std::invalid_argument);
 }
 
 // the committed 1000-heap physical study at N = 15, unpacked into a run folder

@@ -20,6 +20,8 @@ void RegisterHeapStatsCommand(CLI::App& app);
 void RegisterStudyCommands(CLI::App& app);
 // study reproduce, also registered as the top-level `mechsearch reproduce`
 void RegisterReproduceCommand(CLI::App& parent, const std::string& name);
+// `study compare`: two runs on their shared heaps
+void RegisterCompareCommand(CLI::App& study);
 void RegisterRolloutCommand(CLI::App& app);
 // eval grasps | perception, and target-images
 void RegisterEvalCommands(CLI::App& app);

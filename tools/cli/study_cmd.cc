@@ -1,4 +1,5 @@
-// mechsearch study run | merge | report | reproduce: the search-policy study over many heaps
+// mechsearch study run | merge | report | compare | reproduce: the search-policy study over many
+// heaps
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -10,6 +11,7 @@
 
 #include "commands.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/report/compare.h"
 #include "mechsearch/report/report.h"
 #include "mechsearch/study/study.h"
 
@@ -274,7 +276,51 @@ void RegisterStudyCommands(CLI::App& app) {
     cmd->callback(
         [a] { Report(a->run, a->out, a->command, a->compare, a->with, a->compare_with); });
   }
+  RegisterCompareCommand(*study);
   RegisterReproduceCommand(*study, "reproduce");
+}
+
+void RegisterCompareCommand(CLI::App& study) {
+  struct Args {
+    CompareConfig config;
+    std::string a, b, json;
+    std::vector<std::string> a_also, b_also;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = study.add_subcommand(
+      "compare",
+      "Two runs on the heaps they share: per heap size and policy, the paired difference in "
+      "success (Agresti-Min interval, McNemar's p) and in actions on the heaps both solve "
+      "(paired t), within noise or not, and the trials identical action for action");
+  cmd->add_option("a", a->a, "First run folder (the before, or the baseline's)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("b", a->b, "Second run folder (the after)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--a-also", a->a_also,
+                  "Run folders whose trials join the first side (other heaps or policies)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--b-also", a->b_also, "Run folders whose trials join the second side")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--baseline", a->config.baseline,
+                  "Compare every policy of the second side against this policy of the first "
+                  "(default: each policy against itself)");
+  cmd->add_option("--confidence", a->config.confidence, "Confidence of the intervals")
+      ->check(CLI::Range(0.5, 0.9999))
+      ->capture_default_str();
+  cmd->add_option("--json", a->json, "Also write the figures to this file (JSON)");
+  cmd->callback([a] {
+    a->config.a = {a->a}, a->config.b = {a->b};
+    a->config.a.insert(a->config.a.end(), a->a_also.begin(), a->a_also.end());
+    a->config.b.insert(a->config.b.end(), a->b_also.begin(), a->b_also.end());
+    const ComparisonResult r = CompareStudies(a->config);
+    std::printf("%s", FormatComparison(r).c_str());
+    if (!a->json.empty()) {
+      WriteFileAtomic(a->json, ComparisonToJson(r).dump(1) + "\n");
+      std::printf("compare: figures -> %s\n", a->json.c_str());
+    }
+  });
 }
 
 void RegisterReproduceCommand(CLI::App& parent, const std::string& name) {

@@ -69,8 +69,9 @@ struct DifferenceEstimate {
 DifferenceEstimate PairedDifference(const std::vector<double>& a, const std::vector<double>& b,
                                     double confidence = kConfidence);
 
-// paired success over the same heaps: b's rate - a's rate, with the interval of the mean
-// paired difference and McNemar's exact p-value from the discordant pairs
+// paired success over the same heaps: b's rate - a's rate, with Agresti and Min's interval
+// (Biometrics 2005: half a pair added to each cell, so that few trials never look certain),
+// its standard error, and McNemar's exact p-value from the discordant pairs
 DifferenceEstimate PairedRateDifference(const std::vector<char>& a, const std::vector<char>& b,
                                         double confidence = kConfidence);
 
