@@ -142,6 +142,19 @@ Interval WilsonInterval(long k, long n, double confidence) {
   return {k == 0 ? 0.0 : std::max(0.0, centre - half), k == n ? 1.0 : std::min(1.0, centre + half)};
 }
 
+Interval ExactInterval(long k, long n, double confidence) {
+  const Interval wilson = WilsonInterval(k, n, confidence);  // checks the counts
+  if (n == 0) return wilson;
+  const double tail = 0.5 * (1 - confidence), kk = static_cast<double>(k),
+               nn = static_cast<double>(n);
+  // the beta quantiles: P(X >= k | low) = tail and P(X <= k | high) = tail
+  auto beta_quantile = [](double p, double a, double b) {
+    return Invert([&](double x) { return RegularizedIncompleteBeta(a, b, x); }, p, 0.0, 1.0);
+  };
+  return {k == 0 ? 0.0 : beta_quantile(tail, kk, nn - kk + 1),
+          k == n ? 1.0 : beta_quantile(1 - tail, kk + 1, nn - kk)};
+}
+
 MeanEstimate EstimateMean(const std::vector<double>& v, double confidence) {
   CheckConfidence(confidence);
   MeanEstimate e;

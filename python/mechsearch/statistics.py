@@ -1,7 +1,8 @@
 """The statistics every mechsearch report uses, from its C++ module (base/statistics.h), so a
 script's figures equal the command's:
 
-- ``wilson_interval(successes, trials)``: a rate's interval;
+- ``exact_interval(successes, trials)``: a rate's exact (Clopper-Pearson) interval, the
+  reports'; ``wilson_interval``: Wilson's;
 - ``mean_estimate(values)``: a mean with its SE and t interval;
 - ``bootstrap_mean_interval(values, resamples, seed)``: the seeded percentile bootstrap;
 - ``paired_difference(a, b)``: the paired t test over matched heaps;
@@ -10,8 +11,8 @@ script's figures equal the command's:
 - ``within_noise(difference, se)``: the project's criterion, within 2 SE of the difference.
 """
 
-from ._core import (wilson_interval, mean_estimate, bootstrap_mean_interval, paired_difference,
+from ._core import (exact_interval, wilson_interval, mean_estimate, bootstrap_mean_interval, paired_difference,
                     paired_rate_difference, mcnemar_exact_p, independent_difference, within_noise)
 
-__all__ = ["wilson_interval", "mean_estimate", "bootstrap_mean_interval", "paired_difference",
+__all__ = ["exact_interval", "wilson_interval", "mean_estimate", "bootstrap_mean_interval", "paired_difference",
            "paired_rate_difference", "mcnemar_exact_p", "independent_difference", "within_noise"]

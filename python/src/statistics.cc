@@ -29,6 +29,11 @@ void BindStatistics(py::module_& m) {
       "successes"_a, "trials"_a, "confidence"_a = kConfidence,
       "Wilson's score interval (low, high) for successes of trials");
   m.def(
+      "exact_interval",
+      [](long k, long n, double confidence) { return Pair(ExactInterval(k, n, confidence)); },
+      "successes"_a, "trials"_a, "confidence"_a = kConfidence,
+      "The exact (Clopper-Pearson) interval (low, high), the reports' interval for rates");
+  m.def(
       "mean_estimate",
       [](const std::vector<double>& v, double confidence) {
         const MeanEstimate e = EstimateMean(v, confidence);

@@ -60,6 +60,22 @@ TEST(Statistics, WilsonIntervalMatchesKnownCases) {
   EXPECT_THROW(WilsonInterval(-1, 4), std::invalid_argument);
 }
 
+TEST(Statistics, ExactIntervalIsClopperPearson) {
+  const Interval a = ExactInterval(8, 10);
+  EXPECT_NEAR(a.low, 0.4439, 1e-4);
+  EXPECT_NEAR(a.high, 0.9748, 1e-4);
+  // all or none: the bound is alpha/2 to the power 1/n
+  EXPECT_EQ(ExactInterval(4, 4).high, 1.0);
+  EXPECT_NEAR(ExactInterval(4, 4).low, std::pow(0.025, 0.25), 1e-9);
+  EXPECT_NEAR(ExactInterval(0, 10).high, 1 - std::pow(0.025, 0.1), 1e-9);
+  // 2 of 4 cannot rule out 85%, where Wilson's bound sits on it
+  EXPECT_GT(ExactInterval(2, 4).high, 0.9);
+  // it contains Wilson's interval on few trials
+  EXPECT_LE(ExactInterval(3, 7).low, WilsonInterval(3, 7).low);
+  EXPECT_GE(ExactInterval(3, 7).high, WilsonInterval(3, 7).high);
+  EXPECT_THROW(ExactInterval(3, 2), std::invalid_argument);
+}
+
 TEST(Statistics, MeanHasItsStandardErrorAndTInterval) {
   const MeanEstimate m = EstimateMean({1, 2, 3, 4});
   EXPECT_EQ(m.n, 4);

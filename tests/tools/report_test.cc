@@ -107,7 +107,7 @@ TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
     }
     if (f.claim.find("85%") != std::string::npos) {
       saw_success = true;
-      // 40 of 40 is 100%, but Wilson's interval [91.2%, 100%] overlaps 85-97%
+      // 40 of 40 is 100%, but its exact interval [91.2%, 100%] overlaps 85-97%
       EXPECT_EQ(f.verdict, Verdict::kCannotTell) << f.evidence;
       EXPECT_GT(f.heaps_to_decide, 40) << f.evidence;
     }
@@ -124,7 +124,7 @@ TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
   EXPECT_NE(md.find("cannot tell with these trials"), std::string::npos);
   // the JSON carries the intervals and verdicts too
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out / "report.json"));
-  EXPECT_NEAR(j.at("stats").at(0).at("success_ci").at(0).get<double>(), 40 / (40 + 3.8415), 1e-4);
+  EXPECT_NEAR(j.at("stats").at(0).at("success_ci").at(0).get<double>(), std::pow(0.025, 1.0 / 40), 1e-6);
   int cannot_tell = 0;
   for (const nlohmann::json& f : j.at("findings"))
     cannot_tell += f.at("verdict") == "cannot tell with these trials";
@@ -207,7 +207,7 @@ TEST(StudyReport, PoliciesOfAnotherRunOfTheSameHeapsJoinTheTables) {
   const auto out = testing::TempDir("report_join_page");
   WriteStudyReport(r, out, lines);
   const std::string md = ReadFile(out / "report.md");
-  EXPECT_NE(md.find("| Occluders-First | 75.0% [30.1, 95.4] | 2.00 +- 0.00 [2.00, 2.00] | - | - |"),
+  EXPECT_NE(md.find("| Occluders-First | 75.0% [19.4, 99.4] | 2.00 +- 0.00 [2.00, 2.00] | - | - |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| *Human supervisor (seed, physical robot, its own heaps)* | - | - | *98%* | "
@@ -584,14 +584,16 @@ TEST(StudyReport, AFindingThatFourHeapsCannotTellTheCommittedThousandDecide) {
   // the order of mean actions: cannot be told at 4 heaps, holds at 1000
   const Finding& order = FindingAbout(few, "ordered");
   EXPECT_EQ(order.verdict, Verdict::kCannotTell) << order.evidence;
-  EXPECT_GT(order.heaps_to_decide, 4) << order.evidence;
   EXPECT_EQ(FindingAbout(all, "ordered").verdict, Verdict::kHolds);
   // Largest-First's success against 85-97%: 4 heaps cannot place it, 1000 put it at 70%
   const Verdict lf4 = VerdictWithin(few.Find("largest-first", 15)->success_ci, 0.85, 0.97);
   EXPECT_EQ(lf4, Verdict::kCannotTell);
+  const Finding& range = FindingAbout(few, "85%");
+  EXPECT_EQ(range.verdict, Verdict::kCannotTell) << range.evidence;
+  EXPECT_GT(range.heaps_to_decide, 4) << range.evidence;
   EXPECT_EQ(FindingAbout(all, "85%").verdict, Verdict::kDoesNotHold);
   EXPECT_NE(FindingAbout(few, "85%")
-                .evidence.find("Largest-First N=15: 75.0% [30.1, 95.4] (cannot "
+                .evidence.find("Largest-First N=15: 75.0% [19.4, 99.4] (cannot "
                                "tell)"),
             std::string::npos);
   // the intervals of 1000 trials are narrow and hold the rate

@@ -63,7 +63,7 @@ CompareSide Summarize(const std::string& policy, const std::vector<const TrialRe
     if (t->success) ++s.successes, actions.push_back(t->num_actions());
   }
   s.success_rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0;
-  s.success_ci = WilsonInterval(s.successes, s.trials, confidence);
+  s.success_ci = ExactInterval(s.successes, s.trials, confidence);
   s.actions = EstimateMean(actions, confidence);
   return s;
 }

@@ -15,7 +15,8 @@ namespace mechsearch::report_internal {
 namespace {
 
 constexpr long kMostHeaps = 10'000'000;  // beyond this, "no practical number of heaps"
-constexpr int kResamples = 1000;         // the line fit's bootstrap
+constexpr int kResamples = 1000;         // the line fit's resamples
+constexpr int kMinSuccesses = 5;         // a mean of fewer successes decides nothing
 
 // a finding under construction: its parts' verdicts and what its undecided parts need
 struct Tally {
@@ -50,7 +51,7 @@ std::string Tag(Verdict v) {
 long HeapsToDecideRate(long n, double p, double low, double high) {
   auto decided = [&](long m) {
     const long k = std::lround(p * static_cast<double>(m));
-    return VerdictWithin(WilsonInterval(k, m), low, high) != Verdict::kCannotTell;
+    return VerdictWithin(ExactInterval(k, m), low, high) != Verdict::kCannotTell;
   };
   if (p == low || p == high) return -1;
   long hi = std::max(2 * n, 2L), lo = n;
@@ -71,7 +72,8 @@ Interval Hull(const Interval& a, const Interval& b) {
 }
 
 // a share of actions pooled over trials: the delta-method interval over trials, widened to
-// Wilson's over the actions, so that a count of zero (or of every action) is never certain
+// the exact interval over the actions, so that a count of zero (or of every action) is never
+// certain
 struct Share {
   double value = 0, se = 0;
   Interval ci;
@@ -85,8 +87,17 @@ Share ShareOf(const PolicyStats& s, int TrialOutcome::*part, bool of_grasps) {
   const RatioEstimate r = EstimateRatio(num, den);
   const double total_num = std::accumulate(num.begin(), num.end(), 0.0),
                total_den = std::accumulate(den.begin(), den.end(), 0.0);
-  const Interval ci = Hull(r.ci, WilsonInterval(std::lround(total_num), std::lround(total_den)));
+  const Interval ci = Hull(r.ci, ExactInterval(std::lround(total_num), std::lround(total_den)));
   return {r.ratio, ci.HalfWidth() / NormalCritical(), ci};
+}
+
+// a draw of Student's t with dof degrees of freedom (normal beyond 30)
+double StudentTDraw(Rng& rng, int dof) {
+  const double z = rng.Normal();
+  if (dof > 30) return z;
+  double chi2 = 0;
+  for (int k = 0; k < dof; ++k) chi2 += std::pow(rng.Normal(), 2);
+  return z / std::sqrt(chi2 / dof);
 }
 
 // least-squares line y = a + b x: its slope and R^2
@@ -114,13 +125,17 @@ void MeanActionsOrdered(const StudyReport& r, std::vector<Finding>& out) {
                 Fmt(" > %.2f > %.2f", b->mean_actions, c->mean_actions);
     std::vector<Verdict> pair_verdicts;
     for (const auto& [hi, lo] : {std::pair{a, b}, std::pair{b, c}}) {
-      if (hi->successes < 2 || lo->successes < 2) {
+      if (hi->successes < kMinSuccesses || lo->successes < kMinSuccesses) {
         t.Add(Verdict::kCannotTell, 0);  // too few successes for a standard error
         pair_verdicts.push_back(Verdict::kCannotTell);
         continue;
       }
-      const DifferenceEstimate d =
+      DifferenceEstimate d =
           IndependentDifference(lo->mean_actions, lo->se_actions, hi->mean_actions, hi->se_actions);
+      // Student's t on the smaller sample's degrees of freedom (a conservative Welch test)
+      const double dof = std::min(hi->successes, lo->successes) - 1.0;
+      const double half = StudentTQuantile(0.975, dof) * d.se;
+      d.ci = {d.difference - half, d.difference + half};
       const Verdict v = VerdictAbove(d.ci, 0);
       t.Add(v, UnitsToDecide(std::min(hi->trials, lo->trials), d.difference, d.se, 0));
       pair_verdicts.push_back(v);
@@ -186,36 +201,42 @@ void PushingRaisesSuccess(const StudyReport& r, std::vector<Finding>& out) {
         evidence));
 }
 
-// 4: mean actions grow about linearly with heap size: the share of bootstrap resamples of the
-// successes whose line fit has a positive slope and R^2 >= 0.95 decides (>= 97.5% holds,
-// <= 2.5% does not); more heaps shrink each resample's deviation as 1 / sqrt(heaps)
+// 4: mean actions grow about linearly with heap size: the share of draws of the cells' means
+// (each its SE times Student's t) whose line fit has a positive slope and R^2 >= 0.95 decides
+// (>= 97.5% holds, <= 2.5% does not); more heaps shrink each draw's deviation as 1 / sqrt(heaps)
 void MeanActionsLinear(const StudyReport& r, std::vector<Finding>& out) {
   if (r.sizes.size() < 3) return;
   Tally t;
   std::string evidence;
   for (const std::string& p : r.policies) {
     std::vector<const PolicyStats*> cells;
+    bool too_few = false;
     for (int n : r.sizes) {
       const PolicyStats* s = r.Find(p, n);
-      if (s && s->successes >= 2) cells.push_back(s);
+      if (!s || !s->trials) continue;
+      cells.push_back(s);
+      too_few = too_few || s->successes < kMinSuccesses;
     }
     if (cells.size() < 3) continue;
+    if (too_few) {
+      t.Add(Verdict::kCannotTell, 0);
+      evidence +=
+          TitleOf(p) + Fmt(": fewer than %.0f successes at a size (cannot tell); ", kMinSuccesses);
+      continue;
+    }
     std::vector<double> x, y;
     long heaps = kMostHeaps;
     for (const PolicyStats* s : cells) {
       x.push_back(s->num_objects), y.push_back(s->mean_actions);
       heaps = std::min<long>(heaps, s->trials);
     }
-    // each resample's deviation of every cell's mean from the measured mean
+    // each draw's deviation of every cell's mean: its SE times Student's t on its degrees of
+    // freedom (a mean of few successes is uncertain beyond its SE)
     Rng rng(DeriveSeed(StableHash(p), 0x6c696e65));
     std::vector<std::vector<double>> deviation(kResamples, std::vector<double>(cells.size()));
     for (auto& row : deviation) {
-      for (size_t i = 0; i < cells.size(); ++i) {
-        const std::vector<int>& v = cells[i]->success_actions;
-        double sum = 0;
-        for (size_t k = 0; k < v.size(); ++k) sum += v[rng.Index(v.size())];
-        row[i] = sum / static_cast<double>(v.size()) - y[i];
-      }
+      for (size_t i = 0; i < cells.size(); ++i)
+        row[i] = cells[i]->se_actions * StudentTDraw(rng, cells[i]->successes - 1);
     }
     auto verdict_at = [&](double scale, std::vector<double>* r2s) {
       int linear = 0;

@@ -66,7 +66,7 @@ void SummarizeCell(PolicyStats& s) {
     return a.heap_index < b.heap_index;
   });
   s.success_rate = s.trials ? static_cast<double>(s.successes) / s.trials : 0.0;
-  s.success_ci = WilsonInterval(s.successes, s.trials);
+  s.success_ci = ExactInterval(s.successes, s.trials);
   const std::vector<double> actions(s.success_actions.begin(), s.success_actions.end());
   const MeanEstimate m = EstimateMean(actions);
   s.mean_actions = m.mean, s.se_actions = m.se;
@@ -356,7 +356,9 @@ std::string FormatFindings(const StudyReport& r) {
                    static_cast<double>(f.heaps_to_decide));
         decided_by_1000 += f.heaps_to_decide <= 1000;
       } else if (f.heaps_to_decide < 0) {
-        out += " (no number of heaps would: the difference is measured as none)";
+        out += " (the difference measured is none: no number of heaps would decide it)";
+      } else {
+        out += " (too few successes per cell to say how many heaps would)";
       }
     }
     out += "\n";
@@ -447,9 +449,9 @@ void DrawFig4b(const StudyReport& r, int n_mid, const fs::path& file) {
     for (int k = 0; k <= 2 * n_mid; ++k) {
       while (st && i < st->success_actions.size() && st->success_actions[i] <= k) ++count, ++i;
       s.x.push_back(k), s.y.push_back(count);
-      // the band: Wilson's 95% interval of the share solved within k, in trials
+      // the band: the exact 95% interval of the share solved within k, in trials
       const int trials = st ? st->trials : 0;
-      const Interval ci = WilsonInterval(count, trials);
+      const Interval ci = ExactInterval(count, trials);
       s.band_low.push_back(ci.low * trials), s.band_high.push_back(ci.high * trials);
     }
     series.push_back(s);
@@ -582,7 +584,8 @@ std::string TableI(const StudyReport& r) {
   const bool has15 = std::find(r.sizes.begin(), r.sizes.end(), 15) != r.sizes.end();
   std::string md;
   md +=
-      "## Table I: success rate and mean actions\n\nSuccess with Wilson's 95% interval; mean "
+      "## Table I: success rate and mean actions\n\nSuccess with its exact (Clopper-Pearson) 95% "
+      "interval; mean "
       "actions over successes +- standard error, with the 95% bootstrap interval.";
   if (has15)
     md +=
@@ -621,7 +624,7 @@ std::string TableI(const StudyReport& r) {
       const PolicyStats* s = r.Find(p, 15);
       if (s && s->trials) {
         const double se_seed = std::sqrt(row->success_rate * (1 - row->success_rate) / 1000),
-                     // Wilson's half-width keeps a rate of 0 or 1 on few trials uncertain
+                     // the interval's half-width keeps a rate of 0 or 1 on few trials uncertain
             se_ours = std::max(std::sqrt(s->success_rate * (1 - s->success_rate) / s->trials),
                                s->success_ci.HalfWidth() / NormalCritical());
         md +=
@@ -819,7 +822,7 @@ std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
     const std::string heaps = f.verdict != Verdict::kCannotTell ? "decided"
                               : f.heaps_to_decide > 0
                                   ? Fmt("about %.0f", static_cast<double>(f.heaps_to_decide))
-                              : f.heaps_to_decide < 0 ? "none: a difference measured as none"
+                              : f.heaps_to_decide < 0 ? "none, at a difference measured as none"
                                                       : "too few successes to say";
     md += "| " + f.claim + " | " + VerdictName(f.verdict) + " | " + heaps + " | " + f.evidence +
           " |\n";

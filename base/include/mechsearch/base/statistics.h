@@ -40,6 +40,10 @@ double StudentTQuantile(double p, double dof);
 // Wilson's score interval for successes out of trials; [0, 1] for no trials. Throws
 // std::invalid_argument for successes outside 0..trials.
 Interval WilsonInterval(long successes, long trials, double confidence = kConfidence);
+// the exact (Clopper-Pearson) interval: never below its confidence, wider than Wilson's on few
+// trials; the reports' rates use it, so that a verdict on a handful of heaps stays cautious.
+// [0, 1] for no trials; throws like WilsonInterval.
+Interval ExactInterval(long successes, long trials, double confidence = kConfidence);
 
 // a mean with its standard error (sample SD / sqrt(n)) and its Student t interval; for one
 // value the SE is 0 and the interval the value itself, for none everything is 0

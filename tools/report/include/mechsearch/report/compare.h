@@ -30,7 +30,7 @@ struct CompareSide {
   std::string policy;
   long trials = 0, successes = 0;
   double success_rate = 0;
-  Interval success_ci;   // Wilson
+  Interval success_ci;   // exact (Clopper-Pearson)
   MeanEstimate actions;  // over its successes
 };
 

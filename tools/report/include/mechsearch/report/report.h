@@ -32,7 +32,7 @@ struct PolicyStats {
   int trials = 0;  // trials with a heap (heap failures excluded)
   int successes = 0;
   double success_rate = 0;
-  Interval success_ci;                 // Wilson's 95% interval
+  Interval success_ci;                 // its exact (Clopper-Pearson) 95% interval
   double mean_actions = 0;             // over successes
   double se_actions = 0;               // standard error of that mean
   Interval actions_ci;                 // its 95% percentile bootstrap interval (seeded)
