@@ -124,7 +124,8 @@ TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
   EXPECT_NE(md.find("cannot tell with these trials"), std::string::npos);
   // the JSON carries the intervals and verdicts too
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out / "report.json"));
-  EXPECT_NEAR(j.at("stats").at(0).at("success_ci").at(0).get<double>(), std::pow(0.025, 1.0 / 40), 1e-6);
+  EXPECT_NEAR(j.at("stats").at(0).at("success_ci").at(0).get<double>(), std::pow(0.025, 1.0 / 40),
+              1e-6);
   int cannot_tell = 0;
   for (const nlohmann::json& f : j.at("findings"))
     cannot_tell += f.at("verdict") == "cannot tell with these trials";
@@ -341,8 +342,8 @@ TEST(StudyReport, TwoSimulatorModesOnTheSameHeapsAreShownSideBySideWithTheSeed) 
       << md;
   // Random at N = 15: the seed's 88.8% and 11.26; ours physical (on the seed run's four
   // heaps) 50% in 7, seed-mode 100% in 3; the physical failures are step limits
-  EXPECT_NE(md.find("| Random | 15 | 88.8% | 11.26 +- 0.15 | 4 | 50.0% | 7.00 +- 0.00 | 4 | "
-                    "100.0% | 3.00 +- 0.00 |"),
+  EXPECT_NE(md.find("| Random | 15 | 88.8% | 11.26 +- 0.15 | 4 | 50.0% [6.8, 93.2] | 7.00 +- 0.00 "
+                    "| 4 | 100.0% [39.8, 100.0] | 3.00 +- 0.00 |"),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| 0 / 0 / 0 / 2 | 0 / 0 / 0 / 0 |"), std::string::npos) << md;
@@ -366,8 +367,8 @@ TEST(StudyReport, OracleAndRgbdRunsOnTheSameHeapsShowTheGap) {
   WriteStudyReport(a, out, {"command: test"}, &b, &a);
   const std::string md = ReadFile(out / "report.md");
   // 100% in 4 actions against 75% in 5: 25 points and 25% more actions
-  EXPECT_NE(md.find("| Random | 15 | 4 | 100.0% | 4.00 +- 0.00 | 4 | 75.0% | 5.00 +- 0.00 | "
-                    "-25.0 | +25% |"),
+  EXPECT_NE(md.find("| Random | 15 | 4 | 100.0% [39.8, 100.0] | 4.00 +- 0.00 | 4 | 75.0% [19.4, "
+                    "99.4] | 5.00 +- 0.00 | -25.0 | +25% |"),
             std::string::npos)
       << md;
 }

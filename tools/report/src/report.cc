@@ -711,15 +711,15 @@ std::string PerceptionComparison(const StudyReport& r, const StudyReport* compar
   for (const PolicyStats& s : left.stats) {
     const PolicyStats* c = compare->Find(s.policy, s.num_objects);
     md += "| " + s.title + " | " + std::to_string(s.num_objects) + " | " +
-          std::to_string(s.trials) + " |" + Fmt(" %.1f%% |", 100 * s.success_rate) +
+          std::to_string(s.trials) + " | " + RateText(s.success_rate, s.success_ci) + " |" +
           Fmt(" %.2f +- %.2f |", s.mean_actions, s.se_actions);
     if (!c || !c->trials) {
       md += " 0 | - | - | - | - |\n";
       continue;
     }
     // the second run against the first: success in points, mean actions in percent
-    md += " " + std::to_string(c->trials) + " |" + Fmt(" %.1f%% |", 100 * c->success_rate) +
-          Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) +
+    md += " " + std::to_string(c->trials) + " | " + RateText(c->success_rate, c->success_ci) +
+          " |" + Fmt(" %.2f +- %.2f |", c->mean_actions, c->se_actions) +
           Fmt(" %+.1f |", 100 * (c->success_rate - s.success_rate)) +
           (s.mean_actions > 0 && c->successes > 0 && s.successes > 0
                ? Fmt(" %+.0f%% |", 100 * (c->mean_actions / s.mean_actions - 1))
@@ -757,10 +757,10 @@ std::string SimulatorComparison(const StudyReport& r, const StudyReport* compare
         " success | " + a + " mean actions | " + b + " trials | " + b + " success | " + b +
         " mean actions |\n|---|---|---|---|---|---|---|---|---|---|\n";
   auto cells = [](const PolicyStats* s) {
-    return s && s->trials
-               ? " " + std::to_string(s->trials) + " |" + Fmt(" %.1f%% |", 100 * s->success_rate) +
-                     Fmt(" %.2f +- %.2f |", s->mean_actions, s->se_actions)
-               : std::string(" 0 | - | - |");
+    return s && s->trials ? " " + std::to_string(s->trials) + " | " +
+                                RateText(s->success_rate, s->success_ci) + " |" +
+                                Fmt(" %.2f +- %.2f |", s->mean_actions, s->se_actions)
+                          : std::string(" 0 | - | - |");
   };
   for (const PolicyStats& s : left.stats) {
     std::string seed = " - | - |";
