@@ -3,6 +3,7 @@
 # of ours.
 mechsearch_add_library(base
   src/child_process.cc
+  src/folder_lock.cc
   src/io.cc
   src/json_fields.cc
   src/json_read.cc

@@ -49,6 +49,11 @@ void WriteAll(int fd, const void* buf, size_t n) {
     struct rlimit as = {limits.memory_bytes, limits.memory_bytes};
     ::setrlimit(RLIMIT_AS, &as);
   }
+  if (limits.file_size_bytes > 0) {
+    ::signal(SIGXFSZ, SIG_IGN);  // ignored across exec: the write fails instead
+    struct rlimit fsize = {limits.file_size_bytes, limits.file_size_bytes};
+    ::setrlimit(RLIMIT_FSIZE, &fsize);
+  }
   // stdin from /dev/null, stdout and stderr to the output file
   int in = ::open("/dev/null", O_RDONLY);
   int out = ::open(output, O_WRONLY | O_CREAT | O_APPEND, 0644);

@@ -1,12 +1,12 @@
 #include "mechsearch/base/io.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -39,12 +39,75 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view bytes) 
   }
 }
 
-std::string ReadFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot open: " + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+namespace {
+
+// what a file that is not a regular one is, for the message
+const char* KindOf(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+// opens a regular file of at most max_bytes for reading (never blocking on a FIFO); throws
+// naming it. The caller closes the descriptor.
+int OpenRegularFile(const std::filesystem::path& path, uintmax_t max_bytes, uintmax_t& size) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(path.string() + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const int err = errno;
+    ::close(fd);
+    throw std::runtime_error(path.string() + ": cannot stat: " + std::strerror(err));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw std::runtime_error(path.string() + ": not a regular file (" + KindOf(st.st_mode) + ")");
+  }
+  size = static_cast<uintmax_t>(st.st_size);
+  if (size > max_bytes) {
+    ::close(fd);
+    throw std::runtime_error(path.string() + ": " + std::to_string(size) +
+                             " bytes, over the limit of " + std::to_string(max_bytes));
+  }
+  return fd;
+}
+
+}  // namespace
+
+std::string ReadFile(const std::filesystem::path& path, uintmax_t max_bytes) {
+  uintmax_t size = 0;
+  const int fd = OpenRegularFile(path, max_bytes, size);
+  // read to the end: files under /proc report no size, a growing file stops at the cap
+  std::string bytes;
+  bytes.reserve(static_cast<size_t>(size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int err = errno;
+      ::close(fd);
+      throw std::runtime_error(path.string() + ": read failed: " + std::strerror(err));
+    }
+    if (n == 0) break;
+    bytes.append(buf, static_cast<size_t>(n));
+    if (bytes.size() > max_bytes) {
+      ::close(fd);
+      throw std::runtime_error(path.string() + ": over the limit of " + std::to_string(max_bytes) +
+                               " bytes");
+    }
+  }
+  ::close(fd);
+  return bytes;
+}
+
+uintmax_t RequireRegularFile(const std::filesystem::path& path, uintmax_t max_bytes) {
+  uintmax_t size = 0;
+  ::close(OpenRegularFile(path, max_bytes, size));
+  return size;
 }
 
 bool IsContainedRelativePath(std::string_view path) {

@@ -241,8 +241,12 @@ std::string ReadMeshBytes(const std::filesystem::path& file, std::string& bytes)
   if (std::filesystem::is_directory(status)) return "not a file (a directory)";
   try {
     bytes = ReadFile(file);
-  } catch (const std::exception&) {
-    return std::string("unreadable file: ") + std::strerror(errno);
+  } catch (const std::exception& e) {
+    // ReadFile names the file, which the caller names already
+    std::string why = e.what();
+    const std::string prefix = file.string() + ": ";
+    if (why.starts_with(prefix)) why = why.substr(prefix.size());
+    return "unreadable file: " + why;
   }
   if (bytes.empty()) return "empty file (0 bytes)";
   return "";

@@ -53,6 +53,7 @@ void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
 cv::Size CheckPngHeader(const std::filesystem::path& path) {
   // the signature, then IHDR: length, type, width and height big-endian
   unsigned char head[24] = {};
+  RequireRegularFile(path);  // a FIFO or a device would block or never end
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": cannot open image");
   in.read(reinterpret_cast<char*>(head), sizeof(head));

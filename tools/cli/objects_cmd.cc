@@ -15,6 +15,7 @@
 
 #include "commands.h"
 #include "mechsearch/base/child_process.h"
+#include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/statistics.h"
 #include "mechsearch/models/grasp_table.h"
@@ -133,6 +134,8 @@ int RunImport(const ImportArgs& a) {
       jobs_list.push_back({f, sizes[k], sizes.size() > 1 ? "_v" + std::to_string(k) : ""});
     }
   }
+  // one writer for the object set, for the whole batch
+  const FolderLock writer = FolderLock::Acquire(a.out, "objects import");
   // what a killed batch left in the temporary folder
   RemoveStaleImportFolders();
   // the index lists every object already in the folder; it is rewritten after each import

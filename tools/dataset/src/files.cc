@@ -97,6 +97,7 @@ void AtomicStream::Commit() {
 // ---------------------------------------------------------------- reading
 
 std::string HashFile(const fs::path& path) {
+  RequireRegularFile(path);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw std::runtime_error(path.string() + ": cannot open: " + std::strerror(errno));
   Fnv fnv;

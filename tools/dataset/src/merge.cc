@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "dataset_internal.h"
+#include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 
 namespace mechsearch {
@@ -182,6 +183,7 @@ DatasetShardProgress ReadDatasetShardProgress(const fs::path& dir, int shard_ind
 
 AssembleResult MergeDatasets(const std::vector<fs::path>& sources, const fs::path& out) {
   if (sources.empty()) throw std::invalid_argument("merge: no source folders");
+  const FolderLock writer = FolderLock::Acquire(out, "dataset merge");
   std::vector<dataset::DatasetInfo> infos;
   for (const fs::path& s : sources) infos.push_back(dataset::ReadDatasetInfo(s));
   for (size_t i = 1; i < infos.size(); ++i) {

@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "dataset_internal.h"
+#include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/sim/image_io.h"
 
@@ -389,6 +390,8 @@ DatasetRunStats RenderDataset(const ObjectSet& objects, const DatasetConfig& con
                               const fs::path& dir, const DatasetRunOptions& options) {
   const auto t0 = Clock::now();
   const DatasetConfig config = CheckedRunConfig(objects, config_in, options);
+  // one writer for the dataset folder, for the whole run
+  const FolderLock writer = FolderLock::Acquire(dir, "dataset generate");
   dataset::PrepareDatasetDir(dir, DatasetConfigToJson(config, objects));
 
   DatasetRunStats stats;

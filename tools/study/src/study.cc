@@ -2,6 +2,7 @@
 #include "mechsearch/study/study.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include <thread>
 #include <tuple>
 
+#include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/json_fields.h"
 #include "mechsearch/base/json_read.h"
@@ -56,13 +58,20 @@ class LineAppender {
 
   void Append(const std::string& line) {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (!failed_.empty()) throw std::runtime_error(failed_);
     const std::string bytes = line + "\n";
+    struct stat before {};
+    ::fstat(fd_, &before);
     size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
       if (n < 0 && errno == EINTR) continue;
-      if (n < 0)
-        throw std::runtime_error(file_.string() + ": write failed: " + std::strerror(errno));
+      if (n < 0) {
+        // a full disk: cut the part written, so the file keeps whole lines, and write no more
+        failed_ = file_.string() + ": write failed: " + std::strerror(errno);
+        if (::ftruncate(fd_, before.st_size) != 0) failed_ += " (and its last line is torn)";
+        throw std::runtime_error(failed_);
+      }
       done += static_cast<size_t>(n);
     }
     ::fdatasync(fd_);
@@ -72,6 +81,7 @@ class LineAppender {
   fs::path file_;
   int fd_ = -1;
   std::mutex mutex_;
+  std::string failed_;  // the first write that failed; every later append fails with it
 };
 
 // the manifest without what may differ between the shards or invocations of one study
@@ -404,6 +414,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
                                   (ec ? ec.message() : std::string("not a folder")) + ")");
     }
   }
+  // one writer for the run folder, for the whole invocation
+  const FolderLock writer = FolderLock::Acquire(out_dir, "study run");
   // every object file is read once first: a broken one stops the run with its name, rather
   // than failing each heap that draws it (and failing it for good)
   for (size_t i = 0; i < objects.size(); ++i) objects.Load(i);
@@ -463,14 +475,21 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   };
   std::vector<std::thread> threads;
   for (int w = 0; w < std::max(1, config.workers); ++w) threads.emplace_back(work);
-  // progress and the heartbeat from this thread: at once, then every 10 s
-  WriteFileAtomic(session_file, session_line(false).dump() + "\n");
+  // progress and the heartbeat from this thread: at once, then every 10 s. A heartbeat that
+  // cannot be written (a full disk) is skipped: the workers' own writes stop the run
+  auto beat = [&] {
+    try {
+      WriteFileAtomic(session_file, session_line(false).dump() + "\n");
+    } catch (const std::exception&) {
+    }
+  };
+  beat();
   auto last_beat = Clock::now();
   while (finished.load() < to_run && !stop) {
     if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     if (Clock::now() - last_beat > std::chrono::seconds(10)) {
-      WriteFileAtomic(session_file, session_line(false).dump() + "\n");
+      beat();
       last_beat = Clock::now();
     }
   }
@@ -482,10 +501,15 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   result.heaps_generated = heaps.generated.load();
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
 
-  // one line per invocation: what the report's wall time and throughput add up
-  sessions.Append(session_line(true).dump());
-  std::error_code ec;
-  fs::remove(session_file, ec);
+  // one line per invocation: what the report's wall time and throughput add up (on a full
+  // disk the heartbeat stays, and the next invocation files it)
+  try {
+    sessions.Append(session_line(true).dump());
+    std::error_code ec;
+    fs::remove(session_file, ec);
+  } catch (const std::exception& e) {
+    if (fatal.empty()) fatal = e.what();
+  }
   if (!fatal.empty()) throw std::runtime_error("study stopped: " + fatal);
   return result;
 }
@@ -525,6 +549,7 @@ RunProgress ReadRunProgress(const fs::path& run_dir) {
 MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_dir,
                       const MergeOptions& options) {
   if (inputs.empty()) throw std::invalid_argument("merge: no run folders given");
+  const FolderLock writer = FolderLock::Acquire(out_dir, "study merge");
   MergeResult r;
   nlohmann::json identity, first;
   std::map<TrialKey, TrialRecord> trials;

@@ -13,6 +13,9 @@ namespace mechsearch {
 struct ChildLimits {
   double timeout_s = 0.0;     // wall time, then SIGKILL
   uint64_t memory_bytes = 0;  // address space (RLIMIT_AS): allocations past it fail
+  // the size of any file it writes (RLIMIT_FSIZE, SIGXFSZ ignored): a write past it fails
+  // with EFBIG, as a full disk fails with ENOSPC
+  uint64_t file_size_bytes = 0;
 };
 
 // how a child ended.

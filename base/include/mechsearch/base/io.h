@@ -1,6 +1,7 @@
 // Small file helpers shared by every module: atomic writes and whole-file reads.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -12,8 +13,18 @@ namespace mechsearch {
 // throws std::runtime_error naming the file and the reason (e.g. disk full).
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view bytes);
 
-// reads a whole file; throws std::runtime_error naming the file when it cannot.
-std::string ReadFile(const std::filesystem::path& path);
+// the largest file mechsearch reads whole unless a caller says otherwise (4 GiB)
+inline constexpr uintmax_t kMaxReadBytes = uintmax_t{4} << 30;
+
+// reads a whole regular file of at most max_bytes; throws std::runtime_error naming the file
+// and the reason when it cannot: missing, unreadable, not a regular file (a FIFO, a device, a
+// directory, a symlink to one of those: refused without blocking), or over the cap.
+std::string ReadFile(const std::filesystem::path& path, uintmax_t max_bytes = kMaxReadBytes);
+
+// the same checks without reading, for a file another library opens (assimp, OpenCV):
+// throws std::runtime_error naming the file and the reason; returns its size
+uintmax_t RequireRegularFile(const std::filesystem::path& path,
+                             uintmax_t max_bytes = kMaxReadBytes);
 
 // true for a relative path that stays inside the folder it is joined to: not empty, not
 // absolute, no "." or ".." or empty component, no backslash or control character. File

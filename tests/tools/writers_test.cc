@@ -1,0 +1,270 @@
+// What each writer guarantees after a second writer, a kill and a full disk, with real
+// processes: one writer per folder (the second fails at once naming the holder), SIGKILL at
+// seeded moments then --resume ends with the trials or files of one uninterrupted run, a write
+// past the file-size limit stops with one line and resumes with nothing lost or repeated, and
+// a file that is not a regular one is named, never read.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../support/cli_run.h"
+#include "../support/scratch_dir.h"
+#include "mechsearch/base/folder_lock.h"
+#include "mechsearch/base/random.h"
+#include "mechsearch/models/procedural.h"
+
+namespace mechsearch {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::Cli;
+
+// a small seed-mode study of 2 policies x 40 heaps of 4 objects (80 trials, a few seconds)
+std::vector<std::string> StudyArgs(const fs::path& objects, const fs::path& out) {
+  return {"study",         "run",
+          "--simulator",   "seed",
+          "--policies",    "largest-first,random",
+          "--num-objects", "4",
+          "--heaps",       "40",
+          "--jobs",        "2",
+          "--objects",     objects.string(),
+          "--out",         out.string()};
+}
+
+// a small dataset: 24 heaps of 4-6 objects, 2 views each
+std::vector<std::string> DatasetArgs(const fs::path& objects, const fs::path& out) {
+  return {"dataset", "generate", "--heaps", "24",        "--views",        "2",     "--num-objects",
+          "4-6",     "--jobs",   "2",       "--objects", objects.string(), "--out", out.string()};
+}
+
+// the trials of a run folder without their timings, by (N, heap, policy); fails the test on
+// a line that is not whole JSON or a trial held twice
+std::map<std::string, json> TrialsOf(const fs::path& dir) {
+  std::map<std::string, json> trials;
+  std::istringstream lines(ReadFile(dir / "trials.jsonl"));
+  std::string line;
+  while (std::getline(lines, line)) {
+    json t;
+    try {
+      t = json::parse(line);
+    } catch (const json::exception& e) {
+      ADD_FAILURE() << dir << ": a line that is not JSON: " << line.substr(0, 80);
+      continue;
+    }
+    t.erase("wall_s"), t.erase("heap_s");
+    for (json& a : t["actions"]) {
+      for (const char* k : {"plan_ms", "render_ms", "execute_ms", "perceive_ms", "phase_ms"})
+        a.erase(k);
+    }
+    const std::string key = std::to_string(t.at("num_objects").get<int>()) + "/" +
+                            std::to_string(t.at("heap_index").get<int>()) + "/" +
+                            t.at("policy").get<std::string>();
+    EXPECT_FALSE(trials.count(key)) << dir << ": " << key << " twice";
+    trials[key] = t;
+  }
+  return trials;
+}
+
+// every file of a folder but its lock, by relative path, with its bytes
+std::map<std::string, std::string> FilesOf(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file() || e.path().filename() == kFolderLockName) continue;
+    files[fs::relative(e.path(), dir).string()] = ReadFile(e.path());
+  }
+  return files;
+}
+
+// mechsearch ARGS with a file-size limit, its output in scratch/limited.txt
+testing::CliRun LimitedCli(const fs::path& scratch, std::vector<std::string> args,
+                           uint64_t file_size_bytes) {
+  args.insert(args.begin(), MECHSEARCH_CLI);
+  const fs::path out = scratch / "limited.txt";
+  std::error_code ec;
+  fs::remove(out, ec);
+  const ChildStatus st =
+      RunChild(args, {.timeout_s = 240, .file_size_bytes = file_size_bytes}, out);
+  return {st.end == ChildStatus::End::kExited ? st.exit_code : -1, ReadFile(out)};
+}
+
+// runs ARGS, killing it with SIGKILL after seeded random times, then ARGS + --resume until
+// one invocation finishes; returns the kills
+int RunKilledAndResumed(const fs::path& scratch, const std::vector<std::string>& args,
+                        uint64_t seed, double longest_s) {
+  Rng rng(seed);
+  int kills = 0;
+  for (int attempt = 0; attempt < 30; ++attempt) {
+    std::vector<std::string> a = args;
+    a.insert(a.begin(), MECHSEARCH_CLI);
+    if (attempt > 0) a.push_back("--resume");
+    // the first four invocations are cut short; later ones get more time each
+    const double limit = attempt < 4 ? rng.Uniform(0.3, longest_s) : 60.0 * attempt;
+    const ChildStatus st = RunChild(a, {.timeout_s = limit}, scratch / "killed.txt");
+    if (st.end == ChildStatus::End::kExited) {
+      EXPECT_EQ(st.exit_code, 0) << ReadFile(scratch / "killed.txt");
+      return kills;
+    }
+    EXPECT_EQ(st.end, ChildStatus::End::kTimedOut);
+    ++kills;
+  }
+  ADD_FAILURE() << "never finished";
+  return kills;
+}
+
+class WritersTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scratch_ = new fs::path(testing::FreshScratchDir("writers"));
+    GenerateObjectSet(*scratch_ / "objects", 60, 0, 2);
+    // the uninterrupted runs everything is checked against (and the grasp tables they cache)
+    const auto study = Cli(*scratch_, StudyArgs(*scratch_ / "objects", *scratch_ / "study"));
+    ASSERT_EQ(study.exit_code, 0) << study.output;
+    const auto dataset = Cli(*scratch_, DatasetArgs(*scratch_ / "objects", *scratch_ / "dataset"));
+    ASSERT_EQ(dataset.exit_code, 0) << dataset.output;
+  }
+  static void TearDownTestSuite() { delete scratch_; }
+  static fs::path Objects() { return *scratch_ / "objects"; }
+  static fs::path Reference(const char* name) { return *scratch_ / name; }
+  static fs::path* scratch_;
+};
+fs::path* WritersTest::scratch_ = nullptr;
+
+TEST_F(WritersTest, ASecondWriterOfARunOrDatasetFolderFailsAtOnceNamingTheHolder) {
+  const fs::path dir = testing::FreshScratchDir("writers_second");
+  for (const char* kind : {"study", "dataset"}) {
+    const fs::path out = dir / kind;
+    const std::vector<std::string> args =
+        std::string(kind) == "study" ? StudyArgs(Objects(), out) : DatasetArgs(Objects(), out);
+    // the first writer in a thread of its own; wait until it holds the lock
+    testing::CliRun first;
+    std::thread holder([&] { first = Cli(dir / "first", args); });
+    fs::create_directories(dir / "first");
+    const auto start = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+      std::error_code ec;
+      if (fs::exists(out / kFolderLockName, ec) && fs::file_size(out / kFolderLockName, ec) > 0)
+        break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    // the second, as a requeued task would start it: refused at once, naming the holder
+    std::vector<std::string> again = args;
+    again.push_back("--resume");
+    fs::create_directories(dir / "second");
+    const auto t0 = std::chrono::steady_clock::now();
+    const testing::CliRun second = Cli(dir / "second", again, 60);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    holder.join();
+    EXPECT_NE(second.exit_code, 0) << kind << ": " << second.output;
+    EXPECT_NE(second.output.find("another writer holds it"), std::string::npos) << second.output;
+    EXPECT_NE(second.output.find(out.string()), std::string::npos) << second.output;
+    EXPECT_NE(second.output.find(" pid "), std::string::npos) << second.output;
+    EXPECT_LT(seconds, 20) << kind << ": the second writer did not fail at once";
+    // the first finished alone: the same trials or files as the uninterrupted run
+    ASSERT_EQ(first.exit_code, 0) << first.output;
+    if (std::string(kind) == "study")
+      EXPECT_EQ(TrialsOf(out), TrialsOf(Reference("study")));
+    else
+      EXPECT_EQ(FilesOf(out), FilesOf(Reference("dataset")));
+  }
+}
+
+TEST_F(WritersTest, AStudyKilledAtSeededMomentsResumesToTheTrialsOfOneRun) {
+  const fs::path dir = testing::FreshScratchDir("writers_kill_study");
+  const int kills = RunKilledAndResumed(dir, StudyArgs(Objects(), dir / "run"), 11, 1.2);
+  EXPECT_GE(kills, 3);
+  EXPECT_EQ(TrialsOf(dir / "run"), TrialsOf(Reference("study")));
+}
+
+TEST_F(WritersTest, ADatasetKilledAtSeededMomentsResumesToTheFilesOfOneRun) {
+  const fs::path dir = testing::FreshScratchDir("writers_kill_dataset");
+  const int kills = RunKilledAndResumed(dir, DatasetArgs(Objects(), dir / "set"), 12, 1.2);
+  EXPECT_GE(kills, 3);
+  EXPECT_EQ(FilesOf(dir / "set"), FilesOf(Reference("dataset")));
+}
+
+TEST_F(WritersTest, AFullDiskStopsAStudyWithOneLineAndItResumesWithNothingLostOrRepeated) {
+  const fs::path dir = testing::FreshScratchDir("writers_full_study");
+  const uintmax_t whole = fs::file_size(Reference("study") / "trials.jsonl");
+  // room for the run's manifest and about half its trials
+  const uint64_t limit =
+      std::max<uint64_t>(whole / 2, fs::file_size(Reference("study") / "run.json") + 4096);
+  const testing::CliRun full = LimitedCli(dir, StudyArgs(Objects(), dir / "run"), limit);
+  EXPECT_NE(full.exit_code, 0) << full.output;
+  EXPECT_NE(full.output.find("trials.jsonl: write failed: File too large"), std::string::npos)
+      << full.output;
+  // every line left is a whole trial, and fewer than all of them
+  const auto partial = TrialsOf(dir / "run");
+  EXPECT_GT(partial.size(), 0u);
+  EXPECT_LT(partial.size(), 80u);
+  EXPECT_LE(fs::file_size(dir / "run" / "trials.jsonl"), limit);
+  // space again: the resumed run ends with the uninterrupted run's trials
+  std::vector<std::string> resume = StudyArgs(Objects(), dir / "run");
+  resume.push_back("--resume");
+  const testing::CliRun again = Cli(dir, resume);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(TrialsOf(dir / "run"), TrialsOf(Reference("study")));
+}
+
+TEST_F(WritersTest, AFullDiskStopsADatasetWithOneLineAndItResumesToTheFilesOfOneRun) {
+  const fs::path dir = testing::FreshScratchDir("writers_full_dataset");
+  // a depth image in metres is 512 x 384 x 4 bytes: past this limit
+  const testing::CliRun full = LimitedCli(dir, DatasetArgs(Objects(), dir / "set"), 200'000);
+  EXPECT_NE(full.exit_code, 0) << full.output;
+  EXPECT_NE(full.output.find("File too large"), std::string::npos) << full.output;
+  std::vector<std::string> resume = DatasetArgs(Objects(), dir / "set");
+  resume.push_back("--resume");
+  const testing::CliRun again = Cli(dir, resume);
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(FilesOf(dir / "set"), FilesOf(Reference("dataset")));
+}
+
+TEST_F(WritersTest, AnObjectFileThatIsAFifoOrADeviceIsNamedNotRead) {
+  const fs::path dir = testing::FreshScratchDir("writers_hostile");
+  fs::copy(Objects(), dir / "objects", fs::copy_options::recursive);
+  // every object's file becomes a FIFO, then a link to /dev/zero: whichever the heap draws
+  // first is named
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "objects" / "objects"))
+    files.push_back(e.path());
+  for (const char* kind : {"a FIFO", "a character device"}) {
+    for (const fs::path& file : files) {
+      fs::remove(file);
+      if (std::string(kind) == "a FIFO")
+        ASSERT_EQ(::mkfifo(file.c_str(), 0644), 0);
+      else
+        fs::create_symlink("/dev/zero", file);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const testing::CliRun r = Cli(
+        dir, {"heap", "--objects", (dir / "objects").string(), "--out", (dir / "heap").string()},
+        30);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20);
+    EXPECT_NE(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find(".msgpack: not a regular file (" + std::string(kind) + ")"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find((dir / "objects" / "objects").string()), std::string::npos) << r.output;
+  }
+  // a configuration and a run folder's trials that are FIFOs: named the same way
+  ASSERT_EQ(::mkfifo((dir / "config.json").c_str(), 0644), 0);
+  const testing::CliRun config =
+      Cli(dir, {"config", "--config", (dir / "config.json").string()}, 30);
+  EXPECT_NE(config.exit_code, 0);
+  EXPECT_NE(config.output.find("not a regular file (a FIFO)"), std::string::npos) << config.output;
+}
+
+}  // namespace
+}  // namespace mechsearch
