@@ -7,12 +7,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <set>
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -229,6 +231,61 @@ TEST_F(WritersTest, AFullDiskStopsADatasetWithOneLineAndItResumesToTheFilesOfOne
   const testing::CliRun again = Cli(dir, resume);
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(FilesOf(dir / "set"), FilesOf(Reference("dataset")));
+}
+
+// runs two mechsearch commands at once, each with its own output file
+std::pair<testing::CliRun, testing::CliRun> RunTogether(const fs::path& dir,
+                                                        const std::vector<std::string>& a,
+                                                        const std::vector<std::string>& b) {
+  fs::create_directories(dir / "one"), fs::create_directories(dir / "two");
+  testing::CliRun ra, rb;
+  std::thread one([&] { ra = Cli(dir / "one", a); });
+  std::thread two([&] { rb = Cli(dir / "two", b); });
+  one.join(), two.join();
+  return {ra, rb};
+}
+
+// the files under a folder whose names say they were left half-written
+std::vector<std::string> Leftovers(const fs::path& dir) {
+  std::vector<std::string> left;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.find(".tmp.") != std::string::npos || name.find(".partial") != std::string::npos)
+      left.push_back(e.path().string());
+  }
+  return left;
+}
+
+TEST_F(WritersTest, TwoProcessesFillingOneCacheBothEndWithOneValidCopyOfEachEntry) {
+  const fs::path dir = testing::FreshScratchDir("writers_cache");
+  // grasp tables: one process alone, then two at once on a copy without tables
+  for (const char* name : {"alone", "together"}) {
+    fs::copy(Objects(), dir / name, fs::copy_options::recursive);
+    fs::remove_all(dir / name / "grasps");
+  }
+  const testing::CliRun alone = Cli(dir, {"objects", "grasps", (dir / "alone").string()});
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  const std::vector<std::string> grasps = {"objects", "grasps", (dir / "together").string()};
+  const auto [a, b] = RunTogether(dir / "grasps_runs", grasps, grasps);
+  EXPECT_EQ(a.exit_code, 0) << a.output;
+  EXPECT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(FilesOf(dir / "together" / "grasps"), FilesOf(dir / "alone" / "grasps"));
+  EXPECT_EQ(Leftovers(dir / "together"), std::vector<std::string>{});
+  // the built-in object set, made by two processes at once into an empty cache
+  const fs::path cache = dir / "cache";
+  fs::create_directories(cache);
+  ::setenv("MECHSEARCH_CACHE", cache.c_str(), 1);
+  const std::vector<std::string> list = {"objects", "list"};
+  const auto [c, d] = RunTogether(dir / "builtin_runs", list, list);
+  ::unsetenv("MECHSEARCH_CACHE");
+  EXPECT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_EQ(d.exit_code, 0) << d.output;
+  EXPECT_EQ(c.output, d.output);  // both list the one set
+  int sets = 0;
+  for (const auto& e : fs::directory_iterator(cache))
+    sets += e.path().filename().string().starts_with("builtin-");
+  EXPECT_EQ(sets, 1);
+  EXPECT_EQ(Leftovers(cache), std::vector<std::string>{});
 }
 
 TEST_F(WritersTest, AnObjectFileThatIsAFifoOrADeviceIsNamedNotRead) {
