@@ -3,6 +3,7 @@
 // seeded moments then --resume ends with the trials or files of one uninterrupted run, a write
 // past the file-size limit stops with one line and resumes with nothing lost or repeated, and
 // a file that is not a regular one is named, never read.
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -89,16 +90,27 @@ std::map<std::string, std::string> FilesOf(const fs::path& dir) {
   return files;
 }
 
-// mechsearch ARGS with a file-size limit, its output in scratch/limited.txt
+// mechsearch ARGS with a file-size limit; its output comes through a FIFO, which the limit
+// does not cut short as it would a file
 testing::CliRun LimitedCli(const fs::path& scratch, std::vector<std::string> args,
                            uint64_t file_size_bytes) {
   args.insert(args.begin(), MECHSEARCH_CLI);
-  const fs::path out = scratch / "limited.txt";
+  const fs::path fifo = scratch / "limited.fifo";
   std::error_code ec;
-  fs::remove(out, ec);
+  fs::remove(fifo, ec);
+  if (::mkfifo(fifo.c_str(), 0644) != 0) return {-1, "cannot make " + fifo.string()};
+  std::string output;
+  std::thread reader([&] {
+    const int fd = ::open(fifo.c_str(), O_RDONLY);
+    char buf[4096];
+    for (ssize_t n; fd >= 0 && (n = ::read(fd, buf, sizeof(buf))) > 0;)
+      output.append(buf, static_cast<size_t>(n));
+    if (fd >= 0) ::close(fd);
+  });
   const ChildStatus st =
-      RunChild(args, {.timeout_s = 240, .file_size_bytes = file_size_bytes}, out);
-  return {st.end == ChildStatus::End::kExited ? st.exit_code : -1, ReadFile(out)};
+      RunChild(args, {.timeout_s = 240, .file_size_bytes = file_size_bytes}, fifo);
+  reader.join();
+  return {st.end == ChildStatus::End::kExited ? st.exit_code : -1, output};
 }
 
 // runs ARGS, killing it with SIGKILL after seeded random times, then ARGS + --resume until
@@ -286,6 +298,71 @@ TEST_F(WritersTest, TwoProcessesFillingOneCacheBothEndWithOneValidCopyOfEachEntr
     sets += e.path().filename().string().starts_with("builtin-");
   EXPECT_EQ(sets, 1);
   EXPECT_EQ(Leftovers(cache), std::vector<std::string>{});
+}
+
+// six box meshes (OBJ), 10-15 x 6 x 4 cm
+std::vector<std::string> BoxMeshes(const fs::path& dir) {
+  fs::create_directories(dir);
+  std::vector<std::string> files;
+  for (int k = 0; k < 6; ++k) {
+    std::string obj;
+    for (int i = 0; i < 8; ++i)
+      obj += "v " + std::to_string((i >> 2 & 1) * (0.10 + 0.01 * k)) + " " +
+             std::to_string((i >> 1 & 1) * 0.06) + " " + std::to_string((i & 1) * 0.04) + "\n";
+    obj += "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+    files.push_back((dir / ("box" + std::to_string(k) + ".obj")).string());
+    WriteFileAtomic(files.back(), obj);
+  }
+  return files;
+}
+
+// the object names an object set's index lists, each with its file's bytes
+std::map<std::string, std::string> ObjectsOf(const fs::path& set) {
+  std::map<std::string, std::string> objects;
+  const json index = json::parse(ReadFile(set / "objects.json"));
+  for (const json& o : index.at("objects")) {
+    const std::string name = o.at("name").get<std::string>();
+    objects[name] = ReadFile(set / "objects" / (name + ".msgpack"));
+  }
+  return objects;
+}
+
+TEST_F(WritersTest, AnImportIsOneWriterAndAFullDiskStopsItWithAWholeIndex) {
+  const fs::path dir = testing::FreshScratchDir("writers_import");
+  const std::vector<std::string> meshes = BoxMeshes(dir / "meshes");
+  auto import = [&](const fs::path& set) {
+    std::vector<std::string> args = {"objects", "import"};
+    args.insert(args.end(), meshes.begin(), meshes.end());
+    for (const std::string& a : {std::string("--jobs"), std::string("1"), std::string("--cache"),
+                                 (dir / "cache").string(), std::string("--out"), set.string()})
+      args.push_back(a);
+    return args;
+  };
+  const testing::CliRun alone = Cli(dir, import(dir / "alone"));
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  // a writer holding the set: the import is refused at once
+  {
+    const FolderLock held = FolderLock::Acquire(dir / "set", "test");
+    const testing::CliRun second = Cli(dir, import(dir / "set"), 60);
+    EXPECT_NE(second.exit_code, 0);
+    EXPECT_NE(second.output.find("another writer holds it (test, pid"), std::string::npos)
+        << second.output;
+  }
+  // the index cannot grow past a few objects: the import stops with one line
+  const uint64_t room = fs::file_size(dir / "alone" / "objects.json") / 2;  // about 3 objects
+  const testing::CliRun full = LimitedCli(dir, import(dir / "set"), room);
+  EXPECT_NE(full.exit_code, 0) << full.output;
+  EXPECT_NE(full.output.find("import stopped: " + (dir / "set" / "objects.json").string() +
+                             ": write failed: File too large"),
+            std::string::npos)
+      << full.output;
+  const auto partial = ObjectsOf(dir / "set");  // the index is whole and its objects load
+  EXPECT_GT(partial.size(), 0u) << ReadFile(dir / "set" / "objects.json");
+  EXPECT_LT(partial.size(), 6u);
+  // space again: the same import ends with the set of one uninterrupted import
+  const testing::CliRun again = Cli(dir, import(dir / "set"));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(ObjectsOf(dir / "set"), ObjectsOf(dir / "alone"));
 }
 
 TEST_F(WritersTest, AnObjectFileThatIsAFifoOrADeviceIsNamedNotRead) {

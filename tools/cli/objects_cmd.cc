@@ -148,8 +148,13 @@ int RunImport(const ImportArgs& a) {
   std::mutex mutex;
   const auto start = Clock::now();
   // each worker thread imports whole files, one child process each; a line per file
+  std::string stopped;  // the index could not be written (a full disk): no file after it runs
   auto work = [&] {
     for (size_t i = next++; i < jobs_list.size(); i = next++) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!stopped.empty()) break;
+      }
       const std::filesystem::path& file = jobs_list[i].file;
       ImportIsolation iso = isolation;
       if (auto it = faults.find(file.string()); it != faults.end()) iso.fault = it->second;
@@ -170,6 +175,7 @@ int RunImport(const ImportArgs& a) {
         } catch (const std::exception& e) {
           r.ok = false;
           r.error = std::string("cannot update the index: ") + e.what();
+          if (stopped.empty()) stopped = e.what();
         }
       }
       if (r.ok) {
@@ -188,6 +194,12 @@ int RunImport(const ImportArgs& a) {
   const int jobs = std::min<int>(ResolveJobs(a.jobs), static_cast<int>(jobs_list.size()));
   for (int j = 0; j < jobs; ++j) threads.emplace_back(work);
   for (std::thread& t : threads) t.join();
+  if (!stopped.empty()) {
+    // the set keeps the objects its index lists; the same command again imports the rest
+    throw std::runtime_error("import stopped: " + stopped + " (" + std::to_string(good.load()) +
+                             " objects in the index; run the same import again once there is "
+                             "space)");
+  }
   const int failed = static_cast<int>(jobs_list.size()) - good;
   const std::string what = sizes.size() == 1
                                ? "files"
