@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -45,35 +46,47 @@ std::string HolderOf(int fd) {
 FolderLock FolderLock::Acquire(const std::filesystem::path& folder, const std::string& command) {
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
+  if (ec) throw std::runtime_error(folder.string() + ": cannot create folder: " + ec.message());
   const std::filesystem::path file = folder / kFolderLockName;
-  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
-  if (fd < 0)
-    throw std::runtime_error(folder.string() + ": cannot open its writer lock " + file.string() +
-                             ": " + std::strerror(errno));
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    const std::string holder = HolderOf(fd);
+  // a released lock's file is removed: retry when the one locked was unlinked meanwhile
+  for (int attempt = 0;; ++attempt) {
+    const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+    if (fd < 0)
+      throw std::runtime_error(folder.string() + ": cannot open its writer lock " + file.string() +
+                               ": " + std::strerror(errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      const std::string holder = HolderOf(fd);
+      ::close(fd);
+      if (err == EWOULDBLOCK)
+        throw std::runtime_error(folder.string() + ": another writer holds it (" +
+                                 (holder.empty() ? std::string("holder unknown") : holder) +
+                                 "); wait for it to finish, or choose another folder");
+      // a file system without locks: refused unless the user takes one writer on themselves
+      const char* no_lock = std::getenv("MECHSEARCH_NO_LOCK");
+      if (no_lock && std::string(no_lock) == "1") return FolderLock(file, -1);
+      throw std::runtime_error(folder.string() + ": its file system cannot lock " + file.string() +
+                               " (" + std::strerror(err) +
+                               "); set MECHSEARCH_NO_LOCK=1 to run unlocked, keeping one "
+                               "writer per folder yourself");
+    }
+    struct stat locked {
+    }, named{};
+    if (::fstat(fd, &locked) == 0 && ::stat(file.c_str(), &named) == 0 &&
+        locked.st_ino == named.st_ino && locked.st_dev == named.st_dev) {
+      // the holder, for the message of the next writer that finds it taken
+      const std::string line = command + ", pid " + std::to_string(::getpid()) + " on " +
+                               HostName() + " since " + UtcNow() + "\n";
+      if (::ftruncate(fd, 0) == 0) {
+        const ssize_t written = ::pwrite(fd, line.data(), line.size(), 0);
+        (void)written;  // the lock holds without its description
+      }
+      return FolderLock(file, fd);
+    }
     ::close(fd);
-    if (err == EWOULDBLOCK)
-      throw std::runtime_error(folder.string() + ": another writer holds it (" +
-                               (holder.empty() ? std::string("holder unknown") : holder) +
-                               "); wait for it to finish, or choose another folder");
-    // a file system without locks: refused unless the user takes one writer on themselves
-    const char* no_lock = std::getenv("MECHSEARCH_NO_LOCK");
-    if (no_lock && std::string(no_lock) == "1") return FolderLock(file, -1);
-    throw std::runtime_error(folder.string() + ": its file system cannot lock " + file.string() +
-                             " (" + std::strerror(err) +
-                             "); set MECHSEARCH_NO_LOCK=1 to run unlocked, keeping one writer "
-                             "per folder yourself");
+    if (attempt > 100)
+      throw std::runtime_error(folder.string() + ": its writer lock keeps being replaced");
   }
-  // the holder, for the message of the next writer that finds it taken
-  const std::string line = command + ", pid " + std::to_string(::getpid()) + " on " + HostName() +
-                           " since " + UtcNow() + "\n";
-  if (::ftruncate(fd, 0) == 0) {
-    const ssize_t written = ::pwrite(fd, line.data(), line.size(), 0);
-    (void)written;  // the lock holds without its description
-  }
-  return FolderLock(file, fd);
 }
 
 FolderLock::FolderLock(FolderLock&& other) noexcept
@@ -81,7 +94,7 @@ FolderLock::FolderLock(FolderLock&& other) noexcept
 
 FolderLock& FolderLock::operator=(FolderLock&& other) noexcept {
   if (this != &other) {
-    if (fd_ >= 0) ::close(fd_);
+    if (fd_ >= 0) ::unlink(file_.c_str()), ::close(fd_);
     file_ = std::move(other.file_);
     fd_ = std::exchange(other.fd_, -1);
   }
@@ -89,8 +102,11 @@ FolderLock& FolderLock::operator=(FolderLock&& other) noexcept {
 }
 
 FolderLock::~FolderLock() {
-  // closing the descriptor releases the lock; the file stays, naming its last holder
-  if (fd_ >= 0) ::close(fd_);
+  // the file goes while the lock is still held (a writer that opened it meanwhile sees it
+  // unlinked and opens a new one), then closing releases the lock
+  if (fd_ < 0) return;
+  ::unlink(file_.c_str());
+  ::close(fd_);
 }
 
 }  // namespace mechsearch

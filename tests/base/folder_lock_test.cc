@@ -44,9 +44,9 @@ TEST(FolderLock, ASecondWriterIsRefusedUntilTheFirstLetsGo) {
         << why;
     EXPECT_NE(why.find(" since 20"), std::string::npos) << why;
   }
-  // released with its owner; the file stays and names the last holder
+  // released with its owner, its file removed
+  EXPECT_FALSE(fs::exists(dir / kFolderLockName));
   EXPECT_EQ(RefusalOf(dir), "");
-  EXPECT_TRUE(fs::exists(dir / kFolderLockName));
 }
 
 TEST(FolderLock, MovingTheOwnerMovesTheLock) {
@@ -83,6 +83,7 @@ TEST(FolderLock, AnotherProcessHoldsItAndALockWhoseHolderIsKilledIsTakenOver) {
   ::kill(child, SIGKILL);
   int status = 0;
   ::waitpid(child, &status, 0);
+  EXPECT_TRUE(fs::exists(dir / kFolderLockName));  // left behind, naming the dead holder
   EXPECT_EQ(RefusalOf(dir), "");
   ::close(ready[0]), ::close(ready[1]);
 }

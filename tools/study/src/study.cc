@@ -549,7 +549,6 @@ RunProgress ReadRunProgress(const fs::path& run_dir) {
 MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_dir,
                       const MergeOptions& options) {
   if (inputs.empty()) throw std::invalid_argument("merge: no run folders given");
-  const FolderLock writer = FolderLock::Acquire(out_dir, "study merge");
   MergeResult r;
   nlohmann::json identity, first;
   std::map<TrialKey, TrialRecord> trials;
@@ -604,7 +603,8 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
   SortTrials(sorted, identity.at("policies").get<std::vector<std::string>>());
   std::string lines;
   for (const TrialRecord& t : sorted) lines += TrialToJson(t).dump() + "\n";
-  fs::create_directories(out_dir);
+  // one writer for the merged folder; a refused merge leaves no folder behind
+  const FolderLock writer = FolderLock::Acquire(out_dir, "study merge");
   WriteFileAtomic(out_dir / "trials.jsonl", lines);
   WriteFileAtomic(out_dir / "sessions.jsonl", sessions);
   WriteFileAtomic(out_dir / "run.json", merged.dump(2) + "\n");

@@ -1,7 +1,8 @@
 // One writer per folder: an advisory lock (flock) on FOLDER/.writer.lock, held for a whole
-// command. The kernel drops it when the holder exits or is killed, so a lock whose holder is
-// gone is simply taken by the next writer; the file keeps the last holder's pid, host and
-// start time for the message a second writer gets.
+// command. The file names its holder (pid, host, start time) for the message a second writer
+// gets, and is removed when the lock is released. The kernel drops the lock when the holder
+// exits or is killed, so a lock whose holder is gone (its file left behind) is simply taken by
+// the next writer.
 //
 // On NFS, Linux maps flock to the NFS byte-range locks, so writers on different Slurm nodes
 // exclude each other where the mount supports locking (NFSv4, or NFSv3 with lockd). Where the
@@ -19,7 +20,8 @@ namespace mechsearch {
 class FolderLock {
  public:
   // takes the lock of `folder` (made if missing) for `command` (e.g. "study run"), or
-  // throws std::runtime_error naming the folder and the holder (pid, host, since when)
+  // throws std::runtime_error naming the folder and the holder (pid, host, since when), or
+  // why the folder cannot be made or locked
   static FolderLock Acquire(const std::filesystem::path& folder, const std::string& command);
 
   FolderLock(FolderLock&& other) noexcept;
