@@ -365,6 +365,47 @@ TEST_F(WritersTest, AnImportIsOneWriterAndAFullDiskStopsItWithAWholeIndex) {
   EXPECT_EQ(ObjectsOf(dir / "set"), ObjectsOf(dir / "alone"));
 }
 
+TEST_F(WritersTest, TwoStudiesSharingAHeapStoreAndTwoImportsSharingACacheAgree) {
+  const fs::path dir = testing::FreshScratchDir("writers_shared");
+  // the import cache: two imports of the same meshes into two sets at once
+  const std::vector<std::string> meshes = BoxMeshes(dir / "meshes");
+  auto import = [&](const fs::path& set) {
+    std::vector<std::string> args = {"objects", "import"};
+    args.insert(args.end(), meshes.begin(), meshes.end());
+    for (const std::string& a :
+         {std::string("--cache"), (dir / "cache").string(), std::string("--out"), set.string()})
+      args.push_back(a);
+    return args;
+  };
+  const auto [i1, i2] =
+      RunTogether(dir / "import_runs", import(dir / "set1"), import(dir / "set2"));
+  ASSERT_EQ(i1.exit_code, 0) << i1.output;
+  ASSERT_EQ(i2.exit_code, 0) << i2.output;
+  EXPECT_EQ(ObjectsOf(dir / "set1").size(), 6u);
+  EXPECT_EQ(ObjectsOf(dir / "set1"), ObjectsOf(dir / "set2"));
+  EXPECT_EQ(Leftovers(dir / "cache"), std::vector<std::string>{});
+  // the heap store: two studies of the same heaps at once, one store
+  auto study = [&](const char* out) {
+    std::vector<std::string> args = StudyArgs(Objects(), dir / out);
+    args.push_back("--heap-store");
+    args.push_back((dir / "store").string());
+    return args;
+  };
+  const auto [a, b] = RunTogether(dir / "store_runs", study("a"), study("b"));
+  if (a.output.find("does not name its code") != std::string::npos)
+    GTEST_SKIP() << "the heap store needs a build of a committed tree";
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(TrialsOf(dir / "a"), TrialsOf(Reference("study")));
+  EXPECT_EQ(TrialsOf(dir / "b"), TrialsOf(Reference("study")));
+  EXPECT_EQ(Leftovers(dir / "store"), std::vector<std::string>{});
+  // a third study reads every heap from the store, with the same trials
+  const testing::CliRun c = Cli(dir, study("c"));
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(c.output.find("40 heaps loaded, 0 generated"), std::string::npos) << c.output;
+  EXPECT_EQ(TrialsOf(dir / "c"), TrialsOf(Reference("study")));
+}
+
 TEST_F(WritersTest, AnObjectFileThatIsAFifoOrADeviceIsNamedNotRead) {
   const fs::path dir = testing::FreshScratchDir("writers_hostile");
   fs::copy(Objects(), dir / "objects", fs::copy_options::recursive);

@@ -60,13 +60,25 @@ void AddMujocoTimers(const mjData* d, const std::vector<mjTimerStat>& before, co
 
 std::vector<mjTimerStat> Timers(const mjData* d) { return {d->timer, d->timer + mjNTIMER}; }
 
+// MuJoCo's global timer callback, set for one scope and restored however it ends (a throw
+// included). Neither copyable nor movable.
+class ScopedMujocoTimer {
+ public:
+  explicit ScopedMujocoTimer(mjfTime timer) : previous_(mjcb_time) { mjcb_time = timer; }
+  ~ScopedMujocoTimer() { mjcb_time = previous_; }
+  ScopedMujocoTimer(const ScopedMujocoTimer&) = delete;
+  ScopedMujocoTimer& operator=(const ScopedMujocoTimer&) = delete;
+
+ private:
+  mjfTime previous_;
+};
+
 }  // namespace
 
 ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
                          const std::function<void(int, int)>& progress) {
   const auto start = Clock::now();
-  const mjfTime previous_timer = mjcb_time;
-  mjcb_time = MicrosecondsNow;
+  const ScopedMujocoTimer timer(MicrosecondsNow);
   ProfileResult r;
   std::map<std::string, PhaseCost> phases;
   std::vector<std::string> order;  // first appearance, the table's order
@@ -188,7 +200,6 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
     ++r.heaps;
     if (progress) progress(h + 1, cfg.heaps);
   }
-  mjcb_time = previous_timer;
   // table order: heap phases, rollout phases, MuJoCo timers
   for (const char* group : {"heap", "rollout", "detail", "mujoco"}) {
     for (const std::string& name : order) {
