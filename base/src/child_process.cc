@@ -50,7 +50,9 @@ void WriteAll(int fd, const void* buf, size_t n) {
     ::setrlimit(RLIMIT_AS, &as);
   }
   if (limits.file_size_bytes > 0) {
-    ::signal(SIGXFSZ, SIG_IGN);  // ignored across exec: the write fails instead
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;  // ignored across exec: the write fails instead
+    ::sigaction(SIGXFSZ, &ignore, nullptr);
     struct rlimit fsize = {limits.file_size_bytes, limits.file_size_bytes};
     ::setrlimit(RLIMIT_FSIZE, &fsize);
   }

@@ -47,7 +47,7 @@ FolderLock FolderLock::Acquire(const std::filesystem::path& folder, const std::s
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
   if (ec) throw std::runtime_error(folder.string() + ": cannot create folder: " + ec.message());
-  const std::filesystem::path file = folder / kFolderLockName;
+  const std::filesystem::path file = std::filesystem::absolute(folder) / kFolderLockName;
   // a released lock's file is removed: retry when the one locked was unlinked meanwhile
   for (int attempt = 0;; ++attempt) {
     const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
@@ -94,7 +94,7 @@ FolderLock::FolderLock(FolderLock&& other) noexcept
 
 FolderLock& FolderLock::operator=(FolderLock&& other) noexcept {
   if (this != &other) {
-    if (fd_ >= 0) ::unlink(file_.c_str()), ::close(fd_);
+    Release();
     file_ = std::move(other.file_);
     fd_ = std::exchange(other.fd_, -1);
   }
@@ -104,9 +104,18 @@ FolderLock& FolderLock::operator=(FolderLock&& other) noexcept {
 FolderLock::~FolderLock() {
   // the file goes while the lock is still held (a writer that opened it meanwhile sees it
   // unlinked and opens a new one), then closing releases the lock
+  Release();
+}
+
+void FolderLock::Release() noexcept {
   if (fd_ < 0) return;
-  ::unlink(file_.c_str());
-  ::close(fd_);
+  // only the file this lock holds: never one that replaced it meanwhile
+  struct stat held {
+  }, named{};
+  if (::fstat(fd_, &held) == 0 && ::stat(file_.c_str(), &named) == 0 &&
+      held.st_ino == named.st_ino && held.st_dev == named.st_dev)
+    ::unlink(file_.c_str());
+  ::close(std::exchange(fd_, -1));
 }
 
 }  // namespace mechsearch

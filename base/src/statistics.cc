@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
@@ -143,6 +144,7 @@ Interval WilsonInterval(long k, long n, double confidence) {
 }
 
 Interval ExactInterval(long k, long n, double confidence) {
+  CheckConfidence(confidence);
   const Interval wilson = WilsonInterval(k, n, confidence);  // checks the counts
   if (n == 0) return wilson;
   const double tail = 0.5 * (1 - confidence), kk = static_cast<double>(k),
@@ -199,11 +201,16 @@ DifferenceEstimate PairedDifference(const std::vector<double>& a, const std::vec
   for (size_t i = 0; i < a.size(); ++i) d[i] = b[i] - a[i];
   const MeanEstimate m = EstimateMean(d, confidence);
   DifferenceEstimate e{m.n, m.mean, m.se, m.ci, 1.0};
-  // the paired t test; with no spread the difference is either none or certain
-  if (m.n >= 2 && m.se > 0)
+  if (m.n < 2) {
+    // one pair or none says nothing of the spread: an unbounded interval
+    e.se = std::numeric_limits<double>::infinity();
+    e.ci = {-e.se, e.se};
+  } else if (m.se > 0) {
     e.p_value = 2 * StudentTCdf(-std::abs(m.mean) / m.se, static_cast<double>(m.n - 1));
-  else if (m.n >= 2)
-    e.p_value = m.mean == 0 ? 1.0 : 0.0;
+  } else if (m.mean != 0) {
+    // every pair differs by the same amount: the exact sign test, as the t test cannot
+    e.p_value = std::min(1.0, 2 * std::pow(0.5, static_cast<double>(m.n)));
+  }
   return e;
 }
 
@@ -316,6 +323,7 @@ Verdict VerdictAll(const std::vector<Verdict>& verdicts) {
 }
 
 long UnitsToDecide(long n, double estimate, double se, double threshold, double confidence) {
+  if (!std::isfinite(estimate) || !std::isfinite(se)) return -1;
   const double distance = std::abs(estimate - threshold);
   if (distance == 0) return -1;
   const double z = NormalCritical(confidence);

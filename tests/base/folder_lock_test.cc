@@ -75,6 +75,7 @@ TEST(FolderLock, AnotherProcessHoldsItAndALockWhoseHolderIsKilledIsTakenOver) {
       ::_exit(1);
     }
   }
+  ::close(ready[1]);  // a holder that fails closes the pipe: the read returns, not hangs
   char c = 0;
   ASSERT_EQ(::read(ready[0], &c, 1), 1);
   const std::string why = RefusalOf(dir);
@@ -85,7 +86,7 @@ TEST(FolderLock, AnotherProcessHoldsItAndALockWhoseHolderIsKilledIsTakenOver) {
   ::waitpid(child, &status, 0);
   EXPECT_TRUE(fs::exists(dir / kFolderLockName));  // left behind, naming the dead holder
   EXPECT_EQ(RefusalOf(dir), "");
-  ::close(ready[0]), ::close(ready[1]);
+  ::close(ready[0]);
 }
 
 }  // namespace

@@ -572,7 +572,8 @@ const Finding& FindingAbout(const StudyReport& r, const std::string& words) {
     if (f.claim.find(words) != std::string::npos) return f;
   }
   ADD_FAILURE() << "no finding about " << words;
-  return r.findings.front();
+  static const Finding none;
+  return none;
 }
 
 TEST(StudyReport, AFindingThatFourHeapsCannotTellTheCommittedThousandDecide) {

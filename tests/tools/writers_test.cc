@@ -114,9 +114,10 @@ testing::CliRun LimitedCli(const fs::path& scratch, std::vector<std::string> arg
 }
 
 // runs ARGS, killing it with SIGKILL after seeded random times, then ARGS + --resume until
-// one invocation finishes; returns the kills
+// one invocation finishes; returns the kills. The first four invocations get 10-25% of
+// `whole_s`, the uninterrupted run's time, so that at least three are cut short.
 int RunKilledAndResumed(const fs::path& scratch, const std::vector<std::string>& args,
-                        uint64_t seed, double longest_s) {
+                        uint64_t seed, double whole_s) {
   Rng rng(seed);
   int kills = 0;
   for (int attempt = 0; attempt < 30; ++attempt) {
@@ -124,7 +125,7 @@ int RunKilledAndResumed(const fs::path& scratch, const std::vector<std::string>&
     a.insert(a.begin(), MECHSEARCH_CLI);
     if (attempt > 0) a.push_back("--resume");
     // the first four invocations are cut short; later ones get more time each
-    const double limit = attempt < 4 ? rng.Uniform(0.3, longest_s) : 60.0 * attempt;
+    const double limit = attempt < 4 ? rng.Uniform(0.10, 0.25) * whole_s : 60.0 * attempt;
     const ChildStatus st = RunChild(a, {.timeout_s = limit}, scratch / "killed.txt");
     if (st.end == ChildStatus::End::kExited) {
       EXPECT_EQ(st.exit_code, 0) << ReadFile(scratch / "killed.txt");
@@ -142,18 +143,29 @@ class WritersTest : public ::testing::Test {
   static void SetUpTestSuite() {
     scratch_ = new fs::path(testing::FreshScratchDir("writers"));
     GenerateObjectSet(*scratch_ / "objects", 60, 0, 2);
-    // the uninterrupted runs everything is checked against (and the grasp tables they cache)
-    const auto study = Cli(*scratch_, StudyArgs(*scratch_ / "objects", *scratch_ / "study"));
-    ASSERT_EQ(study.exit_code, 0) << study.output;
-    const auto dataset = Cli(*scratch_, DatasetArgs(*scratch_ / "objects", *scratch_ / "dataset"));
-    ASSERT_EQ(dataset.exit_code, 0) << dataset.output;
+    // the grasp tables the seed mode reads, made once; then the uninterrupted runs everything
+    // is checked against, each timed
+    const auto tables = Cli(*scratch_, {"objects", "grasps", (*scratch_ / "objects").string()});
+    ASSERT_EQ(tables.exit_code, 0) << tables.output;
+    for (const char* name : {"study", "dataset"}) {
+      const bool study = std::string(name) == "study";
+      const auto t0 = std::chrono::steady_clock::now();
+      const testing::CliRun r =
+          Cli(*scratch_, study ? StudyArgs(*scratch_ / "objects", *scratch_ / name)
+                               : DatasetArgs(*scratch_ / "objects", *scratch_ / name));
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      (study ? study_s_ : dataset_s_) =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
   }
   static void TearDownTestSuite() { delete scratch_; }
   static fs::path Objects() { return *scratch_ / "objects"; }
   static fs::path Reference(const char* name) { return *scratch_ / name; }
   static fs::path* scratch_;
+  static double study_s_, dataset_s_;  // the uninterrupted runs' wall times
 };
 fs::path* WritersTest::scratch_ = nullptr;
+double WritersTest::study_s_ = 0, WritersTest::dataset_s_ = 0;
 
 TEST_F(WritersTest, ASecondWriterOfARunOrDatasetFolderFailsAtOnceNamingTheHolder) {
   const fs::path dir = testing::FreshScratchDir("writers_second");
@@ -163,15 +175,17 @@ TEST_F(WritersTest, ASecondWriterOfARunOrDatasetFolderFailsAtOnceNamingTheHolder
         std::string(kind) == "study" ? StudyArgs(Objects(), out) : DatasetArgs(Objects(), out);
     // the first writer in a thread of its own; wait until it holds the lock
     testing::CliRun first;
-    std::thread holder([&] { first = Cli(dir / "first", args); });
     fs::create_directories(dir / "first");
+    std::thread holder([&] { first = Cli(dir / "first", args); });
     const auto start = std::chrono::steady_clock::now();
-    while (std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    bool held = false;
+    while (!held && std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
       std::error_code ec;
-      if (fs::exists(out / kFolderLockName, ec) && fs::file_size(out / kFolderLockName, ec) > 0)
-        break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      held = fs::exists(out / kFolderLockName, ec) && fs::file_size(out / kFolderLockName, ec) > 0;
+      if (!held) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
+    if (!held) holder.join();
+    ASSERT_TRUE(held) << kind << ": the first writer never took the lock";
     // the second, as a requeued task would start it: refused at once, naming the holder
     std::vector<std::string> again = args;
     again.push_back("--resume");
@@ -197,14 +211,14 @@ TEST_F(WritersTest, ASecondWriterOfARunOrDatasetFolderFailsAtOnceNamingTheHolder
 
 TEST_F(WritersTest, AStudyKilledAtSeededMomentsResumesToTheTrialsOfOneRun) {
   const fs::path dir = testing::FreshScratchDir("writers_kill_study");
-  const int kills = RunKilledAndResumed(dir, StudyArgs(Objects(), dir / "run"), 11, 1.2);
+  const int kills = RunKilledAndResumed(dir, StudyArgs(Objects(), dir / "run"), 11, study_s_);
   EXPECT_GE(kills, 3);
   EXPECT_EQ(TrialsOf(dir / "run"), TrialsOf(Reference("study")));
 }
 
 TEST_F(WritersTest, ADatasetKilledAtSeededMomentsResumesToTheFilesOfOneRun) {
   const fs::path dir = testing::FreshScratchDir("writers_kill_dataset");
-  const int kills = RunKilledAndResumed(dir, DatasetArgs(Objects(), dir / "set"), 12, 1.2);
+  const int kills = RunKilledAndResumed(dir, DatasetArgs(Objects(), dir / "set"), 12, dataset_s_);
   EXPECT_GE(kills, 3);
   EXPECT_EQ(FilesOf(dir / "set"), FilesOf(Reference("dataset")));
 }
@@ -433,7 +447,7 @@ TEST_F(WritersTest, AnObjectFileThatIsAFifoOrADeviceIsNamedNotRead) {
         << r.output;
     EXPECT_NE(r.output.find((dir / "objects" / "objects").string()), std::string::npos) << r.output;
   }
-  // a configuration and a run folder's trials that are FIFOs: named the same way
+  // a configuration that is a FIFO: named the same way
   ASSERT_EQ(::mkfifo((dir / "config.json").c_str(), 0644), 0);
   const testing::CliRun config =
       Cli(dir, {"config", "--config", (dir / "config.json").string()}, 30);

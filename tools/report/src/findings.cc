@@ -22,12 +22,16 @@ constexpr int kMinSuccesses = 5;         // a mean of fewer successes decides no
 struct Tally {
   std::vector<Verdict> parts;
   long heaps = 0;
-  bool never = false;
+  bool never = false, beyond = false, unknown = false;
 
+  // needed: the heaps that would decide the part, kNeverDecided, kBeyondHeaps, or 0 when the
+  // trials are too few to say
   void Add(Verdict v, long needed) {
     parts.push_back(v);
     if (v != Verdict::kCannotTell) return;
-    if (needed < 0) never = true;
+    never = never || needed == kNeverDecided;
+    beyond = beyond || needed == kBeyondHeaps;
+    unknown = unknown || needed == 0;
     heaps = std::max(heaps, needed);
   }
   Finding Close(std::string claim, std::string evidence) const {
@@ -35,7 +39,8 @@ struct Tally {
     while (!evidence.empty() && (evidence.back() == ' ' || evidence.back() == ';'))
       evidence.pop_back();
     Finding f{std::move(claim), VerdictAll(parts), std::move(evidence), 0};
-    if (f.verdict == Verdict::kCannotTell) f.heaps_to_decide = never ? -1 : heaps;
+    if (f.verdict == Verdict::kCannotTell)
+      f.heaps_to_decide = never ? kNeverDecided : unknown ? 0 : beyond ? kBeyondHeaps : heaps;
     return f;
   }
 };
@@ -53,10 +58,10 @@ long HeapsToDecideRate(long n, double p, double low, double high) {
     const long k = std::lround(p * static_cast<double>(m));
     return VerdictWithin(ExactInterval(k, m), low, high) != Verdict::kCannotTell;
   };
-  if (p == low || p == high) return -1;
+  if (p == low || p == high) return kNeverDecided;
   long hi = std::max(2 * n, 2L), lo = n;
   while (!decided(hi)) {
-    if (hi > kMostHeaps) return -1;
+    if (hi > kMostHeaps) return kBeyondHeaps;
     lo = hi, hi *= 2;
   }
   while (hi - lo > 1) {
@@ -255,7 +260,7 @@ void MeanActionsLinear(const StudyReport& r, std::vector<Finding>& out) {
     const Verdict v = verdict_at(1.0, &r2s);
     long needed = 0;
     if (v == Verdict::kCannotTell) {
-      needed = -1;
+      needed = kBeyondHeaps;
       for (long m = 2 * heaps; m <= kMostHeaps; m *= 2) {
         if (verdict_at(std::sqrt(static_cast<double>(heaps) / m), nullptr) !=
             Verdict::kCannotTell) {
@@ -302,7 +307,7 @@ void PrimitiveShares(const StudyReport& r, std::vector<Finding>& out) {
   double all_suction = 0, all_jaw = 0, all = 0;
   for (const PolicyStats& s : r.stats)
     all_suction += s.suction, all_jaw += s.jaw, all += s.suction + s.jaw + s.push;
-  if (all > 0) {
+  if (all > 0 && !suction.parts.empty()) {
     out.push_back(suction.Close("Suction is chosen more often than parallel-jaw grasps",
                                 Fmt("over all trials %.1f%% suction, %.1f%% parallel jaw; ",
                                     100 * all_suction / all, 100 * all_jaw / all) +

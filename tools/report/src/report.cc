@@ -348,8 +348,10 @@ std::string FormatFindings(const StudyReport& r) {
         out += Fmt(" (about %.0f heaps per policy and size would decide it)",
                    static_cast<double>(f.heaps_to_decide));
         decided_by_1000 += f.heaps_to_decide <= 1000;
-      } else if (f.heaps_to_decide < 0) {
+      } else if (f.heaps_to_decide == kNeverDecided) {
         out += " (the difference measured is none: no number of heaps would decide it)";
+      } else if (f.heaps_to_decide == kBeyondHeaps) {
+        out += " (more than 10^7 heaps per policy and size would)";
       } else {
         out += " (too few successes per cell to say how many heaps would)";
       }
@@ -615,11 +617,12 @@ std::string FiguresAndFindings(const StudyReport& r, const std::string& fig4b) {
       "would decide it if the figures stayed as measured.\n\n| finding | ours | heaps that would "
       "decide it | evidence (95% intervals) |\n|---|---|---|---|\n";
   for (const Finding& f : r.findings) {
-    const std::string heaps = f.verdict != Verdict::kCannotTell ? "decided"
-                              : f.heaps_to_decide > 0
-                                  ? Fmt("about %.0f", static_cast<double>(f.heaps_to_decide))
-                              : f.heaps_to_decide < 0 ? "none, at a difference measured as none"
-                                                      : "too few successes to say";
+    const std::string heaps =
+        f.verdict != Verdict::kCannotTell ? "decided"
+        : f.heaps_to_decide > 0 ? Fmt("about %.0f", static_cast<double>(f.heaps_to_decide))
+        : f.heaps_to_decide == kNeverDecided ? "none, at a difference measured as none"
+        : f.heaps_to_decide == kBeyondHeaps  ? "more than 10^7"
+                                             : "too few successes to say";
     md += "| " + f.claim + " | " + VerdictName(f.verdict) + " | " + heaps + " | " + f.evidence +
           " |\n";
   }

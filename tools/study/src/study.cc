@@ -61,20 +61,25 @@ class LineAppender {
     if (!failed_.empty()) throw std::runtime_error(failed_);
     const std::string bytes = line + "\n";
     struct stat before {};
-    ::fstat(fd_, &before);
+    if (::fstat(fd_, &before) != 0) {
+      failed_ = file_.string() + ": cannot stat: " + std::strerror(errno);
+      throw std::runtime_error(failed_);
+    }
+    // a full disk (at the write, or at the sync on NFS): cut the part written, so the file
+    // keeps whole lines, and write no more
+    auto fail = [&](const char* what) {
+      failed_ = file_.string() + ": " + what + " failed: " + std::strerror(errno);
+      if (::ftruncate(fd_, before.st_size) != 0) failed_ += " (and its last line is torn)";
+      throw std::runtime_error(failed_);
+    };
     size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
       if (n < 0 && errno == EINTR) continue;
-      if (n < 0) {
-        // a full disk: cut the part written, so the file keeps whole lines, and write no more
-        failed_ = file_.string() + ": write failed: " + std::strerror(errno);
-        if (::ftruncate(fd_, before.st_size) != 0) failed_ += " (and its last line is torn)";
-        throw std::runtime_error(failed_);
-      }
+      if (n < 0) fail("write");
       done += static_cast<size_t>(n);
     }
-    ::fdatasync(fd_);
+    if (::fdatasync(fd_) != 0 && errno != EINVAL) fail("sync");
   }
 
  private:

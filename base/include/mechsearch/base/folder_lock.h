@@ -8,7 +8,9 @@
 // exclude each other where the mount supports locking (NFSv4, or NFSv3 with lockd). Where the
 // file system has no locks at all (ENOLCK, EOPNOTSUPP: e.g. Lustre mounted without `flock`),
 // the lock is refused with a message saying so; MECHSEARCH_NO_LOCK=1 then runs unlocked, and
-// one writer per folder is the user's to keep.
+// one writer per folder is the user's to keep. On NFS the emulated lock belongs to the
+// process, so two locks of one folder within one process do not exclude each other there;
+// mechsearch takes one lock per folder per command.
 #pragma once
 
 #include <filesystem>
@@ -35,6 +37,7 @@ class FolderLock {
 
  private:
   FolderLock(std::filesystem::path file, int fd) : file_(std::move(file)), fd_(fd) {}
+  void Release() noexcept;
   std::filesystem::path file_;
   int fd_ = -1;
 };

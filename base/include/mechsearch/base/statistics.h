@@ -60,7 +60,7 @@ Interval BootstrapMeanInterval(const std::vector<double>& values, int resamples,
                                double confidence = kConfidence);
 
 // a difference b - a with its standard error, interval and two-sided p-value (of "no
-// difference"); n is the number of pairs for a paired difference, else the smaller sample
+// difference"); n is the number of pairs for a paired difference, 0 for independent estimates
 struct DifferenceEstimate {
   long n = 0;
   double difference = 0, se = 0;
@@ -69,12 +69,15 @@ struct DifferenceEstimate {
 };
 
 // the paired difference b[i] - a[i] over matched pairs (the same heaps): its mean, SE, t
-// interval and paired t test. Throws std::invalid_argument when the sizes differ.
+// interval and paired t test. Fewer than two pairs: an unbounded interval and p = 1; pairs
+// that all differ by the same amount: that interval of zero width and the exact sign test's
+// p. Throws std::invalid_argument when the sizes differ.
 DifferenceEstimate PairedDifference(const std::vector<double>& a, const std::vector<double>& b,
                                     double confidence = kConfidence);
 
 // paired success over the same heaps: b's rate - a's rate, with Agresti and Min's interval
-// (Biometrics 2005: half a pair added to each cell, so that few trials never look certain),
+// (Statistics in Medicine 24:729, 2005: half a pair added to each cell, so that few trials
+// never look certain),
 // its standard error, and McNemar's exact p-value from the discordant pairs
 DifferenceEstimate PairedRateDifference(const std::vector<char>& a, const std::vector<char>& b,
                                         double confidence = kConfidence);
@@ -120,6 +123,7 @@ Verdict VerdictAll(const std::vector<Verdict>& verdicts);
 // how many units (heaps) would decide a comparison of an estimate with a threshold if the
 // estimate stayed as measured and its SE shrank as 1 / sqrt(n): n (z se / |estimate -
 // threshold|)^2, at least n + 1; -1 when the estimate sits on the threshold (no number would)
+// or is not finite
 long UnitsToDecide(long n, double estimate, double se, double threshold,
                    double confidence = kConfidence);
 

@@ -50,10 +50,12 @@ struct Finding {
   Verdict verdict = Verdict::kCannotTell;
   std::string evidence;
   // when it cannot tell: the heaps per policy and size that would decide it if the figures
-  // stayed as measured (the largest over its undecided parts); -1 when no number would (a
-  // difference measured as none), 0 when it is decided or the trials are too few to say
+  // stayed as measured (the largest over its undecided parts); kNeverDecided when no number
+  // would (a difference measured as none), kBeyondHeaps past 10^7, 0 when it is decided or
+  // the trials are too few to say
   long heaps_to_decide = 0;
 };
+inline constexpr long kNeverDecided = -1, kBeyondHeaps = -2;
 
 // the seed's published simulation numbers (Tables I and II, 15-object heaps, 1000 trials)
 struct SeedRow {
