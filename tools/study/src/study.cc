@@ -105,15 +105,6 @@ void DropTornTail(const fs::path& file) {
   fs::resize_file(file, keep);
 }
 
-std::string UtcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 // run.json of a run folder; throws std::invalid_argument naming the folder
 nlohmann::json ReadManifest(const fs::path& dir) {
   try {

@@ -31,6 +31,9 @@ uintmax_t RequireRegularFile(const std::filesystem::path& path,
 // names read from our own index files must pass it before they are opened or written.
 bool IsContainedRelativePath(std::string_view path);
 
+// the time now in UTC, "2026-12-20T18:00:00Z": the stamps written into run and lock files
+std::string UtcNow();
+
 // 64-bit FNV-1a hash, as 16 hex digits: content keys for caches.
 std::string ContentHash(std::string_view bytes);
 
