@@ -529,6 +529,18 @@ TEST(CompareStudies, PairsTheSharedHeapsAndCountsIdenticalTrials) {
   const nlohmann::json j = ComparisonToJson(r);
   EXPECT_EQ(j.at("rows").at(0).at("both_solve"), 3);
   EXPECT_NE(FormatComparison(r).find("5 trials on shared heaps, 3 identical"), std::string::npos);
+  EXPECT_TRUE(r.differences.empty());
+  // another configuration is named, not hidden
+  nlohmann::json m = nlohmann::json::parse(ReadFile(b / "run.json"));
+  m["heaps"] = 7;
+  WriteFileAtomic(b / "run.json", m.dump());
+  const ComparisonResult changed = CompareStudies(Sides({a}, {b}));
+  ASSERT_EQ(changed.differences.size(), 0u);  // only the configuration and code count
+  m["code_version"] = "other";
+  WriteFileAtomic(b / "run.json", m.dump());
+  const ComparisonResult coded = CompareStudies(Sides({a}, {b}));
+  ASSERT_EQ(coded.differences.size(), 1u);
+  EXPECT_EQ(coded.differences[0], "code_version: null against \"other\"");
   // a baseline: every policy of b against random of a
   std::vector<TrialRecord> other = after;
   for (TrialRecord& t : other) t.policy = "largest-first";

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "internal.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/study/study.h"
 
@@ -99,6 +100,31 @@ ComparisonRow CompareCell(const Side& a, const Side& b, int n, const std::string
   return row;
 }
 
+// the leaves where two JSON values differ, "path: a against b"
+void Differences(const nlohmann::json& a, const nlohmann::json& b, const std::string& path,
+                 std::vector<std::string>& out) {
+  if (a.is_object() && b.is_object()) {
+    for (const auto& [key, value] : a.items())
+      Differences(value, b.contains(key) ? b.at(key) : nlohmann::json(), path + "." + key, out);
+    for (const auto& [key, value] : b.items()) {
+      if (!a.contains(key)) Differences(nlohmann::json(), value, path + "." + key, out);
+    }
+    return;
+  }
+  if (a != b) out.push_back(path.substr(1) + ": " + a.dump() + " against " + b.dump());
+}
+
+// a run folder's configuration and code version, null when it has no readable run.json
+nlohmann::json IdentityOf(const fs::path& dir) {
+  try {
+    const nlohmann::json m = nlohmann::json::parse(ReadFile(dir / "run.json"));
+    return {{"config", m.value("config", nlohmann::json())},
+            {"code_version", m.value("code_version", nlohmann::json())}};
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
 nlohmann::json SideJson(const CompareSide& s) {
   return {{"policy", s.policy},
           {"trials", s.trials},
@@ -145,6 +171,7 @@ ComparisonResult CompareStudies(const CompareConfig& c) {
   if (r.rows.empty())
     throw std::invalid_argument("the two sides share no trial (heap size, heap and " +
                                 std::string(c.baseline.empty() ? "policy" : "baseline") + ")");
+  Differences(IdentityOf(c.a.front()), IdentityOf(c.b.front()), "", r.differences);
   return r;
 }
 
@@ -163,6 +190,7 @@ nlohmann::json ComparisonToJson(const ComparisonResult& r) {
                     {"identical", row.identical}});
   }
   return {{"confidence", r.confidence},
+          {"differences", r.differences},
           {"shared_trials", r.shared_trials},
           {"identical_trials", r.identical_trials},
           {"rows", rows}};
@@ -191,6 +219,9 @@ std::string FormatComparison(const ComparisonResult& r) {
   }
   md += Fmt("\n%.0f trials on shared heaps, %.0f identical action for action (timings aside)\n",
             static_cast<double>(r.shared_trials), static_cast<double>(r.identical_trials));
+  md += r.differences.empty() ? std::string("the runs' configurations and code are the same\n")
+                              : "where the runs' configurations or code differ:\n";
+  for (const std::string& d : r.differences) md += "- " + d + "\n";
   return md;
 }
 

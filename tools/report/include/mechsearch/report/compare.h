@@ -51,6 +51,9 @@ struct ComparisonResult {
   std::vector<ComparisonRow> rows;  // by heap size, then side b's policy order
   long shared_trials = 0, identical_trials = 0;
   double confidence = kConfidence;
+  // where the first folders' run.json configurations (and code versions) differ, one
+  // "key: a against b" each: what the comparison compares, named so nothing differs unseen
+  std::vector<std::string> differences;
 };
 
 // reads both sides' trials and compares them; throws std::invalid_argument naming the folder
