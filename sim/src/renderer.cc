@@ -1,6 +1,7 @@
 #include "mechsearch/sim/renderer.h"
 
 #include <chrono>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -17,7 +18,7 @@ struct Renderer::State {
   mjvOption option;
   mjrContext context;
   const mjModel* bound = nullptr;
-  int bound_ngeom = -1;
+  uint64_t bound_fingerprint = 0;
   std::vector<int> geom_object;
   std::vector<unsigned char> rgb_buffer;
   std::vector<float> depth_buffer;
@@ -57,9 +58,35 @@ Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 const EglContext& Renderer::context() const { return state_->egl; }
 
+namespace {
+
+// what the GPU context and the object index are made from: the meshes, textures, geoms and
+// names. A model freed and another allocated at its address (the next heap) must not pass for
+// the one bound, whose meshes and object index would then be used for it.
+uint64_t ModelFingerprint(const mjModel* m) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  auto add = [&h](const void* data, size_t bytes) {
+    const unsigned char* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  };
+  const int counts[] = {m->ngeom, m->nmesh, m->nmeshvert, m->nmeshface, m->ntex, m->nbody};
+  add(counts, sizeof(counts));
+  add(m->mesh_vert, sizeof(float) * 3 * static_cast<size_t>(m->nmeshvert));
+  add(m->mesh_face, sizeof(int) * 3 * static_cast<size_t>(m->nmeshface));
+  add(m->geom_type, sizeof(int) * static_cast<size_t>(m->ngeom));
+  add(m->geom_dataid, sizeof(int) * static_cast<size_t>(m->ngeom));
+  add(m->geom_bodyid, sizeof(int) * static_cast<size_t>(m->ngeom));
+  add(m->names, static_cast<size_t>(m->nnames));
+  if (m->ntexdata > 0) add(m->tex_rgb, static_cast<size_t>(m->ntexdata));
+  return h;
+}
+
+}  // namespace
+
 void Renderer::Bind(const mjModel* m) {
   State& s = *state_;
-  if (s.bound == m && s.bound_ngeom == m->ngeom) return;
+  const uint64_t fingerprint = ModelFingerprint(m);
+  if (s.bound == m && s.bound_fingerprint == fingerprint) return;
   s.egl.MakeCurrent();
   // scene and GPU buffers follow the model: meshes are uploaded once per model
   mjr_freeContext(&s.context);
@@ -69,7 +96,7 @@ void Renderer::Bind(const mjModel* m) {
   if (s.context.offWidth <= 0) throw std::runtime_error("MuJoCo: offscreen buffer unavailable");
   mjr_setBuffer(mjFB_OFFSCREEN, &s.context);
   s.bound = m;
-  s.bound_ngeom = m->ngeom;
+  s.bound_fingerprint = fingerprint;
   s.geom_object = GeomObjectIndex(m);
 }
 

@@ -112,6 +112,35 @@ TEST_F(RenderTest, ModalInsideAmodalAndIdsMapToTheBody) {
   EXPECT_EQ(f.rgb.type(), CV_8UC3);
 }
 
+TEST_F(RenderTest, ANewModelAtTheAddressOfTheLastOneIsRenderedAsItself) {
+  // two heaps' models of the same sizes: a box, then a box of other proportions
+  Build(OverheadCamera(0.8));
+  mjModel* model = mj_copyModel(nullptr, world_->model());
+  box_ = BoxObject({0.04, 0.04, 0.12});
+  world_.reset();
+  Build(OverheadCamera(0.8));
+  mjData* data = mj_makeData(model);
+  mj_forward(model, data);
+  renderer_.Render(model, data, scene_.camera, kRenderDepth);
+  // the second heap's model takes the first one's place at the same address (as the next
+  // heap's may, once the last is freed)
+  mj_copyModel(model, world_->model());
+  mj_resetData(model, data);
+  mj_forward(model, data);
+  const Frame reused = renderer_.Render(model, data, scene_.camera, kRenderDepth | kRenderModal);
+  const std::vector<cv::Mat> amodal = renderer_.RenderAmodal(model, data, scene_.camera);
+  Renderer fresh;
+  const Frame clean = fresh.Render(model, data, scene_.camera, kRenderDepth | kRenderModal);
+  const std::vector<cv::Mat> amodal_clean = fresh.RenderAmodal(model, data, scene_.camera);
+  EXPECT_EQ(cv::norm(reused.depth, clean.depth, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::countNonZero(reused.modal != clean.modal), 0);
+  ASSERT_EQ(amodal.size(), amodal_clean.size());
+  for (size_t k = 0; k < amodal.size(); ++k)
+    EXPECT_EQ(cv::countNonZero(amodal[k] != amodal_clean[k]), 0);
+  mj_deleteData(data);
+  mj_deleteModel(model);
+}
+
 TEST_F(RenderTest, RejectsNonSquarePixelsAndOversizedImages) {
   Build(OverheadCamera());
   Camera bad = scene_.camera;
