@@ -1,5 +1,6 @@
 // The rollout loop of a search trial and its record's JSON form.
 #include "mechsearch/policies/search_trial.h"
+#include "mechsearch/base/io.h"
 
 #include <algorithm>
 #include <chrono>
@@ -170,8 +171,7 @@ OwnedPlanners MakeTrialPlanners(const ToolSpec& tools, const TrialConfig& config
 
 uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
   // FNV-1a of the name: a policy's stream does not depend on which others run
-  uint64_t h = 1469598103934665603ull;
-  for (char c : policy) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  const uint64_t h = Fnv1a(policy);
   return DeriveSeed(heap_seed, h);
 }
 

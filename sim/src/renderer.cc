@@ -8,6 +8,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "mechsearch/base/io.h"
 #include "mechsearch/sim/scene.h"
 
 namespace mechsearch {
@@ -64,10 +65,9 @@ namespace {
 // names. A model freed and another allocated at its address (the next heap) must not pass for
 // the one bound, whose meshes and object index would then be used for it.
 uint64_t ModelFingerprint(const mjModel* m) {
-  uint64_t h = 0xcbf29ce484222325ull;
+  uint64_t h = kFnvOffset;
   auto add = [&h](const void* data, size_t bytes) {
-    const unsigned char* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+    h = Fnv1a(std::string_view(static_cast<const char*>(data), bytes), h);
   };
   const int counts[] = {m->ngeom, m->nmesh, m->nmeshvert, m->nmeshface, m->ntex, m->nbody};
   add(counts, sizeof(counts));

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "mechsearch/base/io.h"
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/report/report.h"
 
@@ -33,11 +34,7 @@ inline std::string TitleOf(const std::string& name) {
 }
 
 // FNV-1a of a name: a seed that is the same on every platform and in every run
-inline uint64_t StableHash(const std::string& name) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (const unsigned char c : name) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
+inline uint64_t StableHash(const std::string& name) { return Fnv1a(name); }
 
 // "85.2% [82.9, 87.3]": a rate with its interval, in percent
 inline std::string RateText(double rate, const Interval& ci) {

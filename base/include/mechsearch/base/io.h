@@ -34,6 +34,14 @@ bool IsContainedRelativePath(std::string_view path);
 // the time now in UTC, "2026-12-20T18:00:00Z": the stamps written into run and lock files
 std::string UtcNow();
 
+// 64-bit FNV-1a of bytes, continuing from h (chain calls to hash several pieces): the same
+// value on every platform, for content keys and seeds derived from names
+inline constexpr uint64_t kFnvOffset = 0xcbf29ce484222325ull;
+constexpr uint64_t Fnv1a(std::string_view bytes, uint64_t h = kFnvOffset) {
+  for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
+  return h;
+}
+
 // 64-bit FNV-1a hash, as 16 hex digits: content keys for caches.
 std::string ContentHash(std::string_view bytes);
 
