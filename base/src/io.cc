@@ -137,7 +137,7 @@ std::string UtcNow() {
 }
 
 std::string ContentHash(std::string_view bytes) {
-  const uint64_t h = Fnv1a(bytes);
+  const uint64_t h = Fnv1a(bytes, kFnvOffsetOfRecords);
   char buf[17];
   std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
   return buf;

@@ -1,12 +1,12 @@
 // The rollout loop of a search trial and its record's JSON form.
 #include "mechsearch/policies/search_trial.h"
-#include "mechsearch/base/io.h"
 
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
 #include <type_traits>
 
+#include "mechsearch/base/io.h"
 #include "mechsearch/base/json_fields.h"
 #include "mechsearch/perception/recognition.h"
 #include "mechsearch/perception/target_views.h"
@@ -171,7 +171,7 @@ OwnedPlanners MakeTrialPlanners(const ToolSpec& tools, const TrialConfig& config
 
 uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
   // FNV-1a of the name: a policy's stream does not depend on which others run
-  const uint64_t h = Fnv1a(policy);
+  const uint64_t h = Fnv1a(policy, kFnvOffsetOfRecords);
   return DeriveSeed(heap_seed, h);
 }
 

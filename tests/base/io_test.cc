@@ -47,5 +47,14 @@ TEST(ReadFile, ReadsARegularFileAndRefusesEverythingElseByName) {
   fs::remove_all(dir);
 }
 
+TEST(Fnv1a, IsTheStandardHashAndTheRecordsKeepTheirOwnStart) {
+  // FNV-1a's published value for "a"
+  EXPECT_EQ(Fnv1a("a"), 0xaf63dc4c8601ec8cull);
+  // content keys (and trial seeds) start from the offset they have always used: a cache made
+  // before stays valid, a trial keeps its seed
+  EXPECT_EQ(ContentHash("a"), "44bd8ad473cd9906");
+  EXPECT_EQ(Fnv1a("bc", Fnv1a("a")), Fnv1a("abc"));  // pieces chain
+}
+
 }  // namespace
 }  // namespace mechsearch

@@ -37,6 +37,10 @@ std::string UtcNow();
 // 64-bit FNV-1a of bytes, continuing from h (chain calls to hash several pieces): the same
 // value on every platform, for content keys and seeds derived from names
 inline constexpr uint64_t kFnvOffset = 0xcbf29ce484222325ull;
+// the start ContentHash, trial seeds and the dataset's hashes have always used: FNV's offset
+// basis with its last decimal digit missing. Kept, because changing it would change every
+// cache key and every trial seed.
+inline constexpr uint64_t kFnvOffsetOfRecords = 1469598103934665603ull;
 constexpr uint64_t Fnv1a(std::string_view bytes, uint64_t h = kFnvOffset) {
   for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ull;
   return h;
