@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
 
 #include <Eigen/Geometry>
 
@@ -83,6 +84,18 @@ void SetMassFromHulls(ObjectModel& object, double density) {
   object.mass = density * total.volume;
   object.inertia = density * total.inertia;
   TranslateObject(object, total.centroid);
+}
+
+bool CapMass(ObjectModel& object, double max_mass) {
+  if (!std::isfinite(max_mass)) throw std::invalid_argument("CapMass: max_mass is not finite");
+  if (max_mass <= 0.0 || !(object.mass > max_mass)) return false;
+  // one factor for mass, density and inertia: the centre of mass and the shape of the
+  // inertia ellipsoid stay where they were
+  const double scale = max_mass / object.mass;
+  object.mass = max_mass;
+  object.density *= scale;
+  object.inertia *= scale;
+  return true;
 }
 
 }  // namespace mechsearch

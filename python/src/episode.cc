@@ -38,7 +38,7 @@ Episode::Episode(ObjectSet objects, SimulationConfig config, int num_objects)
       generator_(objects_, SizedHeap(config_.heap, num_objects)),
       tables_(MakeGraspTableStore(objects_, config_.trial.simulator, config_.trial.seed_simulator,
                                   config_.heap.tools)),
-      planners_(MakeTrialPlanners(config_.heap.tools, config_.trial, tables_.get())) {
+      planners_(MakeTrialPlanners(config_.heap, config_.trial, tables_.get())) {
   config_.heap.num_objects = num_objects;
 }
 

@@ -155,6 +155,7 @@ void Fields(V& v, HeapConfig& h) {
   v("max_speed", h.max_speed, Positive{});
   v("max_penetration", h.max_penetration, Positive{});
   v("max_attempts", h.max_attempts, InRange{1, 100});
+  v("max_object_mass", h.max_object_mass, InRange{0.0, 1000.0});
 }
 MECHSEARCH_JSON_FIELDS(HeapConfig)
 

@@ -343,8 +343,11 @@ HeapGenerator::HeapGenerator(const ObjectSet& objects, HeapConfig config)
 
 const ObjectModel& HeapGenerator::Model(int index) {
   auto it = cache_.find(index);
-  if (it == cache_.end())
-    it = cache_.emplace(index, objects_.Load(static_cast<size_t>(index))).first;
+  if (it == cache_.end()) {
+    ObjectModel model = objects_.Load(static_cast<size_t>(index));
+    CapMass(model, config_.max_object_mass);
+    it = cache_.emplace(index, std::move(model)).first;
+  }
   return it->second;
 }
 
@@ -533,6 +536,7 @@ HeapScene SceneFromPoses(std::vector<ObjectModel> models,
   }
   HeapScene out;
   out.models = std::move(models);
+  for (ObjectModel& model : out.models) CapMass(model, config.max_object_mass);
   out.spec.bin = config.bin;
   out.spec.camera = config.camera;
   out.spec.physics = config.physics;

@@ -110,6 +110,31 @@ TEST(Procedural, HouseholdSizesPositiveMassValidInertia) {
   }
 }
 
+TEST(CapMass, LightensOnlyWhatIsHeavierAndKeepsTheMassDistribution) {
+  // the heaviest of the first 260 objects, lightened to a fifth of its mass
+  ObjectModel heavy = GenerateObject(0, 0);
+  for (int i = 1; i < 260; ++i) {
+    ObjectModel o = GenerateObject(0, i);
+    if (o.mass > heavy.mass) heavy = o;
+  }
+  const ObjectModel before = heavy;
+  const double cap = before.mass / 5;
+  ASSERT_TRUE(CapMass(heavy, cap));
+  EXPECT_EQ(heavy.mass, cap);
+  EXPECT_NEAR(heavy.density, before.density / 5, 1e-9 * before.density);
+  EXPECT_NEAR(heavy.mass, heavy.density * heavy.hull_volume, 1e-12);
+  // the same inertia per kilogram: the same radii of gyration, the same centre
+  EXPECT_TRUE((heavy.inertia * 5).isApprox(before.inertia, 1e-12));
+  EXPECT_EQ(heavy.hulls, before.hulls);
+  // at or under the cap, or with no cap, nothing changes
+  ObjectModel same = before;
+  EXPECT_FALSE(CapMass(same, before.mass));
+  EXPECT_FALSE(CapMass(same, 0.0));
+  EXPECT_EQ(same.mass, before.mass);
+  EXPECT_EQ(same.inertia, before.inertia);
+  EXPECT_THROW(CapMass(same, std::nan("")), std::invalid_argument);
+}
+
 TEST(Procedural, ColoursTellObjectsApart) {
   std::set<std::tuple<int, int, int>> colours;
   for (int i = 0; i < 100; ++i) {

@@ -128,6 +128,12 @@ TEST_F(SeedSimulatorTest, PlannersNeedTheStateAndTrialPlannersNeedTheTables) {
   seed.simulator = SimulatorMode::kSeed;
   EXPECT_THROW(MakeTrialPlanners({}, seed, nullptr), std::invalid_argument);
   EXPECT_THROW(tables.Get("not-in-the-set"), std::invalid_argument);
+  // a mass cap is the physical mode's: the tables were computed at the set's masses
+  HeapConfig capped;
+  capped.max_object_mass = 0.5;
+  EXPECT_THROW(MakeTrialPlanners(capped, seed, &tables), std::invalid_argument);
+  EXPECT_NO_THROW(MakeTrialPlanners(capped, TrialConfig{}, nullptr));
+  EXPECT_NO_THROW(MakeTrialPlanners(HeapConfig{}, seed, &tables));
 }
 
 TEST_F(SeedSimulatorTest, ATrialInTheSeedsSimulatorLiftsTheTargetOutByARollout) {
@@ -137,7 +143,7 @@ TEST_F(SeedSimulatorTest, ATrialInTheSeedsSimulatorLiftsTheTargetOutByARollout) 
   TrialConfig config;
   config.simulator = SimulatorMode::kSeed;
   const GraspTableStore tables(set, SeedGraspOptions(config.seed_simulator, ToolSpec{}));
-  const OwnedPlanners planners = MakeTrialPlanners(ToolSpec{}, config, &tables);
+  const OwnedPlanners planners = MakeTrialPlanners(HeapConfig{}, config, &tables);
   HeapSim sim = Scene({target, other}, {{0.05, 0, 0.016}, {-0.1, 0, 0.021}},
                       std::vector<Eigen::Quaterniond>(2, Eigen::Quaterniond::Identity()), 0);
   const TrialRecord t =

@@ -1,4 +1,6 @@
 // Heap generation contracts: determinism, settled objects inside the bin, masks, target.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
@@ -30,6 +32,38 @@ TEST_F(HeapTest, SameSeedSameHeapForOneAndTwoWorkers) {
     }
   }
   EXPECT_NE(one[0].objects[0].position, one[1].objects[0].position);
+}
+
+TEST_F(HeapTest, AMassCapLightensTheHeavyObjectsInTheSceneAndOnlyThose) {
+  HeapConfig config;
+  config.num_objects = 8;
+  config.max_settle_time = 0.5;
+  Renderer renderer;
+  HeapGenerator plain(testing::SmallObjectSet(), config);
+  const HeapScene a = plain.Generate(21, renderer);
+  // a cap under the heaviest sampled object and over the lightest
+  std::vector<double> masses;
+  for (const ObjectModel& m : a.models) masses.push_back(m.mass);
+  std::sort(masses.begin(), masses.end());
+  const double cap = masses[masses.size() / 2];
+  config.max_object_mass = cap;
+  HeapGenerator capped(testing::SmallObjectSet(), config);
+  const HeapScene b = capped.Generate(21, renderer);
+  ASSERT_EQ(a.models.size(), b.models.size());
+  const mjModel* m = b.world->model();
+  for (size_t k = 0; k < b.models.size(); ++k) {
+    SCOPED_TRACE(b.models[k].name);
+    EXPECT_EQ(a.models[k].name, b.models[k].name);
+    EXPECT_EQ(b.models[k].mass, std::min(a.models[k].mass, cap));
+    // what MuJoCo simulates is the capped mass
+    const int body = mj_name2id(m, mjOBJ_BODY, ObjectBodyName(static_cast<int>(k)).c_str());
+    ASSERT_GE(body, 0);
+    EXPECT_NEAR(m->body_mass[body], b.models[k].mass, 1e-9);
+  }
+  // the test lightens something: the median leaves objects above it
+  EXPECT_GT(std::count_if(a.models.begin(), a.models.end(),
+                          [&](const ObjectModel& o) { return o.mass > cap; }),
+            0);
 }
 
 class SettledHeap : public testing::MujocoTest {

@@ -66,7 +66,7 @@ void RegisterRolloutCommand(CLI::App& app) {
     std::filesystem::create_directories(a->out);
     const std::unique_ptr<GraspTableStore> tables = MakeGraspTableStore(
         set, config.trial.simulator, config.trial.seed_simulator, config.heap.tools);
-    const OwnedPlanners planners = MakeTrialPlanners(config.heap.tools, config.trial, tables.get());
+    const OwnedPlanners planners = MakeTrialPlanners(config.heap, config.trial, tables.get());
     // the motion on video: a colour frame every few simulated steps
     cv::VideoWriter video;
     long video_steps = 0;

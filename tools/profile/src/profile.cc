@@ -98,7 +98,7 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
   // the seed's simulator: its grasp tables (their loading is part of the first plans)
   const std::unique_ptr<GraspTableStore> tables =
       MakeGraspTableStore(objects, cfg.trial.simulator, cfg.trial.seed_simulator, cfg.heap.tools);
-  const OwnedPlanners planners = MakeTrialPlanners(cfg.heap.tools, cfg.trial, tables.get());
+  const OwnedPlanners planners = MakeTrialPlanners(cfg.heap, cfg.trial, tables.get());
   const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(cfg.policy);
   for (int h = 0; h < cfg.heaps; ++h) {
     const uint64_t seed = DeriveSeed(cfg.seed, static_cast<uint64_t>(h));

@@ -163,6 +163,7 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects,
     }
   }
   if (c.heaps < 1) throw std::invalid_argument("--heaps must be at least 1");
+  CheckSimulationConfig(c.heap, c.trial);
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) {
     throw std::invalid_argument("shard " + std::to_string(c.shard_index) + "/" +
                                 std::to_string(c.shard_count) + " is not i/n with 0 <= i < n");
@@ -444,7 +445,7 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   std::mutex fatal_mutex;
   auto work = [&] {
     try {
-      Worker w{{}, Renderer(), MakeTrialPlanners(config.heap.tools, config.trial, tables.get())};
+      Worker w{{}, Renderer(), MakeTrialPlanners(config.heap, config.trial, tables.get())};
       for (size_t i = next++; i < units.size() && !stop; i = next++) {
         RunHeapUnit(units[i], objects, config, registry, w, appender, finished, heaps);
       }

@@ -192,11 +192,17 @@ class SearchTrial {
   TrialRecord record_;
 };
 
-// the planners of a trial configuration: the image planners in the physical mode; in the
-// seed's, the full-state grasp planners on `tables` (required: throws std::invalid_argument
-// without) and the image push planner. `tables` must outlive them.
-OwnedPlanners MakeTrialPlanners(const ToolSpec& tools, const TrialConfig& config,
+// the planners of a trial configuration for heaps of `heap` (its tools): the image
+// planners in the physical mode; in the seed's, the full-state grasp planners on `tables`
+// (required: throws std::invalid_argument without) and the image push planner. `tables`
+// must outlive them. Checks the pair first (CheckSimulationConfig).
+OwnedPlanners MakeTrialPlanners(const HeapConfig& heap, const TrialConfig& config,
                                 const GraspTableStore* tables = nullptr);
+
+// throws std::invalid_argument, naming the setting, where the heap and trial
+// configurations cannot run together: heap.max_object_mass under the seed's simulator,
+// whose grasp tables are computed at the object set's masses
+void CheckSimulationConfig(const HeapConfig& heap, const TrialConfig& trial);
 
 // the policy acts on the heap from its current state until the trial ends; renders with
 // the oracle (ground-truth masks and target identity, planning on rendered depth).
