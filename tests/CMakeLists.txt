@@ -61,7 +61,7 @@ add_dependencies(import_test mechsearch mechsearch-import-worker)
 
 # the command line's --simulator flag and the slurm command, through the built program
 # ... and what each writer guarantees after a second writer, a kill and a full disk
-mechsearch_test(cli_test tools/cli_simulator_test.cc tools/cli_slurm_test.cc tools/writers_test.cc
+mechsearch_test(cli_test tools/cli_config_test.cc tools/cli_simulator_test.cc tools/cli_slurm_test.cc tools/writers_test.cc
   LIBS mechsearch_models)
 target_compile_definitions(cli_test PRIVATE MECHSEARCH_CLI="$<TARGET_FILE:mechsearch>")
 add_dependencies(cli_test mechsearch)

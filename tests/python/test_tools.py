@@ -173,3 +173,52 @@ def test_grasp_diagnosis_tabulates_outcomes_with_their_loads_and_intervals(tmp_p
     bad = subprocess.run([sys.executable, os.path.join(EVAL_TOOLS, "grasp_diagnosis.py"),
                           str(tmp_path / "missing.json")], capture_output=True, text=True, timeout=60)
     assert bad.returncode != 0 and "missing.json" in bad.stderr
+
+
+def test_step_limit_diagnosis_classes_the_retried_object_by_its_mass(tmp_path):
+    """two real heaps of 15: the retried object's class follows the payload given, and the
+    split by the heaviest object counts every trial once"""
+    cli = os.environ["MECHSEARCH_CLI"]
+    masses = {}
+    for row in subprocess.run([cli, "objects", "list"], capture_output=True, text=True,
+                              check=True).stdout.splitlines()[1:]:
+        cols = row.split()
+        if len(cols) == 6:
+            masses[cols[0]] = float(cols[2])
+
+    def failing(policy, seed, obj, target, end="step_limit"):
+        a = {"object": obj, "success": False, "primitive": "suction",
+             "reason": "suction: the seal broke during the lift (vacuum)"}
+        return {"policy": policy, "num_objects": 15, "heap_index": seed, "heap_seed": seed,
+                "num_actions": 3, "success": False, "end": end, "target": target,
+                "actions": [a, a, dict(a, object=target)]}
+    run = run_folder(tmp_path / "run", [failing("random", 3, 1, 0), failing("random", 4, 0, 0),
+                                        failing("largest-first", 3, 2, 5, end="no_action")])
+    script = os.path.join(EVAL_TOOLS, "step_limit_diagnosis.py")
+    work = str(tmp_path / "heaps")
+
+    def diagnose(payload):
+        out = subprocess.run([sys.executable, script, run, "--work", work, "--mechsearch", cli,
+                              "--payload", str(payload), "--json", str(tmp_path / "d.json")],
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        return json.load(open(tmp_path / "d.json"))
+    light = diagnose(1000.0)
+    heap3 = json.load(open(os.path.join(work, "3", "heap.json")))
+    retried = masses[[o["name"] if isinstance(o, dict) else o for o in heap3["objects"]][1]]
+    kinds = light["step_limit_by_most_failed_object"]["random"]
+    # heap 4's trial retried its target; heap 3's retried object 1
+    assert kinds.get("the target") == 1
+    expected = "heavier than the vacuum holds" if retried > 10.6 / 9.81 else "within the payload"
+    assert kinds.get(expected) == 1
+    assert "largest-first" not in light["step_limit_by_most_failed_object"] or \
+        not light["step_limit_by_most_failed_object"]["largest-first"]
+    # every heap is "without" at 1000 kg and "with" at 0 kg
+    split = light["by_heaviest_object"]["random"]
+    assert split["without"]["success"]["n"] == 2 and "with" not in split
+    heavy = diagnose(0.0)
+    kinds = heavy["step_limit_by_most_failed_object"]["random"]
+    expected = "heavier than the vacuum holds" if retried > 10.6 / 9.81 else "heavier than the payload"
+    assert kinds.get(expected) == 1
+    assert heavy["by_heaviest_object"]["random"]["with"]["step_limit"]["k"] == 2
+    assert heavy["heaps_with_an_object_over_the_payload"] == 2

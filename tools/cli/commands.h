@@ -81,6 +81,10 @@ std::vector<int> ParseSizes(const std::string& text);
 int DrawSize(const std::vector<int>& sizes, uint64_t seed);
 // the one size of a command that takes exactly one
 int SingleSize(const std::string& text, const std::string& command);
+// one rule for a flag over a configuration file: a flag given overrides the file, a flag
+// not given leaves the file's value. For --num-objects: not given on `cmd`, and its --config
+// file sets heap.num_objects, `text` becomes that size (else it keeps the flag's default)
+void ResolveSizesText(const CLI::App* cmd, std::string& text);
 
 // "i/n" (0 <= i < n) into its two numbers; throws CLI::ValidationError naming --shard
 void ParseShard(const std::string& text, int& index, int& count);

@@ -3,11 +3,15 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "mechsearch/base/io.h"
 #include "mechsearch/base/random.h"
 #include "mechsearch/models/procedural.h"
 
@@ -100,7 +104,8 @@ CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string&
   return cmd
       ->add_option("--num-objects", text,
                    "Heap sizes: N, a list N1,N2,... or a range MIN-MAX (1-" +
-                       std::to_string(kMaxHeapObjects) + "); " + what)
+                       std::to_string(kMaxHeapObjects) + "); " + what +
+                       ". Not given: heap.num_objects of --config where the file sets it")
       ->check([](const std::string& s) {
         // the reason only: CLI11 names the option itself
         try {
@@ -111,6 +116,33 @@ CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string&
         return std::string();
       })
       ->capture_default_str();
+}
+
+namespace {
+
+// heap.num_objects of a configuration file, when the file sets it as an integer (anything
+// else is left to LoadConfig, which names the file and the fault)
+std::optional<int> FileHeapSize(const std::string& file) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadFile(file));
+    const auto heap = j.find("heap");
+    if (heap == j.end() || !heap->is_object()) return std::nullopt;
+    const auto n = heap->find("num_objects");
+    if (n == heap->end() || !n->is_number_integer()) return std::nullopt;
+    return n->get<int>();
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
+void ResolveSizesText(const CLI::App* cmd, std::string& text) {
+  if (cmd->count("--num-objects") > 0) return;
+  const CLI::Option* config = cmd->get_option_no_throw("--config");
+  if (config == nullptr || config->count() == 0) return;
+  if (const std::optional<int> n = FileHeapSize(config->as<std::string>()))
+    text = std::to_string(*n);
 }
 
 int DrawSize(const std::vector<int>& sizes, uint64_t seed) {

@@ -144,7 +144,8 @@ void RegisterDatasetCommand(CLI::App& app) {
     }
   });
 
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->d.num_objects);
     const DatasetConfig config = MakeDatasetConfig(a->d);
     DatasetRunOptions options;
     ParseShard(a->shard, options.shard_index, options.shard_count);

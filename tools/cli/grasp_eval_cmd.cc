@@ -55,6 +55,7 @@ void RegisterGraspEval(CLI::App* eval) {
   cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")
       ->capture_default_str();
   cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     a->cmd_simulator_given = cmd->count("--simulator") > 0;
     ObjectSet set = OpenObjectSet(a->objects);
     const SimulationConfig config = LoadCommandConfig(a->config);

@@ -31,7 +31,8 @@ void RegisterHeapCommand(CLI::App& app) {
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
   cmd->add_option("--save-mjcf", a->save_mjcf, "Also write the settled scene as MJCF to this file");
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     ObjectSet set = OpenObjectSet(a->objects);
     HeapConfig config = LoadCommandConfig(a->config).heap;
     config.num_objects = DrawSize(ParseSizes(a->sizes), a->seed);
@@ -94,7 +95,8 @@ void RegisterHeapStatsCommand(CLI::App& app) {
   cmd->add_option("--montage", a->montage,
                   "Write a 4 x 4 grid of heap previews (PNG; the target outlined: yellow where "
                   "it is seen, white where it is hidden)");
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     const ObjectSet set = OpenObjectSet(a->objects);
     const SimulationConfig config = LoadCommandConfig(a->config);
     HeapStatsOptions options;

@@ -102,7 +102,8 @@ void RegisterPeerCommand(CLI::App& app) {
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     ObjectSet set = OpenObjectSet(a->objects);
     HeapConfig config = LoadCommandConfig(a->config).heap;
     config.num_objects = SingleSize(a->sizes, "peer");

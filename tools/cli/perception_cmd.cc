@@ -214,7 +214,8 @@ void RegisterPerceptionEval(CLI::App* eval) {
   cmd->add_option("--pictures-dir", c.pictures_dir, "Folder of those pictures")
       ->capture_default_str();
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     ObjectSet set = OpenObjectSet(a->objects);
     PerceptionEvalConfig config = a->config;
     config.jobs = ResolveJobs(a->jobs);

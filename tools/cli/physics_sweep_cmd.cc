@@ -98,7 +98,8 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     const ObjectSet set = OpenObjectSet(a->objects);
     const std::vector<int> sizes = ParseSizes(a->sizes);
     const HeapConfig base = LoadCommandConfig(a->config).heap;

@@ -39,7 +39,8 @@ void RegisterProfileCommand(CLI::App& app) {
   AddObjectsOption(cmd, a->objects);
   AddConfigOption(cmd, a->config_file);
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     FindSearchPolicy(a->config.policy);
     const SimulationConfig config = LoadCommandConfig(a->config_file);
     a->config.heap = config.heap;

@@ -46,6 +46,7 @@ void RegisterRolloutCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     const std::unique_ptr<SearchPolicy> policy = MakeSearchPolicy(a->policy);
     const int num_objects = SingleSize(a->sizes, "rollout");
     SimulationConfig config = LoadCommandConfig(a->config);

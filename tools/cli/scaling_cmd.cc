@@ -50,7 +50,8 @@ void RegisterScalingCommand(CLI::App& app) {
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
   cmd->add_option("--plot", a->plot,
                   "Write the scaling plots to FILE_heap_size.png and FILE_hulls.png");
-  cmd->callback([a] {
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->sizes);
     ObjectSet set = OpenObjectSet(a->objects);
     const HeapConfig base = LoadCommandConfig(a->config).heap;
     Renderer renderer;

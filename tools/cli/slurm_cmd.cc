@@ -184,7 +184,8 @@ void RegisterSlurmCommands(CLI::App& app) {
         "--require-complete` into DIR/merged and `dataset verify`");
     AddDatasetOptions(cmd, a->dataset);
     AddJobOptions(cmd, a->job);
-    cmd->callback([a] {
+    cmd->callback([a, cmd] {
+      ResolveSizesText(cmd, a->dataset.num_objects);
       MakeDatasetConfig(a->dataset);  // the sizes are checked here, not on the cluster
       const ObjectSet set = OpenObjectSet(a->dataset.objects);
       ShardedJob job = NewJob("dataset", a->job);

@@ -139,7 +139,9 @@ std::string PolicyNameList() {
 BenchConfig StudyConfig(const StudyArgs& a) {
   BenchConfig c;
   c.policies = ExpandPolicyNames(a.policies);
-  c.sizes = ParseSizes(a.sizes);
+  std::string sizes = a.sizes;
+  if (a.cmd) ResolveSizesText(a.cmd, sizes);
+  c.sizes = ParseSizes(sizes);
   c.heaps = a.heaps;
   c.seed = a.seed;
   c.workers = ResolveJobs(a.jobs);
