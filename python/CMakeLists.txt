@@ -3,7 +3,7 @@
 # installed into lib/python3.X/dist-packages under the prefix.
 
 # the compiled module (benchmarks/ holds the measurement of the Python overhead)
-pybind11_add_module(mechsearch_python MODULE NO_EXTRAS src/module.cc src/episode.cc src/arrays.cc
+pybind11_add_module(mechsearch_python MODULE NO_EXTRAS src/module.cc src/actions.cc src/episode.cc src/arrays.cc
                     src/statistics.cc)
 set_target_properties(mechsearch_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mechsearch)

@@ -442,6 +442,7 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
   HeapScene out;
   WorldState settled;
   std::vector<std::string> notes;
+  int settle_caps = 0;  // those of the attempts that blew up
   int buffer_scale = 1;
   for (int attempt = 0;;) {
     out = HeapScene();
@@ -455,6 +456,7 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
       continue;
     }
     notes.insert(notes.end(), out.heap.notes.begin(), out.heap.notes.end());
+    settle_caps += out.heap.settle_caps;
     if (++attempt == config_.max_attempts) {
       throw std::runtime_error("heap seed " + std::to_string(seed) + ": physics blew up in all " +
                                std::to_string(config_.max_attempts) + " attempts (" + notes.back() +
@@ -462,6 +464,7 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
     }
   }
   out.heap.notes.insert(out.heap.notes.begin(), notes.begin(), notes.end());
+  out.heap.settle_caps += settle_caps;
   // render the settled heap: modal ids and amodal masks choose the target
   auto t0 = Clock::now();
   World& world = *out.world;
@@ -509,7 +512,10 @@ HeapGenerator::Outcome HeapGenerator::TryGenerate(uint64_t seed, int attempt, in
   bool ok = DropObjects(run);
   bool rested = false;
   if (ok) ok = SettleHeap(run, rested);
-  if (ok && !rested) heap.notes.push_back(StillMovingNote(run, seed));
+  if (ok && !rested) {
+    heap.notes.push_back(StillMovingNote(run, seed));
+    ++heap.settle_caps;
+  }
   if (ok) ok = PenetrationWithinLimit(run);
   heap.timings.settle = Seconds(t3, Clock::now());
   if (!ok && run.buffer_full) return Outcome::kBufferFull;

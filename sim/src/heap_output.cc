@@ -1,5 +1,6 @@
 #include "mechsearch/sim/heap_output.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,6 +40,7 @@ json HeapToJson(const Heap& heap) {
       {"target_name", heap.target >= 0 ? heap.objects[static_cast<size_t>(heap.target)].name : ""},
       {"objects", objects},
       {"notes", heap.notes},
+      {"settle_caps", heap.settle_caps},
       {"timings_s",
        {{"load", t.load},
         {"build", t.build},
@@ -55,6 +57,14 @@ Heap HeapFromJson(const json& j) {
   heap.attempt = j.at("attempt").get<int>();
   heap.target = j.at("target").get<int>();
   heap.notes = j.at("notes").get<std::vector<std::string>>();
+  if (const auto caps = j.find("settle_caps"); caps != j.end()) {
+    heap.settle_caps = caps->get<int>();
+  } else {
+    // heap.json before the count was kept: the notes said it, in words
+    heap.settle_caps = static_cast<int>(std::count_if(
+        heap.notes.begin(), heap.notes.end(),
+        [](const std::string& n) { return n.find("settle cap") != std::string::npos; }));
+  }
   for (const json& o : j.at("objects")) {
     HeapObject h;
     h.name = o.at("name").get<std::string>();

@@ -66,6 +66,27 @@ TEST_F(HeapTest, AMassCapLightensTheHeavyObjectsInTheSceneAndOnlyThose) {
             0);
 }
 
+TEST_F(HeapTest, ASettleCutShortIsCountedAndTheCountSurvivesJson) {
+  HeapConfig config;
+  config.num_objects = 6;
+  Renderer renderer;
+  // a final settle far too short for the heap to come to rest
+  config.max_settle_time = 0.004;
+  HeapScene cut = HeapGenerator(testing::SmallObjectSet(), config).Generate(3, renderer);
+  ASSERT_EQ(cut.heap.attempt, 0);  // this seed settles on its first attempt
+  EXPECT_EQ(cut.heap.settle_caps, 1);
+  const Heap back = HeapFromJson(HeapToJson(cut.heap));
+  EXPECT_EQ(back.settle_caps, cut.heap.settle_caps);
+  // a heap.json written before the count was kept: read back from its notes
+  nlohmann::json legacy = HeapToJson(cut.heap);
+  legacy.erase("settle_caps");
+  EXPECT_EQ(HeapFromJson(legacy).settle_caps, cut.heap.settle_caps);
+  // the default settle lets it rest
+  config.max_settle_time = HeapConfig{}.max_settle_time;
+  const HeapScene rested = HeapGenerator(testing::SmallObjectSet(), config).Generate(3, renderer);
+  EXPECT_EQ(rested.heap.settle_caps, 0);
+}
+
 class SettledHeap : public testing::MujocoTest {
  protected:
   void SetUp() override {

@@ -70,12 +70,6 @@ double MujocoPenetration(const World& world) {
   return deepest;
 }
 
-bool HitSettleCap(const std::vector<std::string>& notes) {
-  return std::any_of(notes.begin(), notes.end(), [](const std::string& n) {
-    return n.find("settle cap") != std::string::npos;
-  });
-}
-
 }  // namespace
 
 void RegisterPeerCommand(CLI::App& app) {
@@ -135,7 +129,7 @@ void RegisterPeerCommand(CLI::App& app) {
         mj.in_bin.push_back(kept);
         mj.rest_s.push_back(h.timings.steps * config.physics.timestep);
         mj.all_stayed += kept == config.num_objects;
-        mj.capped += HitSettleCap(h.notes);
+        mj.capped += h.settle_caps > 0;
         mj.retried += h.attempt > 0;
         row["mujoco"] = {{"ms", mj.ms.back()},
                          {"attempt", h.attempt},

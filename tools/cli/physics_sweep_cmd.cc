@@ -138,10 +138,8 @@ void RegisterPhysicsSweepCommand(CLI::App& app) {
           HeapScene scene = generator_of(DrawSize(sizes, heap_seed)).Generate(heap_seed, renderer);
           ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
           steps.push_back(scene.heap.timings.steps);
-          for (const std::string& note : scene.heap.notes) {
-            blowups += note.find("blow-up") != std::string::npos;
-            capped += note.find("settle cap") != std::string::npos;
-          }
+          blowups += scene.heap.attempt;
+          capped += scene.heap.settle_caps;
           for (const HeapObject& o : scene.heap.objects) removed += !o.in_bin;
           measures.push_back(MeasureHeap(scene));
           // deepest resting contact of the settled heap

@@ -12,7 +12,8 @@ mechsearch.statistics.
 
 A heap's objects come from `mechsearch heap --seed S` (the trial's heap_seed; heaps are pure
 functions of the seed and the configuration, so pass the run's --config if it changed the
-heap). They are kept in --work so a second call reads them back.
+heap; its heap.max_object_mass, if any, caps the masses as the run did). They are kept in
+--work so a second call reads them back.
 
 usage: step_limit_diagnosis.py RUN_FOLDER [--work DIR] [--mechsearch PATH] [--config FILE]
                                [--objects SET] [--jobs N] [--json OUT] [--md OUT]
@@ -134,6 +135,12 @@ def main():
     if not trials:
         sys.exit(f"{a.run}: no trials")
     mass = object_masses(a.mechsearch, a.objects)
+    # a run with heap.max_object_mass simulated its heavy objects lightened to it
+    cap = 0.0
+    if a.config:
+        cap = json.load(open(a.config, encoding="utf-8")).get("heap", {}).get("max_object_mass", 0.0)
+    if cap > 0:
+        mass = {n: min(m, cap) for n, m in mass.items()}
     seeds = sorted({t["heap_seed"] for t in trials})
     os.makedirs(a.work, exist_ok=True)
     # the heaps, in parallel processes; each kept for the next call

@@ -85,10 +85,13 @@ struct HeapTimings {
 // a settled heap: a pure function of (object set, seed, config). Copyable, movable.
 struct Heap {
   uint64_t seed = 0;
-  int attempt = 0;  // 0 unless a blow-up forced a retry with a derived seed
+  int attempt = 0;  // the attempts that blew up before this one (each retried, derived seed)
   std::vector<HeapObject> objects;
   int target = -1;                 // index into objects
-  std::vector<std::string> notes;  // removed objects, retried blow-ups, warnings
+  std::vector<std::string> notes;  // removed objects, retried blow-ups, warnings, in words
+  // final settles that reached max_settle_time with the heap still moving (kept as is),
+  // over every attempt that counted: this one and those that blew up
+  int settle_caps = 0;
   HeapTimings timings;
 };
 
