@@ -156,8 +156,8 @@ TargetRecognizer MakeTargetRecognizer(const ObjectModel& target, const Perceptio
   return TargetRecognizer(RenderTargetViews(target, vp, renderer), config.recognition);
 }
 
-void CheckSimulationConfig(const HeapConfig& heap, const TrialConfig& trial) {
-  if (trial.simulator == SimulatorMode::kSeed && heap.max_object_mass > 0.0) {
+void CheckSimulationConfig(const HeapConfig& heap, SimulatorMode simulator) {
+  if (simulator == SimulatorMode::kSeed && heap.max_object_mass > 0.0) {
     throw std::invalid_argument(
         "heap.max_object_mass works only with the physical simulator: the seed simulator's "
         "grasp tables are computed at the object set's masses");
@@ -166,7 +166,7 @@ void CheckSimulationConfig(const HeapConfig& heap, const TrialConfig& trial) {
 
 OwnedPlanners MakeTrialPlanners(const HeapConfig& heap, const TrialConfig& config,
                                 const GraspTableStore* tables) {
-  CheckSimulationConfig(heap, config);
+  CheckSimulationConfig(heap, config.simulator);
   const ToolSpec& tools = heap.tools;
   OwnedPlanners p(tools, config.planner);
   if (config.simulator != SimulatorMode::kSeed) return p;

@@ -1,4 +1,6 @@
 // The Bullet peer baseline: a dropped box rests on the floor, and both engines get one plan.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
@@ -122,6 +124,28 @@ TEST_F(BulletHeapTest, PlanIsPureAndIsTheOneTheMujocoGeneratorDrops) {
   for (size_t k = 0; k < used.drops.size(); ++k) {
     EXPECT_EQ(scene.heap.objects[k].name, used.drops[k].name);
     EXPECT_EQ(scene.heap.objects[k].set_index, used.drops[k].set_index);
+  }
+}
+
+TEST_F(BulletHeapTest, BothEnginesLightenTheSameObjectsToAMassCap) {
+  HeapConfig config;
+  config.num_objects = 6;
+  const ObjectSet& set = testing::SmallObjectSet();
+  const HeapDropPlan plan = PlanHeapDrop(set, config, 21, 0);
+  std::vector<double> masses;
+  for (const ObjectModel* m : BulletHeapGenerator(set, config).Models(plan))
+    masses.push_back(m->mass);
+  const double cap = *std::min_element(masses.begin(), masses.end()) * 1.5;
+  config.max_object_mass = cap;
+  BulletHeapGenerator bullet(set, config);
+  const std::vector<const ObjectModel*> capped = bullet.Models(plan);
+  Renderer renderer;
+  const HeapScene scene = HeapGenerator(set, config).Generate(21, renderer);
+  ASSERT_EQ(scene.heap.attempt, 0);  // the heap of this plan
+  ASSERT_EQ(scene.models.size(), capped.size());
+  for (size_t k = 0; k < capped.size(); ++k) {
+    EXPECT_EQ(capped[k]->mass, std::min(masses[k], cap));
+    EXPECT_EQ(capped[k]->mass, scene.models[k].mass);
   }
 }
 

@@ -204,7 +204,7 @@ def test_step_limit_diagnosis_classes_the_retried_object_by_its_mass(tmp_path):
         assert out.returncode == 0, out.stderr
         return json.load(open(tmp_path / "d.json"))
     light = diagnose(1000.0)
-    heap3 = json.load(open(os.path.join(work, "3", "heap.json")))
+    heap3 = json.load(open(os.path.join(work, "n15", "3", "heap.json")))
     retried = masses[[o["name"] if isinstance(o, dict) else o for o in heap3["objects"]][1]]
     kinds = light["step_limit_by_most_failed_object"]["random"]
     # heap 4's trial retried its target; heap 3's retried object 1

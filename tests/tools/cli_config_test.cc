@@ -47,6 +47,21 @@ TEST(CliConfig, NumObjectsFromTheFileUnlessTheFlagIsGiven) {
       Cli(dir, {"heap", "--seed", "1", "--objects", objects, "--out", (dir / "plain").string()});
   ASSERT_EQ(plain.exit_code, 0) << plain.output;
   EXPECT_EQ(ReadJson(dir / "plain" / "heap.json").at("num_objects"), 15);
+  // a dumped configuration does not fix a size; a file that sets one keeps it in the dump
+  const CliRun dump = Cli(dir, {"config"});
+  ASSERT_EQ(dump.exit_code, 0) << dump.output;
+  EXPECT_EQ(dump.output.find("\"num_objects\""), std::string::npos) << dump.output;
+  const CliRun kept = Cli(dir, {"config", "--config", config.string()});
+  ASSERT_EQ(kept.exit_code, 0) << kept.output;
+  EXPECT_NE(kept.output.find("\"num_objects\": 4"), std::string::npos) << kept.output;
+  // an impossible size in the file is the file's fault, named as such
+  const fs::path bad = dir / "bad.json";
+  std::ofstream(bad) << R"({"heap": {"num_objects": 0}})";
+  const CliRun wrong = Cli(dir, {"heap", "--seed", "1", "--objects", objects, "--config",
+                                 bad.string(), "--out", (dir / "wrong").string()});
+  EXPECT_NE(wrong.exit_code, 0);
+  EXPECT_NE(wrong.output.find("bad.json"), std::string::npos) << wrong.output;
+  EXPECT_EQ(wrong.output.find("--num-objects"), std::string::npos) << wrong.output;
   // study run records the size it ran: the file's
   const CliRun study = Cli(
       dir, {"study", "run", "--heaps", "1", "--policies", "largest-first", "--jobs", "1",

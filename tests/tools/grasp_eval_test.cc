@@ -28,6 +28,9 @@ TEST_F(GraspEvalTest, InTheSeedsSimulatorEveryPlannedGraspAboveTheThresholdLifts
     }
   }
   EXPECT_GT(planned, 3);
+  // a mass cap is refused here as in a trial: the grasp tables use the set's masses
+  config.heap.max_object_mass = 0.5;
+  EXPECT_THROW(RunGraspEval(testing::SmallObjectSet(), config), std::invalid_argument);
 }
 
 }  // namespace

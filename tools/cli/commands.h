@@ -1,6 +1,7 @@
 // The mechsearch CLI: each subcommand registers itself on the top-level app.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -85,6 +86,9 @@ int SingleSize(const std::string& text, const std::string& command);
 // not given leaves the file's value. For --num-objects: not given on `cmd`, and its --config
 // file sets heap.num_objects, `text` becomes that size (else it keeps the flag's default)
 void ResolveSizesText(const CLI::App* cmd, std::string& text);
+// heap.num_objects of a configuration file when the file sets it as an integer in
+// 1..kMaxHeapObjects (anything else is left to LoadConfig, which names the file and the fault)
+std::optional<int> ConfigFileHeapSize(const std::string& file);
 
 // "i/n" (0 <= i < n) into its two numbers; throws CLI::ValidationError naming --shard
 void ParseShard(const std::string& text, int& index, int& count);

@@ -118,30 +118,26 @@ CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string&
       ->capture_default_str();
 }
 
-namespace {
-
-// heap.num_objects of a configuration file, when the file sets it as an integer (anything
-// else is left to LoadConfig, which names the file and the fault)
-std::optional<int> FileHeapSize(const std::string& file) {
+std::optional<int> ConfigFileHeapSize(const std::string& file) {
   try {
     const nlohmann::json j = nlohmann::json::parse(ReadFile(file));
     const auto heap = j.find("heap");
     if (heap == j.end() || !heap->is_object()) return std::nullopt;
     const auto n = heap->find("num_objects");
     if (n == heap->end() || !n->is_number_integer()) return std::nullopt;
-    return n->get<int>();
+    const int size = n->get<int>();
+    if (size < 1 || size > kMaxHeapObjects) return std::nullopt;
+    return size;
   } catch (const std::exception&) {
     return std::nullopt;
   }
 }
 
-}  // namespace
-
 void ResolveSizesText(const CLI::App* cmd, std::string& text) {
   if (cmd->count("--num-objects") > 0) return;
   const CLI::Option* config = cmd->get_option_no_throw("--config");
   if (config == nullptr || config->count() == 0) return;
-  if (const std::optional<int> n = FileHeapSize(config->as<std::string>()))
+  if (const std::optional<int> n = ConfigFileHeapSize(config->as<std::string>()))
     text = std::to_string(*n);
 }
 

@@ -16,11 +16,16 @@ void RegisterConfigCommand(CLI::App& app) {
       "config",
       "Print the full configuration as JSON: every parameter that can change a result, with its "
       "default (or with "
-      "--config FILE applied); save it, edit any part, and pass it to any command with --config");
+      "--config FILE applied); save it, edit any part, and pass it to any command with --config. "
+      "heap.num_objects is left out unless FILE sets it: each command's --num-objects gives "
+      "the sizes, and a file that sets it fixes the size of commands run without the flag");
   AddConfigOption(cmd, a->config);
   cmd->add_option("--out", a->out, "Write it to this file instead of stdout");
   cmd->callback([a] {
-    const std::string text = nlohmann::json(LoadCommandConfig(a->config)).dump(2) + "\n";
+    nlohmann::json config = LoadCommandConfig(a->config);
+    // a dump that named the default size would fix it for every command given the file
+    if (a->config.empty() || !ConfigFileHeapSize(a->config)) config["heap"].erase("num_objects");
+    const std::string text = config.dump(2) + "\n";
     if (a->out.empty()) {
       std::fputs(text.c_str(), stdout);
     } else {

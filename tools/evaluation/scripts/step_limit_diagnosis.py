@@ -13,7 +13,8 @@ mechsearch.statistics.
 A heap's objects come from `mechsearch heap --seed S` (the trial's heap_seed; heaps are pure
 functions of the seed and the configuration, so pass the run's --config if it changed the
 heap; its heap.max_object_mass, if any, caps the masses as the run did). They are kept in
---work so a second call reads them back.
+--work (by size and seed) so a second call reads them back: use one --work folder per
+configuration.
 
 usage: step_limit_diagnosis.py RUN_FOLDER [--work DIR] [--mechsearch PATH] [--config FILE]
                                [--objects SET] [--jobs N] [--json OUT] [--md OUT]
@@ -59,12 +60,12 @@ def object_masses(cli, objects):
     return {r[name]: float(r[mass]) for r in rows if len(r) == len(header)}
 
 
-def heap_objects(cli, seed, work, config, objects):
-    """the object names of heap `seed`, in the trial's object order"""
-    folder = os.path.join(work, str(seed))
+def heap_objects(cli, size, seed, work, config, objects):
+    """the object names of heap `seed` of `size` objects, in the trial's object order"""
+    folder = os.path.join(work, f"n{size}", str(seed))
     file = os.path.join(folder, "heap.json")
     if not os.path.exists(file):
-        cmd = [cli, "heap", "--seed", str(seed), "--out", folder]
+        cmd = [cli, "heap", "--num-objects", str(size), "--seed", str(seed), "--out", folder]
         if config:
             cmd += ["--config", config]
         if objects:
@@ -141,11 +142,17 @@ def main():
         cap = json.load(open(a.config, encoding="utf-8")).get("heap", {}).get("max_object_mass", 0.0)
     if cap > 0:
         mass = {n: min(m, cap) for n, m in mass.items()}
-    seeds = sorted({t["heap_seed"] for t in trials})
+    # a heap is its seed and size (and the configuration: one --work folder per configuration)
+    sizes = {}
+    for t in trials:
+        if sizes.setdefault(t["heap_seed"], t["num_objects"]) != t["num_objects"]:
+            sys.exit(f"{a.run}: heap seed {t['heap_seed']} appears with two sizes")
+    seeds = sorted(sizes)
     os.makedirs(a.work, exist_ok=True)
     # the heaps, in parallel processes; each kept for the next call
     with concurrent.futures.ThreadPoolExecutor(max(1, a.jobs)) as pool:
-        found = pool.map(lambda s: heap_objects(a.mechsearch, s, a.work, a.config, a.objects), seeds)
+        found = pool.map(
+            lambda s: heap_objects(a.mechsearch, sizes[s], s, a.work, a.config, a.objects), seeds)
         names = dict(zip(seeds, found))
     classes, split = diagnose(trials, names, mass, a.vacuum_force / GRAVITY, a.payload)
     kinds = ["heavier than the vacuum holds", "heavier than the payload", "within the payload",

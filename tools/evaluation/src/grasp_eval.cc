@@ -12,6 +12,7 @@
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/statistics.h"
 #include "mechsearch/policies/oracle.h"
+#include "mechsearch/policies/search_trial.h"
 #include "mechsearch/policies/seed_simulator.h"
 #include "mechsearch/sim/heap_sim.h"
 #include "mechsearch/sim/image_io.h"
@@ -131,6 +132,7 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
 GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cfg,
                              const std::function<void(int, int)>& progress) {
   const auto start = Clock::now();
+  CheckSimulationConfig(cfg.heap, cfg.simulator);
   if (!cfg.show_dir.empty()) std::filesystem::create_directories(cfg.show_dir);
   std::vector<std::vector<GraspTrial>> per_heap(static_cast<size_t>(cfg.heaps));
   std::vector<char> failed(static_cast<size_t>(cfg.heaps), 0);

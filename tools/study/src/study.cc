@@ -163,7 +163,7 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects,
     }
   }
   if (c.heaps < 1) throw std::invalid_argument("--heaps must be at least 1");
-  CheckSimulationConfig(c.heap, c.trial);
+  CheckSimulationConfig(c.heap, c.trial.simulator);
   if (c.shard_count < 1 || c.shard_index < 0 || c.shard_index >= c.shard_count) {
     throw std::invalid_argument("shard " + std::to_string(c.shard_index) + "/" +
                                 std::to_string(c.shard_count) + " is not i/n with 0 <= i < n");

@@ -47,9 +47,10 @@ void TranslateObject(ObjectModel& object, const Eigen::Vector3d& offset);
 void SetMassFromHulls(ObjectModel& object, double density);
 
 // lightens an object heavier than max_mass to max_mass, scaling its density and inertia
-// alike (the same shape with the same mass distribution, only lighter: as a hollow box or
-// an empty bottle is to a solid one). Returns whether it changed the object. max_mass <= 0
-// leaves it alone; a non-finite max_mass is std::invalid_argument.
+// alike: a uniformly lighter solid of the same shape, with the same centre of mass and radii
+// of gyration (a hollow object of that mass would have larger ones). Returns whether it
+// changed the object. max_mass <= 0 leaves it alone; a non-finite max_mass is
+// std::invalid_argument.
 bool CapMass(ObjectModel& object, double max_mass);
 
 }  // namespace mechsearch

@@ -202,7 +202,7 @@ OwnedPlanners MakeTrialPlanners(const HeapConfig& heap, const TrialConfig& confi
 // throws std::invalid_argument, naming the setting, where the heap and trial
 // configurations cannot run together: heap.max_object_mass under the seed's simulator,
 // whose grasp tables are computed at the object set's masses
-void CheckSimulationConfig(const HeapConfig& heap, const TrialConfig& trial);
+void CheckSimulationConfig(const HeapConfig& heap, SimulatorMode simulator);
 
 // the policy acts on the heap from its current state until the trial ends; renders with
 // the oracle (ground-truth masks and target identity, planning on rendered depth).

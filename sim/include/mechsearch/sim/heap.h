@@ -53,7 +53,7 @@ struct HeapConfig {
   double max_penetration = 0.01;  // m: deeper resting contact is a blow-up
   int max_attempts = 4;           // a blown-up heap is retried with a derived seed
   // kg: an object heavier than this enters the heap lightened to it, density and inertia
-  // scaled alike (CapMass: the same shape, as a hollow box is to a solid one); 0: the
+  // scaled alike (CapMass: a uniformly lighter solid of the same shape); 0: the
   // set's masses. The robot the physical mode models, an ABB YuMi, carries at most 0.5 kg
   // per arm (ABB's IRB 14000 product specification), so its objects weighed no more
   // (docs/physical_mode.md). The seed simulator refuses it: its grasp tables use the set's
