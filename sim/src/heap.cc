@@ -341,13 +341,16 @@ HeapGenerator::HeapGenerator(const ObjectSet& objects, HeapConfig config)
   }
 }
 
+ObjectModel LoadHeapObject(const ObjectSet& objects, int index, const HeapConfig& config) {
+  ObjectModel model = objects.Load(static_cast<size_t>(index));
+  CapMass(model, config.max_object_mass);
+  return model;
+}
+
 const ObjectModel& HeapGenerator::Model(int index) {
   auto it = cache_.find(index);
-  if (it == cache_.end()) {
-    ObjectModel model = objects_.Load(static_cast<size_t>(index));
-    CapMass(model, config_.max_object_mass);
-    it = cache_.emplace(index, std::move(model)).first;
-  }
+  if (it == cache_.end())
+    it = cache_.emplace(index, LoadHeapObject(objects_, index, config_)).first;
   return it->second;
 }
 

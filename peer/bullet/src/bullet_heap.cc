@@ -349,12 +349,8 @@ std::vector<const ObjectModel*> BulletHeapGenerator::Models(const HeapDropPlan& 
   std::vector<const ObjectModel*> models;
   for (const HeapDrop& d : plan.drops) {
     auto it = cache_.find(d.set_index);
-    if (it == cache_.end()) {
-      // lightened to heap.max_object_mass, as MuJoCo's generator does
-      ObjectModel model = objects_.Load(static_cast<size_t>(d.set_index));
-      CapMass(model, config_.max_object_mass);
-      it = cache_.emplace(d.set_index, std::move(model)).first;
-    }
+    if (it == cache_.end())
+      it = cache_.emplace(d.set_index, LoadHeapObject(objects_, d.set_index, config_)).first;
     models.push_back(&it->second);
   }
   return models;

@@ -139,6 +139,10 @@ struct HeapScene {
   std::optional<World> world;
 };
 
+// object `index` of the set as a heap of `config` holds it: loaded, and lightened to
+// config.max_object_mass (CapMass). Every engine's heap generator loads its objects so.
+ObjectModel LoadHeapObject(const ObjectSet& objects, int index, const HeapConfig& config);
+
 // generates heaps from one object set; keeps loaded objects in memory. Not thread-safe:
 // use one generator (and one Renderer) per worker thread.
 class HeapGenerator {
