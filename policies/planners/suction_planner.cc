@@ -1,6 +1,7 @@
 // Suction planner: sample points on the goal mask, fit the surface under the cup from the
 // depth image, score the seal (a ring at the cup radius close to a plane), the approach
-// angle, and how well the seal resists gravity about the estimated centre of mass.
+// angle, and how well the seal resists gravity about the estimated centre of mass; the best
+// is the best whose way down the cup is clear in the depth image.
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -41,6 +42,10 @@ class SuctionPlanner final : public ActionPlanner {
     const double max_angle = config_.max_approach_angle * std::numbers::pi / 180.0;
     Action best = planning::NoAction(
         Primitive::kSuction, "no candidate point seals within 30 degrees of the camera axis");
+    // the cup's way down is checked on candidates that would be the best so far
+    const bool check_path = config_.cup_path_tolerance > 0.0;
+    const double top = check_path ? planning::HighestPoint(obs) : 0.0;
+    int blocked = 0;
     for (int i = 0; i < config_.samples; ++i) {
       const cv::Point c = candidates[rng.Index(candidates.size())];
       const Eigen::Vector3d p = planning::PointAt(obs, c.x, c.y);
@@ -76,6 +81,12 @@ class SuctionPlanner final : public ActionPlanner {
       const double q_free = 1.0 - 0.9 * view->occluded_border;
       const double q = q_seal * q_wrench * q_angle * q_free;
       if (!best.valid || q > best.quality) {
+        // a cup stopped on something above the surface does not seal
+        if (check_path && planning::CylinderPathObstacle(obs, p, -n, tools_.cup_radius, top) >
+                              config_.cup_path_tolerance) {
+          ++blocked;
+          continue;
+        }
         best.valid = true;
         best.reason.clear();
         best.quality = q;
@@ -85,6 +96,8 @@ class SuctionPlanner final : public ActionPlanner {
         best.pixel_v = c.y;
       }
     }
+    if (!best.valid && blocked > 0)
+      best.reason = "something lies in the cup's way down to every sealing point";
     return best;
   }
 

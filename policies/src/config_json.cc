@@ -93,6 +93,7 @@ template <class V>
 void Fields(V& v, PlannerConfig& p) {
   v("max_approach_angle", p.max_approach_angle, InRange{0, 90});
   v("seal_tolerance", p.seal_tolerance, Positive{});
+  v("cup_path_tolerance", p.cup_path_tolerance, NonNegative{});
   v("friction", p.friction, NonNegative{});
   v("push_height", p.push_height, NonNegative{});
   v("push_length", p.push_length, Positive{});

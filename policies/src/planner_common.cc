@@ -97,4 +97,50 @@ std::optional<ObjectView> ViewObject(const Observation& obs, const cv::Mat& mask
   return view;
 }
 
+double HighestPoint(const Observation& obs) {
+  double top = -1e9;
+  for (int v = 0; v < obs.points.rows; ++v) {
+    const cv::Vec3f* row = obs.points.ptr<cv::Vec3f>(v);
+    for (int u = 0; u < obs.points.cols; ++u) {
+      if (std::isfinite(row[u][2])) top = std::max(top, static_cast<double>(row[u][2]));
+    }
+  }
+  return top;
+}
+
+double CylinderPathObstacle(const Observation& obs, const Eigen::Vector3d& point,
+                            const Eigen::Vector3d& approach, double radius, double top) {
+  const Eigen::Vector3d up = -approach.normalized();
+  if (up.z() <= 1e-6 || top <= point.z()) return 0.0;
+  // the cylinder from the point up to the top projects inside the box of its end discs
+  const Eigen::Isometry3d camera_from_world = obs.camera.world_from_camera.inverse();
+  const Eigen::Vector3d end = point + (top - point.z()) / up.z() * up;
+  int u0 = obs.points.cols, v0 = obs.points.rows, u1 = -1, v1 = -1;
+  for (const Eigen::Vector3d& w : {point, end}) {
+    const Eigen::Vector3d c = camera_from_world * w;
+    if (c.z() <= 1e-3) return 0.0;
+    const Eigen::Vector2d px = obs.camera.Project(c);
+    const int r = static_cast<int>(std::ceil(radius * obs.camera.fx / c.z())) + 1;
+    u0 = std::min(u0, static_cast<int>(std::floor(px.x())) - r);
+    v0 = std::min(v0, static_cast<int>(std::floor(px.y())) - r);
+    u1 = std::max(u1, static_cast<int>(std::ceil(px.x())) + r);
+    v1 = std::max(v1, static_cast<int>(std::ceil(px.y())) + r);
+  }
+  u0 = std::max(u0, 0), v0 = std::max(v0, 0);
+  u1 = std::min(u1, obs.points.cols - 1), v1 = std::min(v1, obs.points.rows - 1);
+  // every visible point inside the cylinder: the highest along the axis
+  double highest = 0.0;
+  for (int v = v0; v <= v1; ++v) {
+    const cv::Vec3f* row = obs.points.ptr<cv::Vec3f>(v);
+    for (int u = u0; u <= u1; ++u) {
+      if (!std::isfinite(row[u][2])) continue;
+      const Eigen::Vector3d d = Eigen::Vector3d(row[u][0], row[u][1], row[u][2]) - point;
+      const double h = d.dot(up);
+      if (h <= highest) continue;
+      if ((d - h * up).squaredNorm() < radius * radius) highest = h;
+    }
+  }
+  return highest;
+}
+
 }  // namespace mechsearch::planning

@@ -42,6 +42,17 @@ inline Eigen::Vector3d PointAt(const Observation& obs, int u, int v) {
   return {p[0], p[1], p[2]};
 }
 
+// the highest visible point of the scene, m (the bin's rim or the heap's top)
+double HighestPoint(const Observation& obs);
+
+// how high above `point`, measured back along `approach`, a cylinder of `radius` coming
+// down along `approach` (a unit vector into the surface) first meets a visible point inside
+// its footprint, m; 0 when nothing the camera sees lies in its way. Points from `point` up
+// to `top` (world z) are searched. Only visible surfaces are known: an overhang the camera
+// cannot see is not found.
+double CylinderPathObstacle(const Observation& obs, const Eigen::Vector3d& point,
+                            const Eigen::Vector3d& approach, double radius, double top);
+
 // pixels per metre at a depth
 inline double PixelsPerMetre(const Observation& obs, double depth) {
   return obs.camera.fx / std::max(depth, 1e-3);

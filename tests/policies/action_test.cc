@@ -101,6 +101,60 @@ TEST_F(ActionTest, ParallelJawOpenFingersClearNeighbours) {
   }
 }
 
+TEST_F(ActionTest, SuctionPlannerKeepsTheCupsWayDownClearOfAnOverhang) {
+  // a low box on the floor, its outer half under a shelf 8 cm up (a plate on a post): the
+  // overhead camera, 0.8 m up and 15 cm to the side, sees about a centimetre under the
+  // shelf's edge, where a cup coming straight down would stop on the shelf
+  HeapSim sim = Scene({Box("goal", {0.05, 0.08, 0.02}), Box("post", {0.03, 0.08, 0.08}),
+                       Box("shelf", {0.10, 0.10, 0.01})},
+                      {{0.15, 0.0, 0.0101}, {0.205, 0.0, 0.0401}, {0.20, 0.0, 0.0852}});
+  const SimSnapshot start = sim.Save();
+  Observation obs = OracleObservation(sim, renderer_);
+  ASSERT_GT(cv::countNonZero(obs.Mask(1)), 100);
+  const double shelf_edge = sim.ObjectPosition(2).x() - 0.05;
+  PlannerConfig unchecked_config;
+  unchecked_config.cup_path_tolerance = 0.0;
+  const Action unchecked = MakeSuctionPlanner({}, unchecked_config)->Plan(obs, obs.Mask(1), 7);
+  const Action clear = MakeSuctionPlanner()->Plan(obs, obs.Mask(1), 7);
+  ASSERT_TRUE(unchecked.valid) << unchecked.reason;
+  ASSERT_TRUE(clear.valid) << clear.reason;
+  // unchecked, the best seal lies where the cup's footprint reaches under the shelf, and
+  // the cup stops on it; checked, the footprint stays out and the box is lifted
+  const double cup = ToolSpec{}.cup_radius;
+  EXPECT_GT(unchecked.position.x() + cup, shelf_edge);
+  EXPECT_LT(clear.position.x() + cup, shelf_edge);
+  ActionOutcome blocked = Execute(sim, unchecked, 0);
+  EXPECT_EQ(blocked.reason, "suction: no seal (the cup did not reach the object)");
+  sim.Restore(start);
+  ActionOutcome lifted = Execute(sim, clear, 0);
+  EXPECT_TRUE(lifted.success) << lifted.reason;
+}
+
+TEST_F(ActionTest, SuctionPlannerSaysWhenEveryWayDownIsBlocked) {
+  // the box entirely under a shelf 14 cm above it: the camera sees 3 cm of it under the
+  // shelf's edge, room for the cup's lip, but no cup coming down can reach it
+  HeapSim sim = Scene({Box("goal", {0.05, 0.08, 0.02}), Box("post", {0.03, 0.08, 0.16}),
+                       Box("shelf", {0.16, 0.10, 0.01})},
+                      {{0.165, 0.0, 0.0101}, {0.22, 0.0, 0.0801}, {0.22, 0.0, 0.1652}});
+  Observation obs = OracleObservation(sim, renderer_);
+  ASSERT_GT(cv::countNonZero(obs.Mask(1)), 100);
+  // unchecked, the planner finds a good seal
+  PlannerConfig unchecked_config;
+  unchecked_config.cup_path_tolerance = 0.0;
+  const Action unchecked = MakeSuctionPlanner({}, unchecked_config)->Plan(obs, obs.Mask(1), 7);
+  ASSERT_TRUE(unchecked.valid) << unchecked.reason;
+  EXPECT_GT(unchecked.quality, 0.5);
+  // checked, nothing that seals is left: no action, or one of quality 0 (a tilted way down
+  // past the shelf's edge, onto a ring that does not seal)
+  // checked (the default)
+  const Action a = MakeSuctionPlanner()->Plan(obs, obs.Mask(1), 7);
+  if (a.valid) {
+    EXPECT_EQ(a.quality, 0.0) << "at " << a.position.transpose();
+  } else {
+    EXPECT_EQ(a.reason, "something lies in the cup's way down to every sealing point");
+  }
+}
+
 TEST_F(ActionTest, BuriedObjectScoresLowOrFailsPhysically) {
   // a small box pinned under a steel plate that leaves only a strip of it visible
   HeapSim sim = Scene({Box("small", {0.08, 0.06, 0.03}), Box("plate", {0.16, 0.14, 0.015}, 7800)},

@@ -59,6 +59,11 @@ MECHSEARCH_DECLARE_JSON(JawQualityParams);
 struct PlannerConfig {
   double max_approach_angle = 30.0;  // degrees from the camera axis
   double seal_tolerance = 0.003;     // m, ring points off the plane
+  // suction: a visible point inside the cup's footprint more than this far above the grasp
+  // point, along the approach, blocks the cup's way down (the cup seals where it stops only
+  // within 2 cm of the surface, and a neighbour's collision hulls lie up to 1 cm outside
+  // what the camera sees); 0: the path is not checked
+  double cup_path_tolerance = 0.01;
   double friction = 0.8;
   double push_height = 0.012;  // pusher bottom above the floor, m
   double push_length = 0.12;   // m, at most
