@@ -1,5 +1,5 @@
 # base: the small utilities every module shares (seeded random streams, atomic file
-# writes, child processes under limits, statistics, the code version). Depends on nothing
+# writes, child processes under limits, the worker pool, statistics, the code version). Depends on nothing
 # of ours.
 mechsearch_add_library(base
   src/child_process.cc
@@ -9,6 +9,7 @@ mechsearch_add_library(base
   src/json_read.cc
   src/statistics.cc
   src/version.cc
+  src/worker_pool.cc
 )
 # the commit the library was built from, refreshed at every build (run manifests record it)
 add_custom_target(mechsearch_version
@@ -18,4 +19,4 @@ add_custom_target(mechsearch_version
   COMMENT "git commit into mechsearch_version.h")
 add_dependencies(mechsearch_base mechsearch_version)
 target_include_directories(mechsearch_base PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(mechsearch_base PUBLIC nlohmann_json::nlohmann_json)
+target_link_libraries(mechsearch_base PUBLIC nlohmann_json::nlohmann_json PRIVATE Threads::Threads)

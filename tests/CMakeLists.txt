@@ -18,7 +18,7 @@ endfunction()
 
 # the core libraries
 mechsearch_test(base_test base/statistics_test.cc base/json_fields_test.cc base/child_process_test.cc base/json_read_test.cc
-  base/folder_lock_test.cc base/io_test.cc
+  base/folder_lock_test.cc base/io_test.cc base/worker_pool_test.cc
   LIBS mechsearch_base)
 mechsearch_test(models_test
   models/procedural_test.cc

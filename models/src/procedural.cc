@@ -1,17 +1,16 @@
 #include "mechsearch/models/procedural.h"
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
-#include <thread>
 
 #include <unistd.h>
 
 #include "mechsearch/base/random.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/models/object_set.h"
 
 namespace mechsearch {
@@ -474,34 +473,26 @@ ObjectModel GenerateObject(uint64_t seed, int index) {
 void GenerateObjectSet(const std::filesystem::path& dir, int count, uint64_t seed, int workers,
                        const std::function<void(int, int)>& progress) {
   if (count <= 0) throw std::invalid_argument("object count must be positive");
-  if (workers <= 0) workers = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (workers <= 0) workers = HardwareWorkers();
   std::vector<ObjectSummary> summaries(static_cast<size_t>(count));
-  std::atomic<int> next{0}, done{0};
   std::mutex error_mutex;
   std::string error;
-  // each worker takes the next index; results land in their own slot
-  auto work = [&] {
-    for (int i = next++; i < count; i = next++) {
-      try {
-        ObjectModel o = GenerateObject(seed, i);
-        SaveObject(dir, o);
-        summaries[static_cast<size_t>(i)] = Summarize(o);
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (error.empty()) error = e.what();
-      }
-      ++done;
+  // each worker takes the next index; results land in their own slot. A failed object is
+  // reported after the rest are written
+  WorkerPoolOptions pool;
+  pool.workers = workers;
+  pool.progress = progress;
+  pool.progress_period_s = 0.2;
+  ParallelFor(count, pool, [&](int i) {
+    try {
+      ObjectModel o = GenerateObject(seed, i);
+      SaveObject(dir, o);
+      summaries[static_cast<size_t>(i)] = Summarize(o);
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (error.empty()) error = e.what();
     }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < workers; ++w) threads.emplace_back(work);
-  // the calling thread reports progress until every object is done
-  while (done.load() < count) {
-    if (progress) progress(done.load(), count);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  for (std::thread& t : threads) t.join();
-  if (progress) progress(count, count);
+  });
   if (!error.empty()) throw std::runtime_error(error);
   WriteIndex(dir, std::move(summaries));
 }

@@ -1,19 +1,16 @@
 #include "mechsearch/sim/heap.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <exception>
-#include <mutex>
 #include <numeric>
 #include <stdexcept>
-#include <thread>
 
 #include <opencv2/core.hpp>
 
 #include "mechsearch/base/random.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/sim/heap_store.h"
 
 namespace mechsearch {
@@ -566,41 +563,29 @@ std::vector<Heap> GenerateHeaps(const ObjectSet& objects, const HeapConfig& conf
                                 const std::vector<uint64_t>& seeds, int workers,
                                 const std::function<void(int, int)>& progress) {
   std::vector<Heap> heaps(seeds.size());
-  std::atomic<size_t> next{0};
-  std::atomic<int> done{0};
-  std::mutex error_mutex;
-  std::exception_ptr setup_error;
-  std::atomic<bool> failed{false};
   // each worker owns a generator and a renderer (one GL context per thread)
-  auto work = [&] {
-    try {
-      HeapGenerator generator(objects, config);
-      Renderer renderer;
-      for (size_t i = next++; i < seeds.size(); i = next++) {
-        try {
-          heaps[i] = generator.Generate(seeds[i], renderer).heap;
-        } catch (const std::runtime_error& e) {
-          heaps[i].seed = seeds[i];
-          heaps[i].notes.push_back(e.what());
-        }
-        ++done;
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!setup_error) setup_error = std::current_exception();
-      next = seeds.size();
-      failed = true;
-    }
+  struct Worker {
+    HeapGenerator generator;
+    Renderer renderer;
+    Worker(const ObjectSet& o, const HeapConfig& c) : generator(o, c) {}
   };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < std::max(1, workers); ++w) threads.emplace_back(work);
-  while (done.load() < static_cast<int>(seeds.size()) && !failed) {
-    if (progress) progress(done.load(), static_cast<int>(seeds.size()));
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  for (std::thread& t : threads) t.join();
-  if (setup_error) std::rethrow_exception(setup_error);
-  if (progress) progress(static_cast<int>(seeds.size()), static_cast<int>(seeds.size()));
+  WorkerPoolOptions pool;
+  pool.workers = workers;
+  pool.progress = progress;
+  pool.progress_period_s = 0.1;
+  ParallelFor(
+      static_cast<int>(seeds.size()), pool,
+      [&](int) { return std::make_unique<Worker>(objects, config); },
+      [&](std::unique_ptr<Worker>& w, int i) {
+        // a heap that fails keeps its seed and the reason
+        const size_t k = static_cast<size_t>(i);
+        try {
+          heaps[k] = w->generator.Generate(seeds[k], w->renderer).heap;
+        } catch (const std::runtime_error& e) {
+          heaps[k].seed = seeds[k];
+          heaps[k].notes.push_back(e.what());
+        }
+      });
   return heaps;
 }
 

@@ -6,13 +6,13 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/random.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/models/procedural.h"
 
 namespace mechsearch::cli {
@@ -41,9 +41,7 @@ void AddJobsOption(CLI::App* cmd, int& jobs) {
       ->capture_default_str();
 }
 
-int ResolveJobs(int jobs) {
-  return jobs > 0 ? jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
+int ResolveJobs(int jobs) { return jobs > 0 ? jobs : HardwareWorkers(); }
 
 namespace {
 

@@ -8,7 +8,6 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
-#include <thread>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +17,7 @@
 #include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/models/grasp_table.h"
 #include "mechsearch/models/isolated_import.h"
 #include "mechsearch/models/mesh_import.h"
@@ -143,18 +143,16 @@ int RunImport(const ImportArgs& a) {
   if (std::filesystem::exists(std::filesystem::path(a.out) / "objects.json")) {
     index = ObjectSet::Open(a.out).summaries();
   }
-  std::atomic<size_t> next{0};
   std::atomic<int> good{0};
   std::mutex mutex;
   const auto start = Clock::now();
-  // each worker thread imports whole files, one child process each; a line per file
+  // each worker imports whole files, one child process each; a line per file
   std::string stopped;  // the index could not be written (a full disk): no file after it runs
-  auto work = [&] {
-    for (size_t i = next++; i < jobs_list.size(); i = next++) {
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!stopped.empty()) break;
-      }
+  std::atomic<bool> stop{false};
+  auto work = [&](int job) {
+    {
+      const size_t i = static_cast<size_t>(job);
+      if (stop) return;
       const std::filesystem::path& file = jobs_list[i].file;
       ImportIsolation iso = isolation;
       if (auto it = faults.find(file.string()); it != faults.end()) iso.fault = it->second;
@@ -176,6 +174,7 @@ int RunImport(const ImportArgs& a) {
           r.ok = false;
           r.error = std::string("cannot update the index: ") + e.what();
           if (stopped.empty()) stopped = e.what();
+          stop = true;
         }
       }
       if (r.ok) {
@@ -190,10 +189,10 @@ int RunImport(const ImportArgs& a) {
       std::fflush(stdout);
     }
   };
-  std::vector<std::thread> threads;
-  const int jobs = std::min<int>(ResolveJobs(a.jobs), static_cast<int>(jobs_list.size()));
-  for (int j = 0; j < jobs; ++j) threads.emplace_back(work);
-  for (std::thread& t : threads) t.join();
+  WorkerPoolOptions pool;
+  pool.workers = std::min<int>(ResolveJobs(a.jobs), static_cast<int>(jobs_list.size()));
+  pool.cancel = &stop;
+  ParallelFor(static_cast<int>(jobs_list.size()), pool, work);
   if (!stopped.empty()) {
     // the set keeps the objects its index lists; the same command again imports the rest
     throw std::runtime_error("import stopped: " + stopped + " (" + std::to_string(good.load()) +
@@ -341,12 +340,12 @@ void RegisterObjectsCommand(CLI::App& app) {
     // each object's table, in parallel; the cache makes a second run a read
     std::vector<double> seconds(set.size()), best_jaw(set.size()), best_suction(set.size());
     std::vector<int> jaw_count(set.size()), suction_count(set.size());
-    std::atomic<size_t> next{0};
     std::atomic<int> done{0};
     std::mutex print_mutex;
     const auto start = Clock::now();
-    auto work = [&] {
-      for (size_t i = next++; i < set.size(); i = next++) {
+    auto work = [&](int item) {
+      {
+        const size_t i = static_cast<size_t>(item);
         const auto t0 = Clock::now();
         const GraspTable t = LoadOrComputeGraspTable(set, i, options);
         seconds[i] = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -359,9 +358,9 @@ void RegisterObjectsCommand(CLI::App& app) {
                       std::chrono::duration<double>(Clock::now() - start).count());
       }
     };
-    std::vector<std::thread> threads;
-    for (int j = 0; j < ResolveJobs(ga->jobs); ++j) threads.emplace_back(work);
-    for (std::thread& t : threads) t.join();
+    WorkerPoolOptions pool;
+    pool.workers = ResolveJobs(ga->jobs);
+    ParallelFor(static_cast<int>(set.size()), pool, work);
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     // the share of objects with a grasp at the seed's thresholds
     auto share_at = [&](const std::vector<double>& q, double t) {

@@ -7,10 +7,10 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "commands.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/report/compare.h"
 #include "mechsearch/report/report.h"
 #include "mechsearch/study/study.h"
@@ -33,7 +33,7 @@ std::string MachineDescription() {
     }
   } catch (const std::exception&) {
   }
-  return std::to_string(std::thread::hardware_concurrency()) + " hardware threads, " + model;
+  return std::to_string(HardwareWorkers()) + " hardware threads, " + model;
 }
 
 // a run with the policies of other runs of the same heaps added (their provenance in `lines`)

@@ -11,7 +11,6 @@
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
-#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +18,7 @@
 #include "dataset_internal.h"
 #include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/sim/image_io.h"
 
 namespace mechsearch {
@@ -294,49 +294,39 @@ std::vector<SceneResult> RenderScenes(const ObjectSet& objects, const DatasetCon
                                       const DatasetRunOptions& options, Clock::time_point t0,
                                       DatasetRunStats& stats) {
   std::vector<SceneResult> results(todo.size());
-  std::atomic<size_t> next{0};
-  std::atomic<int> heaps_done{0}, images_done{0}, running{0};
-  std::atomic<bool> stop{false};
+  std::atomic<int> heaps_done{0}, images_done{0};
   std::mutex mutex;
-  std::string error;
-  auto work = [&] {
-    try {
-      Renderer renderer;
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (stats.renderer.empty())
-          stats.renderer =
-              renderer.context().renderer() + " (" + renderer.context().platform() + ")";
-      }
-      GeneratorPool pool(objects, config.heap);
-      for (size_t t = next++; t < todo.size() && !stop; t = next++) {
-        results[t] = RenderScene(config, dir, todo[t], pool, renderer);
-        images_done += results[t].images;
-        ++heaps_done;
-      }
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (error.empty()) error = e.what();
-      stop = true;
-    }
-    --running;
+  // each worker: a renderer, the generators, the renderer's name recorded once
+  struct Worker {
+    Renderer renderer;
+    GeneratorPool generators;
+    Worker(const ObjectSet& o, const HeapConfig& c) : generators(o, c) {}
   };
-  const int workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(todo.size())));
-  std::vector<std::thread> threads;
-  running = todo.empty() ? 0 : workers;
-  for (int w = 0; w < workers && !todo.empty(); ++w) threads.emplace_back(work);
+  auto make_worker = [&](int) {
+    auto w = std::make_unique<Worker>(objects, config.heap);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (stats.renderer.empty())
+      stats.renderer =
+          w->renderer.context().renderer() + " (" + w->renderer.context().platform() + ")";
+    return w;
+  };
   auto report = [&] {
     if (options.progress) {
       options.progress({heaps_done.load(), static_cast<int>(todo.size()), images_done.load(),
                         Seconds(t0, Clock::now())});
     }
   };
-  while (running.load() > 0) {
-    report();
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  for (std::thread& th : threads) th.join();
-  if (!error.empty()) throw std::runtime_error(error);
+  WorkerPoolOptions pool;
+  pool.workers = std::max(1, std::min<int>(options.jobs, static_cast<int>(todo.size())));
+  pool.progress = [&](int, int) { report(); };
+  pool.progress_period_s = 0.2;
+  ParallelFor(static_cast<int>(todo.size()), pool, make_worker,
+              [&](std::unique_ptr<Worker>& w, int i) {
+                const size_t t = static_cast<size_t>(i);
+                results[t] = RenderScene(config, dir, todo[t], w->generators, w->renderer);
+                images_done += results[t].images;
+                ++heaps_done;
+              });
   report();
   return results;
 }

@@ -7,12 +7,12 @@
 #include <cstdio>
 #include <map>
 #include <stdexcept>
-#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "dataset_internal.h"
 #include "mechsearch/base/io.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/sim/image_io.h"
 
 namespace mechsearch {
@@ -371,9 +371,9 @@ VerifyReport VerifyDataset(const fs::path& dir, int jobs) {
 
   // scenes in parallel, problems reported in scene order
   std::vector<std::vector<std::string>> problems(static_cast<size_t>(info.heaps));
-  std::atomic<int> next{0}, images{0}, annotations{0};
-  auto work = [&] {
-    for (int i = next++; i < info.heaps; i = next++) {
+  std::atomic<int> images{0}, annotations{0};
+  auto work = [&](int i) {
+    {
       SceneChecker checker(dir, i, info.views);
       try {
         checker.Run();
@@ -385,9 +385,9 @@ VerifyReport VerifyDataset(const fs::path& dir, int jobs) {
       annotations += checker.annotations;
     }
   };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < std::max(1, jobs); ++w) threads.emplace_back(work);
-  for (std::thread& t : threads) t.join();
+  WorkerPoolOptions pool;
+  pool.workers = jobs;
+  ParallelFor(info.heaps, pool, work);
   for (auto& p : problems) report.problems.insert(report.problems.end(), p.begin(), p.end());
   report.images = images;
   report.annotations = annotations;

@@ -1,16 +1,15 @@
 #include "mechsearch/evaluation/grasp_eval.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
-#include <thread>
 
 #include <opencv2/imgproc.hpp>
 
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/policies/seed_simulator.h"
@@ -136,34 +135,31 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
   if (!cfg.show_dir.empty()) std::filesystem::create_directories(cfg.show_dir);
   std::vector<std::vector<GraspTrial>> per_heap(static_cast<size_t>(cfg.heaps));
   std::vector<char> failed(static_cast<size_t>(cfg.heaps), 0);
-  std::atomic<int> next{0}, done{0};
   std::mutex picture_mutex;
   int picture_budget = cfg.show_limit;
   // the seed's simulator: the grasp tables, shared by the workers
   const std::unique_ptr<GraspTableStore> tables =
       MakeGraspTableStore(objects, cfg.simulator, cfg.seed_simulator, cfg.heap.tools);
-  // each worker owns its generator and renderer (one GL context per thread)
-  auto work = [&] {
-    HeapGenerator generator(objects, cfg.heap);
+  // each worker owns its generator and renderer (one GL context per thread); a heap that
+  // fails is counted
+  struct Worker {
+    HeapGenerator generator;
     Renderer renderer;
-    for (int h = next++; h < cfg.heaps; h = next++) {
-      try {
-        per_heap[static_cast<size_t>(h)] =
-            EvaluateHeap(generator, renderer, cfg, tables.get(), h, picture_budget, picture_mutex);
-      } catch (const std::runtime_error&) {
-        failed[static_cast<size_t>(h)] = 1;
-      }
-      ++done;
-    }
+    Worker(const ObjectSet& o, const HeapConfig& c) : generator(o, c) {}
   };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < std::max(1, cfg.workers); ++w) threads.emplace_back(work);
-  while (done.load() < cfg.heaps) {
-    if (progress) progress(done.load(), cfg.heaps);
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
-  }
-  for (std::thread& t : threads) t.join();
-  if (progress) progress(cfg.heaps, cfg.heaps);
+  WorkerPoolOptions pool;
+  pool.workers = cfg.workers;
+  pool.progress = progress;
+  ParallelFor(
+      cfg.heaps, pool, [&](int) { return std::make_unique<Worker>(objects, cfg.heap); },
+      [&](std::unique_ptr<Worker>& w, int h) {
+        try {
+          per_heap[static_cast<size_t>(h)] = EvaluateHeap(
+              w->generator, w->renderer, cfg, tables.get(), h, picture_budget, picture_mutex);
+        } catch (const std::runtime_error&) {
+          failed[static_cast<size_t>(h)] = 1;
+        }
+      });
 
   GraspEvalResult result;
   for (size_t h = 0; h < per_heap.size(); ++h) {

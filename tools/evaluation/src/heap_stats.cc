@@ -1,17 +1,17 @@
 #include "mechsearch/evaluation/heap_stats.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <mutex>
+#include <map>
+#include <memory>
 #include <stdexcept>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/sim/renderer.h"
 #include "mechsearch/study/study.h"
 
@@ -132,56 +132,41 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
   std::vector<double> seconds(units.size(), 0.0);
   std::vector<HeapPreview> previews(static_cast<size_t>(std::max(0, options.previews)));
   std::vector<std::string> failures(units.size());
-  std::atomic<size_t> next{0};
-  std::atomic<int> done{0};
-  std::mutex error_mutex;
-  std::exception_ptr setup_error;
-  std::atomic<bool> setup_failed{false};
   const auto start = Clock::now();
-  auto work = [&] {
-    try {
-      std::map<int, HeapGenerator> generators;
-      Renderer renderer;
-      for (size_t u = next++; u < units.size(); u = next++) {
+  // each worker: a generator per heap size and one renderer (one GL context per thread)
+  struct Worker {
+    std::map<int, HeapGenerator> generators;
+    Renderer renderer;
+  };
+  WorkerPoolOptions pool;
+  pool.workers = options.workers;
+  pool.progress = options.progress;
+  pool.progress_period_s = 0.2;
+  ParallelFor(
+      static_cast<int>(units.size()), pool, [](int) { return std::make_unique<Worker>(); },
+      [&](std::unique_ptr<Worker>& w, int i) {
+        const size_t u = static_cast<size_t>(i);
         const int n = options.sizes[units[u].size];
-        auto it = generators.find(n);
-        if (it == generators.end()) {
+        auto it = w->generators.find(n);
+        if (it == w->generators.end()) {
           HeapConfig c = config;
           c.num_objects = n;
-          it = generators.try_emplace(n, objects, c).first;
+          it = w->generators.try_emplace(n, objects, c).first;
         }
         const uint64_t seed = BenchHeapSeed(options.seed, n, units[u].index);
         try {
-          HeapScene scene = it->second.Generate(seed, renderer);
+          HeapScene scene = it->second.Generate(seed, w->renderer);
           seconds[u] = scene.heap.timings.Total();
           measures[u] = MeasureHeap(scene);
           if (units[u].preview >= 0) {
             HeapPreview& preview = previews[static_cast<size_t>(units[u].preview)];
-            preview = RenderPreview(scene, renderer, it->second.config());
+            preview = RenderPreview(scene, w->renderer, it->second.config());
             preview.caption = PreviewCaption(n, units[u].index, measures[u]);
           }
         } catch (const std::runtime_error& e) {
           failures[u] = e.what();
         }
-        ++done;
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!setup_error) setup_error = std::current_exception();
-      next = units.size();
-      setup_failed = true;
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < std::max(1, options.workers); ++w) threads.emplace_back(work);
-  while (done.load() < static_cast<int>(units.size()) && !setup_failed) {
-    if (options.progress) options.progress(done.load(), static_cast<int>(units.size()));
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  for (std::thread& t : threads) t.join();
-  if (setup_error) std::rethrow_exception(setup_error);
-  if (options.progress)
-    options.progress(static_cast<int>(units.size()), static_cast<int>(units.size()));
+      });
 
   // summarise each size over its measured heaps, in unit order (deterministic)
   HeapStatsResult result;

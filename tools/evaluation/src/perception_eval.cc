@@ -1,19 +1,17 @@
 #include "mechsearch/evaluation/perception_eval.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <exception>
 #include <filesystem>
 #include <map>
-#include <mutex>
+#include <memory>
 #include <numeric>
-#include <thread>
 #include <utility>
 
 #include <opencv2/imgproc.hpp>
 
 #include "mechsearch/base/random.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/perception/target_views.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/heap_sim.h"
@@ -271,10 +269,6 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
   std::vector<HeapPerception> results(static_cast<size_t>(total));
   std::vector<double> levels = {config.noise_sigma};
   levels.insert(levels.end(), config.noise_sweep.begin(), config.noise_sweep.end());
-  std::atomic<int> next{0}, done{0};
-  std::atomic<bool> failed{false};
-  std::mutex error_mutex;
-  std::exception_ptr setup_error;
 
   // one heap: generate, render, segment both ways at every noise level, recognise
   auto evaluate = [&](int i, std::map<int, HeapGenerator>& generators, Renderer& renderer) {
@@ -426,13 +420,21 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
     }
   };
 
-  auto work = [&] {
-    try {
-      std::map<int, HeapGenerator> generators;
-      Renderer renderer;
-      for (int i = next++; i < total; i = next++) {
+  // each worker: a generator per heap size and one renderer (one GL context per thread); a
+  // heap that fails keeps only its error
+  struct Worker {
+    std::map<int, HeapGenerator> generators;
+    Renderer renderer;
+  };
+  WorkerPoolOptions pool;
+  pool.workers = config.jobs;
+  pool.progress = progress;
+  pool.progress_period_s = 0.2;
+  ParallelFor(
+      total, pool, [](int) { return std::make_unique<Worker>(); },
+      [&](std::unique_ptr<Worker>& w, int i) {
         try {
-          evaluate(i, generators, renderer);
+          evaluate(i, w->generators, w->renderer);
         } catch (const std::runtime_error& e) {
           HeapPerception& out = results[static_cast<size_t>(i)];
           out.error = e.what();
@@ -440,24 +442,7 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
               out.gt_is_target.clear();
           out.pred_conf.clear(), out.pred_is_target.clear(), out.views.clear();
         }
-        ++done;
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!setup_error) setup_error = std::current_exception();
-      next = total;
-      failed = true;
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < std::max(1, config.jobs); ++w) threads.emplace_back(work);
-  while (done.load() < total && !failed) {
-    if (progress) progress(done.load(), total);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  for (std::thread& t : threads) t.join();
-  if (setup_error) std::rethrow_exception(setup_error);
-  if (progress) progress(total, total);
+      });
   return results;
 }
 

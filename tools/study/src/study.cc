@@ -16,13 +16,13 @@
 #include <mutex>
 #include <set>
 #include <stdexcept>
-#include <thread>
 #include <tuple>
 
 #include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/json_fields.h"
 #include "mechsearch/base/json_read.h"
+#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/perception/target_views.h"
 #include "mechsearch/policies/config.h"
 #include "mechsearch/sim/heap_store.h"
@@ -437,24 +437,9 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   FileInterruptedSession(session_file, sessions);
 
   // the workers take heaps in order until none is left or one fails
-  std::atomic<size_t> next{0};
   std::atomic<int> finished{0};
   HeapCounts heaps;
-  std::atomic<bool> stop{false};
   std::string fatal;
-  std::mutex fatal_mutex;
-  auto work = [&] {
-    try {
-      Worker w{{}, Renderer(), MakeTrialPlanners(config.heap, config.trial, tables.get())};
-      for (size_t i = next++; i < units.size() && !stop; i = next++) {
-        RunHeapUnit(units[i], objects, config, registry, w, appender, finished, heaps);
-      }
-    } catch (const std::exception& e) {
-      std::lock_guard<std::mutex> lock(fatal_mutex);
-      if (fatal.empty()) fatal = e.what();
-      stop = true;
-    }
-  };
   // this invocation's line of sessions.jsonl; kept current in session.json while running so
   // a killed invocation's wall time is not lost (the next one files it)
   auto session_line = [&](bool finished_run) {
@@ -467,11 +452,9 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
                           {"workers", config.workers},
                           {"code_version", config.code_version},
                           {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
-                          {"hardware_threads", std::thread::hardware_concurrency()},
+                          {"hardware_threads", HardwareWorkers()},
                           {"interrupted", !finished_run}};
   };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < std::max(1, config.workers); ++w) threads.emplace_back(work);
   // progress and the heartbeat from this thread: at once, then every 10 s. A heartbeat that
   // cannot be written (a full disk) is skipped: the workers' own writes stop the run
   auto beat = [&] {
@@ -482,15 +465,32 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   };
   beat();
   auto last_beat = Clock::now();
-  while (finished.load() < to_run && !stop) {
+  WorkerPoolOptions pool;
+  pool.workers = config.workers;
+  pool.progress_period_s = 0.5;
+  pool.progress = [&](int, int) {
     if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
     if (Clock::now() - last_beat > std::chrono::seconds(10)) {
       beat();
       last_beat = Clock::now();
     }
+  };
+  // each worker owns its generators, renderer and planners; the first error stops the run
+  // (its session is still filed below)
+  try {
+    ParallelFor(
+        static_cast<int>(units.size()), pool,
+        [&](int) {
+          return std::unique_ptr<Worker>(new Worker{
+              {}, Renderer(), MakeTrialPlanners(config.heap, config.trial, tables.get())});
+        },
+        [&](std::unique_ptr<Worker>& w, int i) {
+          RunHeapUnit(units[static_cast<size_t>(i)], objects, config, registry, *w, appender,
+                      finished, heaps);
+        });
+  } catch (const std::exception& e) {
+    fatal = e.what();
   }
-  for (std::thread& t : threads) t.join();
   if (progress) progress(result.trials_skipped + finished.load(), result.trials_total);
   result.trials_run = finished.load();
   result.heaps_failed = heaps.failed.load();
