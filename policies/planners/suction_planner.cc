@@ -97,7 +97,8 @@ class SuctionPlanner final : public ActionPlanner {
       }
     }
     if (!best.valid && blocked > 0)
-      best.reason = "something lies in the cup's way down to every sealing point";
+      best.reason =
+          "something lies in the cup's way down to every sampled point within the approach limit";
     return best;
   }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -110,29 +112,40 @@ double HighestPoint(const Observation& obs) {
 
 double CylinderPathObstacle(const Observation& obs, const Eigen::Vector3d& point,
                             const Eigen::Vector3d& approach, double radius, double top) {
+  constexpr double kUnknown = std::numeric_limits<double>::infinity();
   const Eigen::Vector3d up = -approach.normalized();
-  if (up.z() <= 1e-6 || top <= point.z()) return 0.0;
-  // the cylinder from the point up to the top projects inside the box of its end discs
+  // an approach that does not come from above cannot be checked from above: blocked
+  if (up.z() <= 1e-6) return kUnknown;
+  if (top <= point.z()) return 0.0;
+  // the cylinder from the point up to where its lowest rim point is at the top (a tilted
+  // cylinder's rim reaches r sin(tilt) below its axis)
+  const double sin_tilt = std::sqrt(std::max(0.0, 1.0 - up.z() * up.z()));
+  const Eigen::Vector3d end = point + (top - point.z() + radius * sin_tilt) / up.z() * up;
+  // it projects inside the box of its two end discs' projections (16 rim points each, and
+  // a pixel for the polygon's chords)
   const Eigen::Isometry3d camera_from_world = obs.camera.world_from_camera.inverse();
-  const Eigen::Vector3d end = point + (top - point.z()) / up.z() * up;
-  int u0 = obs.points.cols, v0 = obs.points.rows, u1 = -1, v1 = -1;
-  for (const Eigen::Vector3d& w : {point, end}) {
-    const Eigen::Vector3d c = camera_from_world * w;
-    if (c.z() <= 1e-3) return 0.0;
-    const Eigen::Vector2d px = obs.camera.Project(c);
-    const int r = static_cast<int>(std::ceil(radius * obs.camera.fx / c.z())) + 1;
-    u0 = std::min(u0, static_cast<int>(std::floor(px.x())) - r);
-    v0 = std::min(v0, static_cast<int>(std::floor(px.y())) - r);
-    u1 = std::max(u1, static_cast<int>(std::ceil(px.x())) + r);
-    v1 = std::max(v1, static_cast<int>(std::ceil(px.y())) + r);
+  const Eigen::Vector3d e1 = up.unitOrthogonal(), e2 = up.cross(e1);
+  double u0 = obs.points.cols, v0 = obs.points.rows, u1 = -1, v1 = -1;
+  for (const Eigen::Vector3d& centre : {point, end}) {
+    for (int k = 0; k < 16; ++k) {
+      const double phi = 2.0 * std::numbers::pi * k / 16;
+      const Eigen::Vector3d c =
+          camera_from_world * (centre + radius * (std::cos(phi) * e1 + std::sin(phi) * e2));
+      if (c.z() <= 1e-3) return kUnknown;  // behind the camera: not seen
+      const Eigen::Vector2d px = obs.camera.Project(c);
+      u0 = std::min(u0, px.x()), v0 = std::min(v0, px.y());
+      u1 = std::max(u1, px.x()), v1 = std::max(v1, px.y());
+    }
   }
-  u0 = std::max(u0, 0), v0 = std::max(v0, 0);
-  u1 = std::min(u1, obs.points.cols - 1), v1 = std::min(v1, obs.points.rows - 1);
+  const int iu0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
+  const int iv0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
+  const int iu1 = std::min(obs.points.cols - 1, static_cast<int>(std::ceil(u1)) + 1);
+  const int iv1 = std::min(obs.points.rows - 1, static_cast<int>(std::ceil(v1)) + 1);
   // every visible point inside the cylinder: the highest along the axis
   double highest = 0.0;
-  for (int v = v0; v <= v1; ++v) {
+  for (int v = iv0; v <= iv1; ++v) {
     const cv::Vec3f* row = obs.points.ptr<cv::Vec3f>(v);
-    for (int u = u0; u <= u1; ++u) {
+    for (int u = iu0; u <= iu1; ++u) {
       if (!std::isfinite(row[u][2])) continue;
       const Eigen::Vector3d d = Eigen::Vector3d(row[u][0], row[u][1], row[u][2]) - point;
       const double h = d.dot(up);

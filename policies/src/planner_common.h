@@ -47,9 +47,10 @@ double HighestPoint(const Observation& obs);
 
 // how high above `point`, measured back along `approach`, a cylinder of `radius` coming
 // down along `approach` (a unit vector into the surface) first meets a visible point inside
-// its footprint, m; 0 when nothing the camera sees lies in its way. Points from `point` up
-// to `top` (world z) are searched. Only visible surfaces are known: an overhang the camera
-// cannot see is not found.
+// its footprint, m; 0 when nothing the camera sees lies in its way, infinity when the
+// path cannot be seen (an approach not from above, or a part of it behind the camera).
+// Points from `point` up to `top` (world z) are searched. Only visible surfaces are known:
+// an overhang the camera cannot see is not found.
 double CylinderPathObstacle(const Observation& obs, const Eigen::Vector3d& point,
                             const Eigen::Vector3d& approach, double radius, double top);
 

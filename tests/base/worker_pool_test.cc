@@ -72,18 +72,53 @@ TEST(WorkerPoolTest, ASetupErrorOfAnyTypeReachesTheCaller) {
 }
 
 TEST(WorkerPoolTest, AnItemsExceptionStopsTheBatch) {
-  std::atomic<int> ran{0};
-  WorkerPoolOptions o;
-  o.workers = 2;
-  EXPECT_THROW(ParallelFor(1000, o,
+  // one worker: items 0-3 run, item 3 throws, nothing after it is taken
+  int ran = 0;
+  WorkerPoolOptions one;
+  EXPECT_THROW(ParallelFor(1000, one,
                            [&](int i) {
                              ++ran;
                              if (i == 3) throw std::logic_error("item 3");
-                             std::this_thread::sleep_for(std::chrono::milliseconds(1));
                            }),
                std::logic_error);
-  // items already taken finish; no new ones are taken after the error
-  EXPECT_LT(ran.load(), 100);
+  EXPECT_EQ(ran, 4);
+  // two workers: the other finishes what it holds and takes no more
+  std::atomic<int> ran2{0};
+  WorkerPoolOptions two;
+  two.workers = 2;
+  EXPECT_THROW(ParallelFor(100000, two,
+                           [&](int i) {
+                             ++ran2;
+                             if (i == 3) throw std::logic_error("item 3");
+                           }),
+               std::logic_error);
+  EXPECT_LT(ran2.load(), 100000);
+}
+
+TEST(WorkerPoolTest, AProgressCallbackThatThrowsStopsTheBatchAndReachesTheCaller) {
+  WorkerPoolOptions o;
+  o.workers = 2;
+  o.progress_period_s = 0.001;
+  o.progress = [](int done, int) {
+    if (done > 0) throw std::runtime_error("disk full");
+  };
+  EXPECT_THROW(ParallelFor(100000, o,
+                           [](int) { std::this_thread::sleep_for(std::chrono::microseconds(50)); }),
+               std::runtime_error);
+}
+
+TEST(WorkerPoolTest, NoMoreWorkersThanItemsAndNoneForAnEmptyBatch) {
+  std::atomic<int> states{0};
+  WorkerPoolOptions o;
+  o.workers = 8;
+  ParallelFor(
+      3, o, [&](int) { return ++states; }, [](int&, int) {});
+  EXPECT_EQ(states.load(), 3);
+  states = 0;
+  EXPECT_EQ(ParallelFor(
+                0, o, [&](int) { return ++states; }, [](int&, int) {}),
+            0);
+  EXPECT_EQ(states.load(), 0);
 }
 
 TEST(WorkerPoolTest, ProgressEndsAtTheCountAndNeverGoesBack) {
@@ -93,7 +128,9 @@ TEST(WorkerPoolTest, ProgressEndsAtTheCountAndNeverGoesBack) {
   o.progress_period_s = 0.002;
   o.progress = [&](int done, int total) { calls.emplace_back(done, total); };
   ParallelFor(40, o, [](int) { std::this_thread::sleep_for(std::chrono::milliseconds(2)); });
+  // at the start and at the end at least
   ASSERT_GE(calls.size(), 2u);
+  EXPECT_EQ(calls.front(), std::make_pair(0, 40));
   EXPECT_EQ(calls.back(), std::make_pair(40, 40));
   for (size_t k = 1; k < calls.size(); ++k) {
     EXPECT_GE(calls[k].first, calls[k - 1].first);

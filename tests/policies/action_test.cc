@@ -144,15 +144,21 @@ TEST_F(ActionTest, SuctionPlannerSaysWhenEveryWayDownIsBlocked) {
   const Action unchecked = MakeSuctionPlanner({}, unchecked_config)->Plan(obs, obs.Mask(1), 7);
   ASSERT_TRUE(unchecked.valid) << unchecked.reason;
   EXPECT_GT(unchecked.quality, 0.5);
-  // checked, nothing that seals is left: no action, or one of quality 0 (a tilted way down
-  // past the shelf's edge, onto a ring that does not seal)
-  // checked (the default)
+  // checked (the default), nothing that seals is left: no action, or one of quality 0 (a
+  // tilted way down past the shelf's edge, onto a ring that does not seal)
   const Action a = MakeSuctionPlanner()->Plan(obs, obs.Mask(1), 7);
   if (a.valid) {
     EXPECT_EQ(a.quality, 0.0) << "at " << a.position.transpose();
-  } else {
-    EXPECT_EQ(a.reason, "something lies in the cup's way down to every sealing point");
   }
+  // within 5 degrees of the camera axis only the box's flat top is left, all of it under
+  // the shelf: no action, and the planner says why
+  PlannerConfig steep;
+  steep.max_approach_angle = 5.0;
+  const Action none = MakeSuctionPlanner({}, steep)->Plan(obs, obs.Mask(1), 7);
+  EXPECT_FALSE(none.valid) << "q=" << none.quality << " at " << none.position.transpose();
+  EXPECT_EQ(none.reason,
+            "something lies in the cup's way down to every sampled point within the approach "
+            "limit");
 }
 
 TEST_F(ActionTest, BuriedObjectScoresLowOrFailsPhysically) {

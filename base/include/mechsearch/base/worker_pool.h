@@ -7,7 +7,7 @@
 // own slot. The calling thread reports progress while the workers run.
 //
 // Errors: an exception of any type thrown by a worker's setup or escaping an item stops the
-// batch. No worker takes a new item, and Run rethrows the first one on the calling thread
+// batch. No worker takes a new item, and RunWorkerPool rethrows the first one on the calling thread
 // once every worker has stopped (a std::exception as itself, anything else as a
 // std::runtime_error). A failure that the batch should count and go on from (a heap that
 // did not settle, a mesh that did not import) is the item's to catch and record.
@@ -19,9 +19,10 @@
 namespace mechsearch {
 
 struct WorkerPoolOptions {
-  int workers = 1;  // threads; below 1 runs one
-  // called on the calling thread with (items finished, count): at the start, every
-  // progress_period_s while the workers run, and once at the end of a batch that completed
+  int workers = 1;  // threads; below 1 runs one, and never more than there are items
+  // called on the calling thread with (items finished, count): before any worker starts,
+  // every progress_period_s while the workers run, and once at the end of a batch that
+  // completed. If it throws, the batch stops and the exception reaches the caller
   std::function<void(int, int)> progress;
   double progress_period_s = 0.25;
   // set by anyone (a signal handler, another thread) to stop taking items; Run returns
@@ -53,7 +54,7 @@ class WorkItems {
 
 // runs `worker(index, items)` on each of options.workers threads (index 0, 1, ...) and
 // waits for all of them. Returns the items finished (count unless cancelled). Throws as
-// the header says.
+// the header says. An empty batch starts no worker (and builds no state).
 int RunWorkerPool(int count, const WorkerPoolOptions& options,
                   const std::function<void(int, WorkItems&)>& worker);
 
