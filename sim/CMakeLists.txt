@@ -5,6 +5,7 @@ mechsearch_add_library(sim
   src/config_json.cc
   src/egl_context.cc
   src/action.cc
+  src/action_executor.cc
   src/clear_of_heap.cc
   src/executor.cc
   src/suction_seal.cc

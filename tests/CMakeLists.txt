@@ -36,6 +36,7 @@ mechsearch_test(sim_test
   sim/heap_store_test.cc
   sim/wrench_rollout_test.cc
   sim/approach_check_test.cc
+  sim/action_executor_test.cc
   LIBS mechsearch_sim mechsearch_perception)
 mechsearch_test(perception_test perception/perception_test.cc
   LIBS mechsearch_evaluation mechsearch_perception)

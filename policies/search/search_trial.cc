@@ -196,6 +196,8 @@ SearchTrial::SearchTrial(HeapSim& sim, Renderer& renderer, const TrialConfig& co
       config_(config),
       seed_(seed),
       recognizer_(recognizer),
+      executor_(
+          MakeActionExecutor(config.simulator, config.execution, config.seed_simulator.rollout)),
       start_(Clock::now()),
       spin_limited_before_(sim.spin_limited_steps()),
       rng_(DeriveSeed(seed, 1)) {
@@ -294,22 +296,16 @@ const ActionRecord* SearchTrial::Apply(const Decision& decision) {
                                      " consecutive pushes");
     return nullptr;
   }
-  // execute physically, or as the seed's rollout; the next observation is rendered anew
+  // execute by the trial's simulator, randomised (the robot's pose error) from the trial's
+  // stream; the next observation is rendered anew
   const PolicyView& view = view_->v;
   stale_ = true;
   const bool believed_target = decision.label == obs.target_label;
   ActionOutcome outcome;
   try {
-    if (config_.simulator == SimulatorMode::kSeed) {
-      outcome = ExecuteWrenchRollout(sim_, action, goal, config_.seed_simulator.rollout,
-                                     config_.execution);
-    } else {
-      // the robot executes the grasp with its pose error, drawn from the trial's stream
-      const Action executed =
-          PerturbAction(action, ExecutionPoseError(config_.execution, action.primitive),
-                        DeriveSeed(seed_, 1000000 + static_cast<uint64_t>(record_.num_actions())));
-      outcome = Execute(sim_, executed, goal, config_.execution);
-    }
+    outcome = executor_->Execute(
+        sim_, action, goal,
+        DeriveSeed(seed_, 1000000 + static_cast<uint64_t>(record_.num_actions())));
   } catch (const std::exception& e) {
     // the simulation may have moved: the trial ends here, on record
     Finish(TrialEnd::kSimError, e.what());

@@ -128,16 +128,6 @@ void from_json(const nlohmann::json& j, SimulatorMode& mode) {
   ReadEnum(j, mode, ParseSimulatorMode);
 }
 
-const char* SimulatorModeName(SimulatorMode mode) {
-  return mode == SimulatorMode::kSeed ? "seed" : "physical";
-}
-
-SimulatorMode ParseSimulatorMode(const std::string& name) {
-  if (name == "physical") return SimulatorMode::kPhysical;
-  if (name == "seed") return SimulatorMode::kSeed;
-  throw std::invalid_argument("unknown simulator '" + name + "' (physical, seed)");
-}
-
 template <class V>
 void Fields(V& v, JawModel& j) {
   v("torsion_radius", j.torsion_radius, NonNegative{});

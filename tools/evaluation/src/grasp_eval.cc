@@ -54,6 +54,8 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
     std::swap(visible[i], visible[i + rng.Index(visible.size() - i)]);
   visible.resize(std::min(visible.size(), static_cast<size_t>(cfg.objects_per_heap)));
 
+  const std::unique_ptr<ActionExecutor> executor =
+      MakeActionExecutor(cfg.simulator, cfg.execution, cfg.seed_simulator.rollout);
   std::vector<GraspTrial> trials;
   for (Primitive p : cfg.primitives) {
     const std::unique_ptr<ActionPlanner> planner = MakeModePlanner(
@@ -86,14 +88,9 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
       const double before = NearestNeighbour(sim, object);
       // the physical mode executes with the robot's pose error (seeded per object and primitive)
       const ActionOutcome outcome =
-          seed_mode
-              ? ExecuteWrenchRollout(sim, action, object, cfg.seed_simulator.rollout, cfg.execution)
-              : Execute(
-                    sim,
-                    PerturbAction(action, ExecutionPoseError(cfg.execution, p),
-                                  DeriveSeed(heap_seed, 5000 + 10 * static_cast<uint64_t>(object) +
-                                                            static_cast<uint64_t>(p))),
-                    object, cfg.execution);
+          executor->Execute(sim, action, object,
+                            DeriveSeed(heap_seed, 5000 + 10 * static_cast<uint64_t>(object) +
+                                                      static_cast<uint64_t>(p)));
       t.seal = outcome.seal;
       t.steps = outcome.steps;
       t.execute_s = outcome.wall_seconds;

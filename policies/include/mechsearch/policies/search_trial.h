@@ -15,6 +15,7 @@
 #include "mechsearch/perception/recognition.h"
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/policies/seed_simulator.h"
+#include "mechsearch/sim/action_executor.h"
 #include "mechsearch/sim/executor.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/heap_sim.h"
@@ -180,6 +181,7 @@ class SearchTrial {
   TrialConfig config_;
   uint64_t seed_;
   const TargetRecognizer* recognizer_;
+  std::shared_ptr<const ActionExecutor> executor_;  // chosen once from config_.simulator
   std::chrono::steady_clock::time_point start_;
   long spin_limited_before_ = 0;
   int max_actions_ = 0;

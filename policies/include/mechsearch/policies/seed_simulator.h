@@ -15,18 +15,12 @@
 #include "mechsearch/models/grasp_table.h"
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/policies/planner.h"
+#include "mechsearch/sim/action_executor.h"
 #include "mechsearch/sim/wrench_rollout.h"
 
 namespace mechsearch {
 
-// which simulator executes a trial's grasps
-enum class SimulatorMode {
-  kPhysical,  // a suction cup with a seal and a vacuum limit, fingers that squeeze (ours)
-  kSeed,      // full-state planners and wrench-space rollouts (the seed's)
-};
-const char* SimulatorModeName(SimulatorMode mode);
-// "physical" or "seed"; throws std::invalid_argument otherwise
-SimulatorMode ParseSimulatorMode(const std::string& name);
+// SimulatorMode (sim/action_executor.h) as JSON: its name
 void to_json(nlohmann::json& j, const SimulatorMode& mode);
 void from_json(const nlohmann::json& j, SimulatorMode& mode);
 
