@@ -7,6 +7,7 @@ mechsearch_add_library(policies
   src/oracle.cc
   src/planner_common.cc
   src/grasp_table_store.cc
+  src/quality_calibration.cc
   planners/suction_planner.cc
   planners/jaw_planner.cc
   planners/push_planner.cc

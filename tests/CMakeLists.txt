@@ -48,6 +48,7 @@ mechsearch_test(policies_test
   policies/search_test.cc
   policies/occluders_first_test.cc
   policies/seed_simulator_test.cc
+  policies/quality_calibration_test.cc
   LIBS mechsearch_policies mechsearch_perception)
 
 # mesh import in a child process per file, and the CLI's batch import under bad files

@@ -465,6 +465,8 @@ class ParallelJawPlanner final : public ActionPlanner {
                     config_.samples, wider, width, cone_out, unseen, flat, finger_hit, palm_hit);
       best.reason += counts;
     }
+    // the best candidate's quality as the fraction of such grasps that held
+    if (best.valid) best.quality = config_.jaw_calibration(best.quality);
     return best;
   }
 

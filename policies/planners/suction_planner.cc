@@ -99,6 +99,8 @@ class SuctionPlanner final : public ActionPlanner {
     if (!best.valid && blocked > 0)
       best.reason =
           "something lies in the cup's way down to every sampled point within the approach limit";
+    // the best candidate's quality as the fraction of such grasps that held
+    if (best.valid) best.quality = config_.suction_calibration(best.quality);
     return best;
   }
 

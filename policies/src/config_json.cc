@@ -99,6 +99,8 @@ void Fields(V& v, PlannerConfig& p) {
   v("push_length", p.push_length, Positive{});
   v("samples", p.samples, InRange{1, 100000});
   v("jaw", p.jaw);
+  v("suction_calibration", p.suction_calibration);
+  v("jaw_calibration", p.jaw_calibration);
 }
 MECHSEARCH_JSON_FIELDS(PlannerConfig)
 

@@ -14,6 +14,45 @@ void RegisterPerceptionEvalCommands(CLI::App& app, CLI::App* eval);
 
 namespace {
 
+// a fit is of the planners' own qualities, in the physical mode
+void RequireUncalibrated(const SimulationConfig& config, bool simulator_given,
+                         const std::string& simulator) {
+  const SimulatorMode mode =
+      simulator_given ? ParseSimulatorMode(simulator) : config.trial.simulator;
+  if (mode != SimulatorMode::kPhysical)
+    throw CLI::ValidationError("--fit-calibration",
+                               "fits the image planners of the physical mode; the seed's "
+                               "simulator plans from its grasp tables");
+  if (!config.trial.planner.suction_calibration.identity() ||
+      !config.trial.planner.jaw_calibration.identity())
+    throw CLI::ValidationError(
+        "--fit-calibration",
+        "fits the planners' own qualities, but trial.planner.suction_calibration or "
+        "jaw_calibration is set: pass a configuration that empties both, such as "
+        "docs/physical_mode/configs/uncalibrated.json");
+}
+
+// writes the fitted calibrations as a configuration file and prints their knots
+void WriteCalibration(const std::string& path, const std::vector<GraspOutcome>& suction,
+                      const std::vector<GraspOutcome>& jaw, int min_block) {
+  nlohmann::json planner = nlohmann::json::object();
+  for (const auto& [key, outcomes] :
+       {std::pair{"suction_calibration", &suction}, std::pair{"jaw_calibration", &jaw}}) {
+    if (outcomes->empty()) continue;
+    const QualityCalibration c = FitQualityCalibration(*outcomes, min_block);
+    planner[key] = c;
+    std::printf("%s from %zu planned grasps, %zu knots (quality -> held):", key, outcomes->size(),
+                c.quality.size());
+    for (size_t k = 0; k < c.quality.size(); ++k)
+      std::printf(" %.3f->%.3f", c.quality[k], c.success[k]);
+    std::printf("\n");
+  }
+  if (planner.empty())
+    throw std::runtime_error("--fit-calibration: no suction or jaw grasp was planned to fit");
+  WriteFileAtomic(path, nlohmann::json{{"trial", {{"planner", planner}}}}.dump(2) + "\n");
+  std::printf("wrote %s\n", path.c_str());
+}
+
 void RegisterGraspEval(CLI::App* eval) {
   struct Args {
     std::string sizes = "15";
@@ -24,6 +63,8 @@ void RegisterGraspEval(CLI::App* eval) {
     int jobs = 0;
     std::string objects, json, show, config, simulator = "physical";
     int show_limit = 60;
+    std::string fit_calibration;
+    int calibration_block = 30;
     bool cmd_simulator_given = false;
   };
   auto a = std::make_shared<Args>();
@@ -54,11 +95,23 @@ void RegisterGraspEval(CLI::App* eval) {
   cmd->add_option("--show", a->show, "Write a picture of each planned action into this folder");
   cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")
       ->capture_default_str();
+  cmd->add_option("--fit-calibration", a->fit_calibration,
+                  "Fit each grasp planner's quality to the fraction of its grasps that held, "
+                  "pooled over the sizes, and write it as a configuration file "
+                  "(trial.planner.*_calibration); the planners must be uncalibrated "
+                  "(docs/physical_mode/configs/uncalibrated.json)");
+  cmd->add_option("--calibration-block", a->calibration_block,
+                  "Fewest grasps behind each knot of a fitted calibration")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
   cmd->callback([a, cmd] {
     ResolveSizesText(cmd, a->sizes);
     a->cmd_simulator_given = cmd->count("--simulator") > 0;
     ObjectSet set = OpenObjectSet(a->objects);
     const SimulationConfig config = LoadCommandConfig(a->config);
+    const bool fit = !a->fit_calibration.empty();
+    if (fit) RequireUncalibrated(config, a->cmd_simulator_given, a->simulator);
+    std::vector<GraspOutcome> suction_outcomes, jaw_outcomes;
     nlohmann::json per_size = nlohmann::json::array();
     for (const int size : ParseSizes(a->sizes)) {
       GraspEvalConfig cfg;
@@ -107,7 +160,13 @@ void RegisterGraspEval(CLI::App* eval) {
         std::printf("\n");
       }
       per_size.push_back(GraspEvalToJson(r, cfg));
+      for (const GraspOutcome& o : GraspOutcomes(r, Primitive::kSuction))
+        suction_outcomes.push_back(o);
+      for (const GraspOutcome& o : GraspOutcomes(r, Primitive::kParallelJaw))
+        jaw_outcomes.push_back(o);
     }
+    if (fit)
+      WriteCalibration(a->fit_calibration, suction_outcomes, jaw_outcomes, a->calibration_block);
     if (!a->json.empty()) {
       const nlohmann::json out = per_size.size() == 1 ? per_size[0] : per_size;
       WriteFileAtomic(a->json, out.dump(2) + "\n");

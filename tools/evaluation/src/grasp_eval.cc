@@ -198,6 +198,14 @@ GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& cf
   return result;
 }
 
+std::vector<GraspOutcome> GraspOutcomes(const GraspEvalResult& result, Primitive primitive) {
+  std::vector<GraspOutcome> out;
+  for (const GraspTrial& t : result.trials) {
+    if (t.primitive == primitive && t.planned) out.push_back({t.quality, t.success});
+  }
+  return out;
+}
+
 nlohmann::json SealLoadJson(const SealLoad& l) {
   if (!l.measured) return nullptr;
   return {{"limit", SealLimitName(l.limit)},

@@ -7,6 +7,7 @@
 
 #include "mechsearch/base/json_fields.h"
 #include "mechsearch/policies/observation.h"
+#include "mechsearch/policies/quality_calibration.h"
 #include "mechsearch/sim/action.h"
 #include "mechsearch/sim/scene.h"
 
@@ -69,6 +70,10 @@ struct PlannerConfig {
   double push_length = 0.12;   // m, at most
   int samples = 64;            // candidates per call
   JawQualityParams jaw;        // the parallel-jaw planner's grasp model
+  // each image planner's quality mapped to the fraction of such grasps that held, so that
+  // the two grippers' grasps compare as GQ-CNN's do (empty: the planner's own quality)
+  QualityCalibration suction_calibration = PhysicalSuctionCalibration();
+  QualityCalibration jaw_calibration = PhysicalJawCalibration();
 };
 MECHSEARCH_DECLARE_JSON(PlannerConfig);
 

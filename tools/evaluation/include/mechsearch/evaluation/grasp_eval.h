@@ -14,6 +14,7 @@
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/policies/observation.h"
 #include "mechsearch/policies/planner.h"
+#include "mechsearch/policies/quality_calibration.h"
 #include "mechsearch/policies/seed_simulator.h"
 #include "mechsearch/sim/executor.h"
 #include "mechsearch/sim/heap.h"
@@ -79,6 +80,10 @@ struct GraspEvalResult {
 // any number of workers.
 GraspEvalResult RunGraspEval(const ObjectSet& objects, const GraspEvalConfig& config,
                              const std::function<void(int, int)>& progress = {});
+
+// the planned grasps of one primitive as outcomes to fit a quality calibration to: a grasp
+// that was planned and could not be executed counts as one that did not hold
+std::vector<GraspOutcome> GraspOutcomes(const GraspEvalResult& result, Primitive primitive);
 
 // a seal's load as JSON (null when no seal formed)
 nlohmann::json SealLoadJson(const SealLoad& load);
