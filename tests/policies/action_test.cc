@@ -144,9 +144,11 @@ TEST_F(ActionTest, SuctionPlannerSaysWhenEveryWayDownIsBlocked) {
   const Action unchecked = MakeSuctionPlanner({}, unchecked_config)->Plan(obs, obs.Mask(1), 7);
   ASSERT_TRUE(unchecked.valid) << unchecked.reason;
   EXPECT_GT(unchecked.quality, 0.5);
-  // checked (the default), nothing that seals is left: no action, or one of quality 0 (a
-  // tilted way down past the shelf's edge, onto a ring that does not seal)
-  const Action a = MakeSuctionPlanner()->Plan(obs, obs.Mask(1), 7);
+  // checked (the default), nothing that seals is left: no action, or one of the planner's
+  // own quality 0 (a tilted way down past the shelf's edge, onto a ring that does not seal)
+  PlannerConfig checked;
+  checked.suction_calibration = {};
+  const Action a = MakeSuctionPlanner({}, checked)->Plan(obs, obs.Mask(1), 7);
   if (a.valid) {
     EXPECT_EQ(a.quality, 0.0) << "at " << a.position.transpose();
   }

@@ -138,7 +138,10 @@ TEST_F(CalibratedPlannerTest, PlannersReportTheCalibratedQualityOfTheSameGrasp) 
     const Action s0 = MakeSuctionPlanner(tools, own)->Plan(obs, obs.Mask(label), 5);
     const Action s1 = MakeSuctionPlanner(tools, calibrated)->Plan(obs, obs.Mask(label), 5);
     ASSERT_EQ(s0.valid, s1.valid);
-    if (label == 1) ASSERT_TRUE(s0.valid) << s0.reason;  // the box's top seals
+    // the box's top seals
+    if (label == 1) {
+      ASSERT_TRUE(s0.valid) << s0.reason;
+    }
     if (s0.valid) {
       EXPECT_EQ(s1.position, s0.position);
       EXPECT_DOUBLE_EQ(s1.quality, 0.5 * s0.quality);
