@@ -190,6 +190,7 @@ void from_json(const nlohmann::json& j, LiftModel& lift) { ReadEnum(j, lift, Par
 template <class V>
 void Fields(V& v, WrenchRolloutConfig& r) {
   v("quality_threshold", r.quality_threshold, InRange{0, 1});
+  v("execution_samples", r.execution_samples, InRange{0, 100000});
   v("lift", r.lift);
   v("lift_acceleration", r.lift_acceleration, InRange{0.01, 1000});
   v("lift_clearance", r.lift_clearance, InRange{0, 10});

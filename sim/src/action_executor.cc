@@ -32,14 +32,15 @@ class PhysicalExecutor final : public ActionExecutor {
   const ExecutionConfig config_;
 };
 
-// the seed's wrench-space rollout (deterministic)
+// the seed's wrench-space rollout (the seed draws its execution samples, if it takes any)
 class WrenchRolloutExecutor final : public ActionExecutor {
  public:
   WrenchRolloutExecutor(const ExecutionConfig& e, const WrenchRolloutConfig& r)
       : execution_(e), rollout_(r) {}
   SimulatorMode mode() const override { return SimulatorMode::kSeed; }
-  ActionOutcome Execute(HeapSim& sim, const Action& action, int goal, uint64_t) const override {
-    return ExecuteWrenchRollout(sim, action, goal, rollout_, execution_);
+  ActionOutcome Execute(HeapSim& sim, const Action& action, int goal,
+                        uint64_t seed) const override {
+    return ExecuteWrenchRollout(sim, action, goal, rollout_, execution_, seed);
   }
 
  private:

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "clear_of_heap.h"
+#include "mechsearch/base/random.h"
 #include "outcome_internal.h"
 
 namespace mechsearch {
@@ -35,9 +36,17 @@ void Remove(HeapSim& sim, int k, Removal kind, ActionOutcome& out) {
 
 }  // namespace
 
+double RolloutQuality(double quality, int samples, uint64_t seed) {
+  if (samples <= 0) return quality;
+  Rng rng(seed);
+  int held = 0;
+  for (int i = 0; i < samples; ++i) held += rng.Uniform() < quality ? 1 : 0;
+  return static_cast<double>(held) / samples;
+}
+
 ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
                                    const WrenchRolloutConfig& config,
-                                   const ExecutionConfig& physical) {
+                                   const ExecutionConfig& physical, uint64_t seed) {
   // pushes move a tool through the heap, as in the physical mode
   if (action.primitive == Primitive::kPush) return Execute(sim, action, goal, physical);
   const auto start = Clock::now();
@@ -52,7 +61,7 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   }
   out.executed = true;
   // the wrench-space check: under the threshold the grasp does not hold and nothing moves
-  if (action.quality < config.quality_threshold) {
+  if (RolloutQuality(action.quality, config.execution_samples, seed) < config.quality_threshold) {
     out.reason = "grasp quality under the rollout threshold";
     out.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return out;

@@ -140,6 +140,48 @@ TEST_F(WrenchRolloutTest, AGraspUnderTheThresholdMovesNothing) {
   EXPECT_EQ(sim.ObjectPosition(0), before);
 }
 
+TEST(RolloutQuality, FreshSamplesAtEachExecutionHoldAtTheRobustQualitysRate) {
+  // no samples: the planner's quality itself
+  EXPECT_EQ(RolloutQuality(0.3, 0, 5), 0.3);
+  // ten samples of a 0.3 grasp: k of 10 hold, binomially; at least 2 of 10 (the 0.15
+  // threshold) with probability 1 - 0.7^10 - 3 * 0.7^9 = 0.8507
+  const int runs = 20000;
+  int over = 0;
+  double mean = 0;
+  for (int s = 0; s < runs; ++s) {
+    const double q = RolloutQuality(0.3, 10, static_cast<uint64_t>(s));
+    EXPECT_EQ(q * 10, std::round(q * 10));
+    mean += q / runs;
+    over += q >= 0.15 ? 1 : 0;
+  }
+  EXPECT_NEAR(mean, 0.3, 0.005);
+  EXPECT_NEAR(static_cast<double>(over) / runs, 0.8507, 0.01);
+  // a pure function of its seed; certain grasps stay certain
+  EXPECT_EQ(RolloutQuality(0.3, 10, 42), RolloutQuality(0.3, 10, 42));
+  EXPECT_EQ(RolloutQuality(1.0, 10, 42), 1.0);
+  EXPECT_EQ(RolloutQuality(0.0, 10, 42), 0.0);
+}
+
+TEST_F(WrenchRolloutTest, WithExecutionSamplesARefusedGraspCanHoldOnAnotherDraw) {
+  WrenchRolloutConfig config;
+  config.execution_samples = 10;
+  // a 0.12 grasp (under the 0.15 threshold) holds when 2 or more of its 10 samples do
+  int refused_seed = -1, held_seed = -1;
+  for (int s = 0; s < 100 && (refused_seed < 0 || held_seed < 0); ++s) {
+    (RolloutQuality(0.12, 10, static_cast<uint64_t>(s)) >= 0.15 ? held_seed : refused_seed) = s;
+  }
+  ASSERT_GE(refused_seed, 0);
+  ASSERT_GE(held_seed, 0);
+  HeapSim a = Boxes({{0.06, 0.06, 0.06}}, {{0, 0, 0.031}});
+  const ActionOutcome refused = ExecuteWrenchRollout(a, Grasp(a, 0, 0.12), 0, config, {},
+                                                     static_cast<uint64_t>(refused_seed));
+  EXPECT_EQ(refused.reason, "grasp quality under the rollout threshold");
+  HeapSim b = Boxes({{0.06, 0.06, 0.06}}, {{0, 0, 0.031}});
+  const ActionOutcome held =
+      ExecuteWrenchRollout(b, Grasp(b, 0, 0.12), 0, config, {}, static_cast<uint64_t>(held_seed));
+  EXPECT_TRUE(held.success) << held.reason;
+}
+
 TEST_F(WrenchRolloutTest, WhatRidesOnTheLiftedObjectIsDraggedAndItsNeighbourStays) {
   // a small box on one half of a large one, a third beside them; the cup on the other half
   HeapSim sim = Boxes({{0.08, 0.08, 0.08}, {0.035, 0.035, 0.035}, {0.05, 0.05, 0.05}},

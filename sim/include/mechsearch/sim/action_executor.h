@@ -37,7 +37,7 @@ class ActionExecutor {
 
 // kPhysical: the robot's pose error (ExecutionPoseError), then Execute with `execution`.
 // kSeed: ExecuteWrenchRollout with `rollout` (pushes and settling by `execution`); the seed
-// is not used.
+// draws the rollout's execution samples (rollout.execution_samples > 0).
 std::unique_ptr<ActionExecutor> MakeActionExecutor(SimulatorMode mode,
                                                    const ExecutionConfig& execution,
                                                    const WrenchRolloutConfig& rollout);

@@ -35,6 +35,11 @@ enum class LiftModel {
 // planned again unchanged by the full-state planner until the 2N limit.
 struct WrenchRolloutConfig {
   double quality_threshold = 0.15;  // robust quality a grasp needs to hold
+  // 0: the planner's robust quality is compared with the threshold, so a grasp holds or
+  // fails every time; k > 0: it is estimated again at each execution from k fresh
+  // perturbation samples, each holding with the planner's robust quality (Dex-Net's robust
+  // metric is a mean over such samples), so a retried grasp can hold where it failed
+  int execution_samples = 0;
   LiftModel lift = LiftModel::kMotion;
   double lift_acceleration = 5.0;  // m/s^2 upward (kForce: above gravity, the force m (g + a))
   double lift_clearance =
@@ -48,10 +53,15 @@ struct WrenchRolloutConfig {
   ApproachCheckConfig approach;  // the straight approach that must not collide
 };
 
+// the robust quality one execution sees: `quality` itself when samples is 0, else the
+// fraction of `samples` draws from `seed` that hold, each with probability `quality`
+double RolloutQuality(double quality, int samples, uint64_t seed);
+
 // executes `action` on object `goal` as above (pushes through Execute with `physical`), then
-// lets the heap settle with physical's settle parameters. Deterministic.
+// lets the heap settle with physical's settle parameters. A pure function of its inputs:
+// `seed` draws the execution's samples (unused when execution_samples is 0).
 ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
                                    const WrenchRolloutConfig& config = {},
-                                   const ExecutionConfig& physical = {});
+                                   const ExecutionConfig& physical = {}, uint64_t seed = 0);
 
 }  // namespace mechsearch
