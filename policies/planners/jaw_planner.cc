@@ -351,7 +351,9 @@ std::string Note(const JawFactors& f, const GraspMeasures& g, double top) {
 
 class ParallelJawPlanner final : public ActionPlanner {
  public:
-  ParallelJawPlanner(const ToolSpec& tools, const PlannerConfig& c) : tools_(tools), config_(c) {}
+  ParallelJawPlanner(const ToolSpec& tools, const PlannerConfig& c) : tools_(tools), config_(c) {
+    config_.jaw_calibration.Validate();
+  }
   Primitive primitive() const override { return Primitive::kParallelJaw; }
 
   Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t seed) const override {

@@ -20,7 +20,9 @@ using planning::ObjectView;
 
 class SuctionPlanner final : public ActionPlanner {
  public:
-  SuctionPlanner(const ToolSpec& tools, const PlannerConfig& c) : tools_(tools), config_(c) {}
+  SuctionPlanner(const ToolSpec& tools, const PlannerConfig& c) : tools_(tools), config_(c) {
+    config_.suction_calibration.Validate();
+  }
   Primitive primitive() const override { return Primitive::kSuction; }
 
   Action Plan(const Observation& obs, const cv::Mat& mask, uint64_t seed) const override {

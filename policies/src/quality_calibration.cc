@@ -2,12 +2,31 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace mechsearch {
 
+void QualityCalibration::Validate() const {
+  if (quality.size() != success.size())
+    throw ConfigError("success", "must have as many knots as 'quality' (" +
+                                     std::to_string(quality.size()) + "), got " +
+                                     std::to_string(success.size()));
+  for (size_t k = 0; k < quality.size(); ++k) {
+    if (!std::isfinite(quality[k]) || (k > 0 && quality[k] <= quality[k - 1]))
+      throw ConfigError("quality",
+                        "must be finite and strictly increasing, not at knot " + std::to_string(k));
+    if (!(success[k] >= 0.0 && success[k] <= 1.0) || (k > 0 && success[k] < success[k - 1]))
+      throw ConfigError("success",
+                        "must lie in [0, 1] and never decrease, not at knot " + std::to_string(k));
+  }
+}
+
 double QualityCalibration::operator()(double q) const {
-  if (quality.empty()) return q;
+  // no knots, or a quality that is not a number: passed through
+  if (quality.empty() || std::isnan(q)) return q;
   if (q <= quality.front()) return success.front();
   if (q >= quality.back()) return success.back();
   // the segment that holds q, interpolated
@@ -29,23 +48,16 @@ void to_json(nlohmann::json& j, const QualityCalibration& value) {
 }
 
 void from_json(const nlohmann::json& j, QualityCalibration& value) {
+  // the two lists are one value: both are given, or neither
+  if (j.is_object() && j.contains("quality") != j.contains("success"))
+    throw ConfigError(j.contains("quality") ? "success" : "quality",
+                      "a calibration gives both 'quality' and 'success' (empty lists: none)");
   QualityCalibration c = value;
   json_fields::Reader r(j);
   Fields(r, c);
   r.Finish();
   // the knots must make a monotone map
-  if (c.quality.size() != c.success.size())
-    throw ConfigError("success", "must have as many knots as 'quality' (" +
-                                     std::to_string(c.quality.size()) + "), got " +
-                                     std::to_string(c.success.size()));
-  for (size_t k = 0; k < c.quality.size(); ++k) {
-    if (!std::isfinite(c.quality[k]) || (k > 0 && c.quality[k] <= c.quality[k - 1]))
-      throw ConfigError("quality",
-                        "must be finite and strictly increasing, not at knot " + std::to_string(k));
-    if (!(c.success[k] >= 0.0 && c.success[k] <= 1.0) || (k > 0 && c.success[k] < c.success[k - 1]))
-      throw ConfigError("success",
-                        "must lie in [0, 1] and never decrease, not at knot " + std::to_string(k));
-  }
+  c.Validate();
   value = std::move(c);
 }
 
@@ -89,16 +101,20 @@ QualityCalibration FitQualityCalibration(std::vector<GraspOutcome> outcomes, int
   }
   std::sort(outcomes.begin(), outcomes.end(),
             [](const GraspOutcome& a, const GraspOutcome& b) { return a.quality < b.quality; });
-  // pool adjacent violators: a block that falls below the one before joins it
-  std::vector<Block> blocks;
+  // equal qualities share a block from the start
+  std::vector<Block> ties;
   for (size_t i = 0; i < outcomes.size(); ++i) {
-    Block b{outcomes[i].quality, outcomes[i].success ? 1.0 : 0.0, 1};
-    // equal qualities share a block
-    if (!blocks.empty() && i > 0 && outcomes[i].quality == outcomes[i - 1].quality) {
-      blocks.back().Absorb(b);
+    const Block b{outcomes[i].quality, outcomes[i].success ? 1.0 : 0.0, 1};
+    if (i > 0 && outcomes[i].quality == outcomes[i - 1].quality) {
+      ties.back().Absorb(b);
     } else {
-      blocks.push_back(b);
+      ties.push_back(b);
     }
+  }
+  // pool adjacent violators: a block whose rate is not above the one before joins it
+  std::vector<Block> blocks;
+  for (const Block& b : ties) {
+    blocks.push_back(b);
     while (blocks.size() >= 2 && blocks[blocks.size() - 2].Rate() >= blocks.back().Rate()) {
       blocks[blocks.size() - 2].Absorb(blocks.back());
       blocks.pop_back();

@@ -38,7 +38,7 @@ void Remove(HeapSim& sim, int k, Removal kind, ActionOutcome& out) {
 
 double RolloutQuality(double quality, int samples, uint64_t seed) {
   if (samples <= 0) return quality;
-  Rng rng(seed);
+  Rng rng(DeriveSeed(seed, 1));  // the rollout's own stream of the execution's seed
   int held = 0;
   for (int i = 0; i < samples; ++i) held += rng.Uniform() < quality ? 1 : 0;
   return static_cast<double>(held) / samples;
@@ -62,7 +62,9 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   out.executed = true;
   // the wrench-space check: under the threshold the grasp does not hold and nothing moves
   if (RolloutQuality(action.quality, config.execution_samples, seed) < config.quality_threshold) {
-    out.reason = "grasp quality under the rollout threshold";
+    out.reason = config.execution_samples > 0
+                     ? "the sampled grasp quality is under the rollout threshold"
+                     : "grasp quality under the rollout threshold";
     out.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return out;
   }

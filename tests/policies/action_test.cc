@@ -28,13 +28,20 @@ class ActionTest : public testing::MujocoTest {
     sim.Settle(1.0);
     return sim;
   }
+  // the planners' own quality scale, which these tests check (no calibration)
+  static PlannerConfig Own() {
+    PlannerConfig c;
+    c.suction_calibration = {};
+    c.jaw_calibration = {};
+    return c;
+  }
   Renderer renderer_;
 };
 
 TEST_F(ActionTest, SuctionOnALoneFlatBoxScoresHighAndSucceeds) {
   HeapSim sim = Scene({Box("box", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}});
   Observation obs = OracleObservation(sim, renderer_);
-  Action a = MakeSuctionPlanner()->Plan(obs, obs.Mask(1), 1);
+  Action a = MakeSuctionPlanner({}, Own())->Plan(obs, obs.Mask(1), 1);
   ASSERT_TRUE(a.valid) << a.reason;
   EXPECT_GT(a.quality, 0.8);
   EXPECT_NEAR(a.position.z(), 0.04, 0.003);
@@ -48,7 +55,7 @@ TEST_F(ActionTest, SuctionOnALoneFlatBoxScoresHighAndSucceeds) {
 TEST_F(ActionTest, ParallelJawOnALoneLyingCylinderSucceeds) {
   HeapSim sim = Scene({LyingCylinder(0.018, 0.12)}, {{0.05, 0.02, 0.0185}});
   Observation obs = OracleObservation(sim, renderer_);
-  Action a = MakeParallelJawPlanner()->Plan(obs, obs.Mask(1), 3);
+  Action a = MakeParallelJawPlanner({}, Own())->Plan(obs, obs.Mask(1), 3);
   ASSERT_TRUE(a.valid) << a.reason;
   EXPECT_GT(a.quality, 0.5);
   // the jaws close across the cylinder, not along it
@@ -112,7 +119,7 @@ TEST_F(ActionTest, SuctionPlannerKeepsTheCupsWayDownClearOfAnOverhang) {
   Observation obs = OracleObservation(sim, renderer_);
   ASSERT_GT(cv::countNonZero(obs.Mask(1)), 100);
   const double shelf_edge = sim.ObjectPosition(2).x() - 0.05;
-  PlannerConfig unchecked_config;
+  PlannerConfig unchecked_config = Own();
   unchecked_config.cup_path_tolerance = 0.0;
   const Action unchecked = MakeSuctionPlanner({}, unchecked_config)->Plan(obs, obs.Mask(1), 7);
   const Action clear = MakeSuctionPlanner()->Plan(obs, obs.Mask(1), 7);
@@ -139,15 +146,14 @@ TEST_F(ActionTest, SuctionPlannerSaysWhenEveryWayDownIsBlocked) {
   Observation obs = OracleObservation(sim, renderer_);
   ASSERT_GT(cv::countNonZero(obs.Mask(1)), 100);
   // unchecked, the planner finds a good seal
-  PlannerConfig unchecked_config;
+  PlannerConfig unchecked_config = Own();
   unchecked_config.cup_path_tolerance = 0.0;
   const Action unchecked = MakeSuctionPlanner({}, unchecked_config)->Plan(obs, obs.Mask(1), 7);
   ASSERT_TRUE(unchecked.valid) << unchecked.reason;
   EXPECT_GT(unchecked.quality, 0.5);
   // checked (the default), nothing that seals is left: no action, or one of the planner's
   // own quality 0 (a tilted way down past the shelf's edge, onto a ring that does not seal)
-  PlannerConfig checked;
-  checked.suction_calibration = {};
+  const PlannerConfig checked = Own();
   const Action a = MakeSuctionPlanner({}, checked)->Plan(obs, obs.Mask(1), 7);
   if (a.valid) {
     EXPECT_EQ(a.quality, 0.0) << "at " << a.position.transpose();
@@ -172,7 +178,7 @@ TEST_F(ActionTest, BuriedObjectScoresLowOrFailsPhysically) {
   const SimSnapshot start = sim.Save();
   // each grasp either scores low or, executed, fails
   for (Primitive p : {Primitive::kSuction, Primitive::kParallelJaw}) {
-    const Action a = MakePlanner(p)->Plan(obs, obs.Mask(1), 5);
+    const Action a = MakePlanner(p, {}, Own())->Plan(obs, obs.Mask(1), 5);
     const bool scored_low = !a.valid || a.quality < 0.3;
     bool failed = false;
     if (!scored_low) {

@@ -36,7 +36,7 @@ TEST(QualityCalibration, InterpolatesBetweenKnotsAndHoldsBeyondThem) {
 }
 
 TEST(QualityCalibration, FitPoolsAdjacentViolators) {
-  // held: 0.1 no, 0.2 yes, 0.3 no (pools with 0.2), 0.4-0.6 yes (ties pool)
+  // held: 0.1 no, 0.2 yes, 0.3 no (pools with 0.2), 0.4-0.6 yes (equal rates pool)
   const std::vector<GraspOutcome> o = {{0.3, false}, {0.1, false}, {0.2, true},
                                        {0.5, true},  {0.4, true},  {0.6, true}};
   const QualityCalibration c = FitQualityCalibration(o, 1);
@@ -55,6 +55,44 @@ TEST(QualityCalibration, EqualQualitiesShareAKnot) {
   ASSERT_EQ(c.quality.size(), 2u);
   EXPECT_DOUBLE_EQ(c.quality[0], 0.5);
   EXPECT_NEAR(c.success[0], 2.0 / 3.0, 1e-12);
+}
+
+TEST(QualityCalibration, TiedQualitiesArePooledBeforeAnythingElseInAnyOrder) {
+  // 0.1: one of two held, 0.2: three of four; the isotonic fit is those two rates, whichever
+  // order the tied grasps come in
+  for (const std::vector<GraspOutcome>& o :
+       {std::vector<GraspOutcome>{
+            {0.1, true}, {0.1, false}, {0.2, false}, {0.2, true}, {0.2, true}, {0.2, true}},
+        std::vector<GraspOutcome>{
+            {0.2, true}, {0.2, true}, {0.2, true}, {0.2, false}, {0.1, false}, {0.1, true}}}) {
+    const QualityCalibration c = FitQualityCalibration(o, 1);
+    ASSERT_EQ(c.quality.size(), 2u);
+    EXPECT_DOUBLE_EQ(c.quality[0], 0.1);
+    EXPECT_DOUBLE_EQ(c.success[0], 0.5);
+    EXPECT_DOUBLE_EQ(c.quality[1], 0.2);
+    EXPECT_DOUBLE_EQ(c.success[1], 0.75);
+  }
+}
+
+TEST(QualityCalibration, ASmallBlockJoinsTheNeighbourOfCloserRate) {
+  // blocks 0.1-0.2 (0 of 4), 0.3 (1 of 2, too small), 0.4-0.5 (3 of 4): the middle rate 0.5
+  // is closer to 0.75 than to 0, so it joins the upper block
+  std::vector<GraspOutcome> o;
+  for (double q : {0.1, 0.12, 0.15, 0.2}) o.push_back({q, false});
+  o.push_back({0.3, true});
+  o.push_back({0.31, false});
+  for (double q : {0.4, 0.45, 0.48}) o.push_back({q, true});
+  o.push_back({0.5, false});
+  const QualityCalibration c = FitQualityCalibration(o, 3);
+  ASSERT_EQ(c.quality.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.success[0], 0.0);
+  EXPECT_NEAR(c.success[1], 4.0 / 6.0, 1e-12);
+  EXPECT_NEAR(c.quality[1], (0.3 + 0.31 + 0.4 + 0.45 + 0.48 + 0.5) / 6, 1e-12);
+}
+
+TEST(QualityCalibration, NotANumberPassesThrough) {
+  const QualityCalibration c{{0.2, 0.6}, {0.1, 0.9}};
+  EXPECT_TRUE(std::isnan(c(std::nan(""))));
 }
 
 TEST(QualityCalibration, FitRecoversAKnownSuccessCurveAndKeepsBlocksLarge) {
@@ -109,6 +147,16 @@ TEST(QualityCalibration, JsonRoundTripsAndRefusesKnotsThatAreNotAMonotoneMap) {
   EXPECT_EQ(config_error(R"({"trial": {"planner": {"jaw_calibration":
                 {"quality": [0.1], "success": [1.5]}}}})"),
             "trial.planner.jaw_calibration.success");
+  // one list alone is refused, naming the missing one
+  EXPECT_EQ(config_error(R"({"trial": {"planner": {"jaw_calibration": {"quality": [0.1]}}}})"),
+            "trial.planner.jaw_calibration.success");
+  // knots made in code are checked when a planner is made with them
+  PlannerConfig bad;
+  bad.suction_calibration = {{0.1, 0.2}, {0.5}};
+  EXPECT_THROW(MakeSuctionPlanner({}, bad), ConfigError);
+  bad = {};
+  bad.jaw_calibration = {{0.2, 0.1}, {0.5, 0.6}};
+  EXPECT_THROW(MakeParallelJawPlanner({}, bad), ConfigError);
   // empty lists: the planner's own quality
   const SimulationConfig off = ConfigFromJson(nlohmann::json::parse(
       R"({"trial": {"planner": {"suction_calibration": {"quality": [], "success": []}}}})"));

@@ -166,12 +166,14 @@ TEST(SeedSimulatorConfig, TheModeAndItsParametersRoundTripAndBadValuesAreNamed) 
   SimulationConfig c;
   c.trial.simulator = SimulatorMode::kSeed;
   c.trial.seed_simulator.rollout.quality_threshold = 0.4;
+  c.trial.seed_simulator.rollout.execution_samples = 10;
   c.trial.seed_simulator.grasps.cup.bending_stiffness = 2.0;
   const nlohmann::json j = c;
   EXPECT_EQ(j.at("trial").at("simulator"), "seed");
   const SimulationConfig back = ConfigFromJson(j);
   EXPECT_EQ(back.trial.simulator, SimulatorMode::kSeed);
   EXPECT_EQ(back.trial.seed_simulator.rollout.quality_threshold, 0.4);
+  EXPECT_EQ(back.trial.seed_simulator.rollout.execution_samples, 10);
   EXPECT_EQ(back.trial.seed_simulator.grasps.cup.bending_stiffness, 2.0);
   EXPECT_EQ(nlohmann::json(back), j);
   // the default is the physical simulator
@@ -180,6 +182,8 @@ TEST(SeedSimulatorConfig, TheModeAndItsParametersRoundTripAndBadValuesAreNamed) 
        {std::pair{R"({"trial": {"simulator": "bullet"}})", "trial.simulator"},
         std::pair{R"({"trial": {"seed_simulator": {"rollout": {"quality_threshold": 2}}}})",
                   "trial.seed_simulator.rollout.quality_threshold"},
+        std::pair{R"({"trial": {"seed_simulator": {"rollout": {"execution_samples": -1}}}})",
+                  "trial.seed_simulator.rollout.execution_samples"},
         std::pair{R"({"trial": {"seed_simulator": {"grasps": {"jaw": {"opening": 0.1}}}}})",
                   "trial.seed_simulator.grasps.jaw.opening"}}) {
     try {

@@ -62,7 +62,33 @@ TEST_F(ActionExecutorTest, ThePhysicalExecutorIsExecuteWithThePoseErrorOfItsSeed
   EXPECT_LT((a.ObjectPosition(0) - b.ObjectPosition(0)).norm(), 1e-12);
 }
 
+TEST_F(ActionExecutorTest, WithExecutionSamplesTheSeedExecutorPassesItsSeedToTheRollout) {
+  const ExecutionConfig execution;
+  WrenchRolloutConfig rollout;
+  rollout.execution_samples = 10;
+  const std::unique_ptr<ActionExecutor> executor =
+      MakeActionExecutor(SimulatorMode::kSeed, execution, rollout);
+  // seeds at which a 0.2 grasp's ten samples fall under and over the 0.15 threshold
+  uint64_t under = 0, over = 0;
+  bool found_under = false, found_over = false;
+  for (uint64_t s = 0; s < 200 && !(found_under && found_over); ++s) {
+    const bool holds = RolloutQuality(0.2, 10, s) >= rollout.quality_threshold;
+    if (holds && !found_over) over = s, found_over = true;
+    if (!holds && !found_under) under = s, found_under = true;
+  }
+  ASSERT_TRUE(found_under && found_over);
+  for (const uint64_t seed : {under, over}) {
+    HeapSim a = Box(), b = Box();
+    Action ga = Grasp(a), gb = Grasp(b);
+    ga.quality = gb.quality = 0.2;
+    const ActionOutcome through_seam = executor->Execute(a, ga, 0, seed);
+    ExpectSame(through_seam, ExecuteWrenchRollout(b, gb, 0, rollout, execution, seed));
+    EXPECT_EQ(through_seam.success, seed == over) << through_seam.reason;
+  }
+}
+
 TEST_F(ActionExecutorTest, TheSeedExecutorIsTheWrenchRolloutAndIgnoresTheSeed) {
+  // at execution_samples 0 (the default)
   const ExecutionConfig execution;
   WrenchRolloutConfig rollout;
   rollout.quality_threshold = 0.5;

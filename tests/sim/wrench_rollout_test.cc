@@ -175,7 +175,7 @@ TEST_F(WrenchRolloutTest, WithExecutionSamplesARefusedGraspCanHoldOnAnotherDraw)
   HeapSim a = Boxes({{0.06, 0.06, 0.06}}, {{0, 0, 0.031}});
   const ActionOutcome refused = ExecuteWrenchRollout(a, Grasp(a, 0, 0.12), 0, config, {},
                                                      static_cast<uint64_t>(refused_seed));
-  EXPECT_EQ(refused.reason, "grasp quality under the rollout threshold");
+  EXPECT_EQ(refused.reason, "the sampled grasp quality is under the rollout threshold");
   HeapSim b = Boxes({{0.06, 0.06, 0.06}}, {{0, 0, 0.031}});
   const ActionOutcome held =
       ExecuteWrenchRollout(b, Grasp(b, 0, 0.12), 0, config, {}, static_cast<uint64_t>(held_seed));

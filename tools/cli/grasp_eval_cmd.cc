@@ -1,4 +1,5 @@
 // mechsearch eval grasps: how well each planner's quality predicts physical success
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -16,7 +17,11 @@ namespace {
 
 // a fit is of the planners' own qualities, in the physical mode
 void RequireUncalibrated(const SimulationConfig& config, bool simulator_given,
-                         const std::string& simulator) {
+                         const std::string& simulator, const std::vector<std::string>& primitives) {
+  const bool grasps = std::any_of(primitives.begin(), primitives.end(),
+                                  [](const std::string& p) { return p != "push"; });
+  if (!grasps)
+    throw CLI::ValidationError("--fit-calibration", "needs suction or jaw among --primitive");
   const SimulatorMode mode =
       simulator_given ? ParseSimulatorMode(simulator) : config.trial.simulator;
   if (mode != SimulatorMode::kPhysical)
@@ -38,8 +43,17 @@ void WriteCalibration(const std::string& path, const std::vector<GraspOutcome>& 
   nlohmann::json planner = nlohmann::json::object();
   for (const auto& [key, outcomes] :
        {std::pair{"suction_calibration", &suction}, std::pair{"jaw_calibration", &jaw}}) {
-    if (outcomes->empty()) continue;
+    // a gripper not evaluated keeps the calibration it has
+    if (outcomes->empty()) {
+      std::printf("%s: no planned grasps, left out of the file (the default stays)\n", key);
+      continue;
+    }
     const QualityCalibration c = FitQualityCalibration(*outcomes, min_block);
+    if (c.quality.size() < 2)
+      std::fprintf(stderr,
+                   "warning: %s has one knot from %zu grasps (fewer than twice "
+                   "--calibration-block): a constant, which ranks no grasp above another\n",
+                   key, outcomes->size());
     planner[key] = c;
     std::printf("%s from %zu planned grasps, %zu knots (quality -> held):", key, outcomes->size(),
                 c.quality.size());
@@ -100,9 +114,11 @@ void RegisterGraspEval(CLI::App* eval) {
                   "pooled over the sizes, and write it as a configuration file "
                   "(trial.planner.*_calibration); the planners must be uncalibrated "
                   "(docs/physical_mode/configs/uncalibrated.json)");
+  CLI::Option* fit_option = cmd->get_option("--fit-calibration");
   cmd->add_option("--calibration-block", a->calibration_block,
                   "Fewest grasps behind each knot of a fitted calibration")
       ->check(CLI::Range(1, 1000000))
+      ->needs(fit_option)
       ->capture_default_str();
   cmd->callback([a, cmd] {
     ResolveSizesText(cmd, a->sizes);
@@ -110,7 +126,7 @@ void RegisterGraspEval(CLI::App* eval) {
     ObjectSet set = OpenObjectSet(a->objects);
     const SimulationConfig config = LoadCommandConfig(a->config);
     const bool fit = !a->fit_calibration.empty();
-    if (fit) RequireUncalibrated(config, a->cmd_simulator_given, a->simulator);
+    if (fit) RequireUncalibrated(config, a->cmd_simulator_given, a->simulator, a->primitives);
     std::vector<GraspOutcome> suction_outcomes, jaw_outcomes;
     nlohmann::json per_size = nlohmann::json::array();
     for (const int size : ParseSizes(a->sizes)) {
@@ -165,12 +181,13 @@ void RegisterGraspEval(CLI::App* eval) {
       for (const GraspOutcome& o : GraspOutcomes(r, Primitive::kParallelJaw))
         jaw_outcomes.push_back(o);
     }
-    if (fit)
-      WriteCalibration(a->fit_calibration, suction_outcomes, jaw_outcomes, a->calibration_block);
+    // the figures first, so that a fit that cannot be made loses nothing
     if (!a->json.empty()) {
       const nlohmann::json out = per_size.size() == 1 ? per_size[0] : per_size;
       WriteFileAtomic(a->json, out.dump(2) + "\n");
     }
+    if (fit)
+      WriteCalibration(a->fit_calibration, suction_outcomes, jaw_outcomes, a->calibration_block);
   });
 }
 

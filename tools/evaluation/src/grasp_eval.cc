@@ -276,6 +276,8 @@ nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& 
           {"heaps_failed", r.heaps_failed},
           {"wall_seconds", r.wall_seconds},
           {"execution", cfg.execution},
+          {"planner", cfg.planner},  // quality is the calibrated one where it is calibrated
+          {"heap", cfg.heap},
           {"primitives", prims},
           {"trials", trials}};
 }
