@@ -176,10 +176,12 @@ void RegisterGraspEval(CLI::App* eval) {
         std::printf("\n");
       }
       per_size.push_back(GraspEvalToJson(r, cfg));
-      for (const GraspOutcome& o : GraspOutcomes(r, Primitive::kSuction))
-        suction_outcomes.push_back(o);
-      for (const GraspOutcome& o : GraspOutcomes(r, Primitive::kParallelJaw))
-        jaw_outcomes.push_back(o);
+      // the grasps of every size are pooled for the fit
+      for (auto [primitive, pooled] : {std::pair{Primitive::kSuction, &suction_outcomes},
+                                       std::pair{Primitive::kParallelJaw, &jaw_outcomes}}) {
+        const std::vector<GraspOutcome> o = GraspOutcomes(r, primitive);
+        pooled->insert(pooled->end(), o.begin(), o.end());
+      }
     }
     // the figures first, so that a fit that cannot be made loses nothing
     if (!a->json.empty()) {
