@@ -12,6 +12,9 @@ namespace mechsearch::search {
 void Shuffle(std::vector<int>& labels, size_t first, Rng& rng);
 // moves the target's label (if visible) to the front, keeping the others' order
 void TargetFirst(std::vector<int>& labels, int target_label);
+// whether grasp `a` (planned after `over` on the same object) is executed in its place, under
+// the configured preference and the object's threshold
+bool Preferred(const Action& a, const Action& over, double threshold, GraspPreference preference);
 // Largest-First's order: the visible target, then the others by visible area, largest first
 // (ties to the lower label)
 std::vector<int> LargestFirstOrder(const Observation& obs);

@@ -23,6 +23,14 @@ void TargetFirst(std::vector<int>& labels, int target_label) {
   }
 }
 
+bool Preferred(const Action& a, const Action& over, double threshold, GraspPreference preference) {
+  const bool jaw = a.primitive == Primitive::kParallelJaw;
+  if (preference == GraspPreference::kJawFirst && jaw && a.quality > threshold) return true;
+  if (preference == GraspPreference::kQualityJawTies && jaw && a.quality == over.quality)
+    return true;
+  return a.quality > over.quality;
+}
+
 }  // namespace search
 
 OwnedPlanners::OwnedPlanners(const ToolSpec& tools, const PlannerConfig& config)
@@ -46,20 +54,22 @@ Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,
     out.plan_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     return out;
   };
-  // grasps: the better of the two planners on each object, executed if above t(o)
+  // grasps: the preferred of the two planners' grasps on each object, executed if above t(o)
   for (int label : priority) {
     const cv::Mat mask = obs.Mask(label);
     const uint64_t object_seed = DeriveSeed(seed, static_cast<uint64_t>(label));
+    const double threshold = GraspThreshold(policy, config, obs, label);
     Action best;
     for (const ActionPlanner* planner : {planners.suction, planners.jaw}) {
       if (!planner) continue;
       Action a = planner->Plan(
           obs, mask, DeriveSeed(object_seed, static_cast<uint64_t>(planner->primitive())));
       ++d.planner_calls;
-      // ties go to the first planner (suction)
-      if (a.valid && (!best.valid || a.quality > best.quality)) best = std::move(a);
+      if (a.valid &&
+          (!best.valid || search::Preferred(a, best, threshold, config.grasp_preference)))
+        best = std::move(a);
     }
-    if (best.valid && best.quality > GraspThreshold(policy, config, obs, label)) {
+    if (best.valid && best.quality > threshold) {
       d.act = true;
       d.action = std::move(best);
       d.label = label;

@@ -104,12 +104,38 @@ void Fields(V& v, PlannerConfig& p) {
 }
 MECHSEARCH_JSON_FIELDS(PlannerConfig)
 
+GraspPreference ParseGraspPreference(const std::string& name) {
+  if (name == "quality") return GraspPreference::kQuality;
+  if (name == "quality-jaw-ties") return GraspPreference::kQualityJawTies;
+  if (name == "jaw-first") return GraspPreference::kJawFirst;
+  throw std::invalid_argument("unknown grasp preference '" + name +
+                              "' (quality, quality-jaw-ties, jaw-first)");
+}
+std::string GraspPreferenceName(GraspPreference preference) {
+  switch (preference) {
+    case GraspPreference::kQuality:
+      return "quality";
+    case GraspPreference::kQualityJawTies:
+      return "quality-jaw-ties";
+    case GraspPreference::kJawFirst:
+      return "jaw-first";
+  }
+  return "quality";
+}
+void to_json(nlohmann::json& j, const GraspPreference& preference) {
+  j = GraspPreferenceName(preference);
+}
+void from_json(const nlohmann::json& j, GraspPreference& preference) {
+  ReadEnum(j, preference, ParseGraspPreference);
+}
+
 template <class V>
 void Fields(V& v, SearchConfig& s) {
   v("t_thresh", s.t_thresh, InRange{0, 1});
   v("t_high", s.t_high, InRange{0, 1});
   v("max_consecutive_pushes", s.max_consecutive_pushes, NonNegative{});
   v("actions_per_object", s.actions_per_object, InRange{1, 100});
+  v("grasp_preference", s.grasp_preference);
 }
 MECHSEARCH_JSON_FIELDS(SearchConfig)
 
@@ -179,6 +205,7 @@ void Fields(V& v, ApproachCheckConfig& a) {
   v("axis_late", a.axis_late, InRange{0, 0.1});
   v("lip_standoff", a.lip_standoff, InRange{0, 0.1});
   v("finger_reach", a.finger_reach, InRange{0, 0.1});
+  v("margin", a.margin, InRange{-0.01, 0.05});
 }
 MECHSEARCH_JSON_FIELDS(ApproachCheckConfig)
 
@@ -196,6 +223,7 @@ void Fields(V& v, WrenchRolloutConfig& r) {
   v("lift_clearance", r.lift_clearance, InRange{0, 10});
   v("max_lift_time", r.max_lift_time, InRange{0.001, 100});
   v("finish_clear_lift", r.finish_clear_lift);
+  v("riders_leave", r.riders_leave);
   v("approach", r.approach);
 }
 MECHSEARCH_JSON_FIELDS(WrenchRolloutConfig)

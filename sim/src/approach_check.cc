@@ -1,5 +1,6 @@
 #include "mechsearch/sim/approach_check.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <string_view>
@@ -50,7 +51,7 @@ std::string SuctionPath(const HeapSim& sim, const Action& a, int goal,
   if (axis.distance < reach - c.axis_early) return "the cup's axis meets the goal object early";
   // the lip: nothing else before the axis reaches the surface, the goal not far ahead of it
   const Eigen::Vector3d u = dir.unitOrthogonal(), v = dir.cross(u);
-  const double radius = sim.scene().spec.tools.cup_radius;
+  const double radius = std::max(0.0, sim.scene().spec.tools.cup_radius + c.margin);
   for (int i = 0; i < 8; ++i) {
     const double phi = 2.0 * std::numbers::pi * i / 8;
     const Eigen::Vector3d lip = radius * (std::cos(phi) * u + std::sin(phi) * v);
@@ -77,8 +78,11 @@ std::string JawPath(const HeapSim& sim, const Action& a, int goal, const Approac
       return std::string(part) + " meets " + Describe(sim, h.body, goal);
     return "";
   };
-  // each finger's cross-section: inner face, middle, outer face by its two edges and middle
-  const double half = t.jaw_opening / 2, ft = t.finger_thickness, fw = t.finger_width / 2;
+  // each finger's cross-section, grown by the margin: inner face, middle, outer face by its
+  // two edges and middle
+  const double half = t.jaw_opening / 2;
+  const double ft = std::max(0.001, t.finger_thickness + c.margin);
+  const double fw = std::max(0.0, t.finger_width / 2 + c.margin);
   for (double side : {-1.0, 1.0}) {
     for (double off : {half + 0.0005, half + ft / 2, half + ft - 0.0005}) {
       for (double w : {-fw, 0.0, fw}) {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
+#include <stdexcept>
 
 #include "mechsearch/sim/renderer.h"
 
@@ -76,6 +78,25 @@ HeapMeasure MeasureHeap(const HeapScene& scene) {
     out.height = std::max(out.height, m.top);
   }
   return out;
+}
+
+int CountTargetOccluders(const cv::Mat& modal, const cv::Mat& target_amodal, int target) {
+  if (modal.type() != CV_16UC1 || target_amodal.type() != CV_8UC1 ||
+      modal.size() != target_amodal.size())
+    throw std::invalid_argument(
+        "CountTargetOccluders: a CV_16UC1 label image and a CV_8UC1 mask "
+        "of the same size are needed");
+  // pixels of each other label on the target's amodal mask
+  std::map<int, int> pixels;
+  for (int r = 0; r < modal.rows; ++r) {
+    const uint16_t* label = modal.ptr<uint16_t>(r);
+    const uint8_t* inside = target_amodal.ptr<uint8_t>(r);
+    for (int c = 0; c < modal.cols; ++c) {
+      if (inside[c] && label[c] != 0 && label[c] != target + 1) ++pixels[label[c]];
+    }
+  }
+  return static_cast<int>(std::count_if(
+      pixels.begin(), pixels.end(), [](const auto& p) { return p.second >= kOccluderMinPixels; }));
 }
 
 }  // namespace mechsearch

@@ -118,8 +118,8 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   out.phases.lift_ms = MsSince(lift_start);
   out.steps = out.phases.lift + out.phases.held;
   if (lifted) {
-    // what rides out above the rim with it leaves with it
-    for (int k = 0; k < sim.num_objects(); ++k) {
+    // what rides out above the rim with it leaves with it, or stays to drop back
+    for (int k = 0; k < sim.num_objects() && config.riders_leave; ++k) {
       if (k == goal || sim.parked(k) || sim.ObjectBox(k).min().z() < sim.bin().height) continue;
       in_play[static_cast<size_t>(k)] = 0;
       Remove(sim, k, Removal::kDragged, out);

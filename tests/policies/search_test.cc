@@ -313,6 +313,33 @@ TEST(SearchPolicy, SelectionTakesTheBetterGraspOfTheFirstObjectAboveItsThreshold
   EXPECT_EQ(d.action.primitive, Primitive::kSuction);
 }
 
+TEST(SearchPolicy, TheGraspPreferenceDecidesTiesAndCanPutTheJawFirst) {
+  const Observation obs = Rectangles({10, 10}, 0);
+  // label 1: a tie at 0.5; label 2: suction 0.9 over a jaw that clears the threshold (0.2)
+  const FakePlanner suction(Primitive::kSuction, {{1, 0.5}, {2, 0.9}});
+  const FakePlanner jaw(Primitive::kParallelJaw, {{1, 0.5}, {2, 0.2}});
+  const FakePlanner low_jaw(Primitive::kParallelJaw, {{2, 0.1}});
+  const auto policy = MakeSearchPolicy("largest-first");
+  auto chosen = [&](GraspPreference preference, int label, const FakePlanner& j) {
+    SearchConfig cfg;
+    cfg.grasp_preference = preference;
+    const Decision d = SelectAction(*policy, cfg, obs, {label}, {&suction, &j, nullptr}, 0, 1);
+    EXPECT_TRUE(d.act);
+    return d.action.primitive;
+  };
+  EXPECT_EQ(chosen(GraspPreference::kQuality, 1, jaw), Primitive::kSuction);
+  EXPECT_EQ(chosen(GraspPreference::kQualityJawTies, 1, jaw), Primitive::kParallelJaw);
+  EXPECT_EQ(chosen(GraspPreference::kQualityJawTies, 2, jaw), Primitive::kSuction);
+  EXPECT_EQ(chosen(GraspPreference::kJawFirst, 2, jaw), Primitive::kParallelJaw);
+  // a jaw under the threshold is not put first
+  EXPECT_EQ(chosen(GraspPreference::kJawFirst, 2, low_jaw), Primitive::kSuction);
+  // the names round-trip, and an unknown one is refused
+  for (GraspPreference p :
+       {GraspPreference::kQuality, GraspPreference::kQualityJawTies, GraspPreference::kJawFirst})
+    EXPECT_EQ(ParseGraspPreference(GraspPreferenceName(p)), p);
+  EXPECT_THROW(ParseGraspPreference("jaw"), std::invalid_argument);
+}
+
 TEST(SearchPolicy, NoQualifyingGraspStopsAPolicyWithoutPushing) {
   const Observation obs = Rectangles({10, 10}, 0);
   const FakePlanner low(Primitive::kSuction,

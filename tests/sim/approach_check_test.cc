@@ -73,6 +73,30 @@ TEST_F(ApproachCheckTest, SuctionWhoseLipOverhangsOntoANeighbourIsBlocked) {
   EXPECT_EQ(ApproachCollision(sim, Suction({-0.01, 0, 0.031}), 0), "");
 }
 
+TEST_F(ApproachCheckTest, TheMarginGrowsOrThinsTheCupsLip) {
+  // the neighbour of the overhang case spans x 0.024-0.064
+  const HeapSim sim = Boxes({{0.04, 0.04, 0.03}, {0.04, 0.04, 0.05}}, {0, 0.044});
+  ApproachCheckConfig thin, wide;
+  thin.margin = -0.005;  // a 2.5 mm ring reaches x 0.0195
+  wide.margin = 0.04;    // a 47.5 mm ring from x -0.01 reaches x 0.0375
+  EXPECT_EQ(ApproachCollision(sim, Suction({0.017, 0, 0.031}), 0, thin), "");
+  EXPECT_EQ(ApproachCollision(sim, Suction({-0.01, 0, 0.031}), 0, wide),
+            "the cup's lip meets object 1");
+  EXPECT_EQ(ApproachCollision(sim, Suction({-0.01, 0, 0.031}), 0), "");
+}
+
+TEST_F(ApproachCheckTest, TheMarginThickensTheFingersOutwards) {
+  // the right finger's outer face is at x 0.033, a neighbour's near side at 0.04
+  const HeapSim sim = Boxes({{0.03, 0.03, 0.06}, {0.04, 0.04, 0.04}}, {0, 0.06});
+  ApproachCheckConfig wide;
+  wide.margin = 0.01;
+  EXPECT_EQ(ApproachCollision(sim, Jaw({0, 0, 0.04}), 0), "");
+  EXPECT_EQ(ApproachCollision(sim, Jaw({0, 0, 0.04}), 0, wide), "a finger meets object 1");
+  // the inner faces stay: the goal still fits between them
+  const HeapSim narrow = Boxes({{0.03, 0.03, 0.06}}, {0});
+  EXPECT_EQ(ApproachCollision(narrow, Jaw({0, 0, 0.04}), 0, wide), "");
+}
+
 TEST_F(ApproachCheckTest, JawAroundANarrowObjectIsClear) {
   const HeapSim sim = Boxes({{0.03, 0.03, 0.06}}, {0});
   EXPECT_EQ(ApproachCollision(sim, Jaw({0, 0, 0.04}), 0), "");

@@ -95,5 +95,24 @@ TEST_F(HeapStatisticsTest, GeneratedHeapsRecordWhereEachObjectWasDropped) {
   EXPECT_LE(m.height, config.bin.height + 0.2);
 }
 
+TEST(TargetOccluders, CountsOtherObjectsSeenOnTheTargetsAmodalMask) {
+  // the target (index 2, label 3) spans rows/cols 0-9; label 1 covers 12 of its pixels,
+  // label 2 only 5 (a sliver, under kOccluderMinPixels), label 4 lies outside it
+  cv::Mat modal(20, 20, CV_16UC1, cv::Scalar(3));
+  cv::Mat amodal(20, 20, CV_8UC1, cv::Scalar(0));
+  amodal(cv::Rect(0, 0, 10, 10)).setTo(255);
+  modal(cv::Rect(0, 0, 4, 3)).setTo(1);
+  modal(cv::Rect(5, 5, 5, 1)).setTo(2);
+  modal(cv::Rect(12, 12, 8, 8)).setTo(4);
+  modal(cv::Rect(0, 19, 20, 1)).setTo(0);
+  EXPECT_EQ(CountTargetOccluders(modal, amodal, 2), 1);
+  // a bigger share of label 2 makes it count
+  modal(cv::Rect(5, 5, 5, 2)).setTo(2);
+  EXPECT_EQ(CountTargetOccluders(modal, amodal, 2), 2);
+  // nothing over a target seen whole
+  EXPECT_EQ(CountTargetOccluders(cv::Mat(20, 20, CV_16UC1, cv::Scalar(3)), amodal, 2), 0);
+  EXPECT_THROW(CountTargetOccluders(modal, cv::Mat(10, 10, CV_8UC1), 2), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace mechsearch

@@ -1,5 +1,7 @@
 // Heap statistics over many heaps: summaries of hand-made measures, the pile targets, the
 // montage, and figures that do not depend on the worker count.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -59,6 +61,22 @@ TEST(HeapStats, SummaryQuartilesAndSharesOfHandMadeHeaps) {
   EXPECT_NEAR(s.on_object.median, 3.5, 1e-12);
   EXPECT_NEAR(s.height.median, 0.25, 1e-12);
   EXPECT_NEAR(s.seconds_per_heap.median, 2.5, 1e-12);
+  // no heap measured its occluders (-1): no mean
+  EXPECT_EQ(s.target_occluders.n, 0);
+}
+
+TEST(HeapStats, ObjectsOverTheTargetAreAMeanWithItsStandardError) {
+  std::vector<HeapMeasure> heaps = FourHeaps();
+  const int over[4] = {3, 1, 2, -1};  // the last heap was not measured
+  for (size_t i = 0; i < heaps.size(); ++i) heaps[i].target_occluders = over[i];
+  const HeapSizeStats s = SummarizeHeaps(15, heaps, {1.0, 2.0, 3.0, 4.0}, 0);
+  EXPECT_EQ(s.target_occluders.n, 3);
+  EXPECT_NEAR(s.target_occluders.mean, 2.0, 1e-12);
+  EXPECT_NEAR(s.target_occluders.se, 1.0 / std::sqrt(3.0), 1e-12);  // SD 1 over 3 heaps
+  const nlohmann::json j =
+      HeapStatsJson(HeapStatsResult{{s}, {}, {}, 0.0})["sizes"][0]["objects_over_target"];
+  EXPECT_EQ(j["heaps"], 3);
+  EXPECT_NEAR(j["mean"].get<double>(), 2.0, 1e-12);
 }
 
 TEST(HeapStats, WallShareAndDriftCountOnlyObjectsInTheBin) {
@@ -122,6 +140,8 @@ TEST_F(HeapStatsRun, FiguresAreTheSameForOneAndTwoWorkers) {
   EXPECT_EQ(figures(one), figures(two));
   EXPECT_GT(one.sizes[0].heaps, 0);
   EXPECT_GT(one.sizes[1].heaps, 0);
+  // the run measured what lies over each target
+  EXPECT_EQ(one.sizes[0].target_occluders.n, one.sizes[0].heaps);
   ASSERT_EQ(one.sizes.size(), 2u);
   EXPECT_EQ(one.sizes[0].heaps + one.sizes[0].failed, 3);
   EXPECT_EQ(one.previews.size(), 3u);

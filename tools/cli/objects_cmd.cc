@@ -377,8 +377,26 @@ void RegisterObjectsCommand(CLI::App& app) {
         Median(std::vector<double>(suction_count.begin(), suction_count.end())),
         100 * share_at(best_jaw, 0.15), 100 * share_at(best_jaw, 0.3),
         100 * share_at(best_suction, 0.15), 100 * share_at(best_suction, 0.3));
+    // the same shares per shape family
+    std::map<std::string, std::vector<size_t>> by_family;
+    for (size_t i = 0; i < set.size(); ++i) by_family[set.summaries()[i].family].push_back(i);
+    nlohmann::json families = nlohmann::json::object();
+    std::printf("%-14s %7s %16s %20s\n", "family", "objects", "jaw >= 0.15", "suction >= 0.15");
+    for (const auto& [family, members] : by_family) {
+      std::vector<double> jaw, suction;
+      for (size_t i : members) {
+        jaw.push_back(best_jaw[i]);
+        suction.push_back(best_suction[i]);
+      }
+      std::printf("%-14s %7zu %15.0f%% %19.0f%%\n", family.c_str(), members.size(),
+                  100 * share_at(jaw, 0.15), 100 * share_at(suction, 0.15));
+      families[family] = {{"objects", members.size()},
+                          {"jaw_share_at_0.15", share_at(jaw, 0.15)},
+                          {"suction_share_at_0.15", share_at(suction, 0.15)}};
+    }
     if (!ga->json.empty()) {
       const nlohmann::json out = {{"objects", set.size()},
+                                  {"by_family", families},
                                   {"wall_s", wall},
                                   {"median_s_per_object", Median(seconds)},
                                   {"jaw_share_at_0.15", share_at(best_jaw, 0.15)},

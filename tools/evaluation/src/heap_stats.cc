@@ -54,10 +54,23 @@ HeapPreview RenderPreview(HeapScene& scene, Renderer& renderer, const HeapConfig
   return preview;
 }
 
+// the objects over the target as the camera sees the settled heap (0 without a target)
+int TargetOccluders(HeapScene& scene, Renderer& renderer, const HeapConfig& config) {
+  const int t = scene.heap.target;
+  if (t < 0) return 0;
+  const mjModel* m = scene.world->model();
+  mjData* d = scene.world->data();
+  const Frame frame = renderer.Render(m, d, config.camera, kRenderModal);
+  const std::vector<cv::Mat> amodal = renderer.RenderAmodal(m, d, config.camera);
+  if (static_cast<size_t>(t) >= amodal.size()) return 0;
+  return CountTargetOccluders(frame.modal, amodal[static_cast<size_t>(t)], t);
+}
+
 std::string PreviewCaption(int n, int index, const HeapMeasure& measure) {
   char buf[160];
-  std::snprintf(buf, sizeof(buf), "N=%d #%d  target %.0f%%  %d on others  %.0f mm", n, index,
-                100 * measure.target_visible_fraction, measure.on_object, 1000 * measure.height);
+  std::snprintf(buf, sizeof(buf), "N=%d #%d  target %.0f%%, %d over it  %d on others  %.0f mm", n,
+                index, 100 * measure.target_visible_fraction, measure.target_occluders,
+                measure.on_object, 1000 * measure.height);
   return buf;
 }
 
@@ -73,7 +86,7 @@ HeapSizeStats SummarizeHeaps(int num_objects, const std::vector<HeapMeasure>& he
   s.num_objects = num_objects;
   s.heaps = static_cast<int>(heaps.size());
   s.failed = failed;
-  std::vector<double> target, under_half, on_object, height, all_drift;
+  std::vector<double> target, occluders, under_half, on_object, height, all_drift;
   std::map<std::string, std::vector<double>> family_drift;
   int hidden = 0, half = 0, wall = 0, in_bin = 0;
   for (const HeapMeasure& h : heaps) {
@@ -81,6 +94,7 @@ HeapSizeStats SummarizeHeaps(int num_objects, const std::vector<HeapMeasure>& he
     target.push_back(h.target_visible_fraction);
     hidden += h.target >= 0 && h.target_visible_fraction < kHiddenFraction;
     half += h.target >= 0 && h.target_visible_fraction < kHalfVisibleFraction;
+    if (h.target >= 0 && h.target_occluders >= 0) occluders.push_back(h.target_occluders);
     under_half.push_back(h.under_half_visible);
     on_object.push_back(h.on_object);
     height.push_back(h.height);
@@ -97,6 +111,7 @@ HeapSizeStats SummarizeHeaps(int num_objects, const std::vector<HeapMeasure>& he
   s.target_visible = QuartilesOf(target);
   s.target_hidden = hidden / n;
   s.target_under_half = half / n;
+  s.target_occluders = EstimateMean(occluders);
   s.under_half_visible = QuartilesOf(under_half);
   s.on_object = QuartilesOf(on_object);
   s.wall_share = in_bin > 0 ? static_cast<double>(wall) / in_bin : 0.0;
@@ -158,6 +173,7 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
           HeapScene scene = it->second.Generate(seed, w->renderer);
           seconds[u] = scene.heap.timings.Total();
           measures[u] = MeasureHeap(scene);
+          measures[u].target_occluders = TargetOccluders(scene, w->renderer, it->second.config());
           if (units[u].preview >= 0) {
             HeapPreview& preview = previews[static_cast<size_t>(units[u].preview)];
             preview = RenderPreview(scene, w->renderer, it->second.config());
@@ -205,6 +221,10 @@ nlohmann::json HeapStatsJson(const HeapStatsResult& result) {
                      {"target_visible_fraction", QuartilesJson(s.target_visible)},
                      {"target_hidden_share", s.target_hidden},
                      {"target_under_half_share", s.target_under_half},
+                     {"objects_over_target",
+                      {{"heaps", s.target_occluders.n},
+                       {"mean", s.target_occluders.mean},
+                       {"se", s.target_occluders.se}}},
                      {"under_half_visible_per_heap", QuartilesJson(s.under_half_visible)},
                      {"on_object_per_heap", QuartilesJson(s.on_object)},
                      {"wall_share", s.wall_share},
@@ -225,23 +245,25 @@ std::string HeapStatsTable(const HeapStatsResult& result) {
   std::string out;
   char buf[512];
   // two header lines over columns as wide as their figures
-  const char* header = "%4s %6s %19s %7s %7s %12s %12s %6s %15s %13s %9s\n";
+  const char* header = "%4s %6s %19s %7s %7s %12s %12s %12s %6s %15s %13s %9s\n";
   std::snprintf(buf, sizeof(buf), header, "N", "heaps", "target visible", "target", "target",
-                "under half", "on another", "walls", "height mm", "drift mm", "s/heap");
+                "over target", "under half", "on another", "walls", "height mm", "drift mm",
+                "s/heap");
   out += buf;
-  std::snprintf(buf, sizeof(buf), header, "", "", "q1/med/q3", "hidden", "<half", "q1/med/q3",
-                "q1/med/q3", "", "q1/med/q3", "med/p90", "median");
+  std::snprintf(buf, sizeof(buf), header, "", "", "q1/med/q3", "hidden", "<half", "mean+-SE",
+                "q1/med/q3", "q1/med/q3", "", "q1/med/q3", "med/p90", "median");
   out += buf;
   for (const HeapSizeStats& s : result.sizes) {
-    std::snprintf(
-        buf, sizeof(buf),
-        "%4d %6d %7.2f/%5.2f/%5.2f %6.0f%% %6.0f%% %4.0f/%3.0f/%3.0f %4.0f/%3.0f/%3.0f %5.0f%% "
-        "%5.0f/%4.0f/%4.0f %7.0f/%5.0f %9.3f\n",
-        s.num_objects, s.heaps, s.target_visible.q1, s.target_visible.median, s.target_visible.q3,
-        100 * s.target_hidden, 100 * s.target_under_half, s.under_half_visible.q1,
-        s.under_half_visible.median, s.under_half_visible.q3, s.on_object.q1, s.on_object.median,
-        s.on_object.q3, 100 * s.wall_share, 1000 * s.height.q1, 1000 * s.height.median,
-        1000 * s.height.q3, 1000 * s.drift.median, 1000 * s.drift.p90, s.seconds_per_heap.median);
+    std::snprintf(buf, sizeof(buf),
+                  "%4d %6d %7.2f/%5.2f/%5.2f %6.0f%% %6.0f%% %6.2f+-%4.2f %4.0f/%3.0f/%3.0f "
+                  "%4.0f/%3.0f/%3.0f %5.0f%% %5.0f/%4.0f/%4.0f %7.0f/%5.0f %9.3f\n",
+                  s.num_objects, s.heaps, s.target_visible.q1, s.target_visible.median,
+                  s.target_visible.q3, 100 * s.target_hidden, 100 * s.target_under_half,
+                  s.target_occluders.mean, s.target_occluders.se, s.under_half_visible.q1,
+                  s.under_half_visible.median, s.under_half_visible.q3, s.on_object.q1,
+                  s.on_object.median, s.on_object.q3, 100 * s.wall_share, 1000 * s.height.q1,
+                  1000 * s.height.median, 1000 * s.height.q3, 1000 * s.drift.median,
+                  1000 * s.drift.p90, s.seconds_per_heap.median);
     out += buf;
   }
   // drift per family, one column per size

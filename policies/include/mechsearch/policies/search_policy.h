@@ -15,12 +15,28 @@
 
 namespace mechsearch {
 
+// which of the two grasps planned on one object is executed. The seed executes "the
+// returned action with the highest quality metric among the two grasping policies" (section
+// V-C) and says nothing of ties; its qualities are fractions of samples, so ties are common
+enum class GraspPreference {
+  kQuality,         // the higher quality; a tie goes to suction (today's rule)
+  kQualityJawTies,  // the higher quality; a tie goes to the jaw
+  // the jaw whenever it clears the object's threshold: not the seed's rule, a bound on how
+  // often a jaw grasp was there to take (issue 38)
+  kJawFirst,
+};
+GraspPreference ParseGraspPreference(const std::string& name);  // throws std::invalid_argument
+std::string GraspPreferenceName(GraspPreference preference);    // "quality", ...
+void to_json(nlohmann::json& j, const GraspPreference& preference);
+void from_json(const nlohmann::json& j, GraspPreference& preference);
+
 // the seed's action-execution criteria; defaults are its simulation parameters (IX-D)
 struct SearchConfig {
   double t_thresh = 0.15;  // grasp threshold on the target (and all objects without pushing)
   double t_high = 0.3;     // grasp threshold on other objects, policies that push
   int max_consecutive_pushes = 3;  // selecting one more push in a row ends the trial
   int actions_per_object = 2;      // at most this x N actions (the seed's 2N)
+  GraspPreference grasp_preference = GraspPreference::kQuality;
 };
 MECHSEARCH_DECLARE_JSON(SearchConfig);
 

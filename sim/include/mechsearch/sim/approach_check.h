@@ -25,6 +25,12 @@ struct ApproachCheckConfig {
   // degrees from the axis puts the lip 4.3 mm ahead)
   double lip_standoff = 0.006;
   double finger_reach = 0.005;  // m: the fingertips go this far past the grasp centre
+  // m: the clearance the path must have around the modelled tools: the cup's lip ring at
+  // cup_radius + margin, each finger margin thicker (outwards, its inner face stays) and
+  // margin wider on both sides. 0 is the tools as modelled; a negative margin thins them
+  // (the ring down to the axis, a finger to 1 mm), a positive one stands for what is behind
+  // them (the cup's holder, the wrist). No source gives the seed's (issue 38 measures it)
+  double margin = 0.0;
 };
 
 // an empty string when the path of `action` (suction or jaw) to object `goal` is clear, else
@@ -35,7 +41,8 @@ struct ApproachCheckConfig {
 // (tools.jaw_opening apart, finger_thickness x finger_width) move along action.approach
 // until their tips are finger_reach past action.position, and the palm between them until it
 // is finger_length behind the tips; nothing may lie on their way, the goal included (it must
-// fit between the open fingers). Pushes are not checked here.
+// fit between the open fingers). config.margin grows (or thins) both outlines. Pushes are
+// not checked here.
 std::string ApproachCollision(const HeapSim& sim, const Action& action, int goal,
                               const ApproachCheckConfig& config = {});
 

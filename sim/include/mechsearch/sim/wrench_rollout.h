@@ -50,6 +50,11 @@ struct WrenchRolloutConfig {
   // the lift ends, the rest of the lift is taken in closed form: the object leaves, and the
   // heap, held meanwhile, settles for as much longer (docs/throughput.md)
   bool finish_clear_lift = true;
+  // true: what rides out above the rim with the lifted object leaves with it, recorded as
+  // dragged (the seed: a dragged target fails the trial). false: the lifted object alone
+  // leaves and its riders drop back into the bin, settling with the heap (no source has it:
+  // a bound on the actions riders save, issue 38)
+  bool riders_leave = true;
   ApproachCheckConfig approach;  // the straight approach that must not collide
 };
 

@@ -12,6 +12,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
+#include "mechsearch/base/statistics.h"
 #include "mechsearch/models/object_set.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/heap_statistics.h"
@@ -33,16 +34,17 @@ struct DriftStats {
 // the statistics of the heaps of one size. Copyable, movable.
 struct HeapSizeStats {
   int num_objects = 0;
-  int heaps = 0;                 // measured heaps
-  int failed = 0;                // heaps that blew up in every attempt (not measured)
-  Quartiles target_visible;      // the target's visible fraction at the start
-  double target_hidden = 0;      // share of heaps whose target is under kHiddenFraction
-  double target_under_half = 0;  // share of heaps whose target is under half visible
-  Quartiles under_half_visible;  // objects per heap under half visible
-  Quartiles on_object;           // objects per heap resting on another object
-  double wall_share = 0;         // share of in-bin objects touching a wall
-  Quartiles height;              // m, the pile's highest point above the floor
-  DriftStats drift;              // every in-bin object
+  int heaps = 0;                  // measured heaps
+  int failed = 0;                 // heaps that blew up in every attempt (not measured)
+  Quartiles target_visible;       // the target's visible fraction at the start
+  double target_hidden = 0;       // share of heaps whose target is under kHiddenFraction
+  double target_under_half = 0;   // share of heaps whose target is under half visible
+  MeanEstimate target_occluders;  // objects over the target from the camera, per heap
+  Quartiles under_half_visible;   // objects per heap under half visible
+  Quartiles on_object;            // objects per heap resting on another object
+  double wall_share = 0;          // share of in-bin objects touching a wall
+  Quartiles height;               // m, the pile's highest point above the floor
+  DriftStats drift;               // every in-bin object
   std::map<std::string, DriftStats> drift_by_family;
   Quartiles seconds_per_heap;  // generation wall time (load, compile, drop, settle, render)
 };
