@@ -6,6 +6,7 @@ mechsearch_add_library(models
   src/object_set.cc
   src/procedural.cc
   src/decompose.cc
+  src/mesh_cut.cc
   src/mesh_import.cc
   src/isolated_import.cc
   src/nnls.cc

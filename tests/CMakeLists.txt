@@ -81,6 +81,7 @@ mechsearch_test(tools_test
   tools/report_test.cc
   tools/dataset_test.cc
   tools/heap_stats_test.cc
+  tools/grasp_tables_test.cc
   tools/hostile_files_test.cc
   tools/grasp_eval_test.cc
   tools/perception_eval_test.cc

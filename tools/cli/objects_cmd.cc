@@ -18,6 +18,7 @@
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/statistics.h"
 #include "mechsearch/base/worker_pool.h"
+#include "mechsearch/evaluation/grasp_tables.h"
 #include "mechsearch/models/grasp_table.h"
 #include "mechsearch/models/isolated_import.h"
 #include "mechsearch/models/mesh_import.h"
@@ -335,76 +336,17 @@ void RegisterObjectsCommand(CLI::App& app) {
   gr->add_option("--json", ga->json, "Write the figures to this JSON file");
   gr->callback([ga] {
     const ObjectSet set = OpenObjectSet(ga->dir);
-    GraspTableOptions options;
-    options.seed = ga->seed;
-    // each object's table, in parallel; the cache makes a second run a read
-    std::vector<double> seconds(set.size()), best_jaw(set.size()), best_suction(set.size());
-    std::vector<int> jaw_count(set.size()), suction_count(set.size());
-    std::atomic<int> done{0};
-    std::mutex print_mutex;
+    GraspTablesConfig config;
+    config.options.seed = ga->seed;
+    config.workers = ResolveJobs(ga->jobs);
     const auto start = Clock::now();
-    auto work = [&](int item) {
-      {
-        const size_t i = static_cast<size_t>(item);
-        const auto t0 = Clock::now();
-        const GraspTable t = LoadOrComputeGraspTable(set, i, options);
-        seconds[i] = std::chrono::duration<double>(Clock::now() - t0).count();
-        best_jaw[i] = t.jaw.empty() ? 0.0 : t.jaw.front().quality;
-        best_suction[i] = t.suction.empty() ? 0.0 : t.suction.front().quality;
-        jaw_count[i] = static_cast<int>(t.jaw.size());
-        suction_count[i] = static_cast<int>(t.suction.size());
-        std::lock_guard<std::mutex> lock(print_mutex);
-        PrintProgress("grasp tables", ++done, static_cast<int>(set.size()),
-                      std::chrono::duration<double>(Clock::now() - start).count());
-      }
+    config.progress = [start](int done, int total) {
+      PrintProgress("grasp tables", done, total,
+                    std::chrono::duration<double>(Clock::now() - start).count());
     };
-    WorkerPoolOptions pool;
-    pool.workers = ResolveJobs(ga->jobs);
-    ParallelFor(static_cast<int>(set.size()), pool, work);
-    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-    // the share of objects with a grasp at the seed's thresholds
-    auto share_at = [&](const std::vector<double>& q, double t) {
-      return static_cast<double>(
-                 std::count_if(q.begin(), q.end(), [&](double v) { return v >= t; })) /
-             static_cast<double>(q.size());
-    };
-    std::printf(
-        "%zu grasp tables in %s/grasps in %.1f s (median %.3f s per object): median %.0f jaw "
-        "and %.0f suction grasps per object; objects with a jaw grasp of quality >= 0.15: "
-        "%.0f%%, >= 0.3: %.0f%%; with a suction grasp >= 0.15: %.0f%%, >= 0.3: %.0f%%\n",
-        set.size(), set.dir().c_str(), wall, Median(seconds),
-        Median(std::vector<double>(jaw_count.begin(), jaw_count.end())),
-        Median(std::vector<double>(suction_count.begin(), suction_count.end())),
-        100 * share_at(best_jaw, 0.15), 100 * share_at(best_jaw, 0.3),
-        100 * share_at(best_suction, 0.15), 100 * share_at(best_suction, 0.3));
-    // the same shares per shape family
-    std::map<std::string, std::vector<size_t>> by_family;
-    for (size_t i = 0; i < set.size(); ++i) by_family[set.summaries()[i].family].push_back(i);
-    nlohmann::json families = nlohmann::json::object();
-    std::printf("%-14s %7s %16s %20s\n", "family", "objects", "jaw >= 0.15", "suction >= 0.15");
-    for (const auto& [family, members] : by_family) {
-      std::vector<double> jaw, suction;
-      for (size_t i : members) {
-        jaw.push_back(best_jaw[i]);
-        suction.push_back(best_suction[i]);
-      }
-      std::printf("%-14s %7zu %15.0f%% %19.0f%%\n", family.c_str(), members.size(),
-                  100 * share_at(jaw, 0.15), 100 * share_at(suction, 0.15));
-      families[family] = {{"objects", members.size()},
-                          {"jaw_share_at_0.15", share_at(jaw, 0.15)},
-                          {"suction_share_at_0.15", share_at(suction, 0.15)}};
-    }
-    if (!ga->json.empty()) {
-      const nlohmann::json out = {{"objects", set.size()},
-                                  {"by_family", families},
-                                  {"wall_s", wall},
-                                  {"median_s_per_object", Median(seconds)},
-                                  {"jaw_share_at_0.15", share_at(best_jaw, 0.15)},
-                                  {"jaw_share_at_0.3", share_at(best_jaw, 0.3)},
-                                  {"suction_share_at_0.15", share_at(best_suction, 0.15)},
-                                  {"suction_share_at_0.3", share_at(best_suction, 0.3)}};
-      WriteFileAtomic(ga->json, out.dump(2) + "\n");
-    }
+    const GraspTablesResult result = RunGraspTables(set, config);
+    std::printf("%s/grasps: %s", set.dir().c_str(), GraspTablesText(result).c_str());
+    if (!ga->json.empty()) WriteFileAtomic(ga->json, GraspTablesJson(result).dump(2) + "\n");
   });
 
   // summary

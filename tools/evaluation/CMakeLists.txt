@@ -1,7 +1,9 @@
-# evaluation: grasp-eval (planned actions executed from saved heaps, success by quality),
-# heap statistics (occlusion, support, drift, walls, height, a montage of previews) and
-# perception-eval (COCO mask AP/AR, target recognition) on generated heaps.
-mechsearch_add_library(evaluation src/grasp_eval.cc src/heap_stats.cc src/perception_eval.cc)
+# evaluation: grasp-eval (planned actions executed from saved heaps, success by quality), the
+# grasp tables of an object set and their coverage, heap statistics (occlusion, support, drift,
+# walls, height, a montage of previews) and perception-eval (COCO mask AP/AR, target
+# recognition) on generated heaps.
+mechsearch_add_library(evaluation src/grasp_eval.cc src/grasp_tables.cc src/heap_stats.cc
+  src/perception_eval.cc)
 target_link_libraries(mechsearch_evaluation
   PUBLIC mechsearch_policies mechsearch_perception mechsearch_sim mechsearch_models opencv_core
   PRIVATE mechsearch_study opencv_imgproc nlohmann_json::nlohmann_json Threads::Threads)
