@@ -9,6 +9,7 @@ mechsearch_add_library(models
   src/mesh_cut.cc
   src/mesh_import.cc
   src/isolated_import.cc
+  src/import_batch.cc
   src/nnls.cc
   src/grasp_quality.cc
   src/grasp_table.cc

@@ -1,5 +1,7 @@
 #include "mechsearch/models/isolated_import.h"
 
+#include "mechsearch/models/import_batch.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -128,6 +130,37 @@ TEST_F(IsolatedImportTest, FoldersOfKilledProcessesAreRemovedAndLiveOnesKept) {
   EXPECT_FALSE(fs::exists(stale));
   EXPECT_TRUE(fs::exists(live));
   fs::remove_all(live);
+}
+
+TEST_F(IsolatedImportTest, ABatchImportsTheGoodFilesCountsTheBadAndKeepsOneIndex) {
+  // a good cube at two sizes, and a file that is not a mesh
+  const fs::path junk = dir_ / "junk.obj";
+  testing::WriteText(junk, "this is not a mesh\n");
+  ImportBatchConfig batch;
+  batch.jobs = {{cube_, 0.05, "_v0"}, {cube_, 0.1, "_v1"}, {junk, 0.0, ""}};
+  batch.isolation = isolation_;
+  batch.out = dir_ / "set";
+  batch.workers = 2;
+  int reports = 0, failures = 0;
+  batch.on_report = [&](const ImportJob&, const ImportReport& r) {
+    ++reports;
+    failures += !r.ok;
+  };
+  const ImportBatchResult r = RunImportBatch(batch);
+  EXPECT_EQ(r.imported, 2);
+  EXPECT_EQ(r.failed, 1);
+  EXPECT_TRUE(r.stopped.empty());
+  EXPECT_EQ(reports, 3);
+  EXPECT_EQ(failures, 1);
+  // the index lists both variants, each at its size
+  const ObjectSet set = ObjectSet::Open(dir_ / "set");
+  ASSERT_EQ(set.size(), 2u);
+  for (const ObjectSummary& s : set.summaries()) {
+    EXPECT_NEAR(s.longest_side, s.name == "cube_v0" ? 0.05 : 0.1, 1e-6) << s.name;
+  }
+  // the same batch again replaces them: still two objects
+  EXPECT_EQ(RunImportBatch(batch).imported, 2);
+  EXPECT_EQ(ObjectSet::Open(dir_ / "set").size(), 2u);
 }
 
 }  // namespace

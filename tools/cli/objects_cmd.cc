@@ -1,12 +1,10 @@
 // mechsearch objects generate | import | list | summary
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <stdexcept>
 #include <tuple>
 
@@ -14,12 +12,11 @@
 
 #include "commands.h"
 #include "mechsearch/base/child_process.h"
-#include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/statistics.h"
-#include "mechsearch/base/worker_pool.h"
 #include "mechsearch/evaluation/grasp_tables.h"
 #include "mechsearch/models/grasp_table.h"
+#include "mechsearch/models/import_batch.h"
 #include "mechsearch/models/isolated_import.h"
 #include "mechsearch/models/mesh_import.h"
 #include "mechsearch/models/procedural.h"
@@ -124,91 +121,44 @@ int RunImport(const ImportArgs& a) {
   if (files.empty()) throw std::runtime_error("no mesh files found in the given paths");
   // one job per (file, variant): each variant its own size, name and colour
   const std::vector<double> sizes = VariantSizes(a.fit_size, a.variants);
-  struct Job {
-    std::filesystem::path file;
-    double fit = 0.0;
-    std::string suffix;
-  };
-  std::vector<Job> jobs_list;
+  ImportBatchConfig batch;
   for (const std::filesystem::path& f : files) {
-    for (size_t k = 0; k < sizes.size(); ++k) {
-      jobs_list.push_back({f, sizes[k], sizes.size() > 1 ? "_v" + std::to_string(k) : ""});
-    }
+    for (size_t k = 0; k < sizes.size(); ++k)
+      batch.jobs.push_back({f, sizes[k], sizes.size() > 1 ? "_v" + std::to_string(k) : ""});
   }
-  // one writer for the object set, for the whole batch
-  const FolderLock writer = FolderLock::Acquire(a.out, "objects import");
-  // what a killed batch left in the temporary folder
-  RemoveStaleImportFolders();
-  // the index lists every object already in the folder; it is rewritten after each import
-  std::vector<ObjectSummary> index;
-  if (std::filesystem::exists(std::filesystem::path(a.out) / "objects.json")) {
-    index = ObjectSet::Open(a.out).summaries();
-  }
-  std::atomic<int> good{0};
-  std::mutex mutex;
-  const auto start = Clock::now();
-  // each worker imports whole files, one child process each; a line per file
-  std::string stopped;  // the index could not be written (a full disk): no file after it runs
-  std::atomic<bool> stop{false};
-  auto work = [&](int job) {
-    {
-      const size_t i = static_cast<size_t>(job);
-      if (stop) return;
-      const std::filesystem::path& file = jobs_list[i].file;
-      ImportIsolation iso = isolation;
-      if (auto it = faults.find(file.string()); it != faults.end()) iso.fault = it->second;
-      ImportOptions job_opt = opt;
-      job_opt.fit_longest = jobs_list[i].fit;
-      job_opt.name_suffix = jobs_list[i].suffix;
-      ObjectSummary summary;
-      ImportReport r = ImportMeshIsolated(file, job_opt, iso, a.out, summary);
-      std::lock_guard<std::mutex> lock(mutex);
-      if (r.ok) {
-        try {
-          std::vector<ObjectSummary> updated = index;
-          std::erase_if(updated, [&](const ObjectSummary& s) { return s.name == summary.name; });
-          updated.push_back(summary);
-          WriteIndex(a.out, updated);
-          index = std::move(updated);
-          ++good;
-        } catch (const std::exception& e) {
-          r.ok = false;
-          r.error = std::string("cannot update the index: ") + e.what();
-          if (stopped.empty()) stopped = e.what();
-          stop = true;
-        }
-      }
-      if (r.ok) {
-        std::printf("ok    %s%s: %d hulls, hull/mesh volume %.3f, mass %.3f kg%s%s (%.2f s)\n",
-                    file.string().c_str(), jobs_list[i].suffix.c_str(), r.hull_count,
-                    r.hull_volume_ratio, r.mass, r.repaired ? ", repaired" : "",
-                    r.cached ? ", cached" : "", r.seconds);
-      } else {
-        std::printf("FAIL  %s%s: %s\n", file.string().c_str(), jobs_list[i].suffix.c_str(),
-                    r.error.c_str());
-      }
-      std::fflush(stdout);
+  batch.options = opt;
+  batch.isolation = isolation;
+  batch.faults = faults;
+  batch.out = a.out;
+  batch.workers = ResolveJobs(a.jobs);
+  // a line per file
+  batch.on_report = [](const ImportJob& job, const ImportReport& r) {
+    if (r.ok) {
+      std::printf("ok    %s%s: %d hulls, hull/mesh volume %.3f, mass %.3f kg%s%s (%.2f s)\n",
+                  job.file.string().c_str(), job.name_suffix.c_str(), r.hull_count,
+                  r.hull_volume_ratio, r.mass, r.repaired ? ", repaired" : "",
+                  r.cached ? ", cached" : "", r.seconds);
+    } else {
+      std::printf("FAIL  %s%s: %s\n", job.file.string().c_str(), job.name_suffix.c_str(),
+                  r.error.c_str());
     }
+    std::fflush(stdout);
   };
-  WorkerPoolOptions pool;
-  pool.workers = std::min<int>(ResolveJobs(a.jobs), static_cast<int>(jobs_list.size()));
-  pool.cancel = &stop;
-  ParallelFor(static_cast<int>(jobs_list.size()), pool, work);
-  if (!stopped.empty()) {
+  const ImportBatchResult result = RunImportBatch(batch);
+  if (!result.stopped.empty()) {
     // the set keeps the objects its index lists; the same command again imports the rest
-    throw std::runtime_error("import stopped: " + stopped + " (" + std::to_string(good.load()) +
+    throw std::runtime_error("import stopped: " + result.stopped + " (" +
+                             std::to_string(result.imported) +
                              " objects in the index; run the same import again once there is "
                              "space)");
   }
-  const int failed = static_cast<int>(jobs_list.size()) - good;
   const std::string what = sizes.size() == 1
                                ? "files"
                                : "objects (" + std::to_string(files.size()) + " files x " +
                                      std::to_string(sizes.size()) + " variants)";
-  std::printf("imported %d of %zu %s into %s, %d failed (%.1f s)\n", good.load(), jobs_list.size(),
-              what.c_str(), a.out.c_str(), failed,
-              std::chrono::duration<double>(Clock::now() - start).count());
-  return failed == 0 ? 0 : 1;
+  std::printf("imported %d of %zu %s into %s, %d failed (%.1f s)\n", result.imported,
+              batch.jobs.size(), what.c_str(), a.out.c_str(), result.failed, result.wall_s);
+  return result.failed == 0 ? 0 : 1;
 }
 
 }  // namespace
