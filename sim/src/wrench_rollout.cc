@@ -34,6 +34,52 @@ void Remove(HeapSim& sim, int k, Removal kind, ActionOutcome& out) {
   sim.Park(k);
 }
 
+// lifts object `goal` until it is clear of the rim: m (g + a) upward at the centre of mass,
+// or the motion of that acceleration with the object's turning held, whatever its load.
+// Counts the steps (and those taken in closed form) into out; true when it got clear
+bool LiftOut(HeapSim& sim, int goal, const WrenchRolloutConfig& config,
+             const ExecutionConfig& physical, ActionOutcome& out) {
+  const mjModel* m = sim.model();
+  mjData* d = sim.data();
+  const int body = sim.ObjectBody(goal);
+  const int dof = m->jnt_dofadr[m->body_jntadr[body]];
+  const double dt = m->opt.timestep;
+  const double force = m->body_mass[body] * (-m->opt.gravity[2] + config.lift_acceleration);
+  const double clear = sim.bin().height + config.lift_clearance;
+  const int max_steps = static_cast<int>(std::ceil(config.max_lift_time / dt));
+  const double g = -m->opt.gravity[2];
+  const bool may_finish = config.finish_clear_lift && config.lift == LiftModel::kMotion;
+  const auto lift_start = Clock::now();
+  bool lifted = false;
+  for (int s = 0; s < max_steps && !lifted; ++s) {
+    if (config.lift == LiftModel::kMotion) {
+      // the free joint's velocity: straight up at a t, no turning (a held object)
+      for (int i = 0; i < 6; ++i) d->qvel[dof + i] = 0.0;
+      d->qvel[dof + 2] = config.lift_acceleration * dt * (s + 1);
+    } else {
+      d->xfrc_applied[6 * body + 2] = force;
+    }
+    sim.Step();
+    ++out.phases.lift;
+    const double low = sim.ObjectBox(goal).min().z();
+    lifted = low > clear;
+    if (lifted || !may_finish || !internal::TouchesOnlyTheTool(sim, goal, {})) continue;
+    // touching nothing, the object rises straight out: when nothing else can reach it
+    // before it is out, the rest of the lift is taken in closed form, the heap held for it
+    const int left = StepsToClear(low, clear, config.lift_acceleration, g, dt, s + 1, max_steps);
+    if (left < 0) continue;
+    const std::vector<Eigen::AlignedBox3d> heap =
+        internal::HeapBoxes(sim, goal, left * dt, physical.clear_gap);
+    if (internal::Overlaps(sim.ObjectBox(goal), heap)) continue;
+    out.phases.held = left;
+    lifted = true;
+  }
+  d->xfrc_applied[6 * body + 2] = 0.0;
+  out.phases.lift_ms = MsSince(lift_start);
+  out.steps = out.phases.lift + out.phases.held;
+  return lifted;
+}
+
 }  // namespace
 
 double RolloutQuality(double quality, int samples, uint64_t seed) {
@@ -76,48 +122,7 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   }
   std::vector<char> in_play(static_cast<size_t>(sim.num_objects()));
   for (int k = 0; k < sim.num_objects(); ++k) in_play[static_cast<size_t>(k)] = !sim.parked(k);
-
-  // lift until the object is clear of the rim: m (g + a) upward at the centre of mass, or
-  // the motion of that acceleration with the object's turning held, whatever its load
-  const mjModel* m = sim.model();
-  mjData* d = sim.data();
-  const int body = sim.ObjectBody(goal);
-  const int dof = m->jnt_dofadr[m->body_jntadr[body]];
-  const double dt = m->opt.timestep;
-  const double force = m->body_mass[body] * (-m->opt.gravity[2] + config.lift_acceleration);
-  const double clear = sim.bin().height + config.lift_clearance;
-  const int max_steps = static_cast<int>(std::ceil(config.max_lift_time / dt));
-  const double g = -m->opt.gravity[2];
-  const bool may_finish = config.finish_clear_lift && config.lift == LiftModel::kMotion;
-  const auto lift_start = Clock::now();
-  bool lifted = false;
-  for (int s = 0; s < max_steps && !lifted; ++s) {
-    if (config.lift == LiftModel::kMotion) {
-      // the free joint's velocity: straight up at a t, no turning (a held object)
-      for (int i = 0; i < 6; ++i) d->qvel[dof + i] = 0.0;
-      d->qvel[dof + 2] = config.lift_acceleration * dt * (s + 1);
-    } else {
-      d->xfrc_applied[6 * body + 2] = force;
-    }
-    sim.Step();
-    ++out.phases.lift;
-    const double low = sim.ObjectBox(goal).min().z();
-    lifted = low > clear;
-    if (lifted || !may_finish || !internal::TouchesOnlyTheTool(sim, goal, {})) continue;
-    // touching nothing, the object rises straight out: when nothing else can reach it
-    // before it is out, the rest of the lift is taken in closed form, the heap held for it
-    const int left = StepsToClear(low, clear, config.lift_acceleration, g, dt, s + 1, max_steps);
-    if (left < 0) continue;
-    const std::vector<Eigen::AlignedBox3d> heap =
-        internal::HeapBoxes(sim, goal, left * dt, physical.clear_gap);
-    if (internal::Overlaps(sim.ObjectBox(goal), heap)) continue;
-    out.phases.held = left;
-    lifted = true;
-  }
-  d->xfrc_applied[6 * body + 2] = 0.0;
-  out.phases.lift_ms = MsSince(lift_start);
-  out.steps = out.phases.lift + out.phases.held;
-  if (lifted) {
+  if (LiftOut(sim, goal, config, physical, out)) {
     // what rides out above the rim with it leaves with it, or stays to drop back
     for (int k = 0; k < sim.num_objects() && config.riders_leave; ++k) {
       if (k == goal || sim.parked(k) || sim.ObjectBox(k).min().z() < sim.bin().height) continue;
@@ -133,8 +138,8 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   // the rest settles; whatever left the bin meanwhile fell out
   const auto settle_start = Clock::now();
   // the heap settles for as much longer as it was held
-  out.settle_steps = sim.Settle(physical.settle_time + out.phases.held * dt, physical.settle_linear,
-                                physical.settle_angular);
+  out.settle_steps = sim.Settle(physical.settle_time + out.phases.held * sim.model()->opt.timestep,
+                                physical.settle_linear, physical.settle_angular);
   out.phases.settle = out.settle_steps;
   out.phases.settle_ms = MsSince(settle_start);
   out.steps += out.settle_steps;
