@@ -1,7 +1,5 @@
 #include "mechsearch/models/decompose.h"
 
-#include "mesh_cut.h"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,7 +16,6 @@
 // inside CGAL, reported through inlining, so the system-header exemption misses it)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wnull-dereference"
-#include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/border.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -29,11 +26,10 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Count_stop_predicate.h>
 #include <CGAL/Surface_mesh_simplification/edge_collapse.h>
-#include <CGAL/Triangulation_face_base_with_info_2.h>
-#include <CGAL/Triangulation_vertex_base_with_info_2.h>
 #include <CGAL/alpha_wrap_3.h>
-#include <CGAL/convex_hull_3.h>
 #pragma GCC diagnostic pop
+
+#include "mesh_cut.h"
 
 namespace mechsearch {
 namespace {

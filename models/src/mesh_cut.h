@@ -32,8 +32,9 @@ bool EdgesPaired(const TriMesh& mesh);
 TriMesh Compact(const TriMesh& mesh);
 // the volume of the convex hull of points (0 for fewer than 4 or a flat hull)
 double HullVolume(const std::vector<Eigen::Vector3d>& points);
-// scores the cut of `mesh` by `plane` without building the halves; false when a vertex lies
-// within eps of the plane or one side is empty
+// scores the cut of `mesh` by `plane` without building the halves: with the origin on the
+// plane the caps add no volume, so the clipped triangles give each side's volume exactly.
+// false when a vertex lies within eps of the plane, or a side is empty or of no volume
 bool ScoreCut(const TriMesh& mesh, const Plane& plane, double eps, CutScore& score);
 // cuts a closed mesh into its closed parts below and above the plane (caps triangulated);
 // false when the cut or its caps fail

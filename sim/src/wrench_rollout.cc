@@ -80,6 +80,29 @@ bool LiftOut(HeapSim& sim, int goal, const WrenchRolloutConfig& config,
   return lifted;
 }
 
+// lets the riders of a lifted object go at rest where they are, once it has left, and steps
+// until each is back below the rim (or out of the bin) or max_lift_time has passed: the
+// heap's settle, which stops at the first step at rest, must not find one at the top of a
+// bounce; returns the steps taken
+int DropRiders(HeapSim& sim, const std::vector<int>& riders, const WrenchRolloutConfig& config) {
+  if (riders.empty()) return 0;
+  const mjModel* m = sim.model();
+  mjData* d = sim.data();
+  for (int k : riders) {
+    const int dof = m->jnt_dofadr[m->body_jntadr[sim.ObjectBody(k)]];
+    for (int i = 0; i < 6; ++i) d->qvel[dof + i] = 0.0;
+  }
+  auto above_rim = [&] {
+    return std::any_of(riders.begin(), riders.end(), [&](int k) {
+      return !sim.parked(k) && sim.ObjectBox(k).min().z() >= sim.bin().height;
+    });
+  };
+  const int max_steps = static_cast<int>(std::ceil(config.max_lift_time / m->opt.timestep));
+  int steps = 0;
+  for (; steps < max_steps && above_rim(); ++steps) sim.Step();
+  return steps;
+}
+
 }  // namespace
 
 double RolloutQuality(double quality, int samples, uint64_t seed) {
@@ -124,13 +147,20 @@ ActionOutcome ExecuteWrenchRollout(HeapSim& sim, const Action& action, int goal,
   for (int k = 0; k < sim.num_objects(); ++k) in_play[static_cast<size_t>(k)] = !sim.parked(k);
   if (LiftOut(sim, goal, config, physical, out)) {
     // what rides out above the rim with it leaves with it, or stays to drop back
-    for (int k = 0; k < sim.num_objects() && config.riders_leave; ++k) {
+    std::vector<int> riders;
+    for (int k = 0; k < sim.num_objects(); ++k) {
       if (k == goal || sim.parked(k) || sim.ObjectBox(k).min().z() < sim.bin().height) continue;
-      in_play[static_cast<size_t>(k)] = 0;
-      Remove(sim, k, Removal::kDragged, out);
+      riders.push_back(k);
+    }
+    if (config.riders_leave) {
+      for (int k : riders) {
+        in_play[static_cast<size_t>(k)] = 0;
+        Remove(sim, k, Removal::kDragged, out);
+      }
     }
     in_play[static_cast<size_t>(goal)] = 0;
     Remove(sim, goal, Removal::kGrasped, out);
+    if (!config.riders_leave) out.steps += DropRiders(sim, riders, config);
     out.success = true;
   } else {
     out.reason = "not clear of the bin after the lift";

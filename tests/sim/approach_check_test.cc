@@ -85,6 +85,27 @@ TEST_F(ApproachCheckTest, TheMarginGrowsOrThinsTheCupsLip) {
   EXPECT_EQ(ApproachCollision(sim, Suction({-0.01, 0, 0.031}), 0), "");
 }
 
+TEST_F(ApproachCheckTest, AWideMarginsRingHasNoGapsAPoleCanStandIn) {
+  // a 3 cm goal, and a 7 mm pole standing on the floor on the 27.5 mm ring of a 20 mm margin,
+  // at 16 angles: 8 rays on that ring are 22 mm apart and would miss most of them
+  ApproachCheckConfig wide;
+  wide.margin = 0.02;
+  const double ring = 0.0075 + wide.margin;
+  for (int i = 0; i < 16; ++i) {
+    const double phi = 2 * 3.14159265358979 * i / 16;
+    std::vector<ObjectModel> models = {testing::BoxObject("goal", {0.03, 0.03, 0.03}, 400),
+                                       testing::BoxObject("pole", {0.007, 0.007, 0.06}, 400)};
+    const std::vector<Eigen::Vector3d> at = {{0, 0, 0.016},
+                                             {ring * std::cos(phi), ring * std::sin(phi), 0.031}};
+    const HeapSim sim(SceneFromPoses(
+        std::move(models), at, std::vector<Eigen::Quaterniond>(2, Eigen::Quaterniond::Identity())));
+    EXPECT_EQ(ApproachCollision(sim, Suction({0, 0, 0.031}), 0, wide),
+              "the cup's lip meets object 1")
+        << "pole at " << 360.0 * i / 16 << " degrees";
+    EXPECT_EQ(ApproachCollision(sim, Suction({0, 0, 0.031}), 0), "") << "the cup alone clears it";
+  }
+}
+
 TEST_F(ApproachCheckTest, TheMarginThickensTheFingersOutwards) {
   // the right finger's outer face is at x 0.033, a neighbour's near side at 0.04
   const HeapSim sim = Boxes({{0.03, 0.03, 0.06}, {0.04, 0.04, 0.04}}, {0, 0.06});
@@ -95,6 +116,19 @@ TEST_F(ApproachCheckTest, TheMarginThickensTheFingersOutwards) {
   // the inner faces stay: the goal still fits between them
   const HeapSim narrow = Boxes({{0.03, 0.03, 0.06}}, {0});
   EXPECT_EQ(ApproachCollision(narrow, Jaw({0, 0, 0.04}), 0, wide), "");
+}
+
+TEST_F(ApproachCheckTest, AMarginThinnerThanTheToolsLeavesTheAxisAndAOneMillimetreFinger) {
+  // the overhang case: at -10 mm the ring is the axis alone, so only the axis decides
+  const HeapSim sim = Boxes({{0.04, 0.04, 0.03}, {0.04, 0.04, 0.05}}, {0, 0.044});
+  ApproachCheckConfig thinnest;
+  thinnest.margin = -0.01;
+  EXPECT_EQ(ApproachCollision(sim, Suction({0.0195, 0, 0.031}), 0, thinnest), "");
+  // a finger thinned to 1 mm (outer face at x 0.026) clears a neighbour whose near side is at
+  // 0.028, which the modelled 8 mm finger (to 0.033) meets
+  const HeapSim jaw = Boxes({{0.03, 0.03, 0.06}, {0.04, 0.04, 0.04}}, {0, 0.048});
+  EXPECT_EQ(ApproachCollision(jaw, Jaw({0, 0, 0.04}), 0), "a finger meets object 1");
+  EXPECT_EQ(ApproachCollision(jaw, Jaw({0, 0, 0.04}), 0, thinnest), "");
 }
 
 TEST_F(ApproachCheckTest, JawAroundANarrowObjectIsClear) {

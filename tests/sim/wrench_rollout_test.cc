@@ -197,19 +197,24 @@ TEST_F(WrenchRolloutTest, WhatRidesOnTheLiftedObjectIsDraggedAndItsNeighbourStay
   EXPECT_TRUE(sim.InBin(2));
 }
 
-TEST_F(WrenchRolloutTest, RidersThatDoNotLeaveDropBackIntoTheBin) {
-  // the scene above: the small box rides on the half the cup leaves free
-  HeapSim sim = Boxes({{0.08, 0.08, 0.08}, {0.035, 0.035, 0.035}, {0.05, 0.05, 0.05}},
-                      {{0, 0, 0.041}, {0.02, 0, 0.1}, {0.12, 0, 0.026}});
-  WrenchRolloutConfig config;
-  config.riders_leave = false;
-  const ActionOutcome out =
-      ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9, Eigen::Vector3d(-0.025, 0, 0)), 0, config);
-  EXPECT_TRUE(out.success) << out.reason;
-  EXPECT_EQ(out.removed, (std::vector<int>{0}));
-  EXPECT_FALSE(sim.parked(1));
-  EXPECT_TRUE(sim.InBin(1));
-  EXPECT_LT(sim.ObjectBox(1).min().z(), sim.bin().height) << "it dropped back below the rim";
+TEST_F(WrenchRolloutTest, RidersThatDoNotLeaveDropBackIntoTheBinAndComeToRest) {
+  // the scene above, the small box riding at three places on the half the cup leaves free
+  for (double x : {0.01, 0.02, 0.025}) {
+    HeapSim sim = Boxes({{0.08, 0.08, 0.08}, {0.035, 0.035, 0.035}, {0.05, 0.05, 0.05}},
+                        {{0, 0, 0.041}, {x, 0, 0.1}, {0.12, 0, 0.026}});
+    WrenchRolloutConfig config;
+    config.riders_leave = false;
+    const ActionOutcome out =
+        ExecuteWrenchRollout(sim, Grasp(sim, 0, 0.9, Eigen::Vector3d(-0.025, 0, 0)), 0, config);
+    EXPECT_TRUE(out.success) << out.reason;
+    EXPECT_EQ(out.removed, (std::vector<int>{0})) << "rider at x = " << x;
+    EXPECT_FALSE(sim.parked(1));
+    EXPECT_TRUE(sim.InBin(1));
+    // back on the floor, at rest (not caught at the top of a bounce)
+    EXPECT_LT(sim.ObjectBox(1).min().z(), 0.01) << "rider at x = " << x;
+    const int dof = sim.model()->jnt_dofadr[sim.model()->body_jntadr[sim.ObjectBody(1)]];
+    EXPECT_LT(std::abs(sim.data()->qvel[dof + 2]), 0.05) << "rider at x = " << x;
+  }
 }
 
 TEST_F(WrenchRolloutTest, AnApproachThatMeetsAnotherObjectFailsAndMovesNothing) {

@@ -2,19 +2,28 @@
 // worker count, and the JSON keys the command has always written.
 #include "mechsearch/evaluation/grasp_tables.h"
 
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "../support/mujoco_test.h"
+#include "../support/scratch_dir.h"
 
 namespace mechsearch {
 namespace {
 
+namespace fs = std::filesystem;
+
 class GraspTablesTest : public testing::MujocoTest {};
 
 TEST_F(GraspTablesTest, SharesOverTheSetAndItsFamiliesForAnyWorkerCount) {
-  const ObjectSet& set = testing::SmallObjectSet();
+  // a copy of the small set without its table cache, so that each run computes the tables
+  const fs::path dir = testing::FreshScratchDir("grasp_tables");
+  fs::copy(testing::SmallObjectSet().dir(), dir / "set", fs::copy_options::recursive);
+  fs::remove_all(dir / "set" / "grasps");
+  const ObjectSet set = ObjectSet::Open(dir / "set");
   GraspTablesConfig config;
   config.workers = 1;
   int calls = 0;
@@ -23,26 +32,32 @@ TEST_F(GraspTablesTest, SharesOverTheSetAndItsFamiliesForAnyWorkerCount) {
     EXPECT_LE(done, total);
   };
   const GraspTablesResult one = RunGraspTables(set, config);
+  fs::remove_all(dir / "set" / "grasps");
   config.workers = 2;
   config.progress = nullptr;
   const GraspTablesResult two = RunGraspTables(set, config);
   EXPECT_GT(calls, 0);
   ASSERT_EQ(one.objects, static_cast<int>(set.size()));
-  // every share is a fraction, the stricter threshold never above the looser
-  const GraspShares& all = one.all;
-  EXPECT_GE(all.jaw_015, all.jaw_03);
-  EXPECT_GE(all.suction_015, all.suction_03);
-  EXPECT_LE(all.suction_015, 1.0);
-  EXPECT_GE(all.jaw_03, 0.0);
+  // the shares are the counts of the tables themselves
+  int jaw = 0, suction = 0;
+  for (size_t i = 0; i < set.size(); ++i) {
+    const GraspTable t = LoadOrComputeGraspTable(set, i, config.options);
+    jaw += !t.jaw.empty() && t.jaw.front().quality >= 0.15;
+    suction += !t.suction.empty() && t.suction.front().quality >= 0.3;
+  }
+  EXPECT_NEAR(one.all.jaw_015, static_cast<double>(jaw) / set.size(), 1e-12);
+  EXPECT_NEAR(one.all.suction_03, static_cast<double>(suction) / set.size(), 1e-12);
+  EXPECT_GE(one.all.jaw_015, one.all.jaw_03);
+  EXPECT_GE(one.all.suction_015, one.all.suction_03);
   // the families partition the set, and their shares weigh up to the set's
   int objects = 0;
-  double jaw = 0;
+  double jaw_weighted = 0;
   for (const auto& [family, s] : one.by_family) {
     objects += s.objects;
-    jaw += s.jaw_015 * s.objects;
+    jaw_weighted += s.jaw_015 * s.objects;
   }
   EXPECT_EQ(objects, one.objects);
-  EXPECT_NEAR(jaw / objects, one.all.jaw_015, 1e-12);
+  EXPECT_NEAR(jaw_weighted / objects, one.all.jaw_015, 1e-12);
   // the figures do not depend on the workers (only the timings do)
   auto figures = [](const GraspTablesResult& r) {
     nlohmann::json j = GraspTablesJson(r);
@@ -56,6 +71,7 @@ TEST_F(GraspTablesTest, SharesOverTheSetAndItsFamiliesForAnyWorkerCount) {
                           "suction_share_at_0.15", "suction_share_at_0.3", "by_family"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_NE(GraspTablesText(one).find("grasp tables"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -15,6 +15,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// the seed's grasp thresholds: t_thresh (the target) and t_high (others, with pushing)
+constexpr double kThresh = 0.15, kHigh = 0.3;
+
 // the best grasp of each kind of one object
 struct Best {
   double jaw = 0, suction = 0;
@@ -27,8 +30,8 @@ GraspShares SharesOf(const std::vector<Best>& best) {
         std::count_if(best.begin(), best.end(), [&](const Best& b) { return b.*kind >= t; });
     return static_cast<double>(n) / static_cast<double>(best.size());
   };
-  return {static_cast<int>(best.size()), share(&Best::jaw, 0.15), share(&Best::jaw, 0.3),
-          share(&Best::suction, 0.15), share(&Best::suction, 0.3)};
+  return {static_cast<int>(best.size()), share(&Best::jaw, kThresh), share(&Best::jaw, kHigh),
+          share(&Best::suction, kThresh), share(&Best::suction, kHigh)};
 }
 
 nlohmann::json SharesJson(const GraspShares& s) {

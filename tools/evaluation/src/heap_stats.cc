@@ -54,15 +54,16 @@ HeapPreview RenderPreview(HeapScene& scene, Renderer& renderer, const HeapConfig
   return preview;
 }
 
-// the objects over the target as the camera sees the settled heap (0 without a target)
+// the objects over the target as the camera sees the settled heap (-1, not measured, without
+// a target or its mask)
 int TargetOccluders(HeapScene& scene, Renderer& renderer, const HeapConfig& config) {
   const int t = scene.heap.target;
-  if (t < 0) return 0;
+  if (t < 0) return -1;
   const mjModel* m = scene.world->model();
   mjData* d = scene.world->data();
   const Frame frame = renderer.Render(m, d, config.camera, kRenderModal);
   const std::vector<cv::Mat> amodal = renderer.RenderAmodal(m, d, config.camera);
-  if (static_cast<size_t>(t) >= amodal.size()) return 0;
+  if (static_cast<size_t>(t) >= amodal.size()) return -1;
   return CountTargetOccluders(frame.modal, amodal[static_cast<size_t>(t)], t);
 }
 
@@ -254,16 +255,20 @@ std::string HeapStatsTable(const HeapStatsResult& result) {
                 "q1/med/q3", "q1/med/q3", "", "q1/med/q3", "med/p90", "median");
   out += buf;
   for (const HeapSizeStats& s : result.sizes) {
+    // objects over the target: "-" where no heap measured them
+    char over[32] = "-";
+    if (s.target_occluders.n > 0)
+      std::snprintf(over, sizeof(over), "%.2f+-%.2f", s.target_occluders.mean,
+                    s.target_occluders.se);
     std::snprintf(buf, sizeof(buf),
-                  "%4d %6d %7.2f/%5.2f/%5.2f %6.0f%% %6.0f%% %6.2f+-%4.2f %4.0f/%3.0f/%3.0f "
+                  "%4d %6d %7.2f/%5.2f/%5.2f %6.0f%% %6.0f%% %12s %4.0f/%3.0f/%3.0f "
                   "%4.0f/%3.0f/%3.0f %5.0f%% %5.0f/%4.0f/%4.0f %7.0f/%5.0f %9.3f\n",
                   s.num_objects, s.heaps, s.target_visible.q1, s.target_visible.median,
-                  s.target_visible.q3, 100 * s.target_hidden, 100 * s.target_under_half,
-                  s.target_occluders.mean, s.target_occluders.se, s.under_half_visible.q1,
-                  s.under_half_visible.median, s.under_half_visible.q3, s.on_object.q1,
-                  s.on_object.median, s.on_object.q3, 100 * s.wall_share, 1000 * s.height.q1,
-                  1000 * s.height.median, 1000 * s.height.q3, 1000 * s.drift.median,
-                  1000 * s.drift.p90, s.seconds_per_heap.median);
+                  s.target_visible.q3, 100 * s.target_hidden, 100 * s.target_under_half, over,
+                  s.under_half_visible.q1, s.under_half_visible.median, s.under_half_visible.q3,
+                  s.on_object.q1, s.on_object.median, s.on_object.q3, 100 * s.wall_share,
+                  1000 * s.height.q1, 1000 * s.height.median, 1000 * s.height.q3,
+                  1000 * s.drift.median, 1000 * s.drift.p90, s.seconds_per_heap.median);
     out += buf;
   }
   // drift per family, one column per size

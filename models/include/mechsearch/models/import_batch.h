@@ -33,7 +33,8 @@ struct ImportBatchConfig {
 };
 
 struct ImportBatchResult {
-  int imported = 0;  // objects now in the index from this batch
+  int imported = 0;  // jobs imported and written to the index (a later one of the same name
+                     // replaces an earlier one)
   int failed = 0;    // jobs that failed (and jobs not run after a stop)
   // why the batch stopped early (the index could not be written, e.g. a full disk); empty
   // when every job ran. The set keeps what its index lists: the same batch again imports
@@ -43,7 +44,8 @@ struct ImportBatchResult {
 };
 
 // runs the batch; throws std::runtime_error when the set is locked by another writer or its
-// folder cannot be opened. A failed file is counted and reported, never thrown.
+// folder cannot be opened. A failed file is counted and reported, never thrown. (The stop
+// and the lock are tested through the CLI: tests/tools/writers_test.cc.)
 ImportBatchResult RunImportBatch(const ImportBatchConfig& config);
 
 }  // namespace mechsearch

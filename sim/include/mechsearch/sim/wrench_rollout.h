@@ -52,8 +52,9 @@ struct WrenchRolloutConfig {
   bool finish_clear_lift = true;
   // true: what rides out above the rim with the lifted object leaves with it, recorded as
   // dragged (the seed: a dragged target fails the trial). false: the lifted object alone
-  // leaves and its riders drop back into the bin, settling with the heap (no source has it:
-  // a bound on the actions riders save, issue 38)
+  // leaves; its riders are let go at rest where they are, fall back below the rim (for at
+  // most max_lift_time) and settle with the heap (no source has it: a bound on the actions
+  // riders save, issue 38)
   bool riders_leave = true;
   ApproachCheckConfig approach;  // the straight approach that must not collide
 };
