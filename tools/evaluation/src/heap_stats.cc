@@ -69,9 +69,8 @@ int TargetOccluders(HeapScene& scene, Renderer& renderer, const HeapConfig& conf
 
 std::string PreviewCaption(int n, int index, const HeapMeasure& measure) {
   char buf[160];
-  std::snprintf(buf, sizeof(buf), "N=%d #%d  target %.0f%%, %d over it  %d on others  %.0f mm", n,
-                index, 100 * measure.target_visible_fraction, measure.target_occluders,
-                measure.on_object, 1000 * measure.height);
+  std::snprintf(buf, sizeof(buf), "N=%d #%d  target %.0f%%, %d over it  %d on others", n, index,
+                100 * measure.target_visible_fraction, measure.target_occluders, measure.on_object);
   return buf;
 }
 
