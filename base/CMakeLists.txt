@@ -8,6 +8,7 @@ mechsearch_add_library(base
   src/json_fields.cc
   src/json_read.cc
   src/statistics.cc
+  src/text.cc
   src/version.cc
   src/worker_pool.cc
 )

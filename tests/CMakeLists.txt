@@ -18,7 +18,7 @@ endfunction()
 
 # the core libraries
 mechsearch_test(base_test base/statistics_test.cc base/json_fields_test.cc base/child_process_test.cc base/json_read_test.cc
-  base/folder_lock_test.cc base/io_test.cc base/worker_pool_test.cc
+  base/folder_lock_test.cc base/io_test.cc base/worker_pool_test.cc base/text_test.cc
   LIBS mechsearch_base)
 mechsearch_test(models_test
   models/procedural_test.cc
@@ -79,12 +79,16 @@ add_dependencies(slurm_test mechsearch)
 mechsearch_test(tools_test
   tools/study_test.cc
   tools/report_test.cc
+  tools/run_manifest_test.cc
   tools/dataset_test.cc
   tools/heap_stats_test.cc
   tools/grasp_tables_test.cc
   tools/hostile_files_test.cc
   tools/grasp_eval_test.cc
   tools/perception_eval_test.cc
+  tools/physics_sweep_test.cc
+  tools/scaling_test.cc
+  tools/rollout_test.cc
   tools/slurm_scripts_test.cc
   LIBS mechsearch_cluster mechsearch_study mechsearch_evaluation mechsearch_report mechsearch_profile mechsearch_dataset mechsearch_policies)
 # the report's test reads a committed study's trials (docs/study/*/trials.jsonl.zst)

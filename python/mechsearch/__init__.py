@@ -15,6 +15,9 @@ The core is C++ (mechsearch._core); this package gives it Python signatures:
 - ``policies``: the C++ policies (the seed's five, then mechsearch's own); ``bench``: a study
   over the same heaps as ``mechsearch study run``, with built-in or Python policies, writing
   the same trials.jsonl.
+- ``heap_stats``, ``grasp_tables``, ``perception_eval``, ``physics_sweep``, ``scaling``: the
+  measuring commands (``mechsearch heap-stats``, ``objects grasps``, ``eval perception``,
+  ``physics-sweep``, ``scaling``) as functions returning the figures their --json writes.
 - ``statistics``: the reports' intervals and tests (Wilson, t, bootstrap, paired differences,
   McNemar); ``compare_studies``: two runs on their shared heaps, as ``mechsearch study
   compare``.
@@ -39,6 +42,7 @@ __all__ = [
     "generate_heap", "plan", "policies", "bench", "default_config", "resolve_config",
     "heap_seed", "trial_seed", "read_trials", "builtin_objects", "write_png", "colorize_depth",
     "colorize_labels", "label_at", "occluders_first_order", "statistics", "compare_studies",
+    "heap_stats", "grasp_tables", "perception_eval", "physics_sweep", "scaling",
 ]
 
 _builtin = None
@@ -58,6 +62,32 @@ def _objects(objects) -> ObjectSet:
     if isinstance(objects, ObjectSet):
         return objects
     return ObjectSet(os.fspath(objects))
+
+
+def heap_stats(objects=None, **options) -> dict:
+    """``mechsearch heap-stats``: options sizes, heaps, seed, jobs, config (a dict)."""
+    return _core.heap_stats(_objects(objects), **options)
+
+
+def grasp_tables(objects=None, **options) -> dict:
+    """``mechsearch objects grasps``: options seed, jobs."""
+    return _core.grasp_tables(_objects(objects), **options)
+
+
+def perception_eval(objects=None, **options) -> dict:
+    """``mechsearch eval perception``: options sizes, heaps, seed, jobs, k, k_tilted, noise,
+    noise_sweep, search_views, config (a dict)."""
+    return _core.perception_eval(_objects(objects), **options)
+
+
+def physics_sweep(objects=None, **options) -> dict:
+    """``mechsearch physics-sweep``: options sizes, heaps, seed, only, config (a dict)."""
+    return _core.physics_sweep(_objects(objects), **options)
+
+
+def scaling(objects=None, **options) -> dict:
+    """``mechsearch scaling``: options sizes, heaps, frames, seed, config (a dict)."""
+    return _core.scaling(_objects(objects), **options)
 
 
 def generate_objects(dir, count: int, seed: int = 0, workers: int = 0) -> ObjectSet:

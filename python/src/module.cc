@@ -16,7 +16,9 @@
 
 #include "actions.h"
 #include "arrays.h"
+#include "commands.h"
 #include "episode.h"
+#include "json_bridge.h"
 #include "mechsearch/base/child_process.h"
 #include "mechsearch/base/version.h"
 #include "mechsearch/models/isolated_import.h"
@@ -33,25 +35,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using py::literals::operator""_a;
-
-// JSON across the boundary, through Python's json module
-py::object ToPython(const nlohmann::json& j) {
-  return py::module_::import("json").attr("loads")(j.dump());
-}
-nlohmann::json FromPython(const py::handle& value, const std::string& what) {
-  const std::string text = py::str(py::module_::import("json").attr("dumps")(value));
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(what + ": " + e.what());
-  }
-}
-
-// the whole configuration from a partial one (a dict or None) over the defaults
-SimulationConfig ConfigOf(const py::handle& overrides) {
-  if (overrides.is_none()) return {};
-  return ConfigFromJson(FromPython(overrides, "config"));
-}
 
 // what a policy sees, as arrays (depth and labels share the C++ pixels, read-only)
 py::dict ObservationDict(const Observation& obs) {
@@ -296,21 +279,8 @@ void MujocoWarning(const char* msg) {
   std::_Exit(1);
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_core, m) {
-  m.doc() = "mechsearch's C++ core (use the mechsearch package, not this module)";
-  m.attr("__version__") = CodeVersion();
-  mju_user_warning = MujocoWarning;
-  mju_user_error = MujocoError;
-  m.def(
-      "mujoco_warnings",
-      [] {
-        std::lock_guard<std::mutex> lock(Warnings().mutex);
-        return std::exchange(Warnings().messages, {});
-      },
-      "MuJoCo's warnings since the last call (they are also printed on stderr)");
-
+// configuration and seeds
+void BindConfigAndSeeds(py::module_& m) {
   // configuration and seeds
   m.def(
       "default_config", [] { return ToPython(nlohmann::json(SimulationConfig{})); },
@@ -329,7 +299,10 @@ PYBIND11_MODULE(_core, m) {
                         "seed"_a = e.seed));
     return l;
   });
+}
 
+// object sets: open, generate, import
+void BindObjectSets(py::module_& m) {
   // object sets
   py::class_<ObjectSet>(m, "ObjectSet")
       .def(py::init([](const fs::path& dir) { return ObjectSet::Open(dir); }), "dir"_a)
@@ -376,7 +349,10 @@ PYBIND11_MODULE(_core, m) {
       "dir"_a, "count"_a, "seed"_a = 0, "workers"_a = 0);
   m.def("import_meshes", &ImportMeshes, "files"_a, "out"_a, "scale"_a = 1.0, "units"_a = "m",
         "density"_a = 500.0, "max_hulls"_a = 16, "timeout_s"_a = 60.0, "memory"_a = "4G");
+}
 
+// rendering and heaps
+void BindHeaps(py::module_& m) {
   // rendering and heaps
   py::class_<Renderer>(m, "Renderer",
                        "An offscreen EGL renderer; use it on the thread that made it")
@@ -402,7 +378,10 @@ PYBIND11_MODULE(_core, m) {
         return std::make_unique<PyHeap>(g.Generate(seed, renderer));
       },
       "objects"_a, "num_objects"_a, "seed"_a, "config"_a = py::none(), "renderer"_a);
+}
 
+// the planners on a given depth image and mask
+void BindPlanners(py::module_& m) {
   // the planners on a given depth image and mask
   m.def(
       "plan",
@@ -428,9 +407,12 @@ PYBIND11_MODULE(_core, m) {
         return ActionDict(a, 1);
       },
       "primitive"_a, "depth"_a, "mask"_a, "config"_a = py::none(), "seed"_a = 0);
+}
 
-  // the environment's core
-  py::class_<Episode>(m, "Episode")
+// the environment's core: an episode, its state and what it observes
+py::class_<Episode> BindEpisode(py::module_& m) {
+  py::class_<Episode> episode(m, "Episode");
+  episode
       .def(py::init([](const ObjectSet& objects, const py::object& config, int num_objects) {
              SimulationConfig c = ConfigOf(config);
              py::gil_scoped_release release;
@@ -458,7 +440,13 @@ PYBIND11_MODULE(_core, m) {
              return ObservationDict(*obs);
            })
       .def("object_of_label", [](Episode& e, int label) { return e.trial().ObjectOfLabel(label); })
-      .def("labels", [](Episode& e) { return e.trial().observation().Labels(); })
+      .def("labels", [](Episode& e) { return e.trial().observation().Labels(); });
+  return episode;
+}
+
+// the episode's decisions: plan, select, prioritize, step, end, and what it shows
+void BindEpisodeDecisions(py::class_<Episode>& episode) {
+  episode
       .def("plan",
            [](Episode& e, const py::handle& primitive, int label) {
              const Primitive p = PrimitiveOf(primitive);
@@ -523,7 +511,10 @@ PYBIND11_MODULE(_core, m) {
             return RenderDict(e.sim(), e.renderer(), rgb, amodal);
           },
           "rgb"_a = true, "amodal"_a = false);
+}
 
+// the study over Python policies, and what policies compute
+void BindStudyAndOrders(py::module_& m) {
   // the study over Python policies
   m.def("bench", &Bench, "objects"_a, "policies"_a, "sizes"_a, "heaps"_a, "seed"_a, "jobs"_a,
         "config"_a, "out"_a, "resume"_a, "shard_index"_a, "shard_count"_a, "progress"_a);
@@ -569,7 +560,10 @@ PYBIND11_MODULE(_core, m) {
       "margin"_a = OccluderParams{}.margin,
       "Occluders-First's order of a policy observation: the visible target, the objects that "
       "cover it, then (near) those within radius of it, then the rest by visible area");
+}
 
+// images for people, and a study's trials
+void BindImagesAndTrials(py::module_& m) {
   // images for people
   m.def(
       "write_png",
@@ -591,12 +585,38 @@ PYBIND11_MODULE(_core, m) {
         return ImageArray(ColorizeLabels(ArrayImage(labels, CV_16U, 1, "labels")));
       },
       "A distinct colour per id (0 stays black)");
-  BindStatistics(m);
   m.def("read_trials", [](const fs::path& file) {
     py::list l;
     for (const TrialRecord& t : ReadTrials(file)) l.append(ToPython(TrialToJson(t)));
     return l;
   });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "mechsearch's C++ core (use the mechsearch package, not this module)";
+  m.attr("__version__") = CodeVersion();
+  mju_user_warning = MujocoWarning;
+  mju_user_error = MujocoError;
+  m.def(
+      "mujoco_warnings",
+      [] {
+        std::lock_guard<std::mutex> lock(Warnings().mutex);
+        return std::exchange(Warnings().messages, {});
+      },
+      "MuJoCo's warnings since the last call (they are also printed on stderr)");
+
+  BindConfigAndSeeds(m);
+  BindObjectSets(m);
+  BindHeaps(m);
+  BindPlanners(m);
+  py::class_<Episode> episode = BindEpisode(m);
+  BindEpisodeDecisions(episode);
+  BindStudyAndOrders(m);
+  BindImagesAndTrials(m);
+  BindStatistics(m);
+  BindCommands(m);
 }
 
 }  // namespace mechsearch::python

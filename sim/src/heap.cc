@@ -11,7 +11,6 @@
 
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/worker_pool.h"
-#include "mechsearch/sim/heap_store.h"
 
 namespace mechsearch {
 namespace {
@@ -351,60 +350,30 @@ const ObjectModel& HeapGenerator::Model(int index) {
   return it->second;
 }
 
-void HeapGenerator::UseStore(std::filesystem::path root, std::string code_version) {
-  store_root_ = std::move(root);
-  store_code_version_ = std::move(code_version);
-  store_.reset();
-}
-
-std::optional<HeapScene> HeapGenerator::LoadStored(uint64_t seed, Renderer& renderer) {
-  if (!store_) {
-    HeapStoreInputs inputs;
-    inputs.code_version = store_code_version_;
-    inputs.gl_renderer = renderer.context().renderer() + ", " + renderer.context().version();
-    inputs.heap_config = nlohmann::json(config_);
-    // a store that cannot be used is a cache miss for good: said once, and the heaps generated
-    try {
-      inputs.objects_hash = objects_.ContentHash();
-      store_ = std::make_shared<const HeapStore>(store_root_, inputs);
-    } catch (const std::runtime_error& e) {
-      DropStore(e.what());
-      return std::nullopt;
-    }
-  }
-  std::string problem;
-  std::optional<StoredHeap> stored = store_->Find(seed, &problem);
-  // the stored heap must be the one this seed's drop plan starts
-  HeapDropPlan plan;
-  if (stored) {
-    plan = PlanHeapDrop(objects_, config_, seed, stored->heap.attempt);
-    bool same = stored->heap.objects.size() == plan.drops.size();
-    for (size_t k = 0; same && k < plan.drops.size(); ++k)
-      same = stored->heap.objects[k].set_index == plan.drops[k].set_index;
-    if (!same) {
-      problem = "heap store: " + store_->FileOf(seed).string() + ": not the heap of its drop plan";
-      stored.reset();
-    }
-  }
-  if (!stored) {
-    if (!problem.empty()) std::fprintf(stderr, "%s; generating it again\n", problem.c_str());
+std::optional<HeapScene> HeapGenerator::Rebuild(uint64_t seed, SettledHeap settled,
+                                                std::string* problem) {
+  auto refuse = [&](const std::string& why) -> std::optional<HeapScene> {
+    if (problem) *problem = why;
     return std::nullopt;
-  }
+  };
+  // the heap must be the one this seed's drop plan starts
+  const HeapDropPlan plan = PlanHeapDrop(objects_, config_, seed, settled.heap.attempt);
+  bool same = settled.heap.seed == seed && settled.heap.objects.size() == plan.drops.size();
+  for (size_t k = 0; same && k < plan.drops.size(); ++k)
+    same = settled.heap.objects[k].set_index == plan.drops[k].set_index;
+  if (!same) return refuse("not the heap of its drop plan");
   // the same model as the generating attempt: its plan and its contact buffers
   HeapScene out;
-  CompileParkedScene(plan, stored->buffer_scale, out);
+  CompileParkedScene(plan, settled.buffer_scale, out);
   const HeapTimings compiled = out.heap.timings;
   // and its settled state
   World& world = *out.world;
-  if (!ApplyState(stored->state, world.model(), world.data())) {
-    std::fprintf(stderr, "heap store: %s: its state does not fit the model; generating it again\n",
-                 store_->FileOf(seed).string().c_str());
-    return std::nullopt;
-  }
+  if (!ApplyState(settled.state, world.model(), world.data()))
+    return refuse("its state does not fit the model");
   // the state was kept before the generating run's last mj_forward, which normalises the
   // quaternions in qpos (not idempotent in floating point): the same call gives the same bits
   mj_forward(world.model(), world.data());
-  out.heap = std::move(stored->heap);
+  out.heap = std::move(settled.heap);
   out.heap.timings = compiled;
   return out;
 }
@@ -424,21 +393,7 @@ void HeapGenerator::CompileParkedScene(const HeapDropPlan& plan, int buffer_scal
   timings.compile = Seconds(t2, Clock::now());
 }
 
-void HeapGenerator::DropStore(const std::string& reason) {
-  std::fprintf(stderr, "%s; heaps are generated and not stored\n", reason.c_str());
-  store_.reset();
-  store_root_.clear();
-}
-
-HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
-  last_from_store_ = false;
-  if (!store_root_.empty()) {
-    std::optional<HeapScene> loaded = LoadStored(seed, renderer);
-    if (loaded) {
-      last_from_store_ = true;
-      return std::move(*loaded);
-    }
-  }
+HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer, SettledHeap* settled_out) {
   HeapScene out;
   WorldState settled;
   std::vector<std::string> notes;
@@ -472,17 +427,11 @@ HeapScene HeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
   std::vector<cv::Mat> amodal = renderer.RenderAmodal(world.model(), world.data(), config_.camera);
   ChooseTarget(out.heap, frame.modal, amodal);
   out.heap.timings.render = Seconds(t0, Clock::now());
-  // kept for the next run on the same heaps
-  if (store_) {
-    StoredHeap stored;
-    stored.heap = out.heap;
-    stored.buffer_scale = buffer_scale;
-    stored.state = std::move(settled);
-    try {
-      store_->Put(stored);
-    } catch (const std::runtime_error& e) {
-      DropStore(std::string("heap store: ") + e.what());  // the heap is good; the store is not
-    }
+  // what rebuilds it, for a store
+  if (settled_out) {
+    settled_out->heap = out.heap;
+    settled_out->buffer_scale = buffer_scale;
+    settled_out->state = std::move(settled);
   }
   return out;
 }

@@ -1,5 +1,6 @@
 #include "mechsearch/sim/heap_store.h"
 
+#include <cstdio>
 #include <exception>
 #include <stdexcept>
 #include <system_error>
@@ -78,7 +79,7 @@ fs::path HeapStore::FileOf(uint64_t seed) const {
   return dir_ / ("seed_" + std::to_string(seed) + ".msgpack");
 }
 
-std::optional<StoredHeap> HeapStore::Find(uint64_t seed, std::string* problem) const {
+std::optional<SettledHeap> HeapStore::Find(uint64_t seed, std::string* problem) const {
   const fs::path file = FileOf(seed);
   std::error_code ec;
   if (!fs::exists(file, ec)) return std::nullopt;
@@ -88,7 +89,7 @@ std::optional<StoredHeap> HeapStore::Find(uint64_t seed, std::string* problem) c
       throw std::invalid_argument("format '" + j.at("format").get<std::string>() + "', not '" +
                                   kStoredHeapFormat + "'");
     }
-    StoredHeap s;
+    SettledHeap s;
     s.heap = HeapFromJson(j.at("heap"));
     if (s.heap.seed != seed) {
       throw std::invalid_argument("holds seed " + std::to_string(s.heap.seed));
@@ -103,7 +104,7 @@ std::optional<StoredHeap> HeapStore::Find(uint64_t seed, std::string* problem) c
   }
 }
 
-void HeapStore::Put(const StoredHeap& s) const {
+void HeapStore::Put(const SettledHeap& s) const {
   const json j = {{"format", kStoredHeapFormat},
                   {"heap", HeapToJson(s.heap)},
                   {"buffer_scale", s.buffer_scale},
@@ -111,6 +112,62 @@ void HeapStore::Put(const StoredHeap& s) const {
   const std::vector<std::uint8_t> bytes = json::to_msgpack(j);
   WriteFileAtomic(FileOf(s.heap.seed),
                   std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+StoredHeapGenerator::StoredHeapGenerator(const ObjectSet& objects, HeapConfig config, fs::path root,
+                                         std::string code_version)
+    : generator_(objects, std::move(config)),
+      root_(std::move(root)),
+      code_version_(std::move(code_version)) {}
+
+const HeapStore* StoredHeapGenerator::Store(const Renderer& renderer) {
+  if (root_.empty()) return nullptr;
+  if (store_) return &*store_;
+  HeapStoreInputs inputs;
+  inputs.code_version = code_version_;
+  inputs.gl_renderer = renderer.context().renderer() + ", " + renderer.context().version();
+  inputs.heap_config = json(generator_.config());
+  // a store that cannot be used is a cache miss for good: said once, and the heaps generated
+  try {
+    inputs.objects_hash = generator_.objects().ContentHash();
+    store_.emplace(root_, inputs);
+  } catch (const std::runtime_error& e) {
+    DropStore(e.what());
+    return nullptr;
+  }
+  return &*store_;
+}
+
+void StoredHeapGenerator::DropStore(const std::string& reason) {
+  std::fprintf(stderr, "%s; heaps are generated and not stored\n", reason.c_str());
+  store_.reset();
+  root_.clear();
+}
+
+HeapScene StoredHeapGenerator::Generate(uint64_t seed, Renderer& renderer) {
+  last_from_store_ = false;
+  const HeapStore* store = Store(renderer);
+  if (!store) return generator_.Generate(seed, renderer);
+  // the stored heap, when there is one that fits
+  std::string problem;
+  if (std::optional<SettledHeap> stored = store->Find(seed, &problem)) {
+    std::optional<HeapScene> loaded = generator_.Rebuild(seed, std::move(*stored), &problem);
+    if (loaded) {
+      last_from_store_ = true;
+      return std::move(*loaded);
+    }
+    problem = "heap store: " + store->FileOf(seed).string() + ": " + problem;
+  }
+  if (!problem.empty()) std::fprintf(stderr, "%s; generating it again\n", problem.c_str());
+  // generated, and kept for the next run on the same heaps
+  SettledHeap settled;
+  HeapScene out = generator_.Generate(seed, renderer, &settled);
+  try {
+    store->Put(settled);
+  } catch (const std::runtime_error& e) {
+    DropStore(std::string("heap store: ") + e.what());  // the heap is good; the store is not
+  }
+  return out;
 }
 
 }  // namespace mechsearch

@@ -6,6 +6,7 @@
 #include "../support/mujoco_test.h"
 #include "../support/test_objects.h"
 #include "mechsearch/peer/bullet_heap.h"
+#include "mechsearch/peer/peer_comparison.h"
 #include "mechsearch/sim/heap.h"
 #include "mechsearch/sim/world.h"
 
@@ -160,6 +161,46 @@ TEST_F(BulletHeapTest, BulletSettlesASmallHeapInsideTheBin) {
   for (const HeapObject& o : heap.objects) kept += o.in_bin;
   EXPECT_GE(kept, 5);
   EXPECT_LT(heap.max_penetration, config.max_penetration);
+}
+
+// both engines drop the same heaps; each engine's figures are over its heaps that did not
+// fail, and the JSON and the table carry them
+TEST_F(BulletHeapTest, BothEnginesDropTheSameHeapsAndAreSummarised) {
+  HeapConfig heap;
+  heap.num_objects = 4;
+  PeerConfig config;
+  config.heaps = 2;
+  config.seed = 21;
+  int calls = 0;
+  const PeerResult r =
+      RunPeerComparison(testing::SmallObjectSet(), heap, config, [&](int done, int total) {
+        ++calls;
+        EXPECT_EQ(total, 2);
+        EXPECT_EQ(done, calls);
+      });
+  EXPECT_EQ(calls, 2);
+  ASSERT_EQ(r.heaps.size(), 2u);
+  EXPECT_EQ(r.heaps[1].seed, 22u);
+  for (const EngineFigures* f : {&r.mujoco, &r.bullet}) {
+    EXPECT_EQ(f->heaps + f->failed, 2) << f->engine;
+    EXPECT_GT(f->heaps_per_s, 0) << f->engine;
+    EXPECT_GE(f->p95_ms, f->median_ms) << f->engine;
+    EXPECT_LE(f->mean_objects_in_bin, 4.0) << f->engine;
+  }
+  for (const PeerHeap& h : r.heaps) {
+    ASSERT_TRUE(h.mujoco.error.empty()) << h.mujoco.error;
+    EXPECT_GT(h.mujoco.ms, 0);
+  }
+  EXPECT_NEAR(r.mujoco_over_bullet, r.mujoco.heaps_per_s / r.bullet.heaps_per_s, 1e-12);
+  const nlohmann::json j = PeerJson(r);
+  EXPECT_EQ(j.at("num_objects"), 4);
+  ASSERT_EQ(j.at("engines").size(), 2u);
+  EXPECT_EQ(j.at("engines")[0].at("engine"), "mujoco");
+  EXPECT_EQ(j.at("per_heap").size(), 2u);
+  EXPECT_EQ(j.at("per_heap")[0].at("seed"), 21);
+  const std::string text = PeerText(r);
+  EXPECT_NE(text.find("\nmujoco      2 "), std::string::npos) << text;
+  EXPECT_NE(text.find("mujoco/bullet heaps/s:"), std::string::npos) << text;
 }
 
 }  // namespace

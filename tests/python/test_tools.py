@@ -222,3 +222,40 @@ def test_step_limit_diagnosis_classes_the_retried_object_by_its_mass(tmp_path):
     assert kinds.get(expected) == 1
     assert heavy["by_heaviest_object"]["random"]["with"]["step_limit"]["k"] == 2
     assert heavy["heaps_with_an_object_over_the_payload"] == 2
+
+
+def without_times(value):
+    """figures without what depends on the clock"""
+    if isinstance(value, dict):
+        return {k: without_times(v) for k, v in value.items()
+                if not any(t in k for t in ("wall", "_ms", "per_s", "_s_per", "fps", "seconds"))}
+    if isinstance(value, list):
+        return [without_times(v) for v in value]
+    return value
+
+
+def test_the_measuring_commands_in_python_give_the_commands_figures(objects, tmp_path):
+    import mechsearch
+    cli = os.environ["MECHSEARCH_CLI"]
+    runs = [
+        (mechsearch.heap_stats, dict(sizes=[5], heaps=3, seed=2),
+         ["heap-stats", "--num-objects", "5", "--heaps", "3", "--seed", "2", "--jobs", "1"]),
+        (mechsearch.perception_eval, dict(sizes=[5], heaps=2, k=2, k_tilted=0, search_views=1),
+         ["eval", "perception", "--num-objects", "5", "--heaps", "2", "--k", "2",
+          "--k-tilted", "0", "--search-views", "1", "--jobs", "1"]),
+        (mechsearch.physics_sweep, dict(sizes=[5], heaps=2, only="friction 0.5"),
+         ["physics-sweep", "--num-objects", "5", "--heaps", "2", "--only", "friction 0.5"]),
+    ]
+    for function, options, args in runs:
+        figures = function(objects, **options)
+        out = tmp_path / (args[0] + ".json")
+        done = subprocess.run([cli] + args + ["--objects", str(objects.dir), "--json", str(out)],
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+        # the command's file adds its provenance (code version, configuration) to the figures
+        command = without_times(json.load(open(out)))
+        assert without_times(figures) == {k: v for k, v in command.items() if k in figures}, args[0]
+        assert len(figures) >= len(command) - 5, args[0]
+    # the tables' shares are a census of the set
+    tables = mechsearch.grasp_tables(objects)
+    assert tables["objects"] == len(objects)

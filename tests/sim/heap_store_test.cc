@@ -54,12 +54,10 @@ TEST_F(HeapStoreTest, StoredHeapLoadsAsTheGeneratedOneAndSimulatesTheSame) {
   HeapScene generated = plain.Generate(7, renderer_);
 
   // the first run generates and stores, the second loads
-  HeapGenerator first(testing::SmallObjectSet(), Config());
-  first.UseStore(root, kCleanVersion);
+  StoredHeapGenerator first(testing::SmallObjectSet(), Config(), root, kCleanVersion);
   HeapScene stored_run = first.Generate(7, renderer_);
   EXPECT_FALSE(first.last_from_store());
-  HeapGenerator second(testing::SmallObjectSet(), Config());
-  second.UseStore(root, kCleanVersion);
+  StoredHeapGenerator second(testing::SmallObjectSet(), Config(), root, kCleanVersion);
   HeapScene loaded = second.Generate(7, renderer_);
   EXPECT_TRUE(second.last_from_store());
   EXPECT_EQ(loaded.heap.timings.steps, 0);  // nothing was dropped
@@ -132,13 +130,11 @@ TEST_F(HeapStoreTest, EveryInputOfTheHeapChangesTheKey) {
   EXPECT_THROW(HeapStore(root, base), std::runtime_error);
   // generators of two sizes keep their heaps apart
   const auto two = testing::FreshScratchDir("heap_store_sizes");
-  HeapGenerator first(testing::SmallObjectSet(), Config());
-  first.UseStore(two, kCleanVersion);
+  StoredHeapGenerator first(testing::SmallObjectSet(), Config(), two, kCleanVersion);
   first.Generate(3, renderer_);
   HeapConfig more = Config();
   more.num_objects = 7;
-  HeapGenerator other(testing::SmallObjectSet(), more);
-  other.UseStore(two, kCleanVersion);
+  StoredHeapGenerator other(testing::SmallObjectSet(), more, two, kCleanVersion);
   other.Generate(3, renderer_);
   EXPECT_FALSE(other.last_from_store());
   int folders = 0;
@@ -152,8 +148,7 @@ TEST_F(HeapStoreTest, ABuildFromAModifiedTreeIsRefused) {
   EXPECT_FALSE(CodeVersionIsClean("0.3.0+abc1234-dirty"));
   EXPECT_FALSE(CodeVersionIsClean(""));
   EXPECT_TRUE(CodeVersionIsClean("0.3.0+abc1234"));
-  HeapGenerator g(testing::SmallObjectSet(), Config());
-  g.UseStore(root, "0.3.0+abc1234-dirty");
+  StoredHeapGenerator g(testing::SmallObjectSet(), Config(), root, "0.3.0+abc1234-dirty");
   try {
     g.Generate(3, renderer_);
     ADD_FAILURE() << "a dirty code version was accepted";
@@ -167,8 +162,7 @@ TEST_F(HeapStoreTest, AStoreThatCannotBeMadeLeavesTheHeapsGenerated) {
   const auto scratch = testing::FreshScratchDir("heap_store_unusable");
   WriteFileAtomic(scratch / "file", "not a folder");
   HeapGenerator plain(testing::SmallObjectSet(), Config());
-  HeapGenerator g(testing::SmallObjectSet(), Config());
-  g.UseStore(scratch / "file", kCleanVersion);
+  StoredHeapGenerator g(testing::SmallObjectSet(), Config(), scratch / "file", kCleanVersion);
   const HeapScene scene = g.Generate(3, renderer_);
   EXPECT_FALSE(g.last_from_store());
   EXPECT_EQ(scene.heap.target, plain.Generate(3, renderer_).heap.target);
@@ -177,8 +171,7 @@ TEST_F(HeapStoreTest, AStoreThatCannotBeMadeLeavesTheHeapsGenerated) {
 
 TEST_F(HeapStoreTest, ADamagedFileIsGeneratedAgainAndReplaced) {
   const auto root = testing::FreshScratchDir("heap_store_damaged");
-  HeapGenerator first(testing::SmallObjectSet(), Config());
-  first.UseStore(root, kCleanVersion);
+  StoredHeapGenerator first(testing::SmallObjectSet(), Config(), root, kCleanVersion);
   const HeapScene generated = first.Generate(4, renderer_);
   HeapStoreInputs inputs;
   inputs.code_version = kCleanVersion;
@@ -194,8 +187,7 @@ TEST_F(HeapStoreTest, ADamagedFileIsGeneratedAgainAndReplaced) {
   EXPECT_FALSE(store.Find(4, &problem).has_value());
   EXPECT_NE(problem.find(store.FileOf(4).string()), std::string::npos) << problem;
   // a generator meets it, generates the heap again and stores it whole
-  HeapGenerator second(testing::SmallObjectSet(), Config());
-  second.UseStore(root, kCleanVersion);
+  StoredHeapGenerator second(testing::SmallObjectSet(), Config(), root, kCleanVersion);
   const HeapScene again = second.Generate(4, renderer_);
   EXPECT_FALSE(second.last_from_store());
   EXPECT_EQ(again.heap.target, generated.heap.target);
@@ -205,6 +197,41 @@ TEST_F(HeapStoreTest, ADamagedFileIsGeneratedAgainAndReplaced) {
   std::filesystem::copy_file(store.FileOf(4), store.FileOf(5));
   EXPECT_FALSE(store.Find(5, &problem).has_value());
   EXPECT_NE(problem.find("seed 4"), std::string::npos) << problem;
+}
+
+TEST_F(HeapStoreTest, ARebuiltHeapIsTheGeneratedOneAndAnotherSeedsIsRefused) {
+  HeapGenerator g(testing::SmallObjectSet(), Config());
+  SettledHeap settled;
+  const HeapScene generated = g.Generate(7, renderer_, &settled);
+  EXPECT_EQ(settled.heap.seed, 7u);
+  // its own seed: the same world, with no steps taken
+  std::string problem;
+  const std::optional<HeapScene> rebuilt = g.Rebuild(7, settled, &problem);
+  ASSERT_TRUE(rebuilt.has_value()) << problem;
+  ExpectSameState(generated, *rebuilt);
+  EXPECT_EQ(rebuilt->heap.target, generated.heap.target);
+  EXPECT_EQ(rebuilt->heap.timings.steps, 0);
+  // another seed's drop plan, or a state of another model: refused, saying why
+  EXPECT_FALSE(g.Rebuild(8, settled, &problem).has_value());
+  EXPECT_NE(problem.find("drop plan"), std::string::npos) << problem;
+  SettledHeap cut = settled;
+  cut.state.qpos.pop_back();
+  EXPECT_FALSE(g.Rebuild(7, cut, &problem).has_value());
+  EXPECT_NE(problem.find("does not fit"), std::string::npos) << problem;
+}
+
+TEST_F(HeapStoreTest, AnEmptyRootIsNoStore) {
+  const auto scratch = testing::FreshScratchDir("heap_store_none");
+  const auto before = std::filesystem::current_path();
+  std::filesystem::current_path(scratch);
+  StoredHeapGenerator g(testing::SmallObjectSet(), Config(), "", kCleanVersion);
+  const HeapScene first = g.Generate(3, renderer_);
+  const HeapScene second = g.Generate(3, renderer_);
+  std::filesystem::current_path(before);
+  EXPECT_FALSE(g.last_from_store());
+  EXPECT_GT(second.heap.timings.steps, 0);
+  ExpectSameState(first, second);
+  EXPECT_TRUE(std::filesystem::is_empty(scratch));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "../support/scratch_dir.h"
 #include "../support/test_objects.h"
 #include "mechsearch/evaluation/perception_eval.h"
+#include "mechsearch/evaluation/perception_figures.h"
 #include "mechsearch/sim/image_io.h"
 
 namespace mechsearch {
@@ -113,6 +114,57 @@ TEST_F(PerceptionEvalTest, OursIsTheConfiguredSegmenter) {
   const HeapPerception none = EvaluatePerception(set, config).at(0);
   EXPECT_EQ(detections(none.ours[0]), 0u);
   EXPECT_GT(detections(off.ours[0]), 0u);
+}
+
+// the command's figures: a row per size and one over all, the noise sweep from the main
+// level on, a failed heap counted and left out, the JSON and the text of the same figures
+TEST_F(PerceptionEvalTest, FiguresPerSizeOverAllAndAgainstNoise) {
+  const ObjectSet& set = testing::SmallObjectSet();
+  PerceptionEvalConfig config = SmallEval(2, 0, 0);
+  config.sizes = {5, 6};
+  config.noise_sweep = {0.002};
+  const PerceptionEvalResult r = RunPerceptionEval(set, config);
+  ASSERT_EQ(r.heaps.size(), 2u);
+  ASSERT_EQ(r.failed, 0);
+  ASSERT_EQ(r.sizes.size(), 3u);
+  EXPECT_EQ(r.sizes[0].num_objects, "5");
+  EXPECT_EQ(r.sizes[1].num_objects, "6");
+  EXPECT_EQ(r.sizes[2].num_objects, "all");
+  EXPECT_EQ(r.sizes[0].heaps, 1);
+  EXPECT_EQ(r.sizes[2].heaps, 2);
+  // "all" is the AP over both heaps' images, the sweep's first level the main one
+  const ApSummary all = CocoMaskAp({&r.heaps[0].ours[0], &r.heaps[1].ours[0]});
+  EXPECT_EQ(r.sizes[2].ours.ap, all.ap);
+  EXPECT_EQ(r.sizes[2].ours.images, 2);
+  ASSERT_EQ(r.noise_sweep.size(), 2u);
+  EXPECT_EQ(r.noise_sweep[0].sigma_m, 0.0);
+  EXPECT_EQ(r.noise_sweep[1].sigma_m, 0.002);
+  EXPECT_EQ(r.noise_sweep[0].ours.ap, all.ap);
+  EXPECT_EQ(r.segmentation.frames, 2);
+  // a failed heap is counted and changes no figure
+  std::vector<HeapPerception> with_failed = r.heaps;
+  HeapPerception failed;
+  failed.seed = 99;
+  failed.num_objects = 5;
+  failed.error = "physics blew up";
+  with_failed.push_back(failed);
+  const PerceptionEvalResult f = SummarizePerception(config, with_failed, 0.0);
+  EXPECT_EQ(f.failed, 1);
+  EXPECT_EQ(f.sizes[0].heaps, 1);
+  EXPECT_EQ(f.sizes[2].ours.ap, all.ap);
+  // the JSON and the text carry the same figures
+  const nlohmann::json j = PerceptionEvalJson(f);
+  EXPECT_EQ(j.at("failed"), 1);
+  ASSERT_EQ(j.at("groups").size(), 3u);
+  EXPECT_EQ(j.at("groups")[2].at("ours").at("ap").get<double>(), all.ap);
+  EXPECT_EQ(j.at("noise_sweep").size(), 2u);
+  EXPECT_EQ(j.at("per_heap").size(), 3u);
+  EXPECT_EQ(j.at("per_heap")[2].at("error"), "physics blew up");
+  const std::string text = PerceptionEvalText(f);
+  for (const char* row : {"\n     5      1 |", "\n     6      1 |", "\n   all      2 |",
+                          "AP vs depth noise", "(1 failed)"}) {
+    EXPECT_NE(text.find(row), std::string::npos) << row << " in\n" << text;
+  }
 }
 
 }  // namespace

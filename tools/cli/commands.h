@@ -78,8 +78,6 @@ int ResolveJobs(int jobs);
 CLI::Option* AddSizesOption(CLI::App* cmd, std::string& text, const std::string& what);
 // throws CLI::ValidationError naming --num-objects and the text
 std::vector<int> ParseSizes(const std::string& text);
-// the size of heap `seed` drawn uniformly from `sizes` (the one size when there is one)
-int DrawSize(const std::vector<int>& sizes, uint64_t seed);
 // the one size of a command that takes exactly one
 int SingleSize(const std::string& text, const std::string& command);
 // one rule for a flag over a configuration file: a flag given overrides the file, a flag

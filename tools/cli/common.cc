@@ -11,7 +11,6 @@
 
 #include "commands.h"
 #include "mechsearch/base/io.h"
-#include "mechsearch/base/random.h"
 #include "mechsearch/base/worker_pool.h"
 #include "mechsearch/models/procedural.h"
 
@@ -137,12 +136,6 @@ void ResolveSizesText(const CLI::App* cmd, std::string& text) {
   if (config == nullptr || config->count() == 0) return;
   if (const std::optional<int> n = ConfigFileHeapSize(config->as<std::string>()))
     text = std::to_string(*n);
-}
-
-int DrawSize(const std::vector<int>& sizes, uint64_t seed) {
-  if (sizes.size() == 1) return sizes[0];
-  Rng rng(DeriveSeed(seed, 0x5153));
-  return sizes[static_cast<size_t>(rng.Index(sizes.size()))];
 }
 
 int SingleSize(const std::string& text, const std::string& command) {

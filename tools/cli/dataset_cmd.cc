@@ -76,7 +76,35 @@ DatasetConfig MakeDatasetConfig(const DatasetArgs& a) {
   return config;
 }
 
-void RegisterDatasetCommand(CLI::App& app) {
+namespace {
+
+// the figures of a generate run, as its --json writes them
+nlohmann::json RunStatsJson(const DatasetConfig& config, const DatasetRunOptions& options,
+                            const std::string& shard, const DatasetRunStats& s) {
+  const double rate = s.wall_s > 0 ? s.images / s.wall_s : 0.0;
+  return {{"heaps", config.heaps},
+          {"views", config.views},
+          {"shard", shard},
+          {"jobs", options.jobs},
+          {"heaps_in_shard", s.heaps_in_shard},
+          {"heaps_rendered", s.heaps_rendered},
+          {"heaps_skipped", s.heaps_skipped},
+          {"heaps_failed", s.heaps_failed},
+          {"images", s.images},
+          {"annotations", s.annotations},
+          {"wall_s", s.wall_s},
+          {"images_per_s", rate},
+          {"generate_s", s.generate_s},
+          {"render_s", s.render_s},
+          {"write_s", s.write_s},
+          {"peak_rss_kb", s.peak_rss_kb},
+          {"global_files_written", s.assembled},
+          {"scenes_missing", s.scenes_missing},
+          {"notes", s.notes}};
+}
+
+// dataset generate: render a dataset or a shard of one
+void RegisterDatasetGenerate(CLI::App* dataset) {
   struct Args {
     DatasetArgs d;
     std::string out;
@@ -84,18 +112,8 @@ void RegisterDatasetCommand(CLI::App& app) {
     std::string shard = "0/1";
     bool resume = false;
     std::string json;
-    std::string verify_dir;
-    int verify_jobs = 0;
-    int max_lines = 200;
-    std::vector<std::string> merge_dirs;
-    std::string merge_out;
-    bool merge_require_complete = false;
   };
   auto a = std::make_shared<Args>();
-  CLI::App* dataset = app.add_subcommand("dataset",
-                                         "Synthetic RGB-D datasets of heaps (BOP-style scenes, "
-                                         "COCO annotations); see docs/dataset_format.md");
-  dataset->require_subcommand(1);
   CLI::App* cmd =
       dataset->add_subcommand("generate", "Render a dataset (or a shard of one) into --out");
   AddDatasetOptions(cmd, a->d);
@@ -105,45 +123,6 @@ void RegisterDatasetCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--resume", a->resume, "Keep scenes completed by an earlier run; redo torn ones");
   cmd->add_option("--json", a->json, "Write the figures to this JSON file");
-
-  CLI::App* verify = dataset->add_subcommand(
-      "verify", "Check a dataset: files, masks against COCO RLE, depth units, poses against masks");
-  verify->add_option("dir", a->verify_dir, "Dataset folder")->required();
-  AddJobsOption(verify, a->verify_jobs);
-  verify->add_option("--max-lines", a->max_lines, "Print at most this many problems")
-      ->capture_default_str();
-  verify->callback([a] {
-    const VerifyReport r = VerifyDataset(a->verify_dir, ResolveJobs(a->verify_jobs));
-    for (size_t i = 0; i < r.problems.size() && static_cast<int>(i) < a->max_lines; ++i)
-      std::printf("%s\n", r.problems[i].c_str());
-    if (static_cast<int>(r.problems.size()) > a->max_lines) {
-      std::printf("... and %zu more\n", r.problems.size() - static_cast<size_t>(a->max_lines));
-    }
-    std::printf("verify %s: %d scenes, %d images, %d annotations checked: %s\n",
-                a->verify_dir.c_str(), r.scenes, r.images, r.annotations,
-                r.ok() ? "OK" : (std::to_string(r.problems.size()) + " problems").c_str());
-    if (!r.ok()) throw CLI::RuntimeError(1);
-  });
-
-  CLI::App* merge = dataset->add_subcommand("merge",
-                                            "Merge dataset folders (shards) and rebuild the global "
-                                            "files; with one folder, just rebuild them");
-  merge->add_option("dirs", a->merge_dirs, "Dataset folders")->required();
-  merge->add_option("--out", a->merge_out, "Merged folder (default: the first folder)");
-  merge->add_flag("--require-complete", a->merge_require_complete,
-                  "Fail (exit 1, naming the missing heaps and their shards) unless every scene is "
-                  "complete; the complete scenes are still copied");
-  merge->callback([a] {
-    const std::string out = a->merge_out.empty() ? a->merge_dirs.front() : a->merge_out;
-    std::vector<std::filesystem::path> sources(a->merge_dirs.begin(), a->merge_dirs.end());
-    const AssembleResult r = MergeDatasets(sources, out);
-    PrintAssembly(r, out);
-    if (a->merge_require_complete && r.missing > 0) {
-      std::fprintf(stderr, "dataset merge: %s\n", DescribeMissingHeaps(r.missing_heaps).c_str());
-      throw CLI::RuntimeError(1);
-    }
-  });
-
   cmd->callback([a, cmd] {
     ResolveSizesText(cmd, a->d.num_objects);
     const DatasetConfig config = MakeDatasetConfig(a->d);
@@ -191,28 +170,77 @@ void RegisterDatasetCommand(CLI::App& app) {
       PrintAssembly(assembled, a->out);
     }
     if (!a->json.empty()) {
-      nlohmann::json j = {{"heaps", config.heaps},
-                          {"views", config.views},
-                          {"shard", a->shard},
-                          {"jobs", options.jobs},
-                          {"heaps_in_shard", s.heaps_in_shard},
-                          {"heaps_rendered", s.heaps_rendered},
-                          {"heaps_skipped", s.heaps_skipped},
-                          {"heaps_failed", s.heaps_failed},
-                          {"images", s.images},
-                          {"annotations", s.annotations},
-                          {"wall_s", s.wall_s},
-                          {"images_per_s", rate},
-                          {"generate_s", s.generate_s},
-                          {"render_s", s.render_s},
-                          {"write_s", s.write_s},
-                          {"peak_rss_kb", s.peak_rss_kb},
-                          {"global_files_written", s.assembled},
-                          {"scenes_missing", s.scenes_missing},
-                          {"notes", s.notes}};
-      WriteFileAtomic(a->json, j.dump(2) + "\n");
+      WriteFileAtomic(a->json, RunStatsJson(config, options, a->shard, s).dump(2) + "\n");
     }
   });
+}
+
+// dataset verify: files, masks, depth units and poses checked
+void RegisterDatasetVerify(CLI::App* dataset) {
+  struct Args {
+    std::string dir;
+    int jobs = 0;
+    int max_lines = 200;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* verify = dataset->add_subcommand(
+      "verify", "Check a dataset: files, masks against COCO RLE, depth units, poses against masks");
+  verify->add_option("dir", a->dir, "Dataset folder")->required();
+  AddJobsOption(verify, a->jobs);
+  verify->add_option("--max-lines", a->max_lines, "Print at most this many problems")
+      ->capture_default_str();
+  verify->callback([a] {
+    const VerifyReport r = VerifyDataset(a->dir, ResolveJobs(a->jobs));
+    for (size_t i = 0; i < r.problems.size() && static_cast<int>(i) < a->max_lines; ++i)
+      std::printf("%s\n", r.problems[i].c_str());
+    if (static_cast<int>(r.problems.size()) > a->max_lines) {
+      std::printf("... and %zu more\n", r.problems.size() - static_cast<size_t>(a->max_lines));
+    }
+    std::printf("verify %s: %d scenes, %d images, %d annotations checked: %s\n", a->dir.c_str(),
+                r.scenes, r.images, r.annotations,
+                r.ok() ? "OK" : (std::to_string(r.problems.size()) + " problems").c_str());
+    if (!r.ok()) throw CLI::RuntimeError(1);
+  });
+}
+
+// dataset merge: shards joined and the global files rebuilt
+void RegisterDatasetMerge(CLI::App* dataset) {
+  struct Args {
+    std::vector<std::string> dirs;
+    std::string out;
+    bool require_complete = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* merge = dataset->add_subcommand("merge",
+                                            "Merge dataset folders (shards) and rebuild the global "
+                                            "files; with one folder, just rebuild them");
+  merge->add_option("dirs", a->dirs, "Dataset folders")->required();
+  merge->add_option("--out", a->out, "Merged folder (default: the first folder)");
+  merge->add_flag("--require-complete", a->require_complete,
+                  "Fail (exit 1, naming the missing heaps and their shards) unless every scene is "
+                  "complete; the complete scenes are still copied");
+  merge->callback([a] {
+    const std::string out = a->out.empty() ? a->dirs.front() : a->out;
+    std::vector<std::filesystem::path> sources(a->dirs.begin(), a->dirs.end());
+    const AssembleResult r = MergeDatasets(sources, out);
+    PrintAssembly(r, out);
+    if (a->require_complete && r.missing > 0) {
+      std::fprintf(stderr, "dataset merge: %s\n", DescribeMissingHeaps(r.missing_heaps).c_str());
+      throw CLI::RuntimeError(1);
+    }
+  });
+}
+
+}  // namespace
+
+void RegisterDatasetCommand(CLI::App& app) {
+  CLI::App* dataset = app.add_subcommand("dataset",
+                                         "Synthetic RGB-D datasets of heaps (BOP-style scenes, "
+                                         "COCO annotations); see docs/dataset_format.md");
+  dataset->require_subcommand(1);
+  RegisterDatasetGenerate(dataset);
+  RegisterDatasetVerify(dataset);
+  RegisterDatasetMerge(dataset);
 }
 
 }  // namespace mechsearch::cli

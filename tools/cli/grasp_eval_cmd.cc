@@ -67,130 +67,115 @@ void WriteCalibration(const std::string& path, const std::vector<GraspOutcome>& 
   std::printf("wrote %s\n", path.c_str());
 }
 
-void RegisterGraspEval(CLI::App* eval) {
-  struct Args {
-    std::string sizes = "15";
-    int heaps = 200;
-    uint64_t seed = 0;
-    std::vector<std::string> primitives = {"suction", "jaw", "push"};
-    int objects_per_heap = 8;
-    int jobs = 0;
-    std::string objects, json, show, config, simulator = "physical";
-    int show_limit = 60;
-    std::string fit_calibration;
-    int calibration_block = 30;
-    bool cmd_simulator_given = false;
-  };
-  auto a = std::make_shared<Args>();
-  CLI::App* cmd = eval->add_subcommand(
-      "grasps",
-      "Plan actions on random objects of random heaps, execute each from the same saved heap "
-      "(physically, or as the seed's rollout with --simulator seed), and report success by "
-      "quality decile and ROC AUC per primitive");
+struct GraspEvalArgs {
+  std::string sizes = "15";
+  int heaps = 200;
+  uint64_t seed = 0;
+  std::vector<std::string> primitives = {"suction", "jaw", "push"};
+  int objects_per_heap = 8;
+  int jobs = 0;
+  std::string objects, json, show, config, simulator = "physical";
+  int show_limit = 60;
+  std::string fit_calibration;
+  int calibration_block = 30;
+  bool cmd_simulator_given = false;
+};
+
+void AddGraspEvalOptions(CLI::App* cmd, GraspEvalArgs& a) {
   AddSizesOption(
-      cmd, a->sizes,
+      cmd, a.sizes,
       "each size is evaluated on --heaps heaps (JSON: one object, or a list of one per size)");
-  cmd->add_option("--heaps", a->heaps, "Heaps per size")
+  cmd->add_option("--heaps", a.heaps, "Heaps per size")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
-  cmd->add_option("--seed", a->seed, "Base seed of the heaps")->capture_default_str();
-  cmd->add_option("--primitive", a->primitives, "Primitives to evaluate (suction, jaw, push)")
+  cmd->add_option("--seed", a.seed, "Base seed of the heaps")->capture_default_str();
+  cmd->add_option("--primitive", a.primitives, "Primitives to evaluate (suction, jaw, push)")
       ->delimiter(',')
       ->check(CLI::IsMember({"suction", "jaw", "parallel-jaw", "push"}))
       ->capture_default_str();
-  cmd->add_option("--objects-per-heap", a->objects_per_heap, "Random visible objects per heap")
+  cmd->add_option("--objects-per-heap", a.objects_per_heap, "Random visible objects per heap")
       ->check(CLI::Range(1, kMaxHeapObjects))
       ->capture_default_str();
-  AddJobsOption(cmd, a->jobs);
-  AddObjectsOption(cmd, a->objects);
-  AddConfigOption(cmd, a->config);
-  AddSimulatorOption(cmd, a->simulator);
-  cmd->add_option("--json", a->json, "Write the figures to this JSON file");
-  cmd->add_option("--show", a->show, "Write a picture of each planned action into this folder");
-  cmd->add_option("--show-limit", a->show_limit, "At most this many pictures")
+  AddJobsOption(cmd, a.jobs);
+  AddObjectsOption(cmd, a.objects);
+  AddConfigOption(cmd, a.config);
+  AddSimulatorOption(cmd, a.simulator);
+  cmd->add_option("--json", a.json, "Write the figures to this JSON file");
+  cmd->add_option("--show", a.show, "Write a picture of each planned action into this folder");
+  cmd->add_option("--show-limit", a.show_limit, "At most this many pictures")
       ->capture_default_str();
-  cmd->add_option("--fit-calibration", a->fit_calibration,
+  cmd->add_option("--fit-calibration", a.fit_calibration,
                   "Fit each grasp planner's quality to the fraction of its grasps that held, "
                   "pooled over the sizes, and write it as a configuration file "
                   "(trial.planner.*_calibration); the planners must be uncalibrated "
                   "(docs/physical_mode/configs/uncalibrated.json)");
   CLI::Option* fit_option = cmd->get_option("--fit-calibration");
-  cmd->add_option("--calibration-block", a->calibration_block,
+  cmd->add_option("--calibration-block", a.calibration_block,
                   "Fewest grasps behind each knot of a fitted calibration")
       ->check(CLI::Range(1, 1000000))
       ->needs(fit_option)
       ->capture_default_str();
-  cmd->callback([a, cmd] {
-    ResolveSizesText(cmd, a->sizes);
-    a->cmd_simulator_given = cmd->count("--simulator") > 0;
-    ObjectSet set = OpenObjectSet(a->objects);
-    const SimulationConfig config = LoadCommandConfig(a->config);
-    const bool fit = !a->fit_calibration.empty();
-    if (fit) RequireUncalibrated(config, a->cmd_simulator_given, a->simulator, a->primitives);
-    std::vector<GraspOutcome> suction_outcomes, jaw_outcomes;
-    nlohmann::json per_size = nlohmann::json::array();
-    for (const int size : ParseSizes(a->sizes)) {
-      GraspEvalConfig cfg;
-      cfg.heap = config.heap;
-      cfg.planner = config.trial.planner;
-      cfg.execution = config.trial.execution;
-      cfg.simulator =
-          a->cmd_simulator_given ? ParseSimulatorMode(a->simulator) : config.trial.simulator;
-      cfg.seed_simulator = config.trial.seed_simulator;
-      cfg.heap.num_objects = size;
-      cfg.heaps = a->heaps;
-      cfg.seed = a->seed;
-      cfg.primitives.clear();
-      for (const std::string& p : a->primitives) cfg.primitives.push_back(ParsePrimitive(p));
-      cfg.objects_per_heap = a->objects_per_heap;
-      cfg.workers = ResolveJobs(a->jobs);
-      cfg.show_dir = a->show;
-      cfg.show_limit = a->show_limit;
-      const auto start = std::chrono::steady_clock::now();
-      GraspEvalResult r = RunGraspEval(set, cfg, [&](int done, int total) {
-        PrintProgress(
-            "heaps", done, total,
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-      });
-      std::printf(
-          "eval grasps: %d heaps of %d objects, %d objects per heap, %.1f s wall (%d heaps "
-          "failed)\n",
-          cfg.heaps, cfg.heap.num_objects, cfg.objects_per_heap, r.wall_seconds, r.heaps_failed);
-      std::printf("%-8s %7s %9s %8s %8s %7s %10s %10s %9s\n", "prim", "planned", "no_action",
-                  "success", "rate", "AUC", "plan_ms", "plan_p95", "exec_s");
-      for (const PrimitiveSummary& s : r.summaries) {
-        std::printf("%-8s %7d %9d %8d %8.3f %7.3f %10.2f %10.2f %9.3f\n",
-                    PrimitiveName(s.primitive), s.planned, s.no_action, s.succeeded,
-                    s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0, s.auc,
-                    s.plan_ms_median, s.plan_ms_p95, s.execute_s_median);
-      }
-      std::printf("success rate by quality decile (trials in brackets):\n");
-      for (const PrimitiveSummary& s : r.summaries) {
-        std::printf("  %-8s", PrimitiveName(s.primitive));
-        for (int d = 0; d < 10; ++d) {
-          const int n = s.decile_trials[static_cast<size_t>(d)];
-          if (n)
-            std::printf(" %.1f:%.2f(%d)", d / 10.0,
-                        static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n, n);
-        }
-        std::printf("\n");
-      }
-      per_size.push_back(GraspEvalToJson(r, cfg));
-      // the grasps of every size are pooled for the fit
-      for (auto [primitive, pooled] : {std::pair{Primitive::kSuction, &suction_outcomes},
-                                       std::pair{Primitive::kParallelJaw, &jaw_outcomes}}) {
-        const std::vector<GraspOutcome> o = GraspOutcomes(r, primitive);
-        pooled->insert(pooled->end(), o.begin(), o.end());
-      }
+}
+
+// each size evaluated and printed; the figures written, then the calibration fitted
+void RunGraspEvalCommand(GraspEvalArgs& a, CLI::App* cmd) {
+  ResolveSizesText(cmd, a.sizes);
+  a.cmd_simulator_given = cmd->count("--simulator") > 0;
+  ObjectSet set = OpenObjectSet(a.objects);
+  const SimulationConfig config = LoadCommandConfig(a.config);
+  const bool fit = !a.fit_calibration.empty();
+  if (fit) RequireUncalibrated(config, a.cmd_simulator_given, a.simulator, a.primitives);
+  std::vector<GraspOutcome> suction_outcomes, jaw_outcomes;
+  nlohmann::json per_size = nlohmann::json::array();
+  for (const int size : ParseSizes(a.sizes)) {
+    GraspEvalConfig cfg;
+    cfg.heap = config.heap;
+    cfg.planner = config.trial.planner;
+    cfg.execution = config.trial.execution;
+    cfg.simulator =
+        a.cmd_simulator_given ? ParseSimulatorMode(a.simulator) : config.trial.simulator;
+    cfg.seed_simulator = config.trial.seed_simulator;
+    cfg.heap.num_objects = size;
+    cfg.heaps = a.heaps;
+    cfg.seed = a.seed;
+    cfg.primitives.clear();
+    for (const std::string& p : a.primitives) cfg.primitives.push_back(ParsePrimitive(p));
+    cfg.objects_per_heap = a.objects_per_heap;
+    cfg.workers = ResolveJobs(a.jobs);
+    cfg.show_dir = a.show;
+    cfg.show_limit = a.show_limit;
+    const auto start = std::chrono::steady_clock::now();
+    GraspEvalResult r = RunGraspEval(set, cfg, [&](int done, int total) {
+      PrintProgress(
+          "heaps", done, total,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    });
+    std::fputs(GraspEvalText(r, cfg).c_str(), stdout);
+    per_size.push_back(GraspEvalToJson(r, cfg));
+    // the grasps of every size are pooled for the fit
+    for (auto [primitive, pooled] : {std::pair{Primitive::kSuction, &suction_outcomes},
+                                     std::pair{Primitive::kParallelJaw, &jaw_outcomes}}) {
+      const std::vector<GraspOutcome> o = GraspOutcomes(r, primitive);
+      pooled->insert(pooled->end(), o.begin(), o.end());
     }
-    // the figures first, so that a fit that cannot be made loses nothing
-    if (!a->json.empty()) {
-      const nlohmann::json out = per_size.size() == 1 ? per_size[0] : per_size;
-      WriteFileAtomic(a->json, out.dump(2) + "\n");
-    }
-    if (fit)
-      WriteCalibration(a->fit_calibration, suction_outcomes, jaw_outcomes, a->calibration_block);
-  });
+  }
+  // the figures first, so that a fit that cannot be made loses nothing
+  if (!a.json.empty()) {
+    const nlohmann::json out = per_size.size() == 1 ? per_size[0] : per_size;
+    WriteFileAtomic(a.json, out.dump(2) + "\n");
+  }
+  if (fit) WriteCalibration(a.fit_calibration, suction_outcomes, jaw_outcomes, a.calibration_block);
+}
+
+void RegisterGraspEval(CLI::App* eval) {
+  auto a = std::make_shared<GraspEvalArgs>();
+  CLI::App* cmd = eval->add_subcommand(
+      "grasps",
+      "Plan actions on random objects of random heaps, execute each from the same saved heap "
+      "(physically, or as the seed's rollout with --simulator seed), and report success by "
+      "quality decile and ROC AUC per primitive");
+  AddGraspEvalOptions(cmd, *a);
+  cmd->callback([a, cmd] { RunGraspEvalCommand(*a, cmd); });
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/version.h"
 #include "mechsearch/evaluation/heap_stats.h"
+#include "mechsearch/evaluation/physics_sweep.h"
 #include "mechsearch/sim/heap_output.h"
 #include "mechsearch/sim/image_io.h"
 
@@ -35,7 +36,7 @@ void RegisterHeapCommand(CLI::App& app) {
     ResolveSizesText(cmd, a->sizes);
     ObjectSet set = OpenObjectSet(a->objects);
     HeapConfig config = LoadCommandConfig(a->config).heap;
-    config.num_objects = DrawSize(ParseSizes(a->sizes), a->seed);
+    config.num_objects = DrawHeapSize(ParseSizes(a->sizes), a->seed);
     HeapGenerator generator(set, config);
     Renderer renderer;
     std::fprintf(stderr, "renderer: %s (%s, %s)\n", renderer.context().renderer().c_str(),

@@ -161,13 +161,8 @@ int RunImport(const ImportArgs& a) {
   return result.failed == 0 ? 0 : 1;
 }
 
-}  // namespace
-
-void RegisterObjectsCommand(CLI::App& app) {
-  CLI::App* objects = app.add_subcommand("objects", "Make, import and list object sets");
-  objects->require_subcommand(1);
-
-  // generate
+// objects generate: the procedural set
+void RegisterObjectsGenerate(CLI::App* objects) {
   auto gen = std::make_shared<std::tuple<int, uint64_t, std::string, int>>(1600, 0, "", 0);
   CLI::App* g = objects->add_subcommand(
       "generate", "Generate the procedural object set (21 household shape families)");
@@ -194,8 +189,10 @@ void RegisterObjectsCommand(CLI::App& app) {
     for (const auto& [name, n] : families) std::printf(" %s %d", name.c_str(), n);
     std::printf("\n");
   });
+}
 
-  // import
+// objects import: meshes into a set, each file in its own process
+void RegisterObjectsImport(CLI::App* objects) {
   auto args = std::make_shared<ImportArgs>();
   CLI::App* im = objects->add_subcommand(
       "import",
@@ -252,8 +249,10 @@ void RegisterObjectsCommand(CLI::App& app) {
     int code = RunImport(*args);
     if (code != 0) throw CLI::RuntimeError(code);
   });
+}
 
-  // list
+// objects list: a set's objects
+void RegisterObjectsList(CLI::App* objects) {
   auto list_dir = std::make_shared<std::string>();
   CLI::App* ls = objects->add_subcommand("list", "List the objects of a set");
   ls->add_option("dir", *list_dir, "Object set folder (default: the built-in set)");
@@ -267,8 +266,10 @@ void RegisterObjectsCommand(CLI::App& app) {
     }
     std::printf("%zu objects in %s\n", set.size(), set.dir().c_str());
   });
+}
 
-  // grasps
+// objects grasps: the grasp tables and their shares
+void RegisterObjectsGrasps(CLI::App* objects) {
   struct GraspArgs {
     std::string dir, json;
     int jobs = 0;
@@ -298,8 +299,10 @@ void RegisterObjectsCommand(CLI::App& app) {
     std::printf("%s/grasps: %s", set.dir().c_str(), GraspTablesText(result).c_str());
     if (!ga->json.empty()) WriteFileAtomic(ga->json, GraspTablesJson(result).dump(2) + "\n");
   });
+}
 
-  // summary
+// objects summary: per family, sizes, masses and what the jaw can grasp
+void RegisterObjectsSummary(CLI::App* objects) {
   struct SummaryArgs {
     std::string dir, config, json;
   };
@@ -352,6 +355,18 @@ void RegisterObjectsCommand(CLI::App& app) {
     std::printf("jaw-graspable: narrowest width under the %.0f mm jaw opening\n", 1000 * opening);
     if (!sum->json.empty()) WriteFileAtomic(sum->json, out.dump(2) + "\n");
   });
+}
+
+}  // namespace
+
+void RegisterObjectsCommand(CLI::App& app) {
+  CLI::App* objects = app.add_subcommand("objects", "Make, import and list object sets");
+  objects->require_subcommand(1);
+  RegisterObjectsGenerate(objects);
+  RegisterObjectsImport(objects);
+  RegisterObjectsList(objects);
+  RegisterObjectsGrasps(objects);
+  RegisterObjectsSummary(objects);
 }
 
 }  // namespace mechsearch::cli

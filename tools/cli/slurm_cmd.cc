@@ -112,6 +112,126 @@ void WriteAndMaybeSubmit(const ShardedJob& job, const JobArgs& a, const std::str
   std::fputs(s.output.c_str(), stdout);
 }
 
+// slurm study: the study as an array job of resumable shards, merged and reported
+void RegisterSlurmStudy(CLI::App* slurm) {
+  struct Args {
+    StudyArgs study;
+    JobArgs job;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = slurm->add_subcommand(
+      "study",
+      "Write (and with --submit, submit) the study as a Slurm array job: task i runs `study run "
+      "--shard i/N --resume` into DIR/shards/shard-i; then `study merge --require-complete` "
+      "and `study report` into DIR/merged and DIR/report");
+  AddStudyOptions(cmd, a->study);
+  AddJobOptions(cmd, a->job);
+  cmd->callback([a] {
+    const BenchConfig c = StudyConfig(a->study);
+    const ObjectSet set = OpenObjectSet(a->study.objects);
+    // the study is checked here, not on the cluster (unknown policies, bad sizes)
+    BenchManifest(c, set);
+    ShardedJob job = NewJob("study", a->job);
+    const std::string self = SelfPath();
+    std::string policies, sizes;
+    for (const std::string& p : c.policies) policies += (policies.empty() ? "" : ",") + p;
+    for (int n : c.sizes) sizes += (sizes.empty() ? "" : ",") + std::to_string(n);
+    const fs::path config = job.dir / "slurm" / "config.json";
+    job.shard_command = {self,
+                         "study",
+                         "run",
+                         "--policies",
+                         policies,
+                         "--num-objects",
+                         sizes,
+                         "--heaps",
+                         std::to_string(c.heaps),
+                         "--seed",
+                         std::to_string(c.seed),
+                         "--objects",
+                         fs::absolute(set.dir()).string(),
+                         "--config",
+                         config.string()};
+    const fs::path merged = MergedFolder(job.dir);
+    job.merge_commands = {
+        {self, "study", "merge", "{shards}", "--out", merged.string(), "--require-complete"},
+        {self, "study", "report", merged.string(), "--out", (job.dir / "report").string(),
+         "--command",
+         "mechsearch slurm study --array " + std::to_string(job.shards) + " --heaps " +
+             std::to_string(c.heaps) + " --num-objects " + sizes + " --policies " + policies}};
+    const std::string config_text =
+        nlohmann::json(SimulationConfig{c.heap, c.trial}).dump(2) + "\n";
+    WriteAndMaybeSubmit(job, a->job, config_text);
+  });
+}
+
+// slurm dataset: a dataset as an array job of shards, merged and verified
+void RegisterSlurmDataset(CLI::App* slurm) {
+  struct Args {
+    DatasetArgs dataset;
+    JobArgs job;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = slurm->add_subcommand(
+      "dataset",
+      "Write (and with --submit, submit) a dataset as a Slurm array job: task i runs `dataset "
+      "generate --shard i/N --resume` into DIR/shards/shard-i; then `dataset merge "
+      "--require-complete` into DIR/merged and `dataset verify`");
+  AddDatasetOptions(cmd, a->dataset);
+  AddJobOptions(cmd, a->job);
+  cmd->callback([a, cmd] {
+    ResolveSizesText(cmd, a->dataset.num_objects);
+    MakeDatasetConfig(a->dataset);  // the sizes are checked here, not on the cluster
+    const ObjectSet set = OpenObjectSet(a->dataset.objects);
+    ShardedJob job = NewJob("dataset", a->job);
+    const std::string self = SelfPath();
+    const DatasetArgs& d = a->dataset;
+    job.shard_command = {self,
+                         "dataset",
+                         "generate",
+                         "--heaps",
+                         std::to_string(d.heaps),
+                         "--views",
+                         std::to_string(d.views),
+                         "--num-objects",
+                         d.num_objects,
+                         "--seed",
+                         std::to_string(d.seed),
+                         "--test-every",
+                         std::to_string(d.test_every),
+                         "--objects",
+                         fs::absolute(set.dir()).string(),
+                         "--config",
+                         (job.dir / "slurm" / "config.json").string()};
+    const fs::path merged = MergedFolder(job.dir);
+    job.merge_commands = {
+        {self, "dataset", "merge", "{shards}", "--out", merged.string(), "--require-complete"},
+        {self, "dataset", "verify", merged.string()}};
+    const std::string config_text = nlohmann::json(LoadCommandConfig(d.config)).dump(2) + "\n";
+    WriteAndMaybeSubmit(job, a->job, config_text);
+  });
+}
+
+// slurm status: each shard's progress, and what the queue says
+void RegisterSlurmStatus(CLI::App* slurm) {
+  auto dir = std::make_shared<std::string>();
+  CLI::App* cmd = slurm->add_subcommand(
+      "status",
+      "Per-shard progress of a job written by slurm study or slurm dataset, read from "
+      "its shard folders");
+  cmd->add_option("dir", *dir, "Job folder (--dir of slurm study/dataset)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->callback([dir] {
+    const fs::path d = AbsoluteDir(*dir);
+    const SlurmJobStatus status = ReadSlurmJobStatus(d);
+    std::fputs(FormatSlurmJobStatus(status, d).c_str(), stdout);
+    // what Slurm says of the tasks still queued or running
+    if (const std::string queue = QuerySlurmQueue(status); !queue.empty())
+      std::printf("in the queue (job state reason):\n%s", queue.c_str());
+  });
+}
+
 }  // namespace
 
 void RegisterSlurmCommands(CLI::App& app) {
@@ -120,120 +240,9 @@ void RegisterSlurmCommands(CLI::App& app) {
       "Run the study or a dataset on a Slurm cluster: an array job of shards (each resumable) and "
       "a dependent job that merges them; status from the shard folders");
   slurm->require_subcommand(1);
-  {
-    struct Args {
-      StudyArgs study;
-      JobArgs job;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = slurm->add_subcommand(
-        "study",
-        "Write (and with --submit, submit) the study as a Slurm array job: task i runs `study run "
-        "--shard i/N --resume` into DIR/shards/shard-i; then `study merge --require-complete` "
-        "and `study report` into DIR/merged and DIR/report");
-    AddStudyOptions(cmd, a->study);
-    AddJobOptions(cmd, a->job);
-    cmd->callback([a] {
-      const BenchConfig c = StudyConfig(a->study);
-      const ObjectSet set = OpenObjectSet(a->study.objects);
-      // the study is checked here, not on the cluster (unknown policies, bad sizes)
-      BenchManifest(c, set);
-      ShardedJob job = NewJob("study", a->job);
-      const std::string self = SelfPath();
-      std::string policies, sizes;
-      for (const std::string& p : c.policies) policies += (policies.empty() ? "" : ",") + p;
-      for (int n : c.sizes) sizes += (sizes.empty() ? "" : ",") + std::to_string(n);
-      const fs::path config = job.dir / "slurm" / "config.json";
-      job.shard_command = {self,
-                           "study",
-                           "run",
-                           "--policies",
-                           policies,
-                           "--num-objects",
-                           sizes,
-                           "--heaps",
-                           std::to_string(c.heaps),
-                           "--seed",
-                           std::to_string(c.seed),
-                           "--objects",
-                           fs::absolute(set.dir()).string(),
-                           "--config",
-                           config.string()};
-      const fs::path merged = MergedFolder(job.dir);
-      job.merge_commands = {
-          {self, "study", "merge", "{shards}", "--out", merged.string(), "--require-complete"},
-          {self, "study", "report", merged.string(), "--out", (job.dir / "report").string(),
-           "--command",
-           "mechsearch slurm study --array " + std::to_string(job.shards) + " --heaps " +
-               std::to_string(c.heaps) + " --num-objects " + sizes + " --policies " + policies}};
-      const std::string config_text =
-          nlohmann::json(SimulationConfig{c.heap, c.trial}).dump(2) + "\n";
-      WriteAndMaybeSubmit(job, a->job, config_text);
-    });
-  }
-  {
-    struct Args {
-      DatasetArgs dataset;
-      JobArgs job;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = slurm->add_subcommand(
-        "dataset",
-        "Write (and with --submit, submit) a dataset as a Slurm array job: task i runs `dataset "
-        "generate --shard i/N --resume` into DIR/shards/shard-i; then `dataset merge "
-        "--require-complete` into DIR/merged and `dataset verify`");
-    AddDatasetOptions(cmd, a->dataset);
-    AddJobOptions(cmd, a->job);
-    cmd->callback([a, cmd] {
-      ResolveSizesText(cmd, a->dataset.num_objects);
-      MakeDatasetConfig(a->dataset);  // the sizes are checked here, not on the cluster
-      const ObjectSet set = OpenObjectSet(a->dataset.objects);
-      ShardedJob job = NewJob("dataset", a->job);
-      const std::string self = SelfPath();
-      const DatasetArgs& d = a->dataset;
-      job.shard_command = {self,
-                           "dataset",
-                           "generate",
-                           "--heaps",
-                           std::to_string(d.heaps),
-                           "--views",
-                           std::to_string(d.views),
-                           "--num-objects",
-                           d.num_objects,
-                           "--seed",
-                           std::to_string(d.seed),
-                           "--test-every",
-                           std::to_string(d.test_every),
-                           "--objects",
-                           fs::absolute(set.dir()).string(),
-                           "--config",
-                           (job.dir / "slurm" / "config.json").string()};
-      const fs::path merged = MergedFolder(job.dir);
-      job.merge_commands = {
-          {self, "dataset", "merge", "{shards}", "--out", merged.string(), "--require-complete"},
-          {self, "dataset", "verify", merged.string()}};
-      const std::string config_text = nlohmann::json(LoadCommandConfig(d.config)).dump(2) + "\n";
-      WriteAndMaybeSubmit(job, a->job, config_text);
-    });
-  }
-  {
-    auto dir = std::make_shared<std::string>();
-    CLI::App* cmd = slurm->add_subcommand(
-        "status",
-        "Per-shard progress of a job written by slurm study or slurm dataset, read from "
-        "its shard folders");
-    cmd->add_option("dir", *dir, "Job folder (--dir of slurm study/dataset)")
-        ->required()
-        ->check(CLI::ExistingDirectory);
-    cmd->callback([dir] {
-      const fs::path d = AbsoluteDir(*dir);
-      const SlurmJobStatus status = ReadSlurmJobStatus(d);
-      std::fputs(FormatSlurmJobStatus(status, d).c_str(), stdout);
-      // what Slurm says of the tasks still queued or running
-      if (const std::string queue = QuerySlurmQueue(status); !queue.empty())
-        std::printf("in the queue (job state reason):\n%s", queue.c_str());
-    });
-  }
+  RegisterSlurmStudy(slurm);
+  RegisterSlurmDataset(slurm);
+  RegisterSlurmStatus(slurm);
 }
 
 }  // namespace mechsearch::cli

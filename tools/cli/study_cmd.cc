@@ -188,96 +188,106 @@ BenchResult RunStudy(const ObjectSet& set, const BenchConfig& c, const std::stri
   return r;
 }
 
+namespace {
+
+// study run: the policies on the same heaps, a line per trial
+void RegisterStudyRun(CLI::App* study) {
+  struct Args {
+    StudyArgs study;
+    std::string out, shard = "0/1";
+    bool resume = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = study->add_subcommand("run",
+                                        "Run search policies on the same heaps (oracle or "
+                                        "--perception rgbd), one JSON line per finished trial in "
+                                        "OUT/trials.jsonl");
+  AddStudyOptions(cmd, a->study);
+  cmd->add_option("--out", a->out, "Run folder (run.json, trials.jsonl, sessions.jsonl)")
+      ->required();
+  cmd->add_flag("--resume", a->resume,
+                "Continue a killed or partial run in --out: only missing trials run; refused "
+                "when the folder's run.json "
+                "(configuration, object set, code version) differs");
+  cmd->add_option("--shard", a->shard,
+                  "Run the deterministic slice i of n (every n-th heap of the study from the "
+                  "i-th); join with study merge")
+      ->capture_default_str();
+  cmd->callback([a] {
+    BenchConfig c = StudyConfig(a->study);
+    ParseShard(a->shard, c.shard_index, c.shard_count);
+    const ObjectSet set = OpenObjectSet(a->study.objects);
+    RunStudy(set, c, a->out, a->resume);
+  });
+}
+
+// study merge: shards joined into one run folder
+void RegisterStudyMerge(CLI::App* study) {
+  struct Args {
+    std::vector<std::string> inputs;
+    std::string out;
+    bool require_complete = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd =
+      study->add_subcommand("merge",
+                            "Join the run folders of study shards into one run folder (refused "
+                            "when their run.json differ but for the shard)");
+  cmd->add_option("inputs", a->inputs, "Run folders of the shards")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", a->out, "Merged run folder")->required();
+  cmd->add_flag("--require-complete", a->require_complete,
+                "Refuse, writing nothing, when a trial of the study is in no folder (names the "
+                "incomplete and absent shards)");
+  cmd->callback([a] {
+    std::vector<std::filesystem::path> inputs(a->inputs.begin(), a->inputs.end());
+    const MergeResult r = MergeRuns(inputs, a->out, {.require_complete = a->require_complete});
+    std::printf("merge: %d folders, %d trials (%d duplicates dropped), %d missing -> %s\n", r.runs,
+                r.trials, r.duplicates, r.missing, a->out.c_str());
+    if (r.missing > 0)
+      std::fprintf(stderr, "merge: warning: %d trials of the study are in no folder\n", r.missing);
+  });
+}
+
+// study report: the tables, failure modes, plots and findings of a run
+void RegisterStudyReport(CLI::App* study) {
+  struct Args {
+    std::string run, out, command, compare;
+    std::vector<std::string> with, compare_with;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = study->add_subcommand("report",
+                                        "Tables I and II, failure modes, Fig. 4 plots and the "
+                                        "seed's findings from a study run folder");
+  cmd->add_option("run", a->run, "Study run folder")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", a->out, "Report folder (report.md, report.json, PNG plots)")->required();
+  cmd->add_option("--command", a->command,
+                  "The command line that made the run, for the page's provenance");
+  cmd->add_option(
+         "--compare", a->compare,
+         "A second run folder of the same heaps (e.g. --perception rgbd): Table I side by side")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--with", a->with,
+                  "Run folders of other policies on the same heaps (same sizes, heaps, seed, "
+                  "objects, simulator, perception; equal wherever both configurations set a "
+                  "key), reported beside the run's own; each folder's code version and "
+                  "configuration keys set by only one run go in the page's provenance")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--compare-with", a->compare_with, "Like --with, for the --compare run")
+      ->check(CLI::ExistingDirectory);
+  cmd->callback([a] { Report(a->run, a->out, a->command, a->compare, a->with, a->compare_with); });
+}
+
+}  // namespace
+
 void RegisterStudyCommands(CLI::App& app) {
   CLI::App* study = app.add_subcommand(
       "study", "The search-policy study: run, merge shards, report, reproduce the seed's");
   study->require_subcommand(1);
-  {
-    struct Args {
-      StudyArgs study;
-      std::string out, shard = "0/1";
-      bool resume = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = study->add_subcommand("run",
-                                          "Run search policies on the same heaps (oracle or "
-                                          "--perception rgbd), one JSON line per finished trial in "
-                                          "OUT/trials.jsonl");
-    AddStudyOptions(cmd, a->study);
-    cmd->add_option("--out", a->out, "Run folder (run.json, trials.jsonl, sessions.jsonl)")
-        ->required();
-    cmd->add_flag("--resume", a->resume,
-                  "Continue a killed or partial run in --out: only missing trials run; refused "
-                  "when the folder's run.json "
-                  "(configuration, object set, code version) differs");
-    cmd->add_option("--shard", a->shard,
-                    "Run the deterministic slice i of n (every n-th heap of the study from the "
-                    "i-th); join with study merge")
-        ->capture_default_str();
-    cmd->callback([a] {
-      BenchConfig c = StudyConfig(a->study);
-      ParseShard(a->shard, c.shard_index, c.shard_count);
-      const ObjectSet set = OpenObjectSet(a->study.objects);
-      RunStudy(set, c, a->out, a->resume);
-    });
-  }
-  {
-    struct Args {
-      std::vector<std::string> inputs;
-      std::string out;
-      bool require_complete = false;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd =
-        study->add_subcommand("merge",
-                              "Join the run folders of study shards into one run folder (refused "
-                              "when their run.json differ but for the shard)");
-    cmd->add_option("inputs", a->inputs, "Run folders of the shards")
-        ->required()
-        ->check(CLI::ExistingDirectory);
-    cmd->add_option("--out", a->out, "Merged run folder")->required();
-    cmd->add_flag("--require-complete", a->require_complete,
-                  "Refuse, writing nothing, when a trial of the study is in no folder (names the "
-                  "incomplete and absent shards)");
-    cmd->callback([a] {
-      std::vector<std::filesystem::path> inputs(a->inputs.begin(), a->inputs.end());
-      const MergeResult r = MergeRuns(inputs, a->out, {.require_complete = a->require_complete});
-      std::printf("merge: %d folders, %d trials (%d duplicates dropped), %d missing -> %s\n",
-                  r.runs, r.trials, r.duplicates, r.missing, a->out.c_str());
-      if (r.missing > 0)
-        std::fprintf(stderr, "merge: warning: %d trials of the study are in no folder\n",
-                     r.missing);
-    });
-  }
-  {
-    struct Args {
-      std::string run, out, command, compare;
-      std::vector<std::string> with, compare_with;
-    };
-    auto a = std::make_shared<Args>();
-    CLI::App* cmd = study->add_subcommand("report",
-                                          "Tables I and II, failure modes, Fig. 4 plots and the "
-                                          "seed's findings from a study run folder");
-    cmd->add_option("run", a->run, "Study run folder")->required()->check(CLI::ExistingDirectory);
-    cmd->add_option("--out", a->out, "Report folder (report.md, report.json, PNG plots)")
-        ->required();
-    cmd->add_option("--command", a->command,
-                    "The command line that made the run, for the page's provenance");
-    cmd->add_option(
-           "--compare", a->compare,
-           "A second run folder of the same heaps (e.g. --perception rgbd): Table I side by side")
-        ->check(CLI::ExistingDirectory);
-    cmd->add_option("--with", a->with,
-                    "Run folders of other policies on the same heaps (same sizes, heaps, seed, "
-                    "objects, simulator, perception; equal wherever both configurations set a "
-                    "key), reported beside the run's own; each folder's code version and "
-                    "configuration keys set by only one run go in the page's provenance")
-        ->check(CLI::ExistingDirectory);
-    cmd->add_option("--compare-with", a->compare_with, "Like --with, for the --compare run")
-        ->check(CLI::ExistingDirectory);
-    cmd->callback(
-        [a] { Report(a->run, a->out, a->command, a->compare, a->with, a->compare_with); });
-  }
+  RegisterStudyRun(study);
+  RegisterStudyMerge(study);
+  RegisterStudyReport(study);
   RegisterCompareCommand(*study);
   RegisterReproduceCommand(*study, "reproduce");
 }

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <mutex>
 
 #include <opencv2/imgproc.hpp>
 
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/base/text.h"
 #include "mechsearch/base/worker_pool.h"
 #include "mechsearch/policies/oracle.h"
 #include "mechsearch/policies/search_trial.h"
@@ -324,6 +326,35 @@ cv::Mat DrawAction(const Observation& obs, const cv::Mat& goal_mask, const Actio
   cv::putText(img, caption, {6, 16}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(255, 255, 255), 1,
               cv::LINE_AA);
   return img;
+}
+
+std::string GraspEvalText(const GraspEvalResult& r, const GraspEvalConfig& cfg) {
+  std::string out;
+  AppendFormat(out,
+               "eval grasps: %d heaps of %d objects, %d objects per heap, %.1f s wall (%d heaps "
+               "failed)\n",
+               cfg.heaps, cfg.heap.num_objects, cfg.objects_per_heap, r.wall_seconds,
+               r.heaps_failed);
+  AppendFormat(out, "%-8s %7s %9s %8s %8s %7s %10s %10s %9s\n", "prim", "planned", "no_action",
+               "success", "rate", "AUC", "plan_ms", "plan_p95", "exec_s");
+  for (const PrimitiveSummary& s : r.summaries) {
+    AppendFormat(out, "%-8s %7d %9d %8d %8.3f %7.3f %10.2f %10.2f %9.3f\n",
+                 PrimitiveName(s.primitive), s.planned, s.no_action, s.succeeded,
+                 s.planned ? static_cast<double>(s.succeeded) / s.planned : 0.0, s.auc,
+                 s.plan_ms_median, s.plan_ms_p95, s.execute_s_median);
+  }
+  AppendFormat(out, "success rate by quality decile (trials in brackets):\n");
+  for (const PrimitiveSummary& s : r.summaries) {
+    AppendFormat(out, "  %-8s", PrimitiveName(s.primitive));
+    for (int d = 0; d < 10; ++d) {
+      const int n = s.decile_trials[static_cast<size_t>(d)];
+      if (n)
+        AppendFormat(out, " %.1f:%.2f(%d)", d / 10.0,
+                     static_cast<double>(s.decile_successes[static_cast<size_t>(d)]) / n, n);
+    }
+    AppendFormat(out, "\n");
+  }
+  return out;
 }
 
 }  // namespace mechsearch

@@ -117,7 +117,7 @@ void Differences(const nlohmann::json& a, const nlohmann::json& b, const std::st
 // a run folder's configuration and code version, null when it has no readable run.json
 nlohmann::json IdentityOf(const fs::path& dir) {
   try {
-    const nlohmann::json m = nlohmann::json::parse(ReadFile(dir / "run.json"));
+    const nlohmann::json m = ReadRunManifest(dir).recorded;
     return {{"config", m.value("config", nlohmann::json())},
             {"code_version", m.value("code_version", nlohmann::json())}};
   } catch (const std::exception&) {

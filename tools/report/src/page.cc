@@ -33,7 +33,7 @@ const char* kEnds[] = {"no_action",  "push_limit", "target_removed",
 
 // the page's head: where the figures come from
 std::string ProvenanceSection(const StudyReport& r, const std::vector<std::string>& provenance) {
-  const int heaps = r.manifest.at("heaps").get<int>();
+  const int heaps = r.run.heaps;
   std::string md;
   const size_t n = r.policies.size();
   md += "# Mechanical search: " +
@@ -63,9 +63,7 @@ std::string ProvenanceSection(const StudyReport& r, const std::vector<std::strin
   md += "- code: ";
   for (size_t i = 0; i < r.code_versions.size(); ++i)
     md += (i ? ", " : "") + std::string("`") + r.code_versions[i] + "`";
-  const nlohmann::json& search = r.manifest.contains("config")
-                                     ? r.manifest.at("config").at("trial").at("search")
-                                     : r.manifest.at("search");
+  const nlohmann::json& search = r.run.search;
   md += "\n- seed parameters: t_thresh = " + Fmt("%.2f", search.at("t_thresh").get<double>()) +
         ", t_high = " + Fmt("%.2f", search.at("t_high").get<double>()) + ", at most " +
         std::to_string(search.at("max_consecutive_pushes").get<int>()) + " consecutive pushes, " +
@@ -310,7 +308,7 @@ nlohmann::json ReportJson(const StudyReport& r) {
                         {"verdict", VerdictName(f.verdict)},
                         {"heaps_to_decide", f.heaps_to_decide},
                         {"evidence", f.evidence}});
-  return {{"manifest", r.manifest},
+  return {{"manifest", r.run.recorded},
           {"trials_present", r.trials_present},
           {"trials_expected", r.trials_expected},
           {"heaps_failed", r.heaps_failed},

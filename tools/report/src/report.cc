@@ -68,45 +68,14 @@ void SummarizeCell(PolicyStats& s) {
 
 StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, int>>* only_heaps) {
   StudyReport r;
-  try {
-    r.manifest = ParseJson(ReadFile(dir / "run.json"));
-    r.policies = r.manifest.at("policies").get<std::vector<std::string>>();
-    // run.json before mechsearch-study-2 kept the perception mode and search thresholds at the top
-    r.perception =
-        r.manifest.contains("config")
-            ? r.manifest.at("config").at("trial").at("perception").at("mode").get<std::string>()
-            : r.manifest.value("perception", "oracle");
-    // run.json before issue 15 had no simulator mode: those runs are physical
-    if (r.manifest.contains("config")) {
-      const nlohmann::json& trial = r.manifest.at("config").at("trial");
-      r.simulator = trial.contains("simulator") ? trial.at("simulator").get<std::string>()
-                                                : std::string("physical");
-    }
-    r.sizes = r.manifest.at("sizes").get<std::vector<int>>();
-    const int heaps = r.manifest.at("heaps").get<int>();
-    const int shards = r.manifest.at("shard").at("count").get<int>();
-    // what the report divides by and indexes with
-    if (r.policies.empty()) throw std::invalid_argument("no policies");
-    if (r.sizes.empty()) throw std::invalid_argument("no heap sizes");
-    for (int n : r.sizes) {
-      if (n < 1 || n > kMaxHeapObjects) {
-        throw std::invalid_argument("heap size " + std::to_string(n) + " outside 1.." +
-                                    std::to_string(kMaxHeapObjects));
-      }
-    }
-    if (heaps < 1 || heaps > 10'000'000) throw std::invalid_argument("heaps outside 1..10^7");
-    if (shards < 1 || shards > heaps) throw std::invalid_argument("shard count outside 1..heaps");
-    r.trials_expected = static_cast<int>(r.policies.size() * r.sizes.size()) * heaps / shards;
-    // the seed parameters the report prints
-    const nlohmann::json& search = r.manifest.contains("config")
-                                       ? r.manifest.at("config").at("trial").at("search")
-                                       : r.manifest.at("search");
-    for (const char* key : {"t_thresh", "t_high", "max_consecutive_pushes", "actions_per_object"})
-      search.at(key).get<double>();
-  } catch (const std::exception& e) {
-    throw std::invalid_argument((dir / "run.json").string() + ": not a bench run (" + e.what() +
-                                ")");
-  }
+  // run.json, whatever layout wrote it (study/run_manifest.h)
+  r.run = ReadRunManifest(dir);
+  r.policies = r.run.policies;
+  r.sizes = r.run.sizes;
+  r.perception = r.run.perception;
+  r.simulator = r.run.simulator;
+  r.trials_expected =
+      static_cast<int>(r.policies.size() * r.sizes.size()) * r.run.heaps / r.run.shard_count;
   std::vector<TrialRecord> trials = ReadTrials(dir / "trials.jsonl");
   SortTrials(trials, r.policies);
   std::set<std::tuple<int, int>> failed_heaps;
@@ -189,8 +158,7 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
       }
     }
     // a folder without its invocations still names the code that made it
-    if (versions.empty() && r.manifest.contains("code_version"))
-      versions.insert(r.manifest.at("code_version").get<std::string>());
+    if (versions.empty() && !r.run.code_version.empty()) versions.insert(r.run.code_version);
     r.code_versions.assign(versions.begin(), versions.end());
     r.workers.assign(workers.begin(), workers.end());
   }
@@ -236,8 +204,8 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
                                   std::to_string(heap.first) + " was made from another seed");
   }
   for (const char* key : {"heaps", "seed", "shard", "objects"}) {
-    const nlohmann::json a = r.manifest.value(key, nlohmann::json()),
-                         b = other.manifest.value(key, nlohmann::json());
+    const nlohmann::json a = r.run.recorded.value(key, nlohmann::json()),
+                         b = other.run.recorded.value(key, nlohmann::json());
     if (a != b)
       throw std::invalid_argument(std::string("not the same heaps: ") + key + " is " + a.dump() +
                                   " against " + b.dump());
@@ -247,8 +215,8 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
   if (r.perception != other.perception)
     throw std::invalid_argument("perception " + r.perception + " against " + other.perception);
   std::vector<std::string> lines;
-  CompareConfigs(r.manifest.value("config", nlohmann::json::object()),
-                 other.manifest.value("config", nlohmann::json::object()), "config", lines);
+  CompareConfigs(r.run.recorded.value("config", nlohmann::json::object()),
+                 other.run.recorded.value("config", nlohmann::json::object()), "config", lines);
   // a policy may be in both runs at other heap sizes, never at the same one
   int replaced = 0;
   for (const PolicyStats& s : other.stats) {
@@ -282,8 +250,7 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
                    [&](const PolicyStats& a, const PolicyStats& b) { return rank(a) < rank(b); });
   r.trials_present += other.trials_present;
   // the replaced entries were expected by both runs
-  r.trials_expected += other.trials_expected - replaced * r.manifest.at("heaps").get<int>() /
-                                                   r.manifest.at("shard").at("count").get<int>();
+  r.trials_expected += other.trials_expected - replaced * r.run.heaps / r.run.shard_count;
   r.heaps_failed = std::max(r.heaps_failed, other.heaps_failed);
   r.sim_errors += other.sim_errors;
   r.spin_limited += other.spin_limited;
@@ -301,7 +268,8 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
   r.workers.assign(workers.begin(), workers.end());
   r.heaps.insert(other.heaps.begin(), other.heaps.end());
   r.heap_seeds.insert(other.heap_seeds.begin(), other.heap_seeds.end());
-  r.manifest["policies"] = r.policies;
+  r.run.policies = r.policies;
+  r.run.recorded["policies"] = r.policies;
   report_internal::CheckFindings(r);
   std::string versions_of_other;
   for (const std::string& v : other.code_versions)

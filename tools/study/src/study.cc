@@ -106,11 +106,9 @@ void DropTornTail(const fs::path& file) {
 }
 
 // run.json of a run folder; throws std::invalid_argument naming the folder
-nlohmann::json ReadManifest(const fs::path& dir) {
+RunManifest ReadManifest(const fs::path& dir) {
   try {
-    nlohmann::json m = ParseJson(ReadFile(dir / "run.json"));
-    if (!m.is_object()) throw std::invalid_argument("run.json is not a JSON object");
-    return m;
+    return ReadRunManifest(dir);
   } catch (const std::exception& e) {
     throw std::invalid_argument(dir.string() + ": not a bench folder (" + e.what() + ")");
   }
@@ -251,9 +249,9 @@ void PrepareRunFolder(const fs::path& out_dir, const nlohmann::json& manifest, b
   if (resume && fs::exists(manifest_file, ec)) {
     nlohmann::json old;
     try {
-      old = ParseJson(ReadFile(manifest_file));
-    } catch (const nlohmann::json::exception& e) {
-      throw std::runtime_error(manifest_file.string() + ": not valid JSON (" + e.what() + ")");
+      old = ReadRunManifest(out_dir).recorded;
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
     }
     // every parameter, the object set and the code version must match: no mixed runs
     const std::string diff = DescribeDifference(old, manifest, "in the folder");
@@ -267,7 +265,7 @@ void PrepareRunFolder(const fs::path& out_dir, const nlohmann::json& manifest, b
     throw std::runtime_error(out_dir.string() +
                              " has trials but no run.json: it is not a study run folder");
   }
-  WriteFileAtomic(manifest_file, manifest.dump(2) + "\n");
+  WriteRunManifest(out_dir, manifest);
 }
 
 // this shard's heaps with the trials not yet in `done`, heap-major so that a partial run
@@ -309,7 +307,7 @@ void FileInterruptedSession(const fs::path& session_file, LineAppender& sessions
 
 // what one worker thread owns: its generators (one per size), renderer (GL context), planners
 struct Worker {
-  std::map<int, HeapGenerator> generators;
+  std::map<int, StoredHeapGenerator> generators;  // with the heap store, if any
   Renderer renderer;
   OwnedPlanners planners;
 };
@@ -330,8 +328,10 @@ void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig&
   if (gen == w.generators.end()) {
     HeapConfig hc = config.heap;
     hc.num_objects = u.size;
-    gen = w.generators.emplace(u.size, HeapGenerator(objects, hc)).first;
-    if (!config.heap_store.empty()) gen->second.UseStore(config.heap_store, config.code_version);
+    gen = w.generators
+              .emplace(u.size,
+                       StoredHeapGenerator(objects, hc, config.heap_store, config.code_version))
+              .first;
   }
   // the study's identity of a trial, whatever the trial itself recorded
   auto stamp = [&](TrialRecord& t, const std::string& policy, double heap_s) {
@@ -521,24 +521,19 @@ int ShardTrialCount(int heaps, int sizes, int policies, int index, int count) {
 
 namespace {
 // the shard of a manifest and the trials it should hold (trials_done left at 0)
-RunProgress ShardProgress(const nlohmann::json& m, const fs::path& run_dir) {
+RunProgress ShardProgress(const RunManifest& m) {
   RunProgress p;
-  try {
-    p.shard_index = m.at("shard").at("index").get<int>();
-    p.shard_count = m.at("shard").at("count").get<int>();
-    p.trials_expected =
-        ShardTrialCount(m.at("heaps").get<int>(), static_cast<int>(m.at("sizes").size()),
-                        static_cast<int>(m.at("policies").size()), p.shard_index, p.shard_count);
-  } catch (const std::exception& e) {
-    throw std::invalid_argument((run_dir / "run.json").string() + ": not a study manifest (" +
-                                e.what() + ")");
-  }
+  p.shard_index = m.shard_index;
+  p.shard_count = m.shard_count;
+  p.trials_expected =
+      ShardTrialCount(m.heaps, static_cast<int>(m.sizes.size()),
+                      static_cast<int>(m.policies.size()), m.shard_index, m.shard_count);
   return p;
 }
 }  // namespace
 
 RunProgress ReadRunProgress(const fs::path& run_dir) {
-  RunProgress p = ShardProgress(ReadManifest(run_dir), run_dir);
+  RunProgress p = ShardProgress(ReadManifest(run_dir));
   p.trials_done = static_cast<int>(ReadTrials(run_dir / "trials.jsonl", &p.torn_lines).size());
   return p;
 }
@@ -553,7 +548,8 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
   // each folder's shard and how many of its trials it holds, for a refusal that names them
   std::vector<std::pair<fs::path, RunProgress>> shards;
   for (const fs::path& dir : inputs) {
-    const nlohmann::json m = ReadManifest(dir);
+    const RunManifest run = ReadManifest(dir);
+    const nlohmann::json& m = run.recorded;
     if (identity.is_null()) {
       identity = StudyIdentity(m);
       first = m;
@@ -564,7 +560,7 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
                                   " (only --shard may differ): the first difference is " + diff);
     }
     // a torn last line (a killed shard) is left out and counted among the missing
-    RunProgress progress = ShardProgress(m, dir);
+    RunProgress progress = ShardProgress(run);
     const std::vector<TrialRecord> folder_trials =
         ReadTrials(dir / "trials.jsonl", &progress.torn_lines);
     progress.trials_done = static_cast<int>(folder_trials.size());
@@ -604,7 +600,7 @@ MergeResult MergeRuns(const std::vector<fs::path>& inputs, const fs::path& out_d
   const FolderLock writer = FolderLock::Acquire(out_dir, "study merge");
   WriteFileAtomic(out_dir / "trials.jsonl", lines);
   WriteFileAtomic(out_dir / "sessions.jsonl", sessions);
-  WriteFileAtomic(out_dir / "run.json", merged.dump(2) + "\n");
+  WriteRunManifest(out_dir, merged);
   return r;
 }
 

@@ -21,8 +21,6 @@
 
 namespace mechsearch {
 
-class HeapStore;
-
 // the most objects a heap may hold
 inline constexpr int kMaxHeapObjects = 60;
 
@@ -143,51 +141,49 @@ struct HeapScene {
 // config.max_object_mass (CapMass). Every engine's heap generator loads its objects so.
 ObjectModel LoadHeapObject(const ObjectSet& objects, int index, const HeapConfig& config);
 
+// a generated heap with what rebuilds its scene bit for bit: the contact buffers its
+// successful attempt compiled with and its world's settled state. What a heap store keeps
+// (sim/heap_store.h). Copyable, movable.
+struct SettledHeap {
+  Heap heap;             // as generated (a rebuilt heap's timings are those of its rebuilding)
+  int buffer_scale = 1;  // the contact buffers the successful attempt compiled with
+  WorldState state;      // the settled world before its last mj_forward
+};
+
 // generates heaps from one object set; keeps loaded objects in memory. Not thread-safe:
-// use one generator (and one Renderer) per worker thread.
+// use one generator (and one Renderer) per worker thread. Knows nothing of a store: a
+// StoredHeapGenerator (sim/heap_store.h) wraps it to keep and reload its heaps.
 class HeapGenerator {
  public:
   HeapGenerator(const ObjectSet& objects, HeapConfig config);
 
-  // samples, drops and settles a heap, and picks the target with `renderer`.
-  // Throws std::runtime_error when every attempt blew up.
-  HeapScene Generate(uint64_t seed, Renderer& renderer);
+  // samples, drops and settles a heap, and picks the target with `renderer`; with `settled`,
+  // also fills it with what Rebuild needs. Throws std::runtime_error when every attempt blew up.
+  HeapScene Generate(uint64_t seed, Renderer& renderer, SettledHeap* settled = nullptr);
+
+  // the scene of a heap this generator made for `seed` (as Generate filled `settled`): the
+  // same model and state bit for bit, its timings those of the rebuilding (no steps).
+  // nullopt when `settled` is not that heap (*problem says why): other objects than the
+  // seed's drop plan, or a state that does not fit the model.
+  std::optional<HeapScene> Rebuild(uint64_t seed, SettledHeap settled, std::string* problem);
 
   const HeapConfig& config() const { return config_; }
-
-  // keeps settled heaps under `root` (sim/heap_store.h): Generate then loads a stored heap
-  // instead of dropping it (the same model and state bit for bit; the timings are of the
-  // loading, with no steps) and stores each heap it generates. The store's folder is made on
-  // the first Generate, whose renderer is part of the key. A store that cannot be read or
-  // written is said once on stderr and left alone: the heaps are generated. Generate throws
-  // std::invalid_argument for a code version that does not name its code.
-  void UseStore(std::filesystem::path root, std::string code_version);
-  // whether the last Generate loaded its heap from the store
-  bool last_from_store() const { return last_from_store_; }
+  const ObjectSet& objects() const { return objects_; }
 
  private:
   const ObjectModel& Model(int index);
-  // the stored heap of a seed rebuilt into a scene; nullopt when there is none or it does
-  // not fit (a line on stderr says why, and the heap is generated again)
-  std::optional<HeapScene> LoadStored(uint64_t seed, Renderer& renderer);
   enum class Outcome { kOk, kBlowUp, kBufferFull };
-  // one attempt with contact buffers scaled by buffer_scale; a blow-up adds a note
   // loads the plan's objects and compiles their parked scene into out (models, spec, world,
-  // the load, build and compile timings): what a generated and a loaded heap share
+  // the load, build and compile timings): what a generated and a rebuilt heap share
   void CompileParkedScene(const HeapDropPlan& plan, int buffer_scale, HeapScene& out);
-  // stops using the store, saying why once on stderr
-  void DropStore(const std::string& reason);
-  // `settled`: the world's state before the last mj_forward, for the store
+  // one attempt with contact buffers scaled by buffer_scale; a blow-up adds a note.
+  // `settled`: the world's state before the last mj_forward, for a store
   Outcome TryGenerate(uint64_t seed, int attempt, int buffer_scale, HeapScene& out,
                       WorldState& settled);
 
   const ObjectSet& objects_;
   HeapConfig config_;
   std::map<int, ObjectModel> cache_;
-  std::filesystem::path store_root_;
-  std::string store_code_version_;
-  std::shared_ptr<const HeapStore> store_;  // made on first use
-  bool last_from_store_ = false;
 };
 
 // a scene of given objects at given poses (no drop, no settling): for hand-made test

@@ -22,13 +22,6 @@
 
 namespace mechsearch {
 
-// what the store keeps of one heap: its record and the settled state of its world
-struct StoredHeap {
-  Heap heap;             // as generated (a loaded heap's timings are those of its loading)
-  int buffer_scale = 1;  // the contact buffers the successful attempt compiled with
-  WorldState state;      // the settled world before its last mj_forward
-};
-
 // the inputs a stored heap depends on, other than its seed
 struct HeapStoreInputs {
   std::string code_version;    // CodeVersion() of the generating build
@@ -61,14 +54,45 @@ class HeapStore {
 
   // the stored heap of a seed; nullopt when there is none, or when its file cannot be read
   // (then *problem says why, naming the file, and the caller generates it again)
-  std::optional<StoredHeap> Find(uint64_t seed, std::string* problem = nullptr) const;
+  std::optional<SettledHeap> Find(uint64_t seed, std::string* problem = nullptr) const;
   // writes a heap atomically (a reader never sees a torn file). Throws std::runtime_error
   // naming the file when it cannot be written.
-  void Put(const StoredHeap& stored) const;
+  void Put(const SettledHeap& stored) const;
 
  private:
   std::filesystem::path dir_;
   std::string key_;
+};
+
+// a heap generator behind a store: Generate loads a seed's stored heap when there is one
+// (the same model and state bit for bit; the timings are of the loading, with no steps) and
+// stores each heap it generates. The store's folder is made on the first Generate, whose
+// renderer is part of the key. A store that cannot be read or written is said once on stderr
+// and left alone: the heaps are generated. An empty root is no store. Not thread-safe, as its
+// generator; copyable and movable (a copy uses the same folder).
+class StoredHeapGenerator {
+ public:
+  StoredHeapGenerator(const ObjectSet& objects, HeapConfig config, std::filesystem::path root,
+                      std::string code_version);
+
+  // the heap of `seed`, loaded or generated. Throws std::invalid_argument for a code version
+  // that does not name its code (with a store), std::runtime_error as HeapGenerator::Generate.
+  HeapScene Generate(uint64_t seed, Renderer& renderer);
+  // whether the last Generate loaded its heap from the store
+  bool last_from_store() const { return last_from_store_; }
+  const HeapConfig& config() const { return generator_.config(); }
+
+ private:
+  // the store of this generator's heaps under root_, made on first use; null without one
+  const HeapStore* Store(const Renderer& renderer);
+  // stops using the store, saying why once on stderr
+  void DropStore(const std::string& reason);
+
+  HeapGenerator generator_;
+  std::filesystem::path root_;
+  std::string code_version_;
+  std::optional<HeapStore> store_;
+  bool last_from_store_ = false;
 };
 
 }  // namespace mechsearch

@@ -89,6 +89,8 @@ std::vector<GraspOutcome> GraspOutcomes(const GraspEvalResult& result, Primitive
 nlohmann::json SealLoadJson(const SealLoad& load);
 
 nlohmann::json GraspEvalToJson(const GraspEvalResult& result, const GraspEvalConfig& config);
+// the tables the command prints: per primitive, then success by quality decile
+std::string GraspEvalText(const GraspEvalResult& result, const GraspEvalConfig& config);
 
 // a picture of a planned action: depth in false colour, the goal mask outlined, the
 // action drawn (suction cup circle and approach, jaw axis and fingers, push arrow)

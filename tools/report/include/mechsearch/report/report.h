@@ -15,6 +15,7 @@
 
 #include "mechsearch/base/statistics.h"
 #include "mechsearch/policies/search_trial.h"
+#include "mechsearch/study/run_manifest.h"
 
 namespace mechsearch {
 
@@ -66,7 +67,7 @@ struct SeedRow {
 const std::vector<SeedRow>& SeedSimulationTables();
 
 struct StudyReport {
-  nlohmann::json manifest;
+  RunManifest run;                    // its run.json (with AddPoliciesOf: the policies of both)
   std::vector<std::string> policies;  // names, manifest order
   std::vector<int> sizes;
   std::vector<PolicyStats> stats;  // per policy and size

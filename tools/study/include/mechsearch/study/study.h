@@ -18,6 +18,7 @@
 #include "mechsearch/policies/search_policy.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/sim/heap.h"
+#include "mechsearch/study/run_manifest.h"
 
 namespace mechsearch {
 
@@ -37,9 +38,6 @@ struct BenchConfig {
   // it. Needs a code version that names its code (not "-dirty")
   std::filesystem::path heap_store;
 };
-
-// the format of run.json this code writes
-inline constexpr const char* kStudyFormat = "mechsearch-study-2";
 
 // the seed of heap `index` of size n: the same heaps for every policy, shard and run
 uint64_t BenchHeapSeed(uint64_t seed, int n, int index);
