@@ -13,6 +13,9 @@ function(mechsearch_test name)
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE mechsearch_test_support ${ARG_LIBS} GTest::gtest_main opencv_imgproc
                         mechsearch_warnings)
+  if(MECHSEARCH_PRECOMPILED_HEADERS)
+    target_precompile_headers(${name} PRIVATE ${PROJECT_SOURCE_DIR}/cmake/precompiled.h <gtest/gtest.h>)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 

@@ -28,6 +28,9 @@ target_link_libraries(mechsearch PRIVATE mechsearch_cluster mechsearch_study mec
                       mechsearch_dataset mechsearch_policies mechsearch_sim mechsearch_perception mechsearch_models
                       mechsearch_base CLI11::CLI11 nlohmann_json::nlohmann_json opencv_imgproc opencv_videoio
                       mechsearch_warnings)
+if(MECHSEARCH_PRECOMPILED_HEADERS)
+  target_precompile_headers(mechsearch PRIVATE ${PROJECT_SOURCE_DIR}/cmake/precompiled.h <CLI/CLI.hpp>)
+endif()
 # the worker that imports one mesh in its own process, beside the CLI (it is found there)
 add_executable(mechsearch-import-worker import_worker/main.cc)
 target_link_libraries(mechsearch-import-worker PRIVATE mechsearch_models mechsearch_warnings)

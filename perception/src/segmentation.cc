@@ -259,29 +259,13 @@ cv::Mat ForegroundMask(const cv::Mat& depth_m, const Camera& camera, const BinSp
 
 namespace {
 
-// the edge-and-grow segmenter; rgb (may be null) adds the colour cues
-Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& camera,
-                     const BinSpec& bin, const SegmentationParams& params) {
-  cv::Mat depth = CleanDepth(depth_m);
-  if (params.smooth >= 3) {
-    cv::Mat smoothed;
-    cv::medianBlur(depth, smoothed, params.smooth >= 5 ? 5 : 3);
-    // the median must not invent returns in holes
-    smoothed.setTo(0.0f, depth == 0.0f);
-    depth = smoothed;
-  }
-  const cv::Mat fg = ForegroundMask(depth, camera, bin, params.foreground);
+// edges: depth jumps to a neighbour and concave creases (second differences) in 4
+// directions, and with colour, colour changes (creases then only where colour cannot tell)
+cv::Mat Edges(const cv::Mat& depth, const cv::Mat& fg, const std::optional<Chromaticity>& chroma,
+              const SegmentationParams& params) {
   const int rows = depth.rows, cols = depth.cols;
-  // colour, where given: chromaticity and where it can be trusted
-  std::optional<Chromaticity> chroma;
-  if (rgb) {
-    CV_Assert(rgb->size() == depth.size());
-    chroma = ChromaticityOf(*rgb, params.colour.dark);
-  }
   const double colour_edge = params.colour.edge;
   const bool creases_everywhere = !chroma || params.colour.keep_creases;
-
-  // edges: depth jumps to a neighbour and concave creases (second differences) in 4 directions
   cv::Mat edge(depth.size(), CV_8UC1, cv::Scalar(0));
   const int dirs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
   const int s = std::max(1, params.crease_step);
@@ -339,9 +323,16 @@ Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& c
     }
   }
 
-  // seeds: edge-free foreground regions big enough to stand for an object
+  return edge;
+}
+
+// seeds: edge-free foreground regions big enough to stand for an object, labelled 1..n-1
+// (0 elsewhere, and for regions too small); returns n
+int Seeds(const cv::Mat& fg, const cv::Mat& edge, const SegmentationParams& params,
+          cv::Mat& labels) {
+  const int rows = fg.rows, cols = fg.cols;
   cv::Mat interior = fg & ~edge;
-  cv::Mat labels, stats, centroids;
+  cv::Mat stats, centroids;
   const int n = cv::connectedComponentsWithStats(interior, labels, stats, centroids, 4, CV_32S);
   std::vector<int> keep(static_cast<size_t>(n), 0);
   for (int k = 1; k < n; ++k)
@@ -350,8 +341,15 @@ Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& c
     int* l = labels.ptr<int>(r);
     for (int c = 0; c < cols; ++c) l[c] = keep[static_cast<size_t>(l[c])];
   }
+  return n;
+}
 
-  // seeded region growing into the rest of the foreground, closest depth first
+// the 4-neighbourhood
+constexpr int kNeighbours[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+
+// seeded region growing into the rest of the foreground, closest depth first
+void GrowRegions(const cv::Mat& depth, const cv::Mat& fg, cv::Mat& labels) {
+  const int rows = depth.rows, cols = depth.cols;
   struct Item {
     float cost;
     uint32_t order;
@@ -364,10 +362,9 @@ Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& c
   const float* zd = depth.ptr<float>(0);
   int* lab = labels.ptr<int>(0);
   const unsigned char* fgd = fg.ptr<unsigned char>(0);
-  const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
   auto push_neighbours = [&](int idx) {
     const int r = idx / cols, c = idx % cols;
-    for (const auto& d : nb) {
+    for (const auto& d : kNeighbours) {
       const int r1 = r + d[1], c1 = c + d[0];
       if (r1 < 0 || r1 >= rows || c1 < 0 || c1 >= cols) continue;
       const int j = r1 * cols + c1;
@@ -385,25 +382,22 @@ Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& c
     lab[it.index] = it.label;
     push_neighbours(it.index);
   }
+}
 
-  // a region seen through the opening of another (a cup's inside, a bowl's bottom) is that
-  // object: merge regions almost enclosed by one neighbour and lying deeper than it
-  if (params.merge_cavities)
-    MergeCavities(labels, depth, n, params.cavity_enclosed, params.cavity_open,
-                  params.cavity_depth);
-  // with colour: neighbouring regions of one colour are one object (split by its own shape)
-  if (chroma) MergeSameColour(labels, *chroma, depth, n, params.colour, jump);
-
-  // holes (no return) next to an instance join it, up to hole_fill pixels deep
+// holes (no return) next to an instance join it, up to `depth_px` pixels deep
+void FillHoles(const cv::Mat& depth, int depth_px, cv::Mat& labels) {
+  const int rows = depth.rows, cols = depth.cols;
+  const float* zd = depth.ptr<float>(0);
+  int* lab = labels.ptr<int>(0);
   std::vector<int> frontier, next;
   for (int i = 0; i < rows * cols; ++i) {
     if (lab[i] != 0) frontier.push_back(i);
   }
-  for (int step = 0; step < params.hole_fill && !frontier.empty(); ++step) {
+  for (int step = 0; step < depth_px && !frontier.empty(); ++step) {
     next.clear();
     for (int idx : frontier) {
       const int r = idx / cols, c = idx % cols;
-      for (const auto& d : nb) {
+      for (const auto& d : kNeighbours) {
         const int r1 = r + d[1], c1 = c + d[0];
         if (r1 < 0 || r1 >= rows || c1 < 0 || c1 >= cols) continue;
         const int j = r1 * cols + c1;
@@ -414,6 +408,39 @@ Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& c
     }
     std::swap(frontier, next);
   }
+}
+
+// the edge-and-grow segmenter; rgb (may be null) adds the colour cues
+Segmentation Segment(const cv::Mat& depth_m, const cv::Mat* rgb, const Camera& camera,
+                     const BinSpec& bin, const SegmentationParams& params) {
+  cv::Mat depth = CleanDepth(depth_m);
+  if (params.smooth >= 3) {
+    cv::Mat smoothed;
+    cv::medianBlur(depth, smoothed, params.smooth >= 5 ? 5 : 3);
+    // the median must not invent returns in holes
+    smoothed.setTo(0.0f, depth == 0.0f);
+    depth = smoothed;
+  }
+  const cv::Mat fg = ForegroundMask(depth, camera, bin, params.foreground);
+  // colour, where given: chromaticity and where it can be trusted
+  std::optional<Chromaticity> chroma;
+  if (rgb) {
+    CV_Assert(rgb->size() == depth.size());
+    chroma = ChromaticityOf(*rgb, params.colour.dark);
+  }
+  const cv::Mat edge = Edges(depth, fg, chroma, params);
+  cv::Mat labels;
+  const int n = Seeds(fg, edge, params, labels);
+  GrowRegions(depth, fg, labels);
+  // a region seen through the opening of another (a cup's inside, a bowl's bottom) is that
+  // object: merge regions almost enclosed by one neighbour and lying deeper than it
+  if (params.merge_cavities)
+    MergeCavities(labels, depth, n, params.cavity_enclosed, params.cavity_open,
+                  params.cavity_depth);
+  // with colour: neighbouring regions of one colour are one object (split by its own shape)
+  if (chroma)
+    MergeSameColour(labels, *chroma, depth, n, params.colour, static_cast<float>(params.jump));
+  FillHoles(depth, params.hole_fill, labels);
   return Finish(labels, n, params.min_area);
 }
 

@@ -7,16 +7,16 @@
 
 namespace mechsearch {
 
-cv::Mat ApplyDepthNoise(const cv::Mat& depth_m, const Camera& camera,
-                        const DepthNoiseParams& params, uint64_t seed) {
-  CV_Assert(depth_m.type() == CV_32FC1);
-  const int rows = depth_m.rows, cols = depth_m.cols;
-  cv::Mat out = depth_m.clone();
-  auto valid = [](float z) { return std::isfinite(z) && z > 0.0f; };
-  cv::Mat lost(depth_m.size(), CV_8UC1, cv::Scalar(0));
-  Rng rng(DeriveSeed(seed, 0x5e5));
+namespace {
 
-  // steep incidence: the angle between the surface normal (from central differences) and the ray
+bool Valid(float z) { return std::isfinite(z) && z > 0.0f; }
+
+// steep incidence: pixels whose surface normal (from central differences) is farther than
+// max_incidence_deg from the ray are marked lost
+void MarkSteepIncidence(const cv::Mat& depth_m, const Camera& camera,
+                        const DepthNoiseParams& params, cv::Mat& lost) {
+  const int rows = depth_m.rows, cols = depth_m.cols;
+  const auto valid = Valid;
   const double cos_max = std::cos(params.max_incidence_deg * std::numbers::pi / 180.0);
   if (params.max_incidence_deg < 90.0) {
     for (int r = 1; r + 1 < rows; ++r) {
@@ -38,6 +38,20 @@ cv::Mat ApplyDepthNoise(const cv::Mat& depth_m, const Camera& camera,
       }
     }
   }
+}
+
+}  // namespace
+
+cv::Mat ApplyDepthNoise(const cv::Mat& depth_m, const Camera& camera,
+                        const DepthNoiseParams& params, uint64_t seed) {
+  CV_Assert(depth_m.type() == CV_32FC1);
+  const int rows = depth_m.rows, cols = depth_m.cols;
+  cv::Mat out = depth_m.clone();
+  const auto valid = Valid;
+  cv::Mat lost(depth_m.size(), CV_8UC1, cv::Scalar(0));
+  Rng rng(DeriveSeed(seed, 0x5e5));
+
+  MarkSteepIncidence(depth_m, camera, params, lost);
   // edges: pixels within edge_width of a depth step, lost at random
   if (params.edge_dropout > 0.0) {
     cv::Mat edge(depth_m.size(), CV_8UC1, cv::Scalar(0));

@@ -360,103 +360,15 @@ class ParallelJawPlanner final : public ActionPlanner {
     std::string reason;
     std::optional<ObjectView> view = planning::ViewObject(obs, mask, reason);
     if (!view) return planning::NoAction(Primitive::kParallelJaw, reason);
-    const JawQualityParams& p = config_.jaw;
-
-    // once per call: the mask's shape, the camera, the jaws' dimensions
-    const double ppm = planning::PixelsPerMetre(obs, view->median_depth);
-    const MaskShape shape = ReadMask(view->mask, p);
-    const Eigen::Matrix3d r = obs.camera.world_from_camera.linear();
-    const CameraFromWorld camera_from_world =
-        obs.camera.world_from_camera.inverse().matrix().topRows<3>();
-    const double cone = std::atan(config_.friction);
-    const int max_walk = static_cast<int>(tools_.jaw_opening * ppm * p.walk_reach) + p.walk_slack;
-    const double max_width = tools_.jaw_opening - 2 * p.opening_margin;
-    const double half_w = tools_.finger_width / 2;
-    const double half_w_px = half_w * ppm;
-    const double palm_half = tools_.jaw_opening / 2 + tools_.finger_thickness;
-
+    const PlanFrame frame = FrameOf(obs, *view);
     Rng rng(seed);
     Action best = planning::NoAction(Primitive::kParallelJaw,
                                      "no antipodal pair fits the 5 cm jaws with clear fingers");
     // how many candidates each check turned away (said in the reason when none passed)
-    int wider = 0, width = 0, cone_out = 0, unseen = 0, flat = 0, finger_hit = 0, palm_hit = 0;
+    Rejections rejected;
     for (int i = 0; i < config_.samples; ++i) {
-      const Candidate k = SampleCandidate(rng, i, shape, p);
-
-      // contacts that fit the jaws, with outline normals inside the friction cone
-      Contacts g;
-      if (!FindContacts(view->mask, k, max_walk, g)) {  // wider than the jaws
-        ++wider;
-        continue;
-      }
-      if (!MeasureContacts(obs, p.min_width, max_width, g)) {
-        ++width;
-        continue;
-      }
-      const bool into_cavity = IntoCavity(shape.holes, g, k.axis_img, p.cavity_probe);
-      const double worst = WorstNormalAngle(shape, r, g);
-      if (worst > cone) {
-        ++cone_out;
-        continue;
-      }
-
-      // grasp height: below the top of the object between the contacts, above what
-      // surrounds it
-      const double top = TopBetween(obs, g, p.top_samples);
-      const double sweep =
-          std::max(0.0, tools_.jaw_opening / 2 - g.width / 2) + tools_.finger_thickness;
-      const FingerSweep fingers = SweepFingers(obs, camera_from_world, g, sweep, half_w, p);
-      if (fingers.below > 1e8) {  // nothing seen where the fingertips land
-        ++unseen;
-        continue;
-      }
-      // fingertips stop floor_margin (8 mm) above what is beside the object: lower, they scrape
-      // the floor (or the object underneath) as they close and the grasp is lost (measured:
-      // 74-82% of jaw grasps held with under 5 mm to spare, 99% with 8-12 mm)
-      const double depth_in = std::min(p.max_depth, top - fingers.below - p.floor_margin);
-      if (depth_in < p.min_depth) {  // too flat to pinch
-        ++flat;
-        continue;
-      }
-      const double grasp_z = top - depth_in;
-      // fingers land on something higher than the grasp height: a collision
-      const double clearance = grasp_z - fingers.obstacle;
-      if (clearance < -p.finger_overlap) {
-        ++finger_hit;
-        continue;
-      }
-      // the palm would hit what is under it
-      const Eigen::Vector3d centre = 0.5 * (g.p[0] + g.p[1]);
-      const double palm_top = PalmObstacle(obs, camera_from_world, g, centre, palm_half, half_w, p);
-      if (palm_top > grasp_z + tools_.finger_length - p.palm_clearance) {
-        ++palm_hit;
-        continue;
-      }
-
-      // the quality
-      GraspMeasures m;
-      m.worst = worst;
-      m.lever = GravityLever(view->centroid, centre, g.across);
-      m.depth_in = depth_in;
-      m.width = g.width;
-      m.spread = OutlineSpread(view->mask, k, half_w_px, max_walk, ppm);
-      m.occluder_step = OccluderStep(obs, g, k.axis_img, p.occluder_probe);
-      m.clearance = clearance;
-      m.into_cavity = into_cavity;
-      const JawFactors f = QualityFactors(m, cone, p);
-      const double q = Quality(f);
-
-      // the best so far
-      if (!best.valid || q > best.quality) {
-        best.valid = true;
-        best.reason = Note(f, m, top);
-        best.quality = q;
-        best.position = Eigen::Vector3d(centre.x(), centre.y(), grasp_z);
-        best.direction = g.axis;
-        best.width = g.width;
-        best.pixel_u = k.c.x;
-        best.pixel_v = k.c.y;
-      }
+      const Candidate k = SampleCandidate(rng, i, frame.shape, config_.jaw);
+      TryCandidate(obs, *view, frame, k, rejected, best);
     }
     if (!best.valid) {
       char counts[256];
@@ -464,12 +376,126 @@ class ParallelJawPlanner final : public ActionPlanner {
                     " (of %d candidates: %d wider than the jaws, %d outside the width range, %d "
                     "outside the friction cone, %d unseen fingertips, %d too flat, %d fingers "
                     "on a neighbour, %d palm on a neighbour)",
-                    config_.samples, wider, width, cone_out, unseen, flat, finger_hit, palm_hit);
+                    config_.samples, rejected.wider, rejected.width, rejected.cone_out,
+                    rejected.unseen, rejected.flat, rejected.finger_hit, rejected.palm_hit);
       best.reason += counts;
     }
     // the best candidate's quality as the fraction of such grasps that held
     if (best.valid) best.quality = config_.jaw_calibration(best.quality);
     return best;
+  }
+
+ private:
+  // once per call: the mask's shape, the camera, the jaws' dimensions
+  struct PlanFrame {
+    double ppm = 0;
+    MaskShape shape;
+    Eigen::Matrix3d r;
+    CameraFromWorld camera_from_world;
+    double cone = 0;
+    int max_walk = 0;
+    double max_width = 0, half_w = 0, half_w_px = 0, palm_half = 0;
+  };
+  // the candidates each check turned away
+  struct Rejections {
+    int wider = 0, width = 0, cone_out = 0, unseen = 0, flat = 0, finger_hit = 0, palm_hit = 0;
+  };
+
+  PlanFrame FrameOf(const Observation& obs, const ObjectView& view) const {
+    const JawQualityParams& p = config_.jaw;
+    PlanFrame f;
+    f.ppm = planning::PixelsPerMetre(obs, view.median_depth);
+    f.shape = ReadMask(view.mask, p);
+    f.r = obs.camera.world_from_camera.linear();
+    f.camera_from_world = obs.camera.world_from_camera.inverse().matrix().topRows<3>();
+    f.cone = std::atan(config_.friction);
+    f.max_walk = static_cast<int>(tools_.jaw_opening * f.ppm * p.walk_reach) + p.walk_slack;
+    f.max_width = tools_.jaw_opening - 2 * p.opening_margin;
+    f.half_w = tools_.finger_width / 2;
+    f.half_w_px = f.half_w * f.ppm;
+    f.palm_half = tools_.jaw_opening / 2 + tools_.finger_thickness;
+    return f;
+  }
+
+  // one candidate through every check; when it passes and beats `best`, it becomes it
+  void TryCandidate(const Observation& obs, const ObjectView& view, const PlanFrame& f,
+                    const Candidate& k, Rejections& rejected, Action& best) const {
+    const JawQualityParams& p = config_.jaw;
+    // contacts that fit the jaws, with outline normals inside the friction cone
+    Contacts g;
+    if (!FindContacts(view.mask, k, f.max_walk, g)) {  // wider than the jaws
+      ++rejected.wider;
+      return;
+    }
+    if (!MeasureContacts(obs, p.min_width, f.max_width, g)) {
+      ++rejected.width;
+      return;
+    }
+    const bool into_cavity = IntoCavity(f.shape.holes, g, k.axis_img, p.cavity_probe);
+    const double worst = WorstNormalAngle(f.shape, f.r, g);
+    if (worst > f.cone) {
+      ++rejected.cone_out;
+      return;
+    }
+
+    // grasp height: below the top of the object between the contacts, above what
+    // surrounds it
+    const double top = TopBetween(obs, g, p.top_samples);
+    const double sweep =
+        std::max(0.0, tools_.jaw_opening / 2 - g.width / 2) + tools_.finger_thickness;
+    const FingerSweep fingers = SweepFingers(obs, f.camera_from_world, g, sweep, f.half_w, p);
+    if (fingers.below > 1e8) {  // nothing seen where the fingertips land
+      ++rejected.unseen;
+      return;
+    }
+    // fingertips stop floor_margin (8 mm) above what is beside the object: lower, they scrape
+    // the floor (or the object underneath) as they close and the grasp is lost (measured:
+    // 74-82% of jaw grasps held with under 5 mm to spare, 99% with 8-12 mm)
+    const double depth_in = std::min(p.max_depth, top - fingers.below - p.floor_margin);
+    if (depth_in < p.min_depth) {  // too flat to pinch
+      ++rejected.flat;
+      return;
+    }
+    const double grasp_z = top - depth_in;
+    // fingers land on something higher than the grasp height: a collision
+    const double clearance = grasp_z - fingers.obstacle;
+    if (clearance < -p.finger_overlap) {
+      ++rejected.finger_hit;
+      return;
+    }
+    // the palm would hit what is under it
+    const Eigen::Vector3d centre = 0.5 * (g.p[0] + g.p[1]);
+    const double palm_top =
+        PalmObstacle(obs, f.camera_from_world, g, centre, f.palm_half, f.half_w, p);
+    if (palm_top > grasp_z + tools_.finger_length - p.palm_clearance) {
+      ++rejected.palm_hit;
+      return;
+    }
+
+    // the quality
+    GraspMeasures m;
+    m.worst = worst;
+    m.lever = GravityLever(view.centroid, centre, g.across);
+    m.depth_in = depth_in;
+    m.width = g.width;
+    m.spread = OutlineSpread(view.mask, k, f.half_w_px, f.max_walk, f.ppm);
+    m.occluder_step = OccluderStep(obs, g, k.axis_img, p.occluder_probe);
+    m.clearance = clearance;
+    m.into_cavity = into_cavity;
+    const JawFactors factors = QualityFactors(m, f.cone, p);
+    const double q = Quality(factors);
+
+    // the best so far
+    if (!best.valid || q > best.quality) {
+      best.valid = true;
+      best.reason = Note(factors, m, top);
+      best.quality = q;
+      best.position = Eigen::Vector3d(centre.x(), centre.y(), grasp_z);
+      best.direction = g.axis;
+      best.width = g.width;
+      best.pixel_u = k.c.x;
+      best.pixel_v = k.c.y;
+    }
   }
 
  private:

@@ -101,6 +101,48 @@ T Field(const nlohmann::json& j, const char* name) {
   }
 }
 
+// a decision's label shows in the view (its object may be none: an RGB-D segment over no
+// object, which the executor then reports, as RunTrial always did), and its action's vectors
+// are finite and its directions not zero; throws std::invalid_argument saying which not
+void CheckDecision(const Observation& obs, const Decision& decision) {
+  const Action& action = decision.action;
+  if (decision.label <= 0 || decision.label > 65535 ||
+      cv::countNonZero(obs.labels == decision.label) == 0) {
+    throw std::invalid_argument("label " + std::to_string(decision.label) +
+                                " is not in the current observation");
+  }
+  for (const Eigen::Vector3d* v : {&action.position, &action.direction, &action.approach}) {
+    if (!v->allFinite()) throw std::invalid_argument("the action has a non-finite vector");
+  }
+  if (action.primitive == Primitive::kPush && !action.end.allFinite())
+    throw std::invalid_argument("the push has a non-finite end point");
+  if (action.direction.norm() < 1e-9 || action.approach.norm() < 1e-9)
+    throw std::invalid_argument("the action has a zero-length direction");
+}
+
+// the record of an executed action on object `goal` of a trial whose target is `target`
+ActionRecord RecordOf(const Decision& decision, int goal, int target, const ActionOutcome& outcome,
+                      const PolicyView& view) {
+  const Action& action = decision.action;
+  ActionRecord a;
+  a.primitive = action.primitive;
+  a.object = goal;
+  a.on_target = goal == target;
+  a.quality = action.quality;
+  a.success = a.primitive == Primitive::kPush ? outcome.executed : outcome.success;
+  a.reason = outcome.reason;
+  a.removed = outcome.removed;
+  for (Removal r : outcome.removal_kind) a.removal.emplace_back(RemovalName(r));
+  a.sim_steps = outcome.steps;
+  a.settle_steps = outcome.settle_steps;
+  a.phases = outcome.phases;
+  a.plan_ms = decision.plan_ms;
+  a.render_ms = view.render_ms;
+  a.perceive_ms = view.perceive_ms;
+  a.execute_ms = outcome.wall_seconds * 1000.0;
+  return a;
+}
+
 }  // namespace
 
 const char* PerceptionModeName(PerceptionMode mode) {
@@ -274,21 +316,8 @@ const ActionRecord* SearchTrial::Apply(const Decision& decision) {
   }
   // a decision made outside SelectAction is checked before anything moves
   const Action& action = decision.action;
-  // the label must show in the view; its object may be none (an RGB-D segment over no
-  // object), which the executor then reports, as RunTrial always did
-  if (decision.label <= 0 || decision.label > 65535 ||
-      cv::countNonZero(obs.labels == decision.label) == 0) {
-    throw std::invalid_argument("label " + std::to_string(decision.label) +
-                                " is not in the current observation");
-  }
+  CheckDecision(obs, decision);
   const int goal = ObjectOfLabel(decision.label);
-  for (const Eigen::Vector3d* v : {&action.position, &action.direction, &action.approach}) {
-    if (!v->allFinite()) throw std::invalid_argument("the action has a non-finite vector");
-  }
-  if (action.primitive == Primitive::kPush && !action.end.allFinite())
-    throw std::invalid_argument("the push has a non-finite end point");
-  if (action.direction.norm() < 1e-9 || action.approach.norm() < 1e-9)
-    throw std::invalid_argument("the action has a zero-length direction");
   if (action.primitive == Primitive::kPush &&
       consecutive_pushes_ >= config_.search.max_consecutive_pushes) {
     Finish(TrialEnd::kPushLimit, "more than " +
@@ -311,22 +340,7 @@ const ActionRecord* SearchTrial::Apply(const Decision& decision) {
     Finish(TrialEnd::kSimError, e.what());
     throw;
   }
-  ActionRecord a;
-  a.primitive = action.primitive;
-  a.object = goal;
-  a.on_target = goal == record_.target;
-  a.quality = action.quality;
-  a.success = a.primitive == Primitive::kPush ? outcome.executed : outcome.success;
-  a.reason = outcome.reason;
-  a.removed = outcome.removed;
-  for (Removal r : outcome.removal_kind) a.removal.emplace_back(RemovalName(r));
-  a.sim_steps = outcome.steps;
-  a.settle_steps = outcome.settle_steps;
-  a.phases = outcome.phases;
-  a.plan_ms = decision.plan_ms;
-  a.render_ms = view.render_ms;
-  a.perceive_ms = view.perceive_ms;
-  a.execute_ms = outcome.wall_seconds * 1000.0;
+  const ActionRecord a = RecordOf(decision, goal, record_.target, outcome, view);
   record_.sim_steps += outcome.steps;
   record_.actions.push_back(a);
   history_.push_back({a.primitive, decision.label, action.position, a.success});

@@ -27,14 +27,9 @@ py::object Figures(Run run) {
   return ToPython(j);
 }
 
-}  // namespace
-
-void BindCommands(py::module_& m) {
-  // each command's defaults, for its keyword arguments
+// heap-stats and objects grasps
+void BindSetCommands(py::module_& m) {
   const HeapStatsOptions heap_stats;
-  const PerceptionEvalConfig perception;
-  const PhysicsSweepConfig sweep;
-  const ScalingConfig scaling;
   const GraspTableOptions tables;
   // mechsearch heap-stats
   m.def(
@@ -65,6 +60,11 @@ void BindCommands(py::module_& m) {
       "objects"_a, "seed"_a = tables.seed, "jobs"_a = 1,
       "`mechsearch objects grasps`: every object's grasp table (from the set's cache when it "
       "is there) and the shares above the seed's thresholds, overall and per family");
+}
+
+// eval perception
+void BindPerceptionCommand(py::module_& m) {
+  const PerceptionEvalConfig perception;
   // mechsearch eval perception
   m.def(
       "perception_eval",
@@ -89,6 +89,12 @@ void BindCommands(py::module_& m) {
       "config"_a = py::none(),
       "`mechsearch eval perception`: mask AP/AR of our segmenter and the clustering baseline, "
       "target recognition, per-frame times");
+}
+
+// physics-sweep and scaling: what heaps cost
+void BindCostCommands(py::module_& m) {
+  const PhysicsSweepConfig sweep;
+  const ScalingConfig scaling;
   // mechsearch physics-sweep
   m.def(
       "physics_sweep",
@@ -117,6 +123,15 @@ void BindCommands(py::module_& m) {
       "objects"_a, "sizes"_a = scaling.sizes, "heaps"_a = scaling.heaps,
       "frames"_a = scaling.frames, "seed"_a = scaling.seed, "config"_a = py::none(),
       "`mechsearch scaling`: heap generation cost by phase and size, and the render rate");
+}
+
+}  // namespace
+
+void BindCommands(py::module_& m) {
+  // each binder keeps its command's defaults for the keyword arguments
+  BindSetCommands(m);
+  BindPerceptionCommand(m);
+  BindCostCommands(m);
 }
 
 }  // namespace mechsearch::python

@@ -214,6 +214,45 @@ bool BodyIsGoal(const HeapSim& sim, int geom, int goal) {
   return geom >= 0 && sim.ObjectOfBody(sim.model()->geom_bodyid[geom]) == goal;
 }
 
+// the seal test at `tip` along `dir`: rays from the cup's centre and lip ring must all meet
+// the goal object within the tolerance of a plane (the simulated surface, not the depth
+// image). `centre`: the centre ray's distance; `reason` says why not when it fails.
+bool TestSeal(const HeapSim& sim, const Eigen::Vector3d& tip, const Eigen::Vector3d& dir, int goal,
+              const ExecutionConfig& cfg, double& centre, std::string& reason) {
+  const mjModel* m = sim.model();
+  const mjData* d = sim.data();
+  const ToolIndex& t = sim.tools();
+  // every geom but the cup's own (MuJoCo 2.2's geomgroup filter in mj_ray misreports the
+  // hit geom, so none is used); an object's visual and hull geoms share its body
+  const int cup_body = m->geom_bodyid[t.cup_geom];
+  const Eigen::Vector3d u = dir.unitOrthogonal(), v = dir.cross(u);
+  const double radius = sim.scene().spec.tools.cup_radius;
+  auto ray = [&](const Eigen::Vector3d& origin, int* geom) {
+    Eigen::Vector3d o = origin - 0.005 * dir;
+    return mj_ray(m, d, o.data(), dir.data(), nullptr, 1, cup_body, geom);
+  };
+  int centre_geom = -1;
+  centre = ray(tip, &centre_geom);
+  if (centre < 0 || centre > 0.025 || !BodyIsGoal(sim, centre_geom, goal)) {
+    reason = "suction: no seal (the cup did not reach the object)";
+    return false;
+  }
+  for (int i = 0; i < 8; ++i) {
+    const double phi = 2.0 * M_PI * i / 8;
+    int geom = -1;
+    const double dist = ray(tip + radius * (std::cos(phi) * u + std::sin(phi) * v), &geom);
+    if (dist < 0 || !BodyIsGoal(sim, geom, goal)) {
+      reason = "suction: no seal (the cup's lip leaves the object)";
+      return false;
+    }
+    if (std::abs(dist - centre) > cfg.seal_tolerance) {
+      reason = "suction: no seal (the surface under the cup is not flat)";
+      return false;
+    }
+  }
+  return true;
+}
+
 // suction: approach along the planned direction, test the seal on the simulated surface,
 // then lift with a force-limited attachment
 bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConfig& cfg,
@@ -251,34 +290,8 @@ bool ExecuteSuction(HeapSim& sim, const Action& a, int goal, const ExecutionConf
   out.phases.approach_ms = MsSince(approach_start);
   // seal: rays from the cup's lip ring along the approach must all meet the goal object
   // within the tolerance of a plane (the simulated surface, not the depth image)
-  // every geom but the cup's own (MuJoCo 2.2's geomgroup filter in mj_ray misreports the
-  // hit geom, so none is used); an object's visual and hull geoms share its body
-  const int cup_body = m->geom_bodyid[t.cup_geom];
-  const Eigen::Vector3d u = dir.unitOrthogonal(), v = dir.cross(u);
-  const double radius = sim.scene().spec.tools.cup_radius;
-  auto ray = [&](const Eigen::Vector3d& origin, int* geom) {
-    Eigen::Vector3d o = origin - 0.005 * dir;
-    return mj_ray(m, d, o.data(), dir.data(), nullptr, 1, cup_body, geom);
-  };
-  int centre_geom = -1;
-  const double centre = ray(tip, &centre_geom);
-  if (centre < 0 || centre > 0.025 || !BodyIsGoal(sim, centre_geom, goal)) {
-    out.reason = "suction: no seal (the cup did not reach the object)";
-    return false;
-  }
-  for (int i = 0; i < 8; ++i) {
-    const double phi = 2.0 * M_PI * i / 8;
-    int geom = -1;
-    const double dist = ray(tip + radius * (std::cos(phi) * u + std::sin(phi) * v), &geom);
-    if (dist < 0 || !BodyIsGoal(sim, geom, goal)) {
-      out.reason = "suction: no seal (the cup's lip leaves the object)";
-      return false;
-    }
-    if (std::abs(dist - centre) > cfg.seal_tolerance) {
-      out.reason = "suction: no seal (the surface under the cup is not flat)";
-      return false;
-    }
-  }
+  double centre = 0;
+  if (!TestSeal(sim, tip, dir, goal, cfg, centre, out.reason)) return false;
   // the seal holds: the cup holds the object at the seal point while it lifts, within the
   // cup's limits (compliant bellows, or the former rigid weld)
   const Eigen::Vector3d seal_point = tip - 0.005 * dir + centre * dir;

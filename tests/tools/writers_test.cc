@@ -121,8 +121,8 @@ int RunKilledAndResumed(const fs::path& scratch, const std::vector<std::string>&
   Rng rng(seed);
   int kills = 0;
   for (int attempt = 0; attempt < 30; ++attempt) {
-    std::vector<std::string> a = args;
-    a.insert(a.begin(), MECHSEARCH_CLI);
+    std::vector<std::string> a = {MECHSEARCH_CLI};
+    a.insert(a.end(), args.begin(), args.end());
     if (attempt > 0) a.push_back("--resume");
     // the first four invocations are cut short; later ones get more time each
     const double limit = attempt < 4 ? rng.Uniform(0.10, 0.25) * whole_s : 60.0 * attempt;

@@ -106,15 +106,14 @@ std::string ShellQuote(const std::string& word) {
   return q + "'";
 }
 
-SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
-  CheckJob(job);
+namespace {
+
+// the array: task i runs shard i/N, resuming whatever an earlier try of it finished
+std::string ArrayScript(const ShardedJob& job) {
   const SlurmResources& r = job.resources;
   const std::string dir = job.dir.string();
   const std::string n = std::to_string(job.shards);
-  SlurmScripts s;
-
-  // the array: task i runs shard i/N, resuming whatever an earlier try of it finished
-  s.array =
+  std::string out =
       "#!/bin/bash\n"
       "# mechsearch " +
       job.kind + ", shard i of " + n +
@@ -128,27 +127,33 @@ SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
       " are kept and none is repeated. Submit with submit.sh, or alone:\n"
       "#   sbatch " +
       dir + "/slurm/array.sbatch   (sbatch --array=K ... reruns shard K)\n";
-  s.array += "#SBATCH --job-name=" + r.job_name + "-shards\n";
-  s.array += "#SBATCH --array=0-" + std::to_string(job.shards - 1) + "\n";
-  s.array += "#SBATCH --ntasks=1\n";
-  s.array += "#SBATCH --cpus-per-task=" + std::to_string(r.cpus_per_task) + "\n";
-  s.array += CommonDirectives(r);
-  s.array += "#SBATCH --requeue\n";
-  s.array += "#SBATCH --open-mode=append\n";
-  s.array += "#SBATCH --output=" + dir + "/logs/shard-%a.log\n";
-  s.array += "set -euo pipefail\n";
-  s.array += "i=${SLURM_ARRAY_TASK_ID:?this is an array job: submit it with sbatch}\n";
-  s.array += "shard_dir=" + ShellQuote(dir) + "/shards/shard-$(printf %03d \"$i\")\n";
-  s.array += "echo \"mechsearch shard $i/" + n +
-             " on $(hostname -s): job ${SLURM_JOB_ID:-?}, restart ${SLURM_RESTART_COUNT:-0}, "
-             "$(date -u +%FT%TZ)\"\n";
-  s.array += "exec " + Command(job.shard_command) + " --shard \"$i/" + n +
-             "\" --resume --out \"$shard_dir\" --jobs \"${SLURM_CPUS_PER_TASK:-" +
-             std::to_string(r.cpus_per_task) + "}\"\n";
+  out += "#SBATCH --job-name=" + r.job_name + "-shards\n";
+  out += "#SBATCH --array=0-" + std::to_string(job.shards - 1) + "\n";
+  out += "#SBATCH --ntasks=1\n";
+  out += "#SBATCH --cpus-per-task=" + std::to_string(r.cpus_per_task) + "\n";
+  out += CommonDirectives(r);
+  out += "#SBATCH --requeue\n";
+  out += "#SBATCH --open-mode=append\n";
+  out += "#SBATCH --output=" + dir + "/logs/shard-%a.log\n";
+  out += "set -euo pipefail\n";
+  out += "i=${SLURM_ARRAY_TASK_ID:?this is an array job: submit it with sbatch}\n";
+  out += "shard_dir=" + ShellQuote(dir) + "/shards/shard-$(printf %03d \"$i\")\n";
+  out += "echo \"mechsearch shard $i/" + n +
+         " on $(hostname -s): job ${SLURM_JOB_ID:-?}, restart ${SLURM_RESTART_COUNT:-0}, "
+         "$(date -u +%FT%TZ)\"\n";
+  out += "exec " + Command(job.shard_command) + " --shard \"$i/" + n +
+         "\" --resume --out \"$shard_dir\" --jobs \"${SLURM_CPUS_PER_TASK:-" +
+         std::to_string(r.cpus_per_task) + "}\"\n";
+  return out;
+}
 
-  // the join: once every task succeeded (afterok, set by submit.sh)
+// the join: once every task succeeded (afterok, set by submit.sh)
+std::string MergeScript(const ShardedJob& job) {
+  const SlurmResources& r = job.resources;
+  const std::string dir = job.dir.string();
+  const std::string n = std::to_string(job.shards);
   const std::vector<std::string> folders = ShardFolders(job);
-  s.merge =
+  std::string out =
       "#!/bin/bash\n"
       "# mechsearch " +
       job.kind + ": joins the " + n + " shards into " + dir +
@@ -157,14 +162,14 @@ SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
       "# submit.sh submits it to run after every array task succeeded; run it alone\n"
       "# (bash or sbatch) once `mechsearch slurm status " +
       dir + "` says all are done.\n";
-  s.merge += "#SBATCH --job-name=" + r.job_name + "-merge\n";
-  s.merge += "#SBATCH --ntasks=1\n";
-  s.merge += "#SBATCH --cpus-per-task=1\n";
-  s.merge += CommonDirectives(r);
-  s.merge += "#SBATCH --kill-on-invalid-dep=yes\n";
-  s.merge += "#SBATCH --open-mode=append\n";
-  s.merge += "#SBATCH --output=" + dir + "/logs/merge.log\n";
-  s.merge += "set -euo pipefail\n";
+  out += "#SBATCH --job-name=" + r.job_name + "-merge\n";
+  out += "#SBATCH --ntasks=1\n";
+  out += "#SBATCH --cpus-per-task=1\n";
+  out += CommonDirectives(r);
+  out += "#SBATCH --kill-on-invalid-dep=yes\n";
+  out += "#SBATCH --open-mode=append\n";
+  out += "#SBATCH --output=" + dir + "/logs/merge.log\n";
+  out += "set -euo pipefail\n";
   for (const std::vector<std::string>& argv : job.merge_commands) {
     std::vector<std::string> expanded;
     for (const std::string& w : argv) {
@@ -174,11 +179,16 @@ SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
         expanded.push_back(w);
       }
     }
-    s.merge += Command(expanded) + "\n";
+    out += Command(expanded) + "\n";
   }
+  return out;
+}
 
-  // submit both, the join after the array
-  s.submit =
+// submit both, the join after the array
+std::string SubmitScript(const ShardedJob& job) {
+  const std::string dir = job.dir.string();
+  const std::string n = std::to_string(job.shards);
+  std::string out =
       "#!/bin/bash\n"
       "# submits the array job, then the merge to run once every task succeeded\n"
       "set -euo pipefail\n"
@@ -200,6 +210,17 @@ SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
       "/merged\"\n"
       "echo \"progress: mechsearch slurm status " +
       dir + "\"\n";
+  return out;
+}
+
+}  // namespace
+
+SlurmScripts MakeSlurmScripts(const ShardedJob& job) {
+  CheckJob(job);
+  SlurmScripts s;
+  s.array = ArrayScript(job);
+  s.merge = MergeScript(job);
+  s.submit = SubmitScript(job);
   return s;
 }
 

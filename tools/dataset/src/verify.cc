@@ -97,123 +97,148 @@ class SceneChecker {
     return m;
   }
 
+  // the scene's JSON files, and its COCO annotations and images by id
+  struct SceneFiles {
+    json cams, gts, infos, heap, coco;
+    std::map<std::pair<int64_t, int>, const json*> anns;  // by (image id, gt index)
+    std::map<int64_t, const json*> coco_images;
+  };
+  // one view: its names, camera and the images its entries are checked against
+  struct ViewImages {
+    int v = 0;
+    std::string key, im;
+    int64_t image_id = 0;
+    Eigen::Matrix3d K, r_w2c;
+    Eigen::Vector3d t_w2c;
+    cv::Mat modal, depth_m;
+  };
+
   void CheckImages() {
     const fs::path sd = dir_ / rel_;
-    const json cams = ReadJson(sd / "scene_camera.json");
-    const json gts = ReadJson(sd / "scene_gt.json");
-    const json infos = ReadJson(sd / "scene_gt_info.json");
-    const json heap = ReadJson(sd / "heap.json");
-    const json coco = ReadJson(sd / "coco.json");
-    // coco annotations by (image id, gt index)
-    std::map<std::pair<int64_t, int>, const json*> anns;
-    for (const json& a : coco.at("annotations")) {
-      anns[{a.at("image_id").get<int64_t>(), a.at("gt_index").get<int>()}] = &a;
-    }
-    std::map<int64_t, const json*> coco_images;
-    for (const json& im : coco.at("images")) coco_images[im.at("id").get<int64_t>()] = &im;
-    const json& objects = heap.at("objects");
-
-    for (int v = 0; v < views_; ++v) {
-      const std::string key = std::to_string(v), im = Id6(v);
-      const int64_t image_id = CocoImageId(scene_, views_, v);
-      ++images;
-      if (!cams.contains(key) || !gts.contains(key) || !infos.contains(key)) {
-        Problem(rel_, "image " + key + " missing from scene_camera/scene_gt/scene_gt_info");
-        continue;
-      }
-      if (!coco_images.count(image_id))
-        Problem(rel_ + "/coco.json", "no image entry " + std::to_string(image_id));
-      const json& c = cams.at(key);
-      const Eigen::Matrix3d K = Matrix3FromJson(c.at("cam_K"));
-      const Eigen::Matrix3d r_w2c = Matrix3FromJson(c.at("cam_R_w2c"));
-      const Eigen::Vector3d t_w2c = Vector3FromJson(c.at("cam_t_w2c")) / 1000.0;
-      const cv::Mat depth_mm = Load("depth/" + im + ".png", CV_16UC1);
-      const cv::Mat modal = Load("modal/" + im + ".png", CV_16UC1);
-      cv::Mat depth_m;
-      try {
-        depth_m = ReadNpy(sd / "depth_m" / (im + ".npy"));
-      } catch (const std::exception& e) {
-        Problem(rel_ + "/depth_m/" + im + ".npy", e.what());
-        continue;
-      }
-      const cv::Mat rgb = Load("rgb/" + im + ".png", CV_8UC3);
-      if (depth_m.size() != depth_mm.size() || modal.size() != depth_mm.size() ||
-          rgb.size() != depth_mm.size() || depth_mm.cols != c.value("width", 0) ||
-          depth_mm.rows != c.value("height", 0)) {
-        Problem(rel_ + "/" + im, "image sizes disagree with each other or with scene_camera.json");
-        continue;
-      }
-      CheckDepth(im, depth_mm, depth_m);
-
-      // masks of each ground-truth entry
-      const json& gl = gts.at(key);
-      const json& il = infos.at(key);
-      if (gl.size() != il.size())
-        Problem(rel_ + "/scene_gt_info.json",
-                "image " + key + ": entry count differs from scene_gt.json");
-      std::vector<bool> inst_seen(objects.size() + 1, false);
-      for (size_t g = 0; g < gl.size() && g < il.size(); ++g) {
-        const int gi = static_cast<int>(g);
-        const json& gt = gl[g];
-        const json& info = il[g];
-        const int inst = gt.at("inst_id").get<int>();
-        const std::string mname = MaskName(v, gi);
-        if (inst < 1 || inst > static_cast<int>(objects.size())) {
-          Problem(rel_ + "/scene_gt.json",
-                  "image " + key + " entry " + std::to_string(g) + ": inst_id out of range");
-          continue;
-        }
-        inst_seen[static_cast<size_t>(inst)] = true;
-        const cv::Mat visib = Load("mask_visib/" + mname, CV_8UC1);
-        const cv::Mat full = Load("mask/" + mname, CV_8UC1);
-        const cv::Mat from_modal = modal == inst;
-        const int off_modal = cv::countNonZero((visib != 0) != from_modal);
-        if (off_modal)
-          Problem(rel_ + "/mask_visib/" + mname, std::to_string(off_modal) +
-                                                     " pixels disagree with modal/" + im +
-                                                     ".png id " + std::to_string(inst));
-        const int outside = cv::countNonZero((visib != 0) & (full == 0));
-        if (outside)
-          Problem(rel_ + "/mask_visib/" + mname,
-                  std::to_string(outside) + " visible pixels outside the amodal mask");
-        const int px_visib = cv::countNonZero(visib), px_all = cv::countNonZero(full);
-        if (px_visib != info.at("px_count_visib").get<int>() ||
-            px_all != info.at("px_count_all").get<int>()) {
-          Problem(rel_ + "/scene_gt_info.json", "image " + key + " entry " + std::to_string(g) +
-                                                    ": pixel counts disagree with the masks");
-        }
-        // coco: the visible mask and the amodal mask, decoded
-        auto it = anns.find({image_id, gi});
-        if (px_visib > 0 && it == anns.end()) {
-          Problem(rel_ + "/coco.json", "no annotation for image " + std::to_string(image_id) +
-                                           " entry " + std::to_string(g));
-        } else if (it != anns.end()) {
-          ++annotations;
-          CheckCoco(*it->second, visib, full, "mask_visib/" + mname, "mask/" + mname, inst);
-        }
-        CheckPose(gt, objects.at(static_cast<size_t>(inst - 1)), K, r_w2c, t_w2c, full, depth_m,
-                  from_modal, key, gi);
-      }
-      // every object in the bin has an entry; no mask id without one
-      for (size_t k = 0; k < objects.size(); ++k) {
-        if (objects[k].at("in_bin").get<bool>() != inst_seen[k + 1]) {
-          Problem(rel_ + "/scene_gt.json", "image " + key + ": object " + std::to_string(k + 1) +
-                                               " in_bin and listed disagree");
-        }
-      }
-      double max_id = 0;
-      cv::minMaxLoc(modal, nullptr, &max_id);
-      if (max_id > static_cast<double>(objects.size()))
-        Problem(rel_ + "/modal/" + im + ".png",
-                "id " + std::to_string(static_cast<int>(max_id)) + " beyond the heap's objects");
-    }
-    for (const auto& [key, a] : anns) {
+    SceneFiles f;
+    f.cams = ReadJson(sd / "scene_camera.json");
+    f.gts = ReadJson(sd / "scene_gt.json");
+    f.infos = ReadJson(sd / "scene_gt_info.json");
+    f.heap = ReadJson(sd / "heap.json");
+    f.coco = ReadJson(sd / "coco.json");
+    for (const json& a : f.coco.at("annotations"))
+      f.anns[{a.at("image_id").get<int64_t>(), a.at("gt_index").get<int>()}] = &a;
+    for (const json& im : f.coco.at("images")) f.coco_images[im.at("id").get<int64_t>()] = &im;
+    for (int v = 0; v < views_; ++v) CheckView(f, v);
+    for (const auto& [key, a] : f.anns) {
       if (key.first < CocoImageId(scene_, views_, 0) ||
           key.first > CocoImageId(scene_, views_, views_ - 1)) {
         Problem(rel_ + "/coco.json",
                 "annotation " + a->at("id").dump() + " names an image outside its scene");
       }
     }
+  }
+
+  // one view's images against each other, its camera and its entries
+  void CheckView(const SceneFiles& f, int v) {
+    const fs::path sd = dir_ / rel_;
+    ViewImages view;
+    view.v = v;
+    view.key = std::to_string(v), view.im = Id6(v);
+    view.image_id = CocoImageId(scene_, views_, v);
+    const std::string &key = view.key, &im = view.im;
+    ++images;
+    if (!f.cams.contains(key) || !f.gts.contains(key) || !f.infos.contains(key)) {
+      Problem(rel_, "image " + key + " missing from scene_camera/scene_gt/scene_gt_info");
+      return;
+    }
+    if (!f.coco_images.count(view.image_id))
+      Problem(rel_ + "/coco.json", "no image entry " + std::to_string(view.image_id));
+    const json& c = f.cams.at(key);
+    view.K = Matrix3FromJson(c.at("cam_K"));
+    view.r_w2c = Matrix3FromJson(c.at("cam_R_w2c"));
+    view.t_w2c = Vector3FromJson(c.at("cam_t_w2c")) / 1000.0;
+    const cv::Mat depth_mm = Load("depth/" + im + ".png", CV_16UC1);
+    view.modal = Load("modal/" + im + ".png", CV_16UC1);
+    try {
+      view.depth_m = ReadNpy(sd / "depth_m" / (im + ".npy"));
+    } catch (const std::exception& e) {
+      Problem(rel_ + "/depth_m/" + im + ".npy", e.what());
+      return;
+    }
+    const cv::Mat rgb = Load("rgb/" + im + ".png", CV_8UC3);
+    if (view.depth_m.size() != depth_mm.size() || view.modal.size() != depth_mm.size() ||
+        rgb.size() != depth_mm.size() || depth_mm.cols != c.value("width", 0) ||
+        depth_mm.rows != c.value("height", 0)) {
+      Problem(rel_ + "/" + im, "image sizes disagree with each other or with scene_camera.json");
+      return;
+    }
+    CheckDepth(im, depth_mm, view.depth_m);
+    // masks of each ground-truth entry
+    const json& objects = f.heap.at("objects");
+    const json& gl = f.gts.at(key);
+    const json& il = f.infos.at(key);
+    if (gl.size() != il.size())
+      Problem(rel_ + "/scene_gt_info.json",
+              "image " + key + ": entry count differs from scene_gt.json");
+    std::vector<bool> inst_seen(objects.size() + 1, false);
+    for (size_t g = 0; g < gl.size() && g < il.size(); ++g)
+      CheckEntry(f, view, static_cast<int>(g), inst_seen);
+    // every object in the bin has an entry; no mask id without one
+    for (size_t k = 0; k < objects.size(); ++k) {
+      if (objects[k].at("in_bin").get<bool>() != inst_seen[k + 1]) {
+        Problem(rel_ + "/scene_gt.json", "image " + key + ": object " + std::to_string(k + 1) +
+                                             " in_bin and listed disagree");
+      }
+    }
+    double max_id = 0;
+    cv::minMaxLoc(view.modal, nullptr, &max_id);
+    if (max_id > static_cast<double>(objects.size()))
+      Problem(rel_ + "/modal/" + im + ".png",
+              "id " + std::to_string(static_cast<int>(max_id)) + " beyond the heap's objects");
+  }
+
+  // one ground-truth entry: its masks against the modal image and its pixel counts, its COCO
+  // annotation, and its pose
+  void CheckEntry(const SceneFiles& f, const ViewImages& view, int gi,
+                  std::vector<bool>& inst_seen) {
+    const size_t g = static_cast<size_t>(gi);
+    const json& objects = f.heap.at("objects");
+    const std::string &key = view.key, &im = view.im;
+    const json& gt = f.gts.at(key)[g];
+    const json& info = f.infos.at(key)[g];
+    const int inst = gt.at("inst_id").get<int>();
+    const std::string mname = MaskName(view.v, gi);
+    if (inst < 1 || inst > static_cast<int>(objects.size())) {
+      Problem(rel_ + "/scene_gt.json",
+              "image " + key + " entry " + std::to_string(g) + ": inst_id out of range");
+      return;
+    }
+    inst_seen[static_cast<size_t>(inst)] = true;
+    const cv::Mat visib = Load("mask_visib/" + mname, CV_8UC1);
+    const cv::Mat full = Load("mask/" + mname, CV_8UC1);
+    const cv::Mat from_modal = view.modal == inst;
+    const int off_modal = cv::countNonZero((visib != 0) != from_modal);
+    if (off_modal)
+      Problem(rel_ + "/mask_visib/" + mname, std::to_string(off_modal) +
+                                                 " pixels disagree with modal/" + im + ".png id " +
+                                                 std::to_string(inst));
+    const int outside = cv::countNonZero((visib != 0) & (full == 0));
+    if (outside)
+      Problem(rel_ + "/mask_visib/" + mname,
+              std::to_string(outside) + " visible pixels outside the amodal mask");
+    const int px_visib = cv::countNonZero(visib), px_all = cv::countNonZero(full);
+    if (px_visib != info.at("px_count_visib").get<int>() ||
+        px_all != info.at("px_count_all").get<int>()) {
+      Problem(rel_ + "/scene_gt_info.json", "image " + key + " entry " + std::to_string(g) +
+                                                ": pixel counts disagree with the masks");
+    }
+    // coco: the visible mask and the amodal mask, decoded
+    auto it = f.anns.find({view.image_id, gi});
+    if (px_visib > 0 && it == f.anns.end()) {
+      Problem(rel_ + "/coco.json", "no annotation for image " + std::to_string(view.image_id) +
+                                       " entry " + std::to_string(g));
+    } else if (it != f.anns.end()) {
+      ++annotations;
+      CheckCoco(*it->second, visib, full, "mask_visib/" + mname, "mask/" + mname, inst);
+    }
+    CheckPose(gt, objects.at(static_cast<size_t>(inst - 1)), view.K, view.r_w2c, view.t_w2c, full,
+              view.depth_m, from_modal, key, gi);
   }
 
   // png millimetres against float metres: same holes, within rounding, plausible range

@@ -34,6 +34,35 @@ double NearestNeighbour(const HeapSim& sim, int k) {
   return best;
 }
 
+// up to cfg.objects_per_heap of the visible objects (at least min_visible_pixels), drawn
+// from the heap's seed
+std::vector<int> RandomVisibleObjects(const Observation& obs, const GraspEvalConfig& cfg,
+                                      uint64_t heap_seed) {
+  std::vector<int> visible;
+  for (int label : obs.Labels()) {
+    if (cv::countNonZero(obs.labels == label) >= cfg.min_visible_pixels)
+      visible.push_back(label - 1);
+  }
+  Rng rng(DeriveSeed(heap_seed, 77));
+  for (size_t i = 0; i + 1 < visible.size(); ++i)
+    std::swap(visible[i], visible[i + rng.Index(visible.size() - i)]);
+  visible.resize(std::min(visible.size(), static_cast<size_t>(cfg.objects_per_heap)));
+  return visible;
+}
+
+// the picture of one trial's plan and outcome, into cfg.show_dir
+void WriteTrialPicture(const GraspEvalConfig& cfg, const Observation& obs, const cv::Mat& mask,
+                       const Action& action, const GraspTrial& t) {
+  char caption[256];
+  std::snprintf(caption, sizeof(caption), "heap %d obj %d %s q=%.2f: %s", t.heap_index,
+                t.object + 1, PrimitiveName(t.primitive), t.quality,
+                t.success ? "SUCCESS" : (t.reason.empty() ? "failed" : t.reason.c_str()));
+  char name[96];
+  std::snprintf(name, sizeof(name), "heap%04d_obj%02d_%s.png", t.heap_index, t.object + 1,
+                PrimitiveName(t.primitive));
+  WritePng(cfg.show_dir / name, DrawAction(obs, mask, action, caption));
+}
+
 // every trial of one heap
 std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& renderer,
                                      const GraspEvalConfig& cfg, const GraspTableStore* tables,
@@ -45,16 +74,7 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
   const bool seed_mode = cfg.simulator == SimulatorMode::kSeed;
   Observation obs = OracleObservation(sim, renderer, kRenderRgb);
   if (seed_mode) obs.state = &sim;
-  // random visible objects
-  std::vector<int> visible;
-  for (int label : obs.Labels()) {
-    if (cv::countNonZero(obs.labels == label) >= cfg.min_visible_pixels)
-      visible.push_back(label - 1);
-  }
-  Rng rng(DeriveSeed(heap_seed, 77));
-  for (size_t i = 0; i + 1 < visible.size(); ++i)
-    std::swap(visible[i], visible[i + rng.Index(visible.size() - i)]);
-  visible.resize(std::min(visible.size(), static_cast<size_t>(cfg.objects_per_heap)));
+  const std::vector<int> visible = RandomVisibleObjects(obs, cfg, heap_seed);
 
   const std::unique_ptr<ActionExecutor> executor =
       MakeActionExecutor(cfg.simulator, cfg.execution, cfg.seed_simulator.rollout);
@@ -109,14 +129,7 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
         std::lock_guard<std::mutex> lock(picture_mutex);
         if (picture_budget > 0) {
           --picture_budget;
-          char caption[256];
-          std::snprintf(caption, sizeof(caption), "heap %d obj %d %s q=%.2f: %s", heap_index,
-                        object + 1, PrimitiveName(p), t.quality,
-                        t.success ? "SUCCESS" : (t.reason.empty() ? "failed" : t.reason.c_str()));
-          char name[96];
-          std::snprintf(name, sizeof(name), "heap%04d_obj%02d_%s.png", heap_index, object + 1,
-                        PrimitiveName(p));
-          WritePng(cfg.show_dir / name, DrawAction(obs, mask, action, caption));
+          WriteTrialPicture(cfg, obs, mask, action, t);
         }
       }
       trials.push_back(t);

@@ -122,18 +122,20 @@ HeapSizeStats SummarizeHeaps(int num_objects, const std::vector<HeapMeasure>& he
   return s;
 }
 
-HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
-                             const HeapStatsOptions& options) {
-  if (options.heaps <= 0) throw std::invalid_argument("heaps must be positive");
-  if (options.sizes.empty()) throw std::invalid_argument("no heap sizes");
-  // every (size, heap) unit; previews go to the first heaps of each size in turn, and
-  // preview p lands in slot p of the montage
-  struct Unit {
-    size_t size = 0;
-    int index = 0;
-    int preview = -1;  // montage slot, -1 for none
-  };
-  std::vector<Unit> units;
+namespace {
+
+// one heap of the study: its size (an index into the options' sizes), its index, and its
+// slot in the montage (-1: none)
+struct HeapUnit {
+  size_t size = 0;
+  int index = 0;
+  int preview = -1;
+};
+
+// every (size, heap) unit; previews go to the first heaps of each size in turn, and preview p
+// lands in slot p of the montage
+std::vector<HeapUnit> HeapUnits(const HeapStatsOptions& options) {
+  std::vector<HeapUnit> units;
   for (size_t s = 0; s < options.sizes.size(); ++s) {
     for (int i = 0; i < options.heaps; ++i) units.push_back({s, i, -1});
   }
@@ -141,7 +143,37 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
   for (int p = 0; p < options.previews && p < static_cast<int>(units.size()); ++p) {
     units[static_cast<size_t>((p % sizes) * options.heaps + p / sizes)].preview = p;
   }
+  return units;
+}
 
+// size s over its measured heaps, the failed ones counted and their reasons noted
+HeapSizeStats SummarizeSize(const HeapStatsOptions& options, size_t s,
+                            const std::vector<HeapUnit>& units, std::vector<HeapMeasure>& measures,
+                            const std::vector<double>& seconds,
+                            const std::vector<std::string>& failures, HeapStatsResult& result) {
+  std::vector<HeapMeasure> ok;
+  std::vector<double> times;
+  int failed = 0;
+  for (size_t u = 0; u < units.size(); ++u) {
+    if (units[u].size != s) continue;
+    if (!failures[u].empty()) {
+      ++failed;
+      result.notes.push_back(failures[u]);
+      continue;
+    }
+    ok.push_back(std::move(measures[u]));
+    times.push_back(seconds[u]);
+  }
+  return SummarizeHeaps(options.sizes[s], ok, times, failed);
+}
+
+}  // namespace
+
+HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
+                             const HeapStatsOptions& options) {
+  if (options.heaps <= 0) throw std::invalid_argument("heaps must be positive");
+  if (options.sizes.empty()) throw std::invalid_argument("no heap sizes");
+  const std::vector<HeapUnit> units = HeapUnits(options);
   // per unit: its measure, its time, its preview, or why it failed
   std::vector<HeapMeasure> measures(units.size());
   std::vector<double> seconds(units.size(), 0.0);
@@ -187,22 +219,8 @@ HeapStatsResult RunHeapStats(const ObjectSet& objects, const HeapConfig& config,
   // summarise each size over its measured heaps, in unit order (deterministic)
   HeapStatsResult result;
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  for (size_t s = 0; s < options.sizes.size(); ++s) {
-    std::vector<HeapMeasure> ok;
-    std::vector<double> times;
-    int failed = 0;
-    for (size_t u = 0; u < units.size(); ++u) {
-      if (units[u].size != s) continue;
-      if (!failures[u].empty()) {
-        ++failed;
-        result.notes.push_back(failures[u]);
-        continue;
-      }
-      ok.push_back(std::move(measures[u]));
-      times.push_back(seconds[u]);
-    }
-    result.sizes.push_back(SummarizeHeaps(options.sizes[s], ok, times, failed));
-  }
+  for (size_t s = 0; s < options.sizes.size(); ++s)
+    result.sizes.push_back(SummarizeSize(options, s, units, measures, seconds, failures, result));
   // previews in montage order, leaving out heaps that failed
   for (HeapPreview& preview : previews) {
     if (!preview.rgb.empty()) result.previews.push_back(std::move(preview));

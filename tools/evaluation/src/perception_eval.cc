@@ -259,6 +259,189 @@ void WriteSegmentationPicture(const std::string& dir, uint64_t seed, const Frame
   WritePng(std::filesystem::path(dir) / ("heap_" + std::to_string(seed) + ".png"), row);
 }
 
+namespace {
+
+// what the evaluation of one heap shares: its configuration, camera, bin and target, and the
+// target's recogniser
+struct HeapContext {
+  const PerceptionEvalConfig& config;
+  const Camera& cam;
+  const BinSpec& bin;
+  const TargetRecognizer& recognizer;
+  int gt_count = 0, target = -1;
+  uint64_t seed = 0;
+};
+
+// recognition on our masks of one view: a mask "is" the target when most of it lies on the
+// target (a target cut in two by an occluder gives two such masks; either is right)
+ViewRecognition RecogniseView(const HeapContext& h, const Frame& frame, const cv::Mat& depth,
+                              const Segmentation& ours) {
+  ViewRecognition out_view;
+  RecognitionView& v = out_view.view;
+  const auto t3 = Clock::now();
+  const Recognition rec =
+      RecognizeTarget(h.recognizer, frame.rgb, depth, h.cam, ours.labels, ours.count);
+  v.recognize_ms = Ms(t3, Clock::now());
+  std::vector<int> gt_area;
+  const std::vector<std::vector<double>> iou =
+      MaskIous(ours.labels, ours.count, frame.modal, h.gt_count, &gt_area);
+  std::vector<char>& view_is_target = out_view.is_target;
+  out_view.conf = rec.confidences;
+  view_is_target.assign(static_cast<size_t>(ours.count), 0);
+  const size_t t = static_cast<size_t>(h.target);
+  for (int p = 0; p < ours.count; ++p) {
+    const double u = iou[static_cast<size_t>(p)][t];
+    const double area = ours.areas[static_cast<size_t>(p)];
+    const double inter = u * (area + gt_area[t]) / (1.0 + u);
+    const bool is_target = inter >= h.config.target_share * area;
+    view_is_target[static_cast<size_t>(p)] = is_target;
+    double& slot = is_target ? v.target_conf : v.best_other_conf;
+    slot = std::max(slot, rec.confidences[static_cast<size_t>(p)]);
+    v.target_masked = v.target_masked || is_target;
+  }
+  v.chosen = rec.target > 0;
+  v.correct = v.chosen && view_is_target[static_cast<size_t>(rec.target - 1)];
+  return out_view;
+}
+
+// the depth image at a noise level (0: as rendered)
+cv::Mat NoisyDepth(const HeapContext& h, const cv::Mat& depth, double sigma, uint64_t stream) {
+  if (sigma <= 0) return depth;
+  DepthNoiseParams np = h.config.noise;
+  np.sigma = sigma;
+  return ApplyDepthNoise(depth, h.cam, np, DeriveSeed(h.seed, stream));
+}
+
+// both segmenters and the baseline at every noise level; at the main level the times, the
+// picture and the recognition on our masks. Returns the main level's depth image.
+cv::Mat EvaluateLevels(const HeapContext& h, const Frame& f, const std::vector<double>& levels,
+                       bool picture, HeapPerception& out) {
+  const PerceptionEvalConfig& config = h.config;
+  cv::Mat depth0;
+  for (size_t l = 0; l < levels.size(); ++l) {
+    const cv::Mat depth = NoisyDepth(h, f.depth, levels[l], 77 + l);
+    const SegmentationParams sp = SegmentationParamsForNoise(levels[l], config.segmentation);
+    const auto t0 = Clock::now();
+    Segmentation ours = SegmentRgbd(depth, f.rgb, h.cam, h.bin, sp);
+    const auto t1 = Clock::now();
+    Segmentation base = ClusterEuclidean(depth, h.cam, h.bin, ClusteringParamsForNoise(levels[l]));
+    const auto t2 = Clock::now();
+    const Segmentation depth_only = SegmentDepth(depth, h.cam, h.bin, sp);
+    const auto t3 = Clock::now();
+    out.ours.push_back(MatchInstances(ours, f.modal, h.gt_count, config.min_gt_area));
+    out.ours_depth.push_back(MatchInstances(depth_only, f.modal, h.gt_count, config.min_gt_area));
+    out.baseline.push_back(MatchInstances(base, f.modal, h.gt_count, config.min_gt_area));
+    if (l != 0) continue;
+    depth0 = depth;
+    if (picture)
+      WriteSegmentationPicture(config.pictures_dir, out.seed, f, depth_only, ours, h.target);
+    out.segment_ms = Ms(t0, t1);
+    out.cluster_ms = Ms(t1, t2);
+    out.depth_segment_ms = Ms(t2, t3);
+    // recognition on our masks
+    ViewRecognition first = RecogniseView(h, f, depth, ours);
+    first.view.target_visible = out.target_visible;
+    out.recognize_ms = first.view.recognize_ms;
+    out.views.push_back(first.view);
+    out.pred_conf = std::move(first.conf);
+    out.pred_is_target = std::move(first.is_target);
+  }
+  return depth0;
+}
+
+// recognition on the ground-truth masks of at least min_gt_area pixels
+void RecogniseGroundTruth(const HeapContext& h, const Frame& f, const cv::Mat& depth0,
+                          HeapPerception& out) {
+  const cv::Mat gt = ToLabels32(f.modal);
+  const std::vector<MaskDescriptor> desc =
+      h.recognizer.Describe(f.rgb, depth0, h.cam.fx, gt, h.gt_count);
+  for (int g = 0; g < h.gt_count; ++g) {
+    if (desc[static_cast<size_t>(g)].pixels < h.config.min_gt_area) continue;
+    out.gt_conf.push_back(h.recognizer.Confidence(desc[static_cast<size_t>(g)]));
+    out.gt_is_target.push_back(g == h.target);
+  }
+}
+
+// a search: the largest visible object that is not the target leaves, the heap settles, and
+// the target is recognised again (main noise level)
+void EvaluateSearchViews(const HeapContext& h, HeapScene scene, const Frame& f, double level,
+                         Renderer& renderer, HeapPerception& out) {
+  HeapSim sim(std::move(scene));
+  const size_t target = static_cast<size_t>(h.target);
+  std::vector<int> visible = LabelCounts(f.modal, h.gt_count);
+  for (int v = 1; v <= h.config.search_views; ++v) {
+    int largest = -1, largest_pixels = 0;
+    for (int k = 0; k < h.gt_count; ++k) {
+      if (k == h.target || sim.parked(k)) continue;
+      const int n = visible[static_cast<size_t>(k)];
+      if (n > largest_pixels) largest = k, largest_pixels = n;
+    }
+    if (largest < 0) break;
+    sim.Park(largest);
+    sim.Settle(1.0, 0.01, 0.2);
+    if (!sim.InBin(h.target)) break;
+    for (int k = 0; k < h.gt_count; ++k) {
+      if (k != h.target && !sim.parked(k) && !sim.InBin(k)) sim.Park(k);
+    }
+    Frame fv =
+        renderer.Render(sim.model(), sim.data(), h.cam, kRenderDepth | kRenderModal | kRenderRgb);
+    const cv::Mat depth = NoisyDepth(h, fv.depth, level, 177 + static_cast<uint64_t>(v));
+    const Segmentation ours = SegmentRgbd(depth, fv.rgb, h.cam, h.bin,
+                                          SegmentationParamsForNoise(level, h.config.segmentation));
+    RecognitionView view = RecogniseView(h, fv, depth, ours).view;
+    view.removed = v;
+    visible = LabelCounts(fv.modal, h.gt_count);
+    const std::vector<cv::Mat> amodal = renderer.RenderAmodal(sim.model(), sim.data(), h.cam);
+    const int whole = cv::countNonZero(amodal[target]);
+    view.target_visible = whole > 0 ? static_cast<double>(visible[target]) / whole : 0.0;
+    out.views.push_back(view);
+  }
+}
+
+// one heap: generate, render, segment both ways at every noise level, recognise
+void EvaluateOneHeap(const ObjectSet& objects, const PerceptionEvalConfig& config,
+                     const std::vector<double>& levels, int i,
+                     std::map<int, HeapGenerator>& generators, Renderer& renderer,
+                     HeapPerception& out) {
+  out.seed = config.first_seed + static_cast<uint64_t>(i);
+  out.num_objects = config.sizes[static_cast<size_t>(i) % config.sizes.size()];
+  auto it = generators.find(out.num_objects);
+  if (it == generators.end()) {
+    HeapConfig hc = config.heap;
+    hc.num_objects = out.num_objects;
+    it = generators.try_emplace(out.num_objects, objects, hc).first;
+  }
+  HeapGenerator& gen = it->second;
+  HeapScene scene = gen.Generate(out.seed, renderer);
+  const Camera& cam = gen.config().camera;
+  Frame f = renderer.Render(scene.world->model(), scene.world->data(), cam,
+                            kRenderDepth | kRenderModal | kRenderRgb);
+  const int target = scene.heap.target;
+  if (target < 0) throw std::runtime_error("heap without a target");
+  const HeapObject& target_object = scene.heap.objects[static_cast<size_t>(target)];
+  out.target_visible = target_object.visible_fraction;
+  // the target's image set (a function of the object alone)
+  TargetViewParams vp;
+  vp.k = config.k_views;
+  vp.tilted = config.k_tilted;
+  vp.seed = static_cast<uint64_t>(target_object.set_index);
+  vp.bin = gen.config().bin;
+  vp.camera = cam;
+  vp.physics = gen.config().physics;
+  const TargetRecognizer recognizer(
+      RenderTargetViews(scene.models[static_cast<size_t>(target)], vp, renderer),
+      config.recognition);
+  const HeapContext h{
+      config, cam,     gen.config().bin, recognizer, static_cast<int>(scene.heap.objects.size()),
+      target, out.seed};
+  const cv::Mat depth0 = EvaluateLevels(h, f, levels, i < config.pictures, out);
+  RecogniseGroundTruth(h, f, depth0, out);
+  if (config.search_views > 0)
+    EvaluateSearchViews(h, std::move(scene), f, levels[0], renderer, out);
+}
+
+}  // namespace
+
 std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
                                                const PerceptionEvalConfig& config,
                                                const std::function<void(int, int)>& progress) {
@@ -269,157 +452,6 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
   std::vector<HeapPerception> results(static_cast<size_t>(total));
   std::vector<double> levels = {config.noise_sigma};
   levels.insert(levels.end(), config.noise_sweep.begin(), config.noise_sweep.end());
-
-  // one heap: generate, render, segment both ways at every noise level, recognise
-  auto evaluate = [&](int i, std::map<int, HeapGenerator>& generators, Renderer& renderer) {
-    HeapPerception& out = results[static_cast<size_t>(i)];
-    out.seed = config.first_seed + static_cast<uint64_t>(i);
-    out.num_objects = config.sizes[static_cast<size_t>(i) % config.sizes.size()];
-    auto it = generators.find(out.num_objects);
-    if (it == generators.end()) {
-      HeapConfig hc = config.heap;
-      hc.num_objects = out.num_objects;
-      it = generators.try_emplace(out.num_objects, objects, hc).first;
-    }
-    HeapGenerator& gen = it->second;
-    HeapScene scene = gen.Generate(out.seed, renderer);
-    const Camera& cam = gen.config().camera;
-    const BinSpec& bin = gen.config().bin;
-    Frame f = renderer.Render(scene.world->model(), scene.world->data(), cam,
-                              kRenderDepth | kRenderModal | kRenderRgb);
-    const int gt_count = static_cast<int>(scene.heap.objects.size());
-    const int target = scene.heap.target;
-    if (target < 0) throw std::runtime_error("heap without a target");
-    out.target_visible = scene.heap.objects[static_cast<size_t>(target)].visible_fraction;
-
-    // the target's image set (a function of the object alone)
-    TargetViewParams vp;
-    vp.k = config.k_views;
-    vp.tilted = config.k_tilted;
-    vp.seed = static_cast<uint64_t>(scene.heap.objects[static_cast<size_t>(target)].set_index);
-    vp.bin = bin;
-    vp.camera = cam;
-    vp.physics = gen.config().physics;
-    const TargetRecognizer recognizer(
-        RenderTargetViews(scene.models[static_cast<size_t>(target)], vp, renderer),
-        config.recognition);
-
-    // recognition on our masks of one view: a mask "is" the target when most of it lies on
-    // the target (a target cut in two by an occluder gives two such masks; either is right)
-    auto recognise = [&](const Frame& frame, const cv::Mat& depth, const Segmentation& ours,
-                         int target_index) {
-      ViewRecognition out_view;
-      RecognitionView& v = out_view.view;
-      const auto t3 = Clock::now();
-      const Recognition rec =
-          RecognizeTarget(recognizer, frame.rgb, depth, cam, ours.labels, ours.count);
-      v.recognize_ms = Ms(t3, Clock::now());
-      std::vector<int> gt_area;
-      const std::vector<std::vector<double>> iou =
-          MaskIous(ours.labels, ours.count, frame.modal, gt_count, &gt_area);
-      std::vector<char>& view_is_target = out_view.is_target;
-      out_view.conf = rec.confidences;
-      view_is_target.assign(static_cast<size_t>(ours.count), 0);
-      for (int p = 0; p < ours.count; ++p) {
-        const double u = iou[static_cast<size_t>(p)][static_cast<size_t>(target_index)];
-        const double area = ours.areas[static_cast<size_t>(p)];
-        const double inter = u * (area + gt_area[static_cast<size_t>(target_index)]) / (1.0 + u);
-        const bool is_target = inter >= config.target_share * area;
-        view_is_target[static_cast<size_t>(p)] = is_target;
-        double& slot = is_target ? v.target_conf : v.best_other_conf;
-        slot = std::max(slot, rec.confidences[static_cast<size_t>(p)]);
-        v.target_masked = v.target_masked || is_target;
-      }
-      v.chosen = rec.target > 0;
-      v.correct = v.chosen && view_is_target[static_cast<size_t>(rec.target - 1)];
-      return out_view;
-    };
-    // the depth image at a noise level (0: as rendered)
-    auto noisy = [&](const cv::Mat& depth, double sigma, uint64_t stream) {
-      if (sigma <= 0) return depth;
-      DepthNoiseParams np = config.noise;
-      np.sigma = sigma;
-      return ApplyDepthNoise(depth, cam, np, DeriveSeed(out.seed, stream));
-    };
-
-    // our segmenter's parameters (the loop's) adapted to a noise level
-    auto segmentation_params = [&](double sigma) {
-      return SegmentationParamsForNoise(sigma, config.segmentation);
-    };
-    cv::Mat depth0;
-    for (size_t l = 0; l < levels.size(); ++l) {
-      const cv::Mat depth = noisy(f.depth, levels[l], 77 + l);
-      const SegmentationParams sp = segmentation_params(levels[l]);
-      const auto t0 = Clock::now();
-      Segmentation ours = SegmentRgbd(depth, f.rgb, cam, bin, sp);
-      const auto t1 = Clock::now();
-      Segmentation base = ClusterEuclidean(depth, cam, bin, ClusteringParamsForNoise(levels[l]));
-      const auto t2 = Clock::now();
-      const Segmentation depth_only = SegmentDepth(depth, cam, bin, sp);
-      const auto t3 = Clock::now();
-      out.ours.push_back(MatchInstances(ours, f.modal, gt_count, config.min_gt_area));
-      out.ours_depth.push_back(MatchInstances(depth_only, f.modal, gt_count, config.min_gt_area));
-      out.baseline.push_back(MatchInstances(base, f.modal, gt_count, config.min_gt_area));
-      if (l != 0) continue;
-      depth0 = depth;
-      if (i < config.pictures) {
-        WriteSegmentationPicture(config.pictures_dir, out.seed, f, depth_only, ours, target);
-      }
-      out.segment_ms = Ms(t0, t1);
-      out.cluster_ms = Ms(t1, t2);
-      out.depth_segment_ms = Ms(t2, t3);
-      // recognition on our masks
-      ViewRecognition first = recognise(f, depth, ours, target);
-      first.view.target_visible = out.target_visible;
-      out.recognize_ms = first.view.recognize_ms;
-      out.views.push_back(first.view);
-      out.pred_conf = std::move(first.conf);
-      out.pred_is_target = std::move(first.is_target);
-    }
-    // recognition on the ground-truth masks of at least min_gt_area pixels
-    const cv::Mat gt = ToLabels32(f.modal);
-    const std::vector<MaskDescriptor> desc =
-        recognizer.Describe(f.rgb, depth0, cam.fx, gt, gt_count);
-    for (int g = 0; g < gt_count; ++g) {
-      if (desc[static_cast<size_t>(g)].pixels < config.min_gt_area) continue;
-      out.gt_conf.push_back(recognizer.Confidence(desc[static_cast<size_t>(g)]));
-      out.gt_is_target.push_back(g == target);
-    }
-    // a search: the largest visible object that is not the target leaves, the heap settles,
-    // and the target is recognised again (main noise level)
-    if (config.search_views <= 0) return;
-    HeapSim sim(std::move(scene));
-    std::vector<int> visible = LabelCounts(f.modal, gt_count);
-    for (int v = 1; v <= config.search_views; ++v) {
-      int largest = -1, largest_pixels = 0;
-      for (int k = 0; k < gt_count; ++k) {
-        if (k == target || sim.parked(k)) continue;
-        const int n = visible[static_cast<size_t>(k)];
-        if (n > largest_pixels) largest = k, largest_pixels = n;
-      }
-      if (largest < 0) break;
-      sim.Park(largest);
-      sim.Settle(1.0, 0.01, 0.2);
-      if (!sim.InBin(target)) break;
-      for (int k = 0; k < gt_count; ++k) {
-        if (k != target && !sim.parked(k) && !sim.InBin(k)) sim.Park(k);
-      }
-      Frame fv =
-          renderer.Render(sim.model(), sim.data(), cam, kRenderDepth | kRenderModal | kRenderRgb);
-      const cv::Mat depth = noisy(fv.depth, levels[0], 177 + static_cast<uint64_t>(v));
-      const Segmentation ours =
-          SegmentRgbd(depth, fv.rgb, cam, bin, segmentation_params(levels[0]));
-      RecognitionView view = recognise(fv, depth, ours, target).view;
-      view.removed = v;
-      visible = LabelCounts(fv.modal, gt_count);
-      const std::vector<cv::Mat> amodal = renderer.RenderAmodal(sim.model(), sim.data(), cam);
-      const int whole = cv::countNonZero(amodal[static_cast<size_t>(target)]);
-      view.target_visible =
-          whole > 0 ? static_cast<double>(visible[static_cast<size_t>(target)]) / whole : 0.0;
-      out.views.push_back(view);
-    }
-  };
-
   // each worker: a generator per heap size and one renderer (one GL context per thread); a
   // heap that fails keeps only its error
   struct Worker {
@@ -433,10 +465,10 @@ std::vector<HeapPerception> EvaluatePerception(const ObjectSet& objects,
   ParallelFor(
       total, pool, [](int) { return std::make_unique<Worker>(); },
       [&](std::unique_ptr<Worker>& w, int i) {
+        HeapPerception& out = results[static_cast<size_t>(i)];
         try {
-          evaluate(i, w->generators, w->renderer);
+          EvaluateOneHeap(objects, config, levels, i, w->generators, w->renderer, out);
         } catch (const std::runtime_error& e) {
-          HeapPerception& out = results[static_cast<size_t>(i)];
           out.error = e.what();
           out.ours.clear(), out.ours_depth.clear(), out.baseline.clear(), out.gt_conf.clear(),
               out.gt_is_target.clear();

@@ -41,16 +41,50 @@ constexpr std::pair<int, const char*> kMujocoTimers[] = {
     {mjTIMER_CONSTRAINT, "  constraint solve"},
 };
 
+// the phases' costs, listed where each first appeared
+struct PhaseTable {
+  std::map<std::string, PhaseCost> phases;
+  std::vector<std::string> order;  // first appearance, the table's order
+
+  PhaseCost& Entry(const std::string& key) {
+    if (!phases.count(key)) order.push_back(key);
+    return phases[key];
+  }
+  void Add(const std::string& name, const char* group, double ms) {
+    PhaseCost& p = Entry(name);
+    p.name = name;
+    p.group = group;
+    p.ms.push_back(ms);
+    p.total_ms += ms;
+  }
+  // heap phases, rollout phases, details, MuJoCo timers
+  std::vector<PhaseCost> Ordered() {
+    std::vector<PhaseCost> out;
+    for (const char* group : {"heap", "rollout", "detail", "mujoco"}) {
+      for (const std::string& name : order) {
+        if (phases[name].group == group) out.push_back(phases[name]);
+      }
+      for (auto& [name, p] : phases) {
+        if (p.group == group && std::find(order.begin(), order.end(), name) == order.end())
+          out.push_back(p);
+      }
+    }
+    return out;
+  }
+};
+
+// where an action's steps went, per primitive and phase
+using ActionPhases = std::map<std::pair<std::string, std::string>, ActionPhaseCost>;
+
 // the per-step figure of each MuJoCo timer accumulated in d since `before`
 void AddMujocoTimers(const mjData* d, const std::vector<mjTimerStat>& before, const char* scope,
-                     std::map<std::string, PhaseCost>& phases, std::vector<std::string>& order) {
+                     PhaseTable& table) {
   const int steps = d->timer[mjTIMER_STEP].number - before[mjTIMER_STEP].number;
   if (steps <= 0) return;
   for (const auto& [id, name] : kMujocoTimers) {
     const double us = d->timer[id].duration - before[static_cast<size_t>(id)].duration;
     const std::string key = std::string(scope) + name;
-    if (!phases.count(key)) order.push_back(key);
-    PhaseCost& p = phases[key];
+    PhaseCost& p = table.Entry(key);
     p.name = std::string(scope) + ": " + name;
     p.group = "mujoco";
     p.ms.push_back(us / 1000.0 / steps);  // per step
@@ -73,6 +107,87 @@ class ScopedMujocoTimer {
   mjfTime previous_;
 };
 
+// the stages of one action timed again on the same observation: the mask, the point image,
+// the render's parts, perception, and each planner once
+void TimeActionDetails(const ProfileConfig& cfg, HeapSim& sim, Renderer& renderer,
+                       const OwnedPlanners& planners, const TargetRecognizer* recognizer,
+                       const Observation& obs, const Decision& d, PhaseTable& table) {
+  auto t0 = Clock::now();
+  const cv::Mat mask = obs.Mask(d.label);
+  auto t1 = Clock::now();
+  table.Add("  detail: mask extraction (one label)", "detail", Ms(t0, t1));
+  const Observation again =
+      MakeObservation(obs.depth, obs.rgb, obs.labels, obs.camera, obs.bin, obs.target_label);
+  auto t2 = Clock::now();
+  table.Add("  detail: deproject + normals", "detail", Ms(t1, t2));
+  // the render again, split into its stages
+  const Frame f = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera,
+                                  kRenderDepth | kRenderModal);
+  table.Add("  detail: render: scene update", "detail", f.timings.scene);
+  table.Add("  detail: render: draw (depth + ids)", "detail", f.timings.draw);
+  table.Add("  detail: render: readback", "detail", f.timings.readback);
+  table.Add("  detail: render: decode depth + ids", "detail", f.timings.decode);
+  // perception on a colour render of the same state
+  if (recognizer) {
+    const Frame c = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera,
+                                    kRenderDepth | kRenderRgb);
+    const Perception p = Perceive(c.depth, c.rgb, sim.scene().spec.camera, sim.bin(), *recognizer);
+    table.Add("  detail: perception: segment depth", "detail", p.segment_ms);
+    table.Add("  detail: perception: recognise target", "detail", p.recognize_ms);
+  }
+  for (const ActionPlanner* p : {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
+    // the seed's full-state planners read the simulation, which the action has since
+    // changed: their cost is in the rollout's plan rows, not re-timed here
+    if (cfg.trial.simulator == SimulatorMode::kSeed && p->primitive() != Primitive::kPush) continue;
+    auto p0 = Clock::now();
+    (void)p->Plan(again, mask, 7);
+    table.Add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)",
+              "detail", Ms(p0, Clock::now()));
+  }
+}
+
+// the rollout's own figures of one action, and where its steps went
+void AddActionRows(const ProfileConfig& cfg, const Decision& d, const ActionRecord& a,
+                   PhaseTable& table, ActionPhases& action_phases) {
+  const bool rgbd = cfg.trial.perception.mode == PerceptionMode::kRgbd;
+  table.Add(rgbd ? "rollout: observe (render depth + colour + ids, deproject)"
+                 : "rollout: observe (render depth + masks, deproject)",
+            "rollout", a.render_ms);
+  if (rgbd) table.Add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
+  table.Add("rollout: select (all planner calls)", "rollout", d.plan_ms);
+  table.Add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)",
+            "rollout", a.execute_ms);
+  const PhaseSteps& ph = a.phases;
+  const std::pair<const char*, std::pair<int, double>> parts[] = {
+      {"approach", {ph.approach, ph.approach_ms}},
+      {"grip", {ph.grip, ph.grip_ms}},
+      {"lift", {ph.lift, ph.lift_ms}},
+      {"lift, heap held", {ph.held, ph.held_ms}},
+      {"settle", {ph.settle, ph.settle_ms}}};
+  for (const auto& [phase, cost] : parts) {
+    ActionPhaseCost& c = action_phases[{PrimitiveName(a.primitive), phase}];
+    c.primitive = PrimitiveName(a.primitive);
+    c.phase = phase;
+    ++c.actions;
+    c.steps += cost.first;
+    c.total_ms += cost.second;
+    if (std::string(phase) == "approach") c.skipped += ph.skipped;
+  }
+}
+
+// primitives in their enum order, phases in the order of an action
+std::vector<ActionPhaseCost> OrderedActionPhases(const ActionPhases& action_phases) {
+  std::vector<ActionPhaseCost> out;
+  for (const char* primitive : {"suction", "jaw", "push"}) {
+    for (const char* phase : {"approach", "grip", "lift", "lift, heap held", "settle"}) {
+      const auto it = action_phases.find({primitive, phase});
+      if (it != action_phases.end() && (it->second.steps > 0 || it->second.skipped > 0))
+        out.push_back(it->second);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
@@ -80,17 +195,8 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
   const auto start = Clock::now();
   const ScopedMujocoTimer timer(MicrosecondsNow);
   ProfileResult r;
-  std::map<std::string, PhaseCost> phases;
-  std::vector<std::string> order;  // first appearance, the table's order
-  auto add = [&](const std::string& name, const char* group, double ms) {
-    if (!phases.count(name)) order.push_back(name);
-    PhaseCost& p = phases[name];
-    p.name = name;
-    p.group = group;
-    p.ms.push_back(ms);
-    p.total_ms += ms;
-  };
-  std::map<std::pair<std::string, std::string>, ActionPhaseCost> action_phases;
+  PhaseTable table;
+  ActionPhases action_phases;
   HeapConfig hc = cfg.heap;
   hc.num_objects = cfg.num_objects;
   HeapGenerator generator(objects, hc);
@@ -105,15 +211,15 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
     // heap generation: its own phase timers, and MuJoCo's during the drop and settle
     HeapScene scene = generator.Generate(seed, renderer);
     const HeapTimings& t = scene.heap.timings;
-    add("heap: load objects", "heap", 1e3 * t.load);
-    add("heap: MJCF build", "heap", 1e3 * t.build);
-    add("heap: model compile", "heap", 1e3 * t.compile);
-    add("heap: drop + settle steps", "heap", 1e3 * t.settle);
-    add("heap: render masks (target choice)", "heap", 1e3 * t.render);
+    table.Add("heap: load objects", "heap", 1e3 * t.load);
+    table.Add("heap: MJCF build", "heap", 1e3 * t.build);
+    table.Add("heap: model compile", "heap", 1e3 * t.compile);
+    table.Add("heap: drop + settle steps", "heap", 1e3 * t.settle);
+    table.Add("heap: render masks (target choice)", "heap", 1e3 * t.render);
     r.steps_heap += t.steps;
     HeapSim sim(std::move(scene));
     AddMujocoTimers(sim.data(), std::vector<mjTimerStat>(mjNTIMER, mjTimerStat{0, 0}), "heap",
-                    phases, order);
+                    table);
     // the target's images for recognition (perception details, and the policy under rgbd)
     std::optional<TargetRecognizer> recognizer;
     if (sim.scene().heap.target >= 0) {
@@ -121,103 +227,29 @@ ProfileResult RunProfile(const ObjectSet& objects, const ProfileConfig& cfg,
       recognizer.emplace(
           MakeTargetRecognizer(sim.scene().models[static_cast<size_t>(sim.scene().heap.target)],
                                cfg.trial.perception, cfg.heap, DeriveSeed(seed, 55), renderer));
-      add("heap: target images (k = " + std::to_string(cfg.trial.perception.target_views) +
-              ", for recognition)",
-          "heap", Ms(v0, Clock::now()));
+      table.Add("heap: target images (k = " + std::to_string(cfg.trial.perception.target_views) +
+                    ", for recognition)",
+                "heap", Ms(v0, Clock::now()));
     }
     sim.Restore(sim.Save());
     const std::vector<mjTimerStat> before = Timers(sim.data());
     // the rollout, with each stage of an action timed again on the same observation
+    const TargetRecognizer* rec = recognizer ? &*recognizer : nullptr;
     const TrialRecord trial = RunTrial(
         sim, renderer, *policy, planners.view(), cfg.trial, TrialSeed(seed, cfg.policy),
         [&](const Observation& obs, const Decision& d, const ActionRecord& a) {
-          auto t0 = Clock::now();
-          const cv::Mat mask = obs.Mask(d.label);
-          auto t1 = Clock::now();
-          add("  detail: mask extraction (one label)", "detail", Ms(t0, t1));
-          const Observation again = MakeObservation(obs.depth, obs.rgb, obs.labels, obs.camera,
-                                                    obs.bin, obs.target_label);
-          auto t2 = Clock::now();
-          add("  detail: deproject + normals", "detail", Ms(t1, t2));
-          // the render again, split into its stages
-          const Frame f = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera,
-                                          kRenderDepth | kRenderModal);
-          add("  detail: render: scene update", "detail", f.timings.scene);
-          add("  detail: render: draw (depth + ids)", "detail", f.timings.draw);
-          add("  detail: render: readback", "detail", f.timings.readback);
-          add("  detail: render: decode depth + ids", "detail", f.timings.decode);
-          // perception on a colour render of the same state
-          if (recognizer) {
-            const Frame c = renderer.Render(sim.model(), sim.data(), sim.scene().spec.camera,
-                                            kRenderDepth | kRenderRgb);
-            const Perception p =
-                Perceive(c.depth, c.rgb, sim.scene().spec.camera, sim.bin(), *recognizer);
-            add("  detail: perception: segment depth", "detail", p.segment_ms);
-            add("  detail: perception: recognise target", "detail", p.recognize_ms);
-          }
-          for (const ActionPlanner* p :
-               {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
-            // the seed's full-state planners read the simulation, which the action has since
-            // changed: their cost is in the rollout's plan rows, not re-timed here
-            if (cfg.trial.simulator == SimulatorMode::kSeed && p->primitive() != Primitive::kPush)
-              continue;
-            auto p0 = Clock::now();
-            (void)p->Plan(again, mask, 7);
-            add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)",
-                "detail", Ms(p0, Clock::now()));
-          }
-          add(cfg.trial.perception.mode == PerceptionMode::kRgbd
-                  ? "rollout: observe (render depth + colour + ids, deproject)"
-                  : "rollout: observe (render depth + masks, deproject)",
-              "rollout", a.render_ms);
-          if (cfg.trial.perception.mode == PerceptionMode::kRgbd)
-            add("rollout: perceive (segment + recognise)", "rollout", a.perceive_ms);
-          add("rollout: select (all planner calls)", "rollout", d.plan_ms);
-          add(std::string("rollout: execute ") + PrimitiveName(a.primitive) + " (motion + settle)",
-              "rollout", a.execute_ms);
-          // where the action's steps went
-          const PhaseSteps& ph = a.phases;
-          const std::pair<const char*, std::pair<int, double>> parts[] = {
-              {"approach", {ph.approach, ph.approach_ms}},
-              {"grip", {ph.grip, ph.grip_ms}},
-              {"lift", {ph.lift, ph.lift_ms}},
-              {"lift, heap held", {ph.held, ph.held_ms}},
-              {"settle", {ph.settle, ph.settle_ms}}};
-          for (const auto& [phase, cost] : parts) {
-            ActionPhaseCost& c = action_phases[{PrimitiveName(a.primitive), phase}];
-            c.primitive = PrimitiveName(a.primitive);
-            c.phase = phase;
-            ++c.actions;
-            c.steps += cost.first;
-            c.total_ms += cost.second;
-            if (std::string(phase) == "approach") c.skipped += ph.skipped;
-          }
+          TimeActionDetails(cfg, sim, renderer, planners, rec, obs, d, table);
+          AddActionRows(cfg, d, a, table, action_phases);
           ++r.actions;
         },
-        recognizer ? &*recognizer : nullptr);
+        rec);
     r.steps_rollout += trial.sim_steps;
-    AddMujocoTimers(sim.data(), before, "rollout", phases, order);
+    AddMujocoTimers(sim.data(), before, "rollout", table);
     ++r.heaps;
     if (progress) progress(h + 1, cfg.heaps);
   }
-  // table order: heap phases, rollout phases, MuJoCo timers
-  for (const char* group : {"heap", "rollout", "detail", "mujoco"}) {
-    for (const std::string& name : order) {
-      if (phases[name].group == group) r.phases.push_back(phases[name]);
-    }
-    for (auto& [name, p] : phases) {
-      if (p.group == group && std::find(order.begin(), order.end(), name) == order.end())
-        r.phases.push_back(p);
-    }
-  }
-  // primitives in their enum order, phases in the order of an action
-  for (const char* primitive : {"suction", "jaw", "push"}) {
-    for (const char* phase : {"approach", "grip", "lift", "lift, heap held", "settle"}) {
-      const auto it = action_phases.find({primitive, phase});
-      if (it != action_phases.end() && (it->second.steps > 0 || it->second.skipped > 0))
-        r.action_phases.push_back(it->second);
-    }
-  }
+  r.phases = table.Ordered();
+  r.action_phases = OrderedActionPhases(action_phases);
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   r.peak_rss_kb = usage.ru_maxrss;

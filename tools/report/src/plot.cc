@@ -90,8 +90,23 @@ std::vector<double> NiceTicks(double lo, double hi, int count) {
   return ticks;
 }
 
-cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series) {
-  // data range
+namespace {
+
+// the plot's data range, padded to its ticks, and where a point falls in the image
+struct PlotFrame {
+  cv::Rect area;  // the plot area: room for the title, tick labels and axis titles
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1, xpad = 0;
+  std::vector<double> xt, yt;  // the ticks
+
+  cv::Point operator()(double x, double y) const {
+    return cv::Point(
+        static_cast<int>(std::lround(area.x + (x - x0 + xpad) / (x1 - x0 + 2 * xpad) * area.width)),
+        static_cast<int>(std::lround(area.y + area.height - (y - y0) / (y1 - y0) * area.height)));
+  }
+};
+
+// the range of the data (errors and bands included), the ticks over it, and the area
+PlotFrame FrameOf(const PlotSpec& spec, const std::vector<PlotSeries>& series) {
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const PlotSeries& s : series) {
     const bool band = !s.band_low.empty() || !s.band_high.empty();
@@ -110,35 +125,34 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   if (x0 > x1) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
   if (spec.y_from_zero) y0 = std::min(0.0, y0);
   y1 = std::max(y1, spec.y_at_least);
-  const std::vector<double> xt = spec.x_ticks.empty() ? NiceTicks(x0, x1, 8) : spec.x_ticks;
-  const std::vector<double> yt = NiceTicks(y0, y1 + 0.04 * (y1 - y0), 6);
-  x0 = std::min(x0, xt.front()), x1 = std::max(x1, xt.back());
-  y0 = std::min(y0, yt.front()), y1 = std::max(y1, yt.back());
+  PlotFrame f;
+  f.xt = spec.x_ticks.empty() ? NiceTicks(x0, x1, 8) : spec.x_ticks;
+  f.yt = NiceTicks(y0, y1 + 0.04 * (y1 - y0), 6);
+  x0 = std::min(x0, f.xt.front()), x1 = std::max(x1, f.xt.back());
+  y0 = std::min(y0, f.yt.front()), y1 = std::max(y1, f.yt.back());
   if (x1 == x0) x1 = x0 + 1;
   if (y1 == y0) y1 = y0 + 1;
+  f.x0 = x0, f.x1 = x1, f.y0 = y0, f.y1 = y1;
+  f.area = cv::Rect(90, 56, spec.width - 90 - 30, spec.height - 56 - 80);
+  f.xpad = 0.03 * (x1 - x0);
+  return f;
+}
 
-  cv::Mat img(spec.height, spec.width, CV_8UC3, cv::Scalar(255, 255, 255));
-  // plot area: room for the title, tick labels and axis titles
-  const cv::Rect area(90, 56, spec.width - 90 - 30, spec.height - 56 - 80);
-  const double xpad = 0.03 * (x1 - x0);
-  auto px = [&](double x, double y) {
-    return cv::Point(
-        static_cast<int>(std::lround(area.x + (x - x0 + xpad) / (x1 - x0 + 2 * xpad) * area.width)),
-        static_cast<int>(std::lround(area.y + area.height - (y - y0) / (y1 - y0) * area.height)));
-  };
-  // grid, ticks and their labels
-  for (double v : yt) {
-    const cv::Point p = px(x0 - xpad, v);
+// grid, ticks and their labels, the frame, the title and the axis titles
+void DrawAxes(cv::Mat& img, const PlotSpec& spec, const PlotFrame& f) {
+  const cv::Rect& area = f.area;
+  for (double v : f.yt) {
+    const cv::Point p = f(f.x0 - f.xpad, v);
     cv::line(img, {area.x, p.y}, {area.x + area.width, p.y}, cv::Scalar(228, 228, 228), 1);
-    const std::string s = TickText(v, yt.size() > 1 ? yt[1] - yt[0] : 1);
+    const std::string s = TickText(v, f.yt.size() > 1 ? f.yt[1] - f.yt[0] : 1);
     Text(img, s, {area.x - 10 - TextSize(s, 0.5).width, p.y + 5}, 0.5);
   }
-  for (double v : xt) {
-    const cv::Point p = px(v, y0);
+  for (double v : f.xt) {
+    const cv::Point p = f(v, f.y0);
     cv::line(img, {p.x, area.y}, {p.x, area.y + area.height}, cv::Scalar(236, 236, 236), 1);
     cv::line(img, {p.x, area.y + area.height}, {p.x, area.y + area.height + 5},
              cv::Scalar(60, 60, 60), 1);
-    const std::string s = TickText(v, xt.size() > 1 ? xt[1] - xt[0] : 1);
+    const std::string s = TickText(v, f.xt.size() > 1 ? f.xt[1] - f.xt[0] : 1);
     Text(img, s, {p.x - TextSize(s, 0.5).width / 2, area.y + area.height + 24}, 0.5);
   }
   cv::rectangle(img, area, cv::Scalar(60, 60, 60), 1);
@@ -146,64 +160,73 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
   Text(img, spec.title, {(spec.width - TextSize(spec.title, 0.7, 2).width) / 2, 34}, 0.7, 2);
   Text(img, spec.x_label,
        {area.x + (area.width - TextSize(spec.x_label, 0.6).width) / 2, spec.height - 22}, 0.6);
-  {
-    // the y title, rotated
-    const cv::Size ts = TextSize(spec.y_label, 0.6);
-    cv::Mat label(ts.height + 12, ts.width + 8, CV_8UC3, cv::Scalar(255, 255, 255));
-    Text(label, spec.y_label, {4, ts.height + 4}, 0.6);
-    cv::Mat rotated;
-    cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
-    const int top = std::max(0, area.y + (area.height - rotated.rows) / 2);
-    if (top + rotated.rows <= img.rows && 14 + rotated.cols <= img.cols)
-      rotated.copyTo(img(cv::Rect(14, top, rotated.cols, rotated.rows)));
-  }
-  // the bands first, each blended on its own, so that overlaps mix and every line stays on top
-  {
-    for (size_t k = 0; k < series.size(); ++k) {
-      const PlotSeries& s = series[k];
-      if (s.band_low.empty()) continue;
-      const cv::Scalar c = s.reference ? kReferenceColor : kColors[k % std::size(kColors)];
-      // the upper edge forwards and the lower edge back, each a staircase for a step series
-      std::vector<cv::Point> outline;
-      for (size_t i = 0; i < s.x.size(); ++i) {
-        if (s.steps && i > 0) outline.push_back(px(s.x[i], s.band_high[i - 1]));
-        outline.push_back(px(s.x[i], s.band_high[i]));
-      }
-      for (size_t i = s.x.size(); i-- > 0;) {
-        outline.push_back(px(s.x[i], s.band_low[i]));
-        if (s.steps && i > 0) outline.push_back(px(s.x[i], s.band_low[i - 1]));
-      }
-      cv::Mat shaded = img.clone();
-      cv::fillPoly(shaded, std::vector<std::vector<cv::Point>>{outline}, c, cv::LINE_AA);
-      cv::addWeighted(shaded, 0.18, img, 0.82, 0, img);
-    }
-  }
-  // series
+  // the y title, rotated
+  const cv::Size ts = TextSize(spec.y_label, 0.6);
+  cv::Mat label(ts.height + 12, ts.width + 8, CV_8UC3, cv::Scalar(255, 255, 255));
+  Text(label, spec.y_label, {4, ts.height + 4}, 0.6);
+  cv::Mat rotated;
+  cv::rotate(label, rotated, cv::ROTATE_90_COUNTERCLOCKWISE);
+  const int top = std::max(0, area.y + (area.height - rotated.rows) / 2);
+  if (top + rotated.rows <= img.rows && 14 + rotated.cols <= img.cols)
+    rotated.copyTo(img(cv::Rect(14, top, rotated.cols, rotated.rows)));
+}
+
+cv::Scalar ColourOf(const PlotSeries& s, size_t k) {
+  return s.reference ? kReferenceColor : kColors[k % std::size(kColors)];
+}
+
+// the bands, each blended on its own, so that overlaps mix and every line stays on top
+void DrawBands(cv::Mat& img, const PlotFrame& f, const std::vector<PlotSeries>& series) {
   for (size_t k = 0; k < series.size(); ++k) {
     const PlotSeries& s = series[k];
-    const cv::Scalar c = s.reference ? kReferenceColor : kColors[k % std::size(kColors)];
+    if (s.band_low.empty()) continue;
+    // the upper edge forwards and the lower edge back, each a staircase for a step series
+    std::vector<cv::Point> outline;
+    for (size_t i = 0; i < s.x.size(); ++i) {
+      if (s.steps && i > 0) outline.push_back(f(s.x[i], s.band_high[i - 1]));
+      outline.push_back(f(s.x[i], s.band_high[i]));
+    }
+    for (size_t i = s.x.size(); i-- > 0;) {
+      outline.push_back(f(s.x[i], s.band_low[i]));
+      if (s.steps && i > 0) outline.push_back(f(s.x[i], s.band_low[i - 1]));
+    }
+    cv::Mat shaded = img.clone();
+    cv::fillPoly(shaded, std::vector<std::vector<cv::Point>>{outline}, ColourOf(s, k), cv::LINE_AA);
+    cv::addWeighted(shaded, 0.18, img, 0.82, 0, img);
+  }
+}
+
+// each series' lines (dashed for a reference, a staircase for steps), error bars and markers
+void DrawSeries(cv::Mat& img, const PlotFrame& f, const std::vector<PlotSeries>& series) {
+  for (size_t k = 0; k < series.size(); ++k) {
+    const PlotSeries& s = series[k];
+    const cv::Scalar c = ColourOf(s, k);
     for (size_t i = 0; i + 1 < s.x.size(); ++i) {
       if (s.reference) {
-        DashedLine(img, px(s.x[i], s.y[i]), px(s.x[i + 1], s.y[i + 1]), c);
+        DashedLine(img, f(s.x[i], s.y[i]), f(s.x[i + 1], s.y[i + 1]), c);
       } else if (s.steps) {
-        const cv::Point corner = px(s.x[i + 1], s.y[i]);
-        cv::line(img, px(s.x[i], s.y[i]), corner, c, 2, cv::LINE_AA);
-        cv::line(img, corner, px(s.x[i + 1], s.y[i + 1]), c, 2, cv::LINE_AA);
+        const cv::Point corner = f(s.x[i + 1], s.y[i]);
+        cv::line(img, f(s.x[i], s.y[i]), corner, c, 2, cv::LINE_AA);
+        cv::line(img, corner, f(s.x[i + 1], s.y[i + 1]), c, 2, cv::LINE_AA);
       } else {
-        cv::line(img, px(s.x[i], s.y[i]), px(s.x[i + 1], s.y[i + 1]), c, 2, cv::LINE_AA);
+        cv::line(img, f(s.x[i], s.y[i]), f(s.x[i + 1], s.y[i + 1]), c, 2, cv::LINE_AA);
       }
     }
     for (size_t i = 0; i < s.x.size(); ++i) {
       if (!s.error.empty() && s.error[i] > 0) {
-        const cv::Point lo = px(s.x[i], s.y[i] - s.error[i]), hi = px(s.x[i], s.y[i] + s.error[i]);
+        const cv::Point lo = f(s.x[i], s.y[i] - s.error[i]), hi = f(s.x[i], s.y[i] + s.error[i]);
         cv::line(img, lo, hi, c, 1, cv::LINE_AA);
         cv::line(img, lo - cv::Point(5, 0), lo + cv::Point(5, 0), c, 1, cv::LINE_AA);
         cv::line(img, hi - cv::Point(5, 0), hi + cv::Point(5, 0), c, 1, cv::LINE_AA);
       }
-      if (s.markers) Marker(img, px(s.x[i], s.y[i]), static_cast<int>(k), c);
+      if (s.markers) Marker(img, f(s.x[i], s.y[i]), static_cast<int>(k), c);
     }
   }
-  // legend inside the plot area, in the corner asked for
+}
+
+// the legend inside the plot area, in the corner asked for
+void DrawLegend(cv::Mat& img, const PlotSpec& spec, const cv::Rect& area,
+                const std::vector<PlotSeries>& series) {
   int widest = 0;
   for (const PlotSeries& s : series) widest = std::max(widest, TextSize(s.label, 0.5).width);
   const int row = 22;
@@ -218,7 +241,7 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
     cv::rectangle(img, box, cv::Scalar(180, 180, 180), 1);
   }
   for (size_t k = 0; k < series.size(); ++k) {
-    const cv::Scalar c = series[k].reference ? kReferenceColor : kColors[k % std::size(kColors)];
+    const cv::Scalar c = ColourOf(series[k], k);
     const int y = box.y + 16 + row * static_cast<int>(k);
     if (series[k].reference)
       DashedLine(img, {box.x + 8, y}, {box.x + 40, y}, c);
@@ -227,6 +250,17 @@ cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series
     if (series[k].markers) Marker(img, {box.x + 24, y}, static_cast<int>(k), c);
     Text(img, series[k].label, {box.x + 48, y + 5}, 0.5);
   }
+}
+
+}  // namespace
+
+cv::Mat DrawLinePlot(const PlotSpec& spec, const std::vector<PlotSeries>& series) {
+  const PlotFrame frame = FrameOf(spec, series);
+  cv::Mat img(spec.height, spec.width, CV_8UC3, cv::Scalar(255, 255, 255));
+  DrawAxes(img, spec, frame);
+  DrawBands(img, frame, series);
+  DrawSeries(img, frame, series);
+  DrawLegend(img, spec, frame.area, series);
   return img;
 }
 

@@ -64,6 +64,69 @@ void SummarizeCell(PolicyStats& s) {
       actions, 2000, DeriveSeed(report_internal::StableHash(s.policy), s.num_objects));
 }
 
+// one trial into its cell and the report's counts
+void CountTrial(const TrialRecord& t, PolicyStats& s, StudyReport& r) {
+  ++s.trials;
+  ++s.ends[TrialEndName(t.end)];
+  r.sim_errors += t.end == TrialEnd::kSimError;
+  r.spin_limited += t.spin_limited;
+  r.views_target_visible += t.views_target_visible;
+  r.views_target_recognised += t.views_target_recognised;
+  r.views_wrong_target += t.views_wrong_target;
+  r.views_target_missed += t.views_target_missed;
+  if (t.success) {
+    ++s.successes;
+    s.success_actions.push_back(t.num_actions());
+  }
+  TrialOutcome o{t.heap_index, t.success, t.num_actions()};
+  for (const ActionRecord& a : t.actions) {
+    o.suction += a.primitive == Primitive::kSuction;
+    o.jaw += a.primitive == Primitive::kParallelJaw;
+    o.push += a.primitive == Primitive::kPush;
+  }
+  s.suction += o.suction, s.jaw += o.jaw, s.push += o.push;
+  s.outcomes.push_back(o);
+}
+
+// the invocations: wall time, workers, code versions, from sessions.jsonl and, for one still
+// running (or killed and not yet resumed), session.json up to its last heartbeat
+void ReadSessions(const fs::path& dir, StudyReport& r) {
+  std::error_code ec;
+  std::set<std::string> versions;
+  std::set<int> workers;
+  auto add = [&](const nlohmann::json& j, bool finished) {
+    r.wall_s += j.at("wall_s").get<double>();
+    ++r.sessions;
+    if (!finished)
+      versions.insert(j.value("code_version", ""));
+    else if (j.contains("code_version"))
+      versions.insert(j["code_version"].get<std::string>());
+    workers.insert(j.at("workers").get<int>());
+  };
+  if (fs::exists(dir / "sessions.jsonl", ec)) {
+    std::istringstream lines(ReadFile(dir / "sessions.jsonl"));
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (line.empty()) continue;
+      try {
+        add(ParseJson(line), true);
+      } catch (const std::exception&) {
+        // a torn line of a killed invocation carries no figures
+      }
+    }
+  }
+  if (fs::exists(dir / "session.json", ec)) {
+    try {
+      add(ParseJson(ReadFile(dir / "session.json")), false);
+    } catch (const std::exception&) {
+    }
+  }
+  // a folder without its invocations still names the code that made it
+  if (versions.empty() && !r.run.code_version.empty()) versions.insert(r.run.code_version);
+  r.code_versions.assign(versions.begin(), versions.end());
+  r.workers.assign(workers.begin(), workers.end());
+}
+
 }  // namespace
 
 StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, int>>* only_heaps) {
@@ -101,67 +164,11 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
       failed_heaps.insert({t.num_objects, t.heap_index});
       continue;
     }
-    PolicyStats& s = *it;
-    ++s.trials;
-    ++s.ends[TrialEndName(t.end)];
-    r.sim_errors += t.end == TrialEnd::kSimError;
-    r.spin_limited += t.spin_limited;
-    r.views_target_visible += t.views_target_visible;
-    r.views_target_recognised += t.views_target_recognised;
-    r.views_wrong_target += t.views_wrong_target;
-    r.views_target_missed += t.views_target_missed;
-    if (t.success) {
-      ++s.successes;
-      s.success_actions.push_back(t.num_actions());
-    }
-    TrialOutcome o{t.heap_index, t.success, t.num_actions()};
-    for (const ActionRecord& a : t.actions) {
-      o.suction += a.primitive == Primitive::kSuction;
-      o.jaw += a.primitive == Primitive::kParallelJaw;
-      o.push += a.primitive == Primitive::kPush;
-    }
-    s.suction += o.suction, s.jaw += o.jaw, s.push += o.push;
-    s.outcomes.push_back(o);
+    CountTrial(t, *it, r);
   }
   r.heaps_failed = static_cast<int>(failed_heaps.size());
   for (PolicyStats& s : r.stats) SummarizeCell(s);
-  // the invocations: wall time, workers, code versions
-  std::error_code ec;
-  std::set<std::string> versions;
-  std::set<int> workers;
-  if (fs::exists(dir / "sessions.jsonl", ec)) {
-    std::istringstream lines(ReadFile(dir / "sessions.jsonl"));
-    std::string line;
-    while (std::getline(lines, line)) {
-      if (line.empty()) continue;
-      try {
-        const nlohmann::json j = ParseJson(line);
-        r.wall_s += j.at("wall_s").get<double>();
-        ++r.sessions;
-        if (j.contains("code_version")) versions.insert(j["code_version"].get<std::string>());
-        workers.insert(j.at("workers").get<int>());
-      } catch (const std::exception&) {
-        // a torn line of a killed invocation carries no figures
-      }
-    }
-  }
-  {
-    // an invocation still running (or killed and not yet resumed) counts up to its last heartbeat
-    if (fs::exists(dir / "session.json", ec)) {
-      try {
-        const nlohmann::json j = ParseJson(ReadFile(dir / "session.json"));
-        r.wall_s += j.at("wall_s").get<double>();
-        ++r.sessions;
-        versions.insert(j.value("code_version", ""));
-        workers.insert(j.at("workers").get<int>());
-      } catch (const std::exception&) {
-      }
-    }
-    // a folder without its invocations still names the code that made it
-    if (versions.empty() && !r.run.code_version.empty()) versions.insert(r.run.code_version);
-    r.code_versions.assign(versions.begin(), versions.end());
-    r.workers.assign(workers.begin(), workers.end());
-  }
+  ReadSessions(dir, r);
   report_internal::CheckFindings(r);
   return r;
 }
@@ -189,10 +196,9 @@ void CompareConfigs(const nlohmann::json& a, const nlohmann::json& b, const std:
                                 b.dump());
 }
 
-}  // namespace
-
-std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other) {
-  // the same heaps: the manifest's study fields, the simulator and the perception
+// `other` ran the same heaps as `r`: its sizes among r's, the same seed per heap, the same
+// manifest study fields, simulator and perception; throws std::invalid_argument saying where not
+void CheckSameHeaps(const StudyReport& r, const StudyReport& other) {
   for (int n : other.sizes) {
     if (std::find(r.sizes.begin(), r.sizes.end(), n) == r.sizes.end())
       throw std::invalid_argument("heap size " + std::to_string(n) + " is not in the first run");
@@ -214,6 +220,12 @@ std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other)
     throw std::invalid_argument("simulator " + r.simulator + " against " + other.simulator);
   if (r.perception != other.perception)
     throw std::invalid_argument("perception " + r.perception + " against " + other.perception);
+}
+
+}  // namespace
+
+std::vector<std::string> AddPoliciesOf(StudyReport& r, const StudyReport& other) {
+  CheckSameHeaps(r, other);
   std::vector<std::string> lines;
   CompareConfigs(r.run.recorded.value("config", nlohmann::json::object()),
                  other.run.recorded.value("config", nlohmann::json::object()), "config", lines);

@@ -390,27 +390,77 @@ void RunHeapUnit(const HeapUnit& u, const ObjectSet& objects, const BenchConfig&
   }
 }
 
+// a store keyed by a code version that does not name its code could mix two codes' heaps;
+// its folder is made here, or the run refused
+void CheckHeapStore(const BenchConfig& config) {
+  if (config.heap_store.empty()) return;
+  if (!CodeVersionIsClean(config.code_version)) {
+    throw std::invalid_argument("--heap-store: this build's code version '" + config.code_version +
+                                "' does not name its code (built from a modified tree); commit "
+                                "and rebuild, or run without the store");
+  }
+  std::error_code ec;
+  fs::create_directories(config.heap_store, ec);
+  if (ec || !fs::is_directory(config.heap_store, ec)) {
+    throw std::invalid_argument("--heap-store " + config.heap_store.string() +
+                                ": cannot make the folder (" +
+                                (ec ? ec.message() : std::string("not a folder")) + ")");
+  }
+}
+
+// the trials already in the file, after dropping a killed writer's torn last line
+std::set<TrialKey> DoneTrials(const fs::path& trials_file) {
+  DropTornTail(trials_file);
+  std::set<TrialKey> done;
+  for (const TrialRecord& t : ReadTrials(trials_file)) done.insert(KeyOf(t));
+  return done;
+}
+
+// session.json, the running invocation's line; one that cannot be written (a full disk) is
+// skipped: the workers' own writes stop the run
+void WriteHeartbeat(const fs::path& session_file, const nlohmann::json& line) {
+  try {
+    WriteFileAtomic(session_file, line.dump() + "\n");
+  } catch (const std::exception&) {
+  }
+}
+
+// files an ended invocation's line in sessions.jsonl and removes its heartbeat; on a full disk
+// the heartbeat stays (the next invocation files it) and `fatal` says why, unless it says more
+void FileSession(LineAppender& sessions, const fs::path& session_file, const nlohmann::json& line,
+                 std::string& fatal) {
+  try {
+    sessions.Append(line.dump());
+    std::error_code ec;
+    fs::remove(session_file, ec);
+  } catch (const std::exception& e) {
+    if (fatal.empty()) fatal = e.what();
+  }
+}
+
+// an invocation's line of sessions.jsonl: its wall time since `start`, what it ran and skipped
+nlohmann::json SessionLine(const BenchConfig& config, Clock::time_point start, int trials_run,
+                           int trials_skipped, const HeapCounts& heaps, bool finished_run) {
+  return {{finished_run ? "finished_utc" : "last_seen_utc", UtcNow()},
+          {"wall_s", std::chrono::duration<double>(Clock::now() - start).count()},
+          {"trials_run", trials_run},
+          {"trials_skipped", trials_skipped},
+          {"heaps_generated", heaps.generated.load()},
+          {"heaps_from_store", heaps.loaded.load()},
+          {"workers", config.workers},
+          {"code_version", config.code_version},
+          {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
+          {"hardware_threads", HardwareWorkers()},
+          {"interrupted", !finished_run}};
+}
+
 }  // namespace
 
 BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const fs::path& out_dir,
                      bool resume, const std::function<void(int, int)>& progress,
                      const PolicyRegistry& registry) {
   const auto start = Clock::now();
-  // a store keyed by a code version that does not name its code could mix two codes' heaps
-  if (!config.heap_store.empty() && !CodeVersionIsClean(config.code_version)) {
-    throw std::invalid_argument("--heap-store: this build's code version '" + config.code_version +
-                                "' does not name its code (built from a modified tree); commit "
-                                "and rebuild, or run without the store");
-  }
-  if (!config.heap_store.empty()) {
-    std::error_code ec;
-    fs::create_directories(config.heap_store, ec);
-    if (ec || !fs::is_directory(config.heap_store, ec)) {
-      throw std::invalid_argument("--heap-store " + config.heap_store.string() +
-                                  ": cannot make the folder (" +
-                                  (ec ? ec.message() : std::string("not a folder")) + ")");
-    }
-  }
+  CheckHeapStore(config);
   // one writer for the run folder, for the whole invocation
   const FolderLock writer = FolderLock::Acquire(out_dir, "study run");
   // every object file is read once first: a broken one stops the run with its name, rather
@@ -424,13 +474,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
 
   // what is already done, and what is left of this shard
   const fs::path trials_file = out_dir / "trials.jsonl", session_file = out_dir / "session.json";
-  DropTornTail(trials_file);
-  std::set<TrialKey> done;
-  for (const TrialRecord& t : ReadTrials(trials_file)) done.insert(KeyOf(t));
   BenchResult result;
-  const std::vector<HeapUnit> units = PendingUnits(config, done, result);
-  int to_run = 0;
-  for (const HeapUnit& u : units) to_run += static_cast<int>(u.policies.size());
+  const std::vector<HeapUnit> units = PendingUnits(config, DoneTrials(trials_file), result);
 
   LineAppender appender(trials_file);
   LineAppender sessions(out_dir / "sessions.jsonl");
@@ -443,26 +488,11 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   // this invocation's line of sessions.jsonl; kept current in session.json while running so
   // a killed invocation's wall time is not lost (the next one files it)
   auto session_line = [&](bool finished_run) {
-    return nlohmann::json{{finished_run ? "finished_utc" : "last_seen_utc", UtcNow()},
-                          {"wall_s", std::chrono::duration<double>(Clock::now() - start).count()},
-                          {"trials_run", finished.load()},
-                          {"trials_skipped", result.trials_skipped},
-                          {"heaps_generated", heaps.generated.load()},
-                          {"heaps_from_store", heaps.loaded.load()},
-                          {"workers", config.workers},
-                          {"code_version", config.code_version},
-                          {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
-                          {"hardware_threads", HardwareWorkers()},
-                          {"interrupted", !finished_run}};
+    return SessionLine(config, start, finished.load(), result.trials_skipped, heaps, finished_run);
   };
   // progress and the heartbeat from this thread: at once, then every 10 s. A heartbeat that
   // cannot be written (a full disk) is skipped: the workers' own writes stop the run
-  auto beat = [&] {
-    try {
-      WriteFileAtomic(session_file, session_line(false).dump() + "\n");
-    } catch (const std::exception&) {
-    }
-  };
+  auto beat = [&] { WriteHeartbeat(session_file, session_line(false)); };
   beat();
   auto last_beat = Clock::now();
   WorkerPoolOptions pool;
@@ -498,15 +528,8 @@ BenchResult RunBench(const ObjectSet& objects, const BenchConfig& config, const 
   result.heaps_generated = heaps.generated.load();
   result.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
 
-  // one line per invocation: what the report's wall time and throughput add up (on a full
-  // disk the heartbeat stays, and the next invocation files it)
-  try {
-    sessions.Append(session_line(true).dump());
-    std::error_code ec;
-    fs::remove(session_file, ec);
-  } catch (const std::exception& e) {
-    if (fatal.empty()) fatal = e.what();
-  }
+  // one line per invocation: what the report's wall time and throughput add up
+  FileSession(sessions, session_file, session_line(true), fatal);
   if (!fatal.empty()) throw std::runtime_error("study stopped: " + fatal);
   return result;
 }
