@@ -228,7 +228,8 @@ def without_times(value):
     """figures without what depends on the clock"""
     if isinstance(value, dict):
         return {k: without_times(v) for k, v in value.items()
-                if not any(t in k for t in ("wall", "_ms", "per_s", "_s_per", "fps", "seconds"))}
+                if k != "wall_s"
+                and not any(t in k for t in ("_ms", "per_s", "_s_per", "fps", "seconds"))}
     if isinstance(value, list):
         return [without_times(v) for v in value]
     return value
@@ -255,7 +256,8 @@ def test_the_measuring_commands_in_python_give_the_commands_figures(objects, tmp
         # the command's file adds its provenance (code version, configuration) to the figures
         command = without_times(json.load(open(out)))
         assert without_times(figures) == {k: v for k, v in command.items() if k in figures}, args[0]
-        assert len(figures) >= len(command) - 5, args[0]
+        provenance = {"heaps_per_size", "seed", "objects", "config", "code_version"}
+        assert set(command) - set(figures) <= provenance, args[0]
     # the tables' shares are a census of the set
     tables = mechsearch.grasp_tables(objects)
     assert tables["objects"] == len(objects)

@@ -95,7 +95,7 @@ TrialRecord RunRollout(const ObjectSet& objects, const SimulationConfig& config,
   int step = 0;
   TrialRecord t;
   {
-    const MotionVideo video(c, sim, renderer);
+    MotionVideo video(c, sim, renderer);
     t = RunTrial(sim, renderer, *policy, planners.view(), config.trial,
                  TrialSeed(heap_seed, c.policy),
                  [&](const Observation& obs, const Decision& d, const ActionRecord& r) {

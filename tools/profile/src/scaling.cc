@@ -7,6 +7,7 @@
 #include <map>
 
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/base/text.h"
 #include "mechsearch/report/plot.h"
 #include "mechsearch/sim/renderer.h"
 
@@ -89,6 +90,11 @@ ScalingResult RunScaling(const ObjectSet& objects, const HeapConfig& base,
     for (const auto& [h, ms] : by_hulls)
       r.hull_bins.push_back({n, h, h + 1, static_cast<int>(ms.size()), Median(ms)});
   }
+  // by heap size, as the sizes' table reads
+  std::stable_sort(r.hull_bins.begin(), r.hull_bins.end(),
+                   [](const ScalingHullBin& a, const ScalingHullBin& b) {
+                     return a.num_objects < b.num_objects;
+                   });
   return r;
 }
 
@@ -121,9 +127,8 @@ nlohmann::json ScalingJson(const ScalingResult& r) {
 
 std::string ScalingText(const ScalingResult& r) {
   std::string out;
+  AppendFormat(out, "renderer: %s (%s)\n", r.renderer.c_str(), r.platform.c_str());
   char line[256];
-  std::snprintf(line, sizeof line, "renderer: %s (%s)\n", r.renderer.c_str(), r.platform.c_str());
-  out += line;
   std::snprintf(line, sizeof line, "%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps",
                 "total_ms", "p95_ms", "build_ms", "compile", "settle", "render", "steps");
   out += line;

@@ -69,7 +69,8 @@ class HeapStore {
 // stores each heap it generates. The store's folder is made on the first Generate, whose
 // renderer is part of the key. A store that cannot be read or written is said once on stderr
 // and left alone: the heaps are generated. An empty root is no store. Not thread-safe, as its
-// generator; copyable and movable (a copy uses the same folder).
+// generator; copy- and move-constructible, not assignable, as its generator (a copy uses
+// the same folder).
 class StoredHeapGenerator {
  public:
   StoredHeapGenerator(const ObjectSet& objects, HeapConfig config, std::filesystem::path root,

@@ -42,7 +42,7 @@ struct ScalingResult {
   std::string renderer, platform;         // GL_RENDERER and the EGL platform
   int width = 0, height = 0;              // of the camera
   std::vector<ScalingSize> sizes;         // in config.sizes' order
-  std::vector<ScalingHullBin> hull_bins;  // by size, then hulls
+  std::vector<ScalingHullBin> hull_bins;  // by size (ascending), then hulls
 };
 
 // generates and times the heaps of each size over `base` on the calling thread (one renderer);
