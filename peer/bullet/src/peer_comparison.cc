@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/base/text.h"
 #include "mechsearch/sim/renderer.h"
 
 namespace mechsearch {
@@ -177,40 +178,31 @@ nlohmann::json PeerJson(const PeerResult& r) {
 
 std::string PeerText(const PeerResult& r) {
   std::string out;
-  char line[512];
-  std::snprintf(line, sizeof line,
-                "heaps of %d objects, seeds %llu..%llu, one thread, both engines in this run\n",
-                r.heap.num_objects, static_cast<unsigned long long>(r.config.seed),
-                static_cast<unsigned long long>(r.config.seed) + r.config.heaps - 1);
-  out += line;
+  AppendFormat(out, "heaps of %d objects, seeds %llu..%llu, one thread, both engines in this run\n",
+               r.heap.num_objects, static_cast<unsigned long long>(r.config.seed),
+               static_cast<unsigned long long>(r.config.seed) + r.config.heaps - 1);
   out +=
       "timed: MuJoCo build+compile+drop+settle (no sampling/loading, no target render); "
       "Bullet shapes+world+drop+settle\n";
-  std::snprintf(line, sizeof line,
-                "bullet %s, margin %.4g m (hulls shrunk by it), timestep %.4g s, friction %.2g "
-                "per contact\n",
-                BulletVersion().c_str(), r.config.bullet.margin, r.heap.physics.timestep,
-                r.heap.physics.friction);
-  out += line;
-  std::snprintf(line, sizeof line, "%-7s %5s %7s %8s %8s %9s %9s %8s %8s %8s %7s %7s\n", "engine",
-                "heaps", "heaps/s", "med_ms", "p95_ms", "pen_med", "pen_max", "in_bin", "all_in",
-                "rest_s", "capped", "retried");
-  out += line;
+  AppendFormat(out,
+               "bullet %s, margin %.4g m (hulls shrunk by it), timestep %.4g s, friction %.2g "
+               "per contact\n",
+               BulletVersion().c_str(), r.config.bullet.margin, r.heap.physics.timestep,
+               r.heap.physics.friction);
+  AppendFormat(out, "%-7s %5s %7s %8s %8s %9s %9s %8s %8s %8s %7s %7s\n", "engine", "heaps",
+               "heaps/s", "med_ms", "p95_ms", "pen_med", "pen_max", "in_bin", "all_in", "rest_s",
+               "capped", "retried");
   for (const EngineFigures* f : {&r.mujoco, &r.bullet}) {
-    std::snprintf(
-        line, sizeof line, "%-7s %5d %7.2f %8.1f %8.1f %8.2fmm %8.2fmm %8.2f %8d %8.2f %7d %7d\n",
-        f->engine.c_str(), f->heaps, f->heaps_per_s, f->median_ms, f->p95_ms,
-        f->median_max_penetration_mm, f->max_penetration_mm, f->mean_objects_in_bin,
-        f->heaps_all_in_bin, f->median_time_to_rest_s, f->heaps_settle_capped, f->heaps_retried);
-    out += line;
+    AppendFormat(out, "%-7s %5d %7.2f %8.1f %8.1f %8.2fmm %8.2fmm %8.2f %8d %8.2f %7d %7d\n",
+                 f->engine.c_str(), f->heaps, f->heaps_per_s, f->median_ms, f->p95_ms,
+                 f->median_max_penetration_mm, f->max_penetration_mm, f->mean_objects_in_bin,
+                 f->heaps_all_in_bin, f->median_time_to_rest_s, f->heaps_settle_capped,
+                 f->heaps_retried);
     if (f->failed) {
-      std::snprintf(line, sizeof line, "        %d heaps failed every attempt\n", f->failed);
-      out += line;
+      AppendFormat(out, "        %d heaps failed every attempt\n", f->failed);
     }
   }
-  std::snprintf(line, sizeof line, "mujoco/bullet heaps/s: %.2fx (target >= 1.5x)\n",
-                r.mujoco_over_bullet);
-  out += line;
+  AppendFormat(out, "mujoco/bullet heaps/s: %.2fx (target >= 1.5x)\n", r.mujoco_over_bullet);
   return out;
 }
 

@@ -8,6 +8,7 @@
 
 #include "mechsearch/base/random.h"
 #include "mechsearch/base/statistics.h"
+#include "mechsearch/base/text.h"
 #include "mechsearch/evaluation/heap_stats.h"
 #include "mechsearch/sim/heap_statistics.h"
 #include "mechsearch/sim/renderer.h"
@@ -193,22 +194,22 @@ nlohmann::json PhysicsSweepJson(const PhysicsSweepResult& r) {
 
 std::string PhysicsSweepHeader() {
   const char* header = "%-52s %7s %7s %6s %6s %6s %6s %5s %6s %6s %5s %5s %6s %6s\n";
-  char a[256], b[256];
-  std::snprintf(a, sizeof a, header, "setting", "heaps/s", "ms", "steps", "pen mm", "pen mm",
-                "blow/k", "caps", "target", "target", "<half", "on", "drift", "walls");
-  std::snprintf(b, sizeof b, header, "", "", "med", "med", "med", "max", "", "", "vis", "hidden",
-                "med", "other", "mm med", "");
-  return std::string(a) + b;
+  std::string out;
+  AppendFormat(out, header, "setting", "heaps/s", "ms", "steps", "pen mm", "pen mm", "blow/k",
+               "caps", "target", "target", "<half", "on", "drift", "walls");
+  AppendFormat(out, header, "", "", "med", "med", "med", "max", "", "", "vis", "hidden", "med",
+               "other", "mm med", "");
+  return out;
 }
 
 std::string PhysicsSweepRow(const PhysicsSettingFigures& f) {
-  char row[256];
-  std::snprintf(row, sizeof row, kRowFormat, f.setting.c_str(), f.heaps_per_s, f.median_ms,
-                f.median_steps, f.median_penetration_mm, f.max_penetration_mm,
-                f.blowups_per_1000_heaps, f.settle_cap_hits, f.target_visible_median,
-                100 * f.target_hidden_share, f.under_half_visible_median, f.on_object_median,
-                1000 * f.drift_median_m, 100 * f.wall_share);
-  return row;
+  std::string out;
+  AppendFormat(out, kRowFormat, f.setting.c_str(), f.heaps_per_s, f.median_ms, f.median_steps,
+               f.median_penetration_mm, f.max_penetration_mm, f.blowups_per_1000_heaps,
+               f.settle_cap_hits, f.target_visible_median, 100 * f.target_hidden_share,
+               f.under_half_visible_median, f.on_object_median, 1000 * f.drift_median_m,
+               100 * f.wall_share);
+  return out;
 }
 
 }  // namespace mechsearch

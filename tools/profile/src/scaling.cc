@@ -128,25 +128,19 @@ nlohmann::json ScalingJson(const ScalingResult& r) {
 std::string ScalingText(const ScalingResult& r) {
   std::string out;
   AppendFormat(out, "renderer: %s (%s)\n", r.renderer.c_str(), r.platform.c_str());
-  char line[256];
-  std::snprintf(line, sizeof line, "%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps",
-                "total_ms", "p95_ms", "build_ms", "compile", "settle", "render", "steps");
-  out += line;
+  AppendFormat(out, "%5s %6s %9s %9s %9s %9s %9s %9s %7s\n", "N", "heaps", "total_ms", "p95_ms",
+               "build_ms", "compile", "settle", "render", "steps");
   for (const ScalingSize& s : r.sizes) {
-    std::snprintf(line, sizeof line, "%5d %6d %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %7.0f\n",
-                  s.num_objects, r.config.heaps, s.median_total_ms, s.p95_total_ms,
-                  s.median_build_ms, s.median_compile_ms, s.median_settle_ms, s.median_render_ms,
-                  s.median_steps);
-    out += line;
-    std::snprintf(line, sizeof line, "      depth+mask render %dx%d: %.0f frames/s\n", r.width,
-                  r.height, s.depth_mask_fps);
-    out += line;
+    AppendFormat(out, "%5d %6d %9.1f %9.1f %9.1f %9.1f %9.1f %9.1f %7.0f\n", s.num_objects,
+                 r.config.heaps, s.median_total_ms, s.p95_total_ms, s.median_build_ms,
+                 s.median_compile_ms, s.median_settle_ms, s.median_render_ms, s.median_steps);
+    AppendFormat(out, "      depth+mask render %dx%d: %.0f frames/s\n", r.width, r.height,
+                 s.depth_mask_fps);
   }
   out += "    N  hulls per object  heaps  ms/step (median)\n";
   for (const ScalingHullBin& b : r.hull_bins) {
-    std::snprintf(line, sizeof line, "%5d  %d-%d %15d %10.3f\n", b.num_objects, b.hulls_from,
-                  b.hulls_to, b.heaps, b.median_step_ms);
-    out += line;
+    AppendFormat(out, "%5d  %d-%d %15d %10.3f\n", b.num_objects, b.hulls_from, b.hulls_to, b.heaps,
+                 b.median_step_ms);
   }
   return out;
 }
