@@ -12,6 +12,7 @@ mechsearch_add_library(policies
   planners/jaw_planner.cc
   planners/push_planner.cc
   planners/full_state_grasp_planner.cc
+  planners/primitive_registry.cc
   search/select_action.cc
   search/registry.cc
   search/random_search.cc

@@ -7,8 +7,13 @@ pybind11_add_module(mechsearch_python MODULE NO_EXTRAS src/module.cc src/actions
                     src/statistics.cc src/json_bridge.cc src/commands.cc)
 set_target_properties(mechsearch_python PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/mechsearch)
-target_link_libraries(mechsearch_python PRIVATE mechsearch_evaluation mechsearch_profile mechsearch_report mechsearch_study mechsearch_policies mechsearch_sim
+target_link_libraries(mechsearch_python PRIVATE mechsearch_dataset mechsearch_evaluation mechsearch_profile mechsearch_report mechsearch_study mechsearch_policies mechsearch_sim
                       mechsearch_perception mechsearch_models mechsearch_base mechsearch_warnings)
+# the Bullet peer (mechsearch.peer), only when Bullet was found
+if(TARGET mechsearch_peer_bullet)
+  target_link_libraries(mechsearch_python PRIVATE mechsearch_peer_bullet)
+  target_compile_definitions(mechsearch_python PRIVATE MECHSEARCH_HAVE_BULLET)
+endif()
 # the isolated importer's worker, installed or in this build tree
 target_compile_definitions(mechsearch_python PRIVATE
   MECHSEARCH_INSTALLED_IMPORT_WORKER="${CMAKE_INSTALL_FULL_BINDIR}/mechsearch-import-worker"

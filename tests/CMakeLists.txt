@@ -49,6 +49,7 @@ mechsearch_test(policies_test
   policies/suction_seal_test.cc
   policies/config_test.cc
   policies/search_test.cc
+  policies/primitive_registry_test.cc
   policies/occluders_first_test.cc
   policies/seed_simulator_test.cc
   policies/quality_calibration_test.cc

@@ -394,6 +394,23 @@ TriMesh Simplify(const TriMesh& mesh, int target_faces) {
   }
 }
 
+namespace {
+
+// cuts a part in two at its best plane, once more a hair off if that cut fails: false, no cut
+bool CutInTwo(const Part& part, double eps, TriMesh (&halves)[2]) {
+  Plane plane;
+  if (!BestCut(part, eps, plane)) return false;
+  try {
+    if (SplitMesh(part.mesh, plane, eps, halves)) return true;
+    plane.d += 13.1 * eps;  // once more, a hair off
+    return SplitMesh(part.mesh, plane, eps, halves);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
 std::vector<std::vector<Eigen::Vector3d>> DecomposeConvex(const TriMesh& solid,
                                                           const DecomposeOptions& options) {
   std::vector<std::vector<Eigen::Vector3d>> hulls;
@@ -433,21 +450,8 @@ std::vector<std::vector<Eigen::Vector3d>> DecomposeConvex(const TriMesh& solid,
       }
       if (worst < 0) break;
       Part& part = parts[worst];
-      Plane plane;
       TriMesh halves[2];
-      bool split = false;
-      if (BestCut(part, eps, plane)) {
-        try {
-          split = SplitMesh(part.mesh, plane, eps, halves);
-          if (!split) {
-            plane.d += 13.1 * eps;  // once more, a hair off
-            split = SplitMesh(part.mesh, plane, eps, halves);
-          }
-        } catch (const std::exception&) {
-          split = false;
-        }
-      }
-      if (!split) {
+      if (!CutInTwo(part, eps, halves)) {
         part.done = true;
         continue;
       }

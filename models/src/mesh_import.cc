@@ -363,6 +363,19 @@ void StoreInCache(const CacheEntry& cache, const ObjectModel& object, bool repai
   }
 }
 
+// the file's triangles in metres without the degenerate ones, of a plausible size: "" or why not
+std::string ReadCleanTriangles(const std::filesystem::path& file, const ImportOptions& options,
+                               TriMesh& mesh) {
+  std::string why = ReadTrianglesInMetres(file, options, mesh);
+  if (!why.empty()) return why;
+  const size_t total_faces = mesh.faces.size();
+  TriMesh kept = WithoutDegenerateTriangles(mesh);
+  if (kept.faces.empty())
+    return "degenerate: all " + std::to_string(total_faces) + " triangles have zero area";
+  mesh = std::move(kept);
+  return CheckPlausibleSize(mesh, options);
+}
+
 }  // namespace
 
 ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& options,
@@ -406,15 +419,7 @@ ObjectModel ImportMesh(const std::filesystem::path& file, const ImportOptions& o
     };
     stage(kStageRead);
     TriMesh mesh;
-    why = ReadTrianglesInMetres(file, options, mesh);
-    if (!why.empty()) return fail(why);
-    const size_t total_faces = mesh.faces.size();
-    TriMesh kept = WithoutDegenerateTriangles(mesh);
-    if (kept.faces.empty()) {
-      return fail("degenerate: all " + std::to_string(total_faces) + " triangles have zero area");
-    }
-    mesh = std::move(kept);
-    why = CheckPlausibleSize(mesh, options);
+    why = ReadCleanTriangles(file, options, mesh);
     if (!why.empty()) return fail(why);
 
     // a closed solid, and the object made of it

@@ -121,14 +121,4 @@ std::unique_ptr<ActionPlanner> MakeFullStateJawPlanner(const GraspTableStore& ta
   return std::make_unique<FullStateGraspPlanner>(Primitive::kParallelJaw, tables, config, approach);
 }
 
-std::unique_ptr<ActionPlanner> MakeModePlanner(Primitive p, SimulatorMode mode,
-                                               const ToolSpec& tools, const PlannerConfig& config,
-                                               const ApproachCheckConfig& approach,
-                                               const GraspTableStore* tables) {
-  if (mode != SimulatorMode::kSeed || p == Primitive::kPush) return MakePlanner(p, tools, config);
-  if (!tables) throw std::invalid_argument("the seed's simulator needs the objects' grasp tables");
-  return p == Primitive::kSuction ? MakeFullStateSuctionPlanner(*tables, config, approach)
-                                  : MakeFullStateJawPlanner(*tables, config, approach);
-}
-
 }  // namespace mechsearch

@@ -120,17 +120,4 @@ std::unique_ptr<ActionPlanner> MakePushPlanner(const ToolSpec& tools, const Plan
   return std::make_unique<PushPlanner>(tools, config);
 }
 
-std::unique_ptr<ActionPlanner> MakePlanner(Primitive p, const ToolSpec& tools,
-                                           const PlannerConfig& config) {
-  switch (p) {
-    case Primitive::kSuction:
-      return MakeSuctionPlanner(tools, config);
-    case Primitive::kParallelJaw:
-      return MakeParallelJawPlanner(tools, config);
-    case Primitive::kPush:
-      return MakePushPlanner(tools, config);
-  }
-  return nullptr;
-}
-
 }  // namespace mechsearch

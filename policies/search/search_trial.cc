@@ -199,7 +199,7 @@ TargetRecognizer MakeTargetRecognizer(const ObjectModel& target, const Perceptio
 }
 
 void CheckSimulationConfig(const HeapConfig& heap, SimulatorMode simulator) {
-  if (simulator == SimulatorMode::kSeed && heap.max_object_mass > 0.0) {
+  if (PlanningInputOf(simulator) == PlanningInput::kFullState && heap.max_object_mass > 0.0) {
     throw std::invalid_argument(
         "heap.max_object_mass works only with the physical simulator: the seed simulator's "
         "grasp tables are computed at the object set's masses");
@@ -207,18 +207,13 @@ void CheckSimulationConfig(const HeapConfig& heap, SimulatorMode simulator) {
 }
 
 OwnedPlanners MakeTrialPlanners(const HeapConfig& heap, const TrialConfig& config,
-                                const GraspTableStore* tables) {
+                                const GraspTableStore* tables,
+                                const PrimitiveRegistry& primitives) {
   CheckSimulationConfig(heap, config.simulator);
-  const ToolSpec& tools = heap.tools;
-  OwnedPlanners p(tools, config.planner);
-  if (config.simulator != SimulatorMode::kSeed) return p;
-  // the grasp planners of the seed's mode in place of the image ones
-  const ApproachCheckConfig& approach = config.seed_simulator.rollout.approach;
-  p.suction = MakeModePlanner(Primitive::kSuction, config.simulator, tools, config.planner,
-                              approach, tables);
-  p.jaw = MakeModePlanner(Primitive::kParallelJaw, config.simulator, tools, config.planner,
-                          approach, tables);
-  return p;
+  // each primitive's planner for what the mode plans from
+  return OwnedPlanners(primitives,
+                       PlannerContext{PlanningInputOf(config.simulator), heap.tools, config.planner,
+                                      config.seed_simulator.rollout.approach, tables});
 }
 
 uint64_t TrialSeed(uint64_t heap_seed, const std::string& policy) {
@@ -285,7 +280,7 @@ const Observation& SearchTrial::observation() {
   view_ = std::make_shared<View>();
   stale_ = false;
   view_->v = Observe(sim_, renderer_, config_.perception, recognizer_);
-  if (config_.simulator == SimulatorMode::kSeed) view_->v.obs.state = &sim_;
+  if (PlanningInputOf(config_.simulator) == PlanningInput::kFullState) view_->v.obs.state = &sim_;
   view_->v.obs.history = history_;
   const PolicyView& v = view_->v;
   record_.views_target_visible += v.target_visible;

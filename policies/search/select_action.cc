@@ -33,11 +33,6 @@ bool Preferred(const Action& a, const Action& over, double threshold, GraspPrefe
 
 }  // namespace search
 
-OwnedPlanners::OwnedPlanners(const ToolSpec& tools, const PlannerConfig& config)
-    : suction(MakeSuctionPlanner(tools, config)),
-      jaw(MakeParallelJawPlanner(tools, config)),
-      push(MakePushPlanner(tools, config)) {}
-
 double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config,
                       const Observation& obs, int label) {
   if (label == obs.target_label && label > 0) return config.t_thresh;
@@ -60,8 +55,9 @@ Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,
     const uint64_t object_seed = DeriveSeed(seed, static_cast<uint64_t>(label));
     const double threshold = GraspThreshold(policy, config, obs, label);
     Action best;
-    for (const ActionPlanner* planner : {planners.suction, planners.jaw}) {
-      if (!planner) continue;
+    for (const PlannerSlot& slot : planners.slots) {
+      if (!slot.planner || slot.role != SelectionRole::kGrasp) continue;
+      const ActionPlanner* planner = slot.planner;
       Action a = planner->Plan(
           obs, mask, DeriveSeed(object_seed, static_cast<uint64_t>(planner->primitive())));
       ++d.planner_calls;
@@ -76,17 +72,28 @@ Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,
       return finish(d);
     }
   }
-  if (!policy.pushes() || !planners.push) {
+  std::vector<const ActionPlanner*> repositions;
+  for (const PlannerSlot& slot : planners.slots)
+    if (slot.planner && slot.role == SelectionRole::kReposition)
+      repositions.push_back(slot.planner);
+  if (!policy.pushes() || repositions.empty()) {
     d.stop = StopReason::kNoAction;
     d.reason = "no grasp above its threshold";
     return finish(d);
   }
-  // pushes: the first valid one along the list
+  // repositions (pushes): the first valid one along the list, each object's planners in order
   for (int label : priority) {
-    Action a = planners.push->Plan(obs, obs.Mask(label),
-                                   DeriveSeed(seed, 1000003 + static_cast<uint64_t>(label)));
-    ++d.planner_calls;
-    if (!a.valid || a.quality <= 0) continue;
+    const uint64_t object_seed = DeriveSeed(seed, 1000003 + static_cast<uint64_t>(label));
+    Action a;
+    for (size_t k = 0; k < repositions.size() && !a.valid; ++k) {
+      // the first reposition planner draws from the object's stream itself (as the seed's one
+      // push planner always has), the others from streams derived from it
+      a = repositions[k]->Plan(obs, obs.Mask(label),
+                               k == 0 ? object_seed : DeriveSeed(object_seed, k));
+      ++d.planner_calls;
+      if (a.valid && a.quality <= 0) a.valid = false;
+    }
+    if (!a.valid) continue;
     if (consecutive_pushes >= config.max_consecutive_pushes) {
       d.stop = StopReason::kPushLimit;
       d.reason =

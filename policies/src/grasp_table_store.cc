@@ -30,7 +30,7 @@ const GraspTable& GraspTableStore::Get(const std::string& name) const {
 std::unique_ptr<GraspTableStore> MakeGraspTableStore(const ObjectSet& set, SimulatorMode mode,
                                                      const SeedSimulatorConfig& config,
                                                      const ToolSpec& tools) {
-  if (mode != SimulatorMode::kSeed) return nullptr;
+  if (PlanningInputOf(mode) != PlanningInput::kFullState) return nullptr;
   return std::make_unique<GraspTableStore>(set, SeedGraspOptions(config, tools));
 }
 

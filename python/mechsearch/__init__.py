@@ -18,6 +18,10 @@ The core is C++ (mechsearch._core); this package gives it Python signatures:
 - ``heap_stats``, ``grasp_tables``, ``perception_eval``, ``physics_sweep``, ``scaling``: the
   measuring commands (``mechsearch heap-stats``, ``objects grasps``, ``eval perception``,
   ``physics-sweep``, ``scaling``) as functions returning the figures their --json writes.
+- ``grasp_eval``, ``rollout``, ``profile``, ``dataset_generate``, ``dataset_verify``,
+  ``dataset_merge`` and, where Bullet was found, ``peer``: the running commands (``eval
+  grasps``, ``rollout``, ``profile``, ``dataset generate | verify | merge``, ``peer``), each
+  returning what its --json (or rollout's trial.json) writes.
 - ``statistics``: the reports' intervals and tests (Wilson, t, bootstrap, paired differences,
   McNemar); ``compare_studies``: two runs on their shared heaps, as ``mechsearch study
   compare``.
@@ -43,7 +47,8 @@ __all__ = [
     "heap_seed", "trial_seed", "read_trials", "builtin_objects", "write_png", "colorize_depth",
     "colorize_labels", "label_at", "occluders_first_order", "statistics", "compare_studies",
     "heap_stats", "grasp_tables", "perception_eval", "physics_sweep", "scaling",
-]
+    "grasp_eval", "rollout", "profile", "dataset_generate", "dataset_verify", "dataset_merge",
+] + (["peer"] if hasattr(_core, "peer") else [])
 
 _builtin = None
 
@@ -88,6 +93,50 @@ def physics_sweep(objects=None, **options) -> dict:
 def scaling(objects=None, **options) -> dict:
     """``mechsearch scaling``: options sizes, heaps, frames, seed, config (a dict)."""
     return _core.scaling(_objects(objects), **options)
+
+
+def grasp_eval(objects=None, **options) -> dict:
+    """``mechsearch eval grasps`` at one size: options num_objects, heaps, seed, primitives (a
+    list of "suction", "jaw", "push"), objects_per_heap, jobs, config (a dict; its
+    trial.simulator chooses the simulator)."""
+    return _core.grasp_eval(_objects(objects), **options)
+
+
+def rollout(objects, out, **options) -> dict:
+    """``mechsearch rollout``: the study's trial of one policy on one heap, with its pictures
+    and trial.json written into `out`; returns the trial record. Options policy, num_objects,
+    heap, seed, video (an .avi path), video_every, config (a dict). `objects` may be None (the
+    built-in set)."""
+    return _core.rollout(_objects(objects), os.fspath(out), **options)
+
+
+def profile(objects=None, **options) -> dict:
+    """``mechsearch profile``: options num_objects, heaps, seed, policy, config (a dict)."""
+    return _core.profile(_objects(objects), **options)
+
+
+def dataset_generate(objects, out, **options) -> dict:
+    """``mechsearch dataset generate`` into `out`: options heaps, views, min_objects,
+    max_objects, seed, test_every, jobs, shard_index, shard_count, resume, config (a dict).
+    `objects` may be None (the built-in set)."""
+    return _core.dataset_generate(_objects(objects), os.fspath(out), **options)
+
+
+def dataset_verify(dir, jobs: int = 1) -> dict:
+    """``mechsearch dataset verify``: {"ok", "problems", "scenes", "images", "annotations"}."""
+    return _core.dataset_verify(os.fspath(dir), int(jobs))
+
+
+def dataset_merge(sources: Iterable, out) -> dict:
+    """``mechsearch dataset merge``: the complete scenes of `sources` into `out`, the global
+    files rebuilt when no scene is missing."""
+    return _core.dataset_merge([os.fspath(s) for s in sources], os.fspath(out))
+
+
+if hasattr(_core, "peer"):
+    def peer(objects=None, **options) -> dict:
+        """``mechsearch peer``: options num_objects, heaps, seed, config (a dict)."""
+        return _core.peer(_objects(objects), **options)
 
 
 def generate_objects(dir, count: int, seed: int = 0, workers: int = 0) -> ObjectSet:

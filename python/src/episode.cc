@@ -78,12 +78,15 @@ Action Episode::Plan(Primitive primitive, int label) {
   const Observation& obs = t.observation();
   const uint64_t seed = t.decision_seed();
   // the seeds of SelectAction: per object, then per planner; pushes on a stream of their own
+  const ActionPlanner* found = planners_.Find(primitive);
+  if (!found)
+    throw std::invalid_argument(std::string("no planner for primitive '") +
+                                PrimitiveName(primitive) + "'");
+  const ActionPlanner& planner = *found;
   if (primitive == Primitive::kPush) {
-    return planners_.push->Plan(obs, obs.Mask(label),
-                                DeriveSeed(seed, 1000003 + static_cast<uint64_t>(label)));
+    return planner.Plan(obs, obs.Mask(label),
+                        DeriveSeed(seed, 1000003 + static_cast<uint64_t>(label)));
   }
-  const ActionPlanner& planner =
-      primitive == Primitive::kSuction ? *planners_.suction : *planners_.jaw;
   const uint64_t object_seed = DeriveSeed(seed, static_cast<uint64_t>(label));
   return planner.Plan(obs, obs.Mask(label),
                       DeriveSeed(object_seed, static_cast<uint64_t>(planner.primitive())));

@@ -14,6 +14,16 @@ SimulatorMode ParseSimulatorMode(const std::string& name) {
   throw std::invalid_argument("unknown simulator '" + name + "' (physical, seed)");
 }
 
+PlanningInput PlanningInputOf(SimulatorMode mode) {
+  switch (mode) {
+    case SimulatorMode::kPhysical:
+      return PlanningInput::kImages;
+    case SimulatorMode::kSeed:
+      return PlanningInput::kFullState;
+  }
+  throw std::invalid_argument("unknown simulator mode");
+}
+
 namespace {
 
 // the cup and fingers in MuJoCo, with the robot's pose error

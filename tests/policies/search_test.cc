@@ -57,6 +57,14 @@ class FakePlanner final : public ActionPlanner {
   Action proto_;
 };
 
+// the seed's three planners in the built-in registry's order and roles
+PlannerSet SeedPlanners(const ActionPlanner* suction, const ActionPlanner* jaw,
+                        const ActionPlanner* push) {
+  return {{{suction, SelectionRole::kGrasp},
+           {jaw, SelectionRole::kGrasp},
+           {push, SelectionRole::kReposition}}};
+}
+
 TEST(SearchPolicy, RegistryHasTheFiveSeedPoliciesAndRejectsUnknownNames) {
   const std::vector<std::string> seed = ExpandPolicyNames({"seed"});
   EXPECT_EQ(seed, (std::vector<std::string>{"random", "preempted-random", "preempted-random-push",
@@ -293,21 +301,21 @@ TEST(SearchPolicy, SelectionTakesTheBetterGraspOfTheFirstObjectAboveItsThreshold
   const SearchConfig cfg;
   // without pushing: label 1 is below 0.15, label 2's jaw grasp (0.28) beats its suction
   Decision d = SelectAction(*MakeSearchPolicy("largest-first"), cfg, obs, {1, 2, 3},
-                            {&suction, &jaw, &push}, 0, 1);
+                            SeedPlanners(&suction, &jaw, &push), 0, 1);
   ASSERT_TRUE(d.act);
   EXPECT_EQ(d.label, 2);
   EXPECT_EQ(d.action.primitive, Primitive::kParallelJaw);
   EXPECT_DOUBLE_EQ(d.action.quality, 0.28);
   // with pushing, non-targets need 0.3: nothing qualifies, so the first valid push
   d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {2, 1, 3},
-                   {&suction, &jaw, &push}, 0, 1);
+                   SeedPlanners(&suction, &jaw, &push), 0, 1);
   ASSERT_TRUE(d.act);
   EXPECT_EQ(d.action.primitive, Primitive::kPush);
   EXPECT_EQ(d.label, 2);
   // the target needs only t_thresh even when pushing
   const FakePlanner target_ok(Primitive::kSuction, {{3, 0.2}});
   d = SelectAction(*MakeSearchPolicy("largest-first-push"), cfg, obs, {3, 1},
-                   {&target_ok, &jaw, &push}, 0, 1);
+                   SeedPlanners(&target_ok, &jaw, &push), 0, 1);
   ASSERT_TRUE(d.act);
   EXPECT_EQ(d.label, 3);
   EXPECT_EQ(d.action.primitive, Primitive::kSuction);
@@ -323,7 +331,8 @@ TEST(SearchPolicy, TheGraspPreferenceDecidesTiesAndCanPutTheJawFirst) {
   auto chosen = [&](GraspPreference preference, int label, const FakePlanner& j) {
     SearchConfig cfg;
     cfg.grasp_preference = preference;
-    const Decision d = SelectAction(*policy, cfg, obs, {label}, {&suction, &j, nullptr}, 0, 1);
+    const Decision d =
+        SelectAction(*policy, cfg, obs, {label}, SeedPlanners(&suction, &j, nullptr), 0, 1);
     EXPECT_TRUE(d.act);
     return d.action.primitive;
   };
@@ -347,7 +356,7 @@ TEST(SearchPolicy, NoQualifyingGraspStopsAPolicyWithoutPushing) {
   const FakePlanner none(Primitive::kParallelJaw, {});
   const FakePlanner push(Primitive::kPush, {{1, 1.0}});
   const Decision d = SelectAction(*MakeSearchPolicy("preempted-random"), SearchConfig{}, obs,
-                                  {1, 2}, {&low, &none, &push}, 0, 1);
+                                  {1, 2}, SeedPlanners(&low, &none, &push), 0, 1);
   EXPECT_FALSE(d.act);
   EXPECT_EQ(d.stop, StopReason::kNoAction);
   EXPECT_FALSE(d.reason.empty());
@@ -358,15 +367,19 @@ TEST(SearchPolicy, AFourthConsecutivePushStopsThePolicy) {
   const FakePlanner none(Primitive::kSuction, {});
   const FakePlanner push(Primitive::kPush, {{2, 1.0}});
   const auto policy = MakeSearchPolicy("preempted-random-push");
-  EXPECT_TRUE(SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &push}, 2, 1).act);
+  EXPECT_TRUE(
+      SelectAction(*policy, SearchConfig{}, obs, {1, 2}, SeedPlanners(&none, &none, &push), 2, 1)
+          .act);
   const Decision d =
-      SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &push}, 3, 1);
+      SelectAction(*policy, SearchConfig{}, obs, {1, 2}, SeedPlanners(&none, &none, &push), 3, 1);
   EXPECT_FALSE(d.act);
   EXPECT_EQ(d.stop, StopReason::kPushLimit);
   // no valid push at all: no action
   const FakePlanner no_push(Primitive::kPush, {});
-  EXPECT_EQ(SelectAction(*policy, SearchConfig{}, obs, {1, 2}, {&none, &none, &no_push}, 0, 1).stop,
-            StopReason::kNoAction);
+  EXPECT_EQ(
+      SelectAction(*policy, SearchConfig{}, obs, {1, 2}, SeedPlanners(&none, &none, &no_push), 0, 1)
+          .stop,
+      StopReason::kNoAction);
 }
 
 TEST(SearchPolicy, TrialEndsAndRecordsRoundTripThroughJson) {
@@ -440,7 +453,7 @@ TEST_F(TrialTest, NoActionEndsTheTrialBeforeAnyAction) {
   HeapSim sim = Scene({testing::BoxObject("target", {0.10, 0.07, 0.04})}, {{0.0, 0.0, 0.021}}, 0);
   const FakePlanner none(Primitive::kSuction, {});
   const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"),
-                                 {&none, &none, &none}, TrialConfig{}, 1);
+                                 SeedPlanners(&none, &none, &none), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kNoAction);
   EXPECT_EQ(t.num_actions(), 0);
 }
@@ -459,7 +472,7 @@ TEST_F(TrialTest, MoreThanThreeConsecutivePushesEndTheTrial) {
   const FakePlanner none(Primitive::kSuction, {});
   const FakePlanner push(Primitive::kPush, {{1, 1.0}}, proto);
   const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first-push"),
-                                 {&none, &none, &push}, TrialConfig{}, 1);
+                                 SeedPlanners(&none, &none, &push), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kPushLimit) << t.reason;
   ASSERT_EQ(t.num_actions(), 3);
   for (const ActionRecord& a : t.actions) EXPECT_TRUE(a.success) << a.reason;  // executed
@@ -476,7 +489,7 @@ TEST_F(TrialTest, TwoNActionsWithoutExtractionHitTheStepLimit) {
   const FakePlanner floor(Primitive::kSuction, {{1, 0.9}}, proto);
   const FakePlanner none(Primitive::kParallelJaw, {});
   const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("largest-first"),
-                                 {&floor, &none, &none}, TrialConfig{}, 1);
+                                 SeedPlanners(&floor, &none, &none), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kStepLimit) << t.reason;
   EXPECT_EQ(t.num_actions(), 4);  // 2N with N = 2
   for (const ActionRecord& a : t.actions) EXPECT_FALSE(a.success);
@@ -494,7 +507,7 @@ TEST_F(TrialTest, TheTargetLeavingWithAnotherObjectEndsTheTrial) {
   const FakePlanner none(Primitive::kParallelJaw, {});
   // the target (label 2) gets no grasp, so the policy grasps the base
   const TrialRecord t = RunTrial(sim, renderer_, *MakeSearchPolicy("preempted-random"),
-                                 {&base, &none, &none}, TrialConfig{}, 1);
+                                 SeedPlanners(&base, &none, &none), TrialConfig{}, 1);
   EXPECT_EQ(t.end, TrialEnd::kTargetRemoved)
       << t.reason << " first action: " << (t.actions.empty() ? "" : t.actions[0].reason);
   ASSERT_EQ(t.num_actions(), 1);
@@ -623,8 +636,8 @@ TEST_F(TrialTest, TheTrialTellsThePolicyItsHistory) {
     const Observation& obs = trial.observation();
     ASSERT_EQ(obs.history.size(), static_cast<size_t>(k));
     trial.Apply(SelectAction(*policy, SearchConfig{}, obs,
-                             policy->Prioritize(obs, trial.policy_rng()), {&floor, &none, &none}, 0,
-                             trial.decision_seed()));
+                             policy->Prioritize(obs, trial.policy_rng()),
+                             SeedPlanners(&floor, &none, &none), 0, trial.decision_seed()));
   }
   const Observation& obs = trial.observation();
   ASSERT_EQ(obs.history.size(), 2u);

@@ -261,3 +261,68 @@ def test_the_measuring_commands_in_python_give_the_commands_figures(objects, tmp
     # the tables' shares are a census of the set
     tables = mechsearch.grasp_tables(objects)
     assert tables["objects"] == len(objects)
+
+
+def without_clock(value):
+    """figures without what depends on the clock or on the process (its peak memory)"""
+    if isinstance(value, dict):
+        return {k: without_clock(v) for k, v in without_times(value).items()
+                if not k.endswith("_s") and k != "ms" and "rss" not in k}
+    if isinstance(value, list):
+        return [without_clock(v) for v in value]
+    return value
+
+
+def test_the_running_commands_in_python_give_the_commands_figures(objects, tmp_path):
+    """eval grasps, profile, rollout, the datasets and peer: the same figures (and files) from
+    Python as from the command"""
+    import mechsearch
+    cli = os.environ["MECHSEARCH_CLI"]
+
+    def command(args):
+        done = subprocess.run([cli] + args + ["--objects", str(objects.dir)], capture_output=True,
+                              text=True, timeout=300)
+        assert done.returncode == 0, (args, done.stderr)
+        return done
+
+    runs = [
+        (mechsearch.grasp_eval, dict(num_objects=5, heaps=2, objects_per_heap=2,
+                                     primitives=["suction", "jaw", "push"]),
+         ["eval", "grasps", "--num-objects", "5", "--heaps", "2", "--objects-per-heap", "2",
+          "--primitive", "suction,jaw,push", "--jobs", "1"]),
+        (mechsearch.profile, dict(num_objects=5, heaps=1),
+         ["profile", "--num-objects", "5", "--heaps", "1"]),
+    ]
+    if hasattr(mechsearch, "peer"):
+        runs.append((mechsearch.peer, dict(num_objects=5, heaps=2, seed=3),
+                     ["peer", "--num-objects", "5", "--heaps", "2", "--seed", "3"]))
+    for function, options, args in runs:
+        figures = function(objects, **options)
+        out = tmp_path / (args[0] + ".json")
+        command(args + ["--json", str(out)])
+        assert without_clock(figures) == without_clock(json.load(open(out))), args[0]
+    # the grasps were executed: each planned one either held or says why not
+    trials = mechsearch.grasp_eval(objects, num_objects=5, heaps=2, objects_per_heap=2)["trials"]
+    assert trials and all(t["success"] or t["reason"] for t in trials if t["planned"])
+
+    # rollout: the record returned is the trial.json the command writes
+    record = mechsearch.rollout(objects, str(tmp_path / "py_rollout"), num_objects=5, heap=1)
+    command(["rollout", "--num-objects", "5", "--heap", "1", "--out", str(tmp_path / "rollout")])
+    written = json.load(open(tmp_path / "rollout" / "trial.json"))
+    assert without_clock(record) == without_clock(written)
+    assert os.path.exists(tmp_path / "py_rollout" / "trial.json")
+
+    # dataset generate, verify and merge: the figures and the same annotation bytes
+    py_dir, cli_dir = tmp_path / "py_dataset", tmp_path / "dataset"
+    figures = mechsearch.dataset_generate(objects, str(py_dir), heaps=2, views=2, min_objects=4,
+                                          max_objects=5)
+    command(["dataset", "generate", "--heaps", "2", "--views", "2", "--num-objects", "4-5",
+             "--jobs", "1", "--out", str(cli_dir), "--json", str(tmp_path / "dataset.json")])
+    assert without_clock(figures) == without_clock(json.load(open(tmp_path / "dataset.json")))
+    assert figures["images"] == 4 and figures["global_files_written"]
+    for name in ("coco/instances_train.json", "camera.json"):
+        assert (py_dir / name).read_bytes() == (cli_dir / name).read_bytes(), name
+    report = mechsearch.dataset_verify(str(py_dir))
+    assert report["ok"] and report["images"] == 4 and report["problems"] == []
+    merged = mechsearch.dataset_merge([str(py_dir), str(cli_dir)], str(tmp_path / "merged"))
+    assert merged["written"] and merged["scenes"] == 2 and merged["missing"] == 0

@@ -13,6 +13,7 @@
 #include "mechsearch/report/plot.h"
 #include "mechsearch/report/report.h"
 #include "mechsearch/sim/image_io.h"
+#include "mechsearch/study/study.h"
 
 namespace mechsearch {
 namespace {
@@ -87,6 +88,21 @@ TEST(StudyReport, SuccessRateAndMeanActionsWithStandardErrorOverSuccesses) {
   EXPECT_EQ(r.trials_expected, 2 * 3 * 4);
   EXPECT_DOUBLE_EQ(r.wall_s, 10.0);
   EXPECT_EQ(r.code_versions, std::vector<std::string>{"abc"});
+}
+
+TEST(StudyReport, AShardOfAnUnevenSplitExpectsItsOwnTrials) {
+  // 5 heaps x 3 sizes = 15 units; shard 1/4 holds units 1, 5, 9, 13: 4 units x 2 policies
+  const std::vector<TrialRecord> trials = {Trial("random", 15, 0, true, 2)};
+  const auto dir = RunFolder("report_shard", trials, 5);
+  nlohmann::json manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
+  manifest["shard"] = {{"index", 1}, {"count", 4}};
+  WriteFileAtomic(dir / "run.json", manifest.dump());
+  const StudyReport r = SummarizeStudy(dir);
+  EXPECT_EQ(r.trials_expected, 8);
+  EXPECT_EQ(r.trials_expected, ShardTrialCount(5, 3, 2, 1, 4));
+  manifest["shard"] = {{"index", 3}, {"count", 4}};  // units 3, 7, 11: 3 x 2
+  WriteFileAtomic(dir / "run.json", manifest.dump());
+  EXPECT_EQ(SummarizeStudy(dir).trials_expected, 6);
 }
 
 TEST(StudyReport, FindingsAreCheckedAgainstTheFigures) {
@@ -456,11 +472,11 @@ TEST_F(ProfileTest, EveryPhaseIsTimedAndMujocoTimersSplitTheStep) {
                         "heap:   collision (broad + narrow)", "heap:   constraint solve"}) {
     EXPECT_TRUE(names.count(n)) << n;
   }
-  // MuJoCo's sub-timers add up to no more than the step, and to a real share of it (on an
-  // idle core most of it; a loaded machine preempts the thread between them)
+  // MuJoCo's sub-timers run inside the step: they add up to no more than it. How much of it
+  // they cover is a timing (a loaded machine preempts the thread between them), not checked
   EXPECT_GT(step, 0);
+  EXPECT_GT(parts, 0);
   EXPECT_LE(parts, step * 1.01);
-  EXPECT_GT(parts, step * 0.2);
   EXPECT_NE(ProfileTable(r).find("share"), std::string::npos);
 }
 

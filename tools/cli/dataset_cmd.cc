@@ -78,31 +78,6 @@ DatasetConfig MakeDatasetConfig(const DatasetArgs& a) {
 
 namespace {
 
-// the figures of a generate run, as its --json writes them
-nlohmann::json RunStatsJson(const DatasetConfig& config, const DatasetRunOptions& options,
-                            const std::string& shard, const DatasetRunStats& s) {
-  const double rate = s.wall_s > 0 ? s.images / s.wall_s : 0.0;
-  return {{"heaps", config.heaps},
-          {"views", config.views},
-          {"shard", shard},
-          {"jobs", options.jobs},
-          {"heaps_in_shard", s.heaps_in_shard},
-          {"heaps_rendered", s.heaps_rendered},
-          {"heaps_skipped", s.heaps_skipped},
-          {"heaps_failed", s.heaps_failed},
-          {"images", s.images},
-          {"annotations", s.annotations},
-          {"wall_s", s.wall_s},
-          {"images_per_s", rate},
-          {"generate_s", s.generate_s},
-          {"render_s", s.render_s},
-          {"write_s", s.write_s},
-          {"peak_rss_kb", s.peak_rss_kb},
-          {"global_files_written", s.assembled},
-          {"scenes_missing", s.scenes_missing},
-          {"notes", s.notes}};
-}
-
 // dataset generate: render a dataset or a shard of one
 void RegisterDatasetGenerate(CLI::App* dataset) {
   struct Args {
@@ -170,7 +145,7 @@ void RegisterDatasetGenerate(CLI::App* dataset) {
       PrintAssembly(assembled, a->out);
     }
     if (!a->json.empty()) {
-      WriteFileAtomic(a->json, RunStatsJson(config, options, a->shard, s).dump(2) + "\n");
+      WriteFileAtomic(a->json, DatasetRunStatsJson(config, options, s).dump(2) + "\n");
     }
   });
 }

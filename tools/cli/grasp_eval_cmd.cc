@@ -24,7 +24,7 @@ void RequireUncalibrated(const SimulationConfig& config, bool simulator_given,
     throw CLI::ValidationError("--fit-calibration", "needs suction or jaw among --primitive");
   const SimulatorMode mode =
       simulator_given ? ParseSimulatorMode(simulator) : config.trial.simulator;
-  if (mode != SimulatorMode::kPhysical)
+  if (PlanningInputOf(mode) != PlanningInput::kImages)
     throw CLI::ValidationError("--fit-calibration",
                                "fits the image planners of the physical mode; the seed's "
                                "simulator plans from its grasp tables");
@@ -128,13 +128,8 @@ void RunGraspEvalCommand(GraspEvalArgs& a, CLI::App* cmd) {
   std::vector<GraspOutcome> suction_outcomes, jaw_outcomes;
   nlohmann::json per_size = nlohmann::json::array();
   for (const int size : ParseSizes(a.sizes)) {
-    GraspEvalConfig cfg;
-    cfg.heap = config.heap;
-    cfg.planner = config.trial.planner;
-    cfg.execution = config.trial.execution;
-    cfg.simulator =
-        a.cmd_simulator_given ? ParseSimulatorMode(a.simulator) : config.trial.simulator;
-    cfg.seed_simulator = config.trial.seed_simulator;
+    GraspEvalConfig cfg = GraspEvalConfigFrom(config);
+    if (a.cmd_simulator_given) cfg.simulator = ParseSimulatorMode(a.simulator);
     cfg.heap.num_objects = size;
     cfg.heaps = a.heaps;
     cfg.seed = a.seed;

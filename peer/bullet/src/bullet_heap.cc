@@ -175,119 +175,123 @@ std::string BulletVersion() {
   return std::to_string(v / 100) + "." + std::to_string(v % 100);
 }
 
-BulletHeap SimulateBulletHeap(const HeapDropPlan& plan,
-                              const std::vector<const ObjectModel*>& models,
-                              const HeapConfig& config, const BulletOptions& options) {
-  if (models.size() != plan.drops.size()) {
-    throw std::invalid_argument("SimulateBulletHeap: one model per drop");
-  }
-  const HeapConfig& cfg = config;
-  const int n = static_cast<int>(plan.drops.size());
-  BulletHeap heap;
-  heap.seed = plan.seed;
-  heap.attempt = plan.attempt;
-  const auto t0 = Clock::now();
-  std::vector<BodyShape> shapes;
-  shapes.reserve(models.size());
-  for (const ObjectModel* m : models) shapes.push_back(MakeBodyShape(*m, options));
-  BulletWorld bw(cfg, options);
-  btDiscreteDynamicsWorld& world = bw.world();
-  std::vector<btRigidBody*> bodies;
-  const auto t1 = Clock::now();
-  heap.build_s = Seconds(t0, t1);
+namespace {
 
-  const btScalar dt = static_cast<btScalar>(cfg.physics.timestep);
-  std::string failure;
+// the heap's bodies in the world while they drop one by one and settle
+class DropRun {
+ public:
+  DropRun(BulletWorld& bw, const HeapDropPlan& plan, const std::vector<const ObjectModel*>& models,
+          const std::vector<BodyShape>& shapes, const HeapConfig& cfg, BulletHeap& heap)
+      : bw_(bw), plan_(plan), models_(models), shapes_(shapes), cfg_(cfg), heap_(heap) {}
+
+  const std::vector<btRigidBody*>& bodies() const { return bodies_; }
+  const std::string& failure() const { return failure_; }
+
+  // drops object k from just above the heap and simulates until the heap is quiet or its
+  // time is up; false on a blow-up
+  bool Drop(int k) {
+    const auto i = static_cast<size_t>(k);
+    const HeapDrop& drop = plan_.drops[i];
+    // the same start as MuJoCo's: the free fall down to just above the heap in closed form
+    const DropStart start = StartOfDrop(cfg_, HeapTop(), models_[i]->BoundingRadius(), kGravity);
+    btTransform pose;
+    pose.setOrigin(Bt(Eigen::Vector3d(drop.xy.x(), drop.xy.y(), start.z)));
+    pose.setRotation(Bt(drop.orientation * shapes_[i].principal));
+    bodies_.push_back(bw_.AddBody(shapes_[i], models_[i]->mass, pose, cfg_));
+    if (start.fallen_s > 0) {
+      bodies_.back()->setLinearVelocity(
+          btVector3(0, 0, static_cast<btScalar>(-kGravity * start.fallen_s)));
+    }
+    const int max_steps =
+        static_cast<int>(std::ceil((cfg_.max_drop_time - start.fallen_s) / cfg_.physics.timestep));
+    bool ok = true;
+    for (int s = 0; s < max_steps && ok; ++s) {
+      ok = Step();
+      if (ok && start.fallen_s + s * cfg_.physics.timestep > cfg_.min_drop_time &&
+          AtRest(cfg_.quiet_factor * cfg_.rest_linear, cfg_.quiet_factor * cfg_.rest_angular)) {
+        break;
+      }
+    }
+    return ok;
+  }
+
+  // the whole heap settles until at rest or the settle cap; false on a blow-up
+  bool Settle(bool& rested) {
+    const int settle_steps =
+        static_cast<int>(std::ceil(cfg_.max_settle_time / cfg_.physics.timestep));
+    rested = false;
+    bool ok = true;
+    for (int s = 0; s < settle_steps && ok; ++s) {
+      if (AtRest(cfg_.rest_linear, cfg_.rest_angular)) {
+        rested = true;
+        break;
+      }
+      ok = Step();
+    }
+    return ok;
+  }
+
+ private:
   // the MuJoCo model's free-joint damping (DampLikeMujoco), before each step
-  const double damping = cfg.physics.object_damping;
-  auto damp = [&] {
+  void Damp() {
+    const double damping = cfg_.physics.object_damping;
     if (damping <= 0) return;
-    for (btRigidBody* b : bodies) {
+    for (btRigidBody* b : bodies_) {
       const BodyVelocity v = DampLikeMujoco(
           {Eig(b->getLinearVelocity()), Eig(b->getAngularVelocity())}, b->getInvMass(),
-          Eig(b->getInvInertiaTensorWorld()), damping, cfg.physics.timestep);
+          Eig(b->getInvInertiaTensorWorld()), damping, cfg_.physics.timestep);
       b->setLinearVelocity(Bt(v.linear));
       b->setAngularVelocity(Bt(v.angular));
     }
-  };
+  }
+
   // one fixed step (maxSubSteps 0: exactly dt, no interpolation); false on a blow-up
-  auto step = [&] {
-    damp();
-    world.stepSimulation(dt, 0);
-    ++heap.steps;
-    for (size_t k = 0; k < bodies.size(); ++k) {
-      const double v = bodies[k]->getLinearVelocity().length();
-      if (!std::isfinite(v) || v > cfg.max_speed) {
-        failure = "object " + plan.drops[k].name + " reached an exploding speed";
+  bool Step() {
+    Damp();
+    bw_.world().stepSimulation(static_cast<btScalar>(cfg_.physics.timestep), 0);
+    ++heap_.steps;
+    for (size_t k = 0; k < bodies_.size(); ++k) {
+      const double v = bodies_[k]->getLinearVelocity().length();
+      if (!std::isfinite(v) || v > cfg_.max_speed) {
+        failure_ = "object " + plan_.drops[k].name + " reached an exploding speed";
         return false;
       }
     }
     return true;
-  };
-  auto at_rest = [&](double lin, double ang) {
-    for (const btRigidBody* b : bodies) {
+  }
+
+  bool AtRest(double lin, double ang) const {
+    for (const btRigidBody* b : bodies_) {
       const double v = b->getLinearVelocity().length(), w = b->getAngularVelocity().length();
       if (!(v < lin && w < ang)) return false;
     }
     return true;
-  };
+  }
+
   // highest point of the heap so far (origin height plus bounding radius)
-  auto heap_top = [&] {
+  double HeapTop() const {
     double top = 0.0;
-    for (size_t k = 0; k < bodies.size(); ++k) {
-      top = std::max(top, static_cast<double>(bodies[k]->getWorldTransform().getOrigin().z()) +
-                              models[k]->BoundingRadius());
+    for (size_t k = 0; k < bodies_.size(); ++k) {
+      top = std::max(top, static_cast<double>(bodies_[k]->getWorldTransform().getOrigin().z()) +
+                              models_[k]->BoundingRadius());
     }
     return top;
-  };
-
-  // drop one by one: each waits until the heap is quiet or its time is up
-  bool ok = true;
-  for (int k = 0; k < n && ok; ++k) {
-    const HeapDrop& drop = plan.drops[static_cast<size_t>(k)];
-    // the same start as MuJoCo's: the free fall down to just above the heap in closed form
-    const DropStart start =
-        StartOfDrop(cfg, heap_top(), models[static_cast<size_t>(k)]->BoundingRadius(), kGravity);
-    btTransform pose;
-    pose.setOrigin(Bt(Eigen::Vector3d(drop.xy.x(), drop.xy.y(), start.z)));
-    pose.setRotation(Bt(drop.orientation * shapes[static_cast<size_t>(k)].principal));
-    bodies.push_back(bw.AddBody(shapes[static_cast<size_t>(k)],
-                                models[static_cast<size_t>(k)]->mass, pose, cfg));
-    if (start.fallen_s > 0) {
-      bodies.back()->setLinearVelocity(
-          btVector3(0, 0, static_cast<btScalar>(-kGravity * start.fallen_s)));
-    }
-    const int max_steps =
-        static_cast<int>(std::ceil((cfg.max_drop_time - start.fallen_s) / cfg.physics.timestep));
-    for (int s = 0; s < max_steps && ok; ++s) {
-      ok = step();
-      if (ok && start.fallen_s + s * cfg.physics.timestep > cfg.min_drop_time &&
-          at_rest(cfg.quiet_factor * cfg.rest_linear, cfg.quiet_factor * cfg.rest_angular)) {
-        break;
-      }
-    }
-  }
-  // final settle of the whole heap
-  const int settle_steps = static_cast<int>(std::ceil(cfg.max_settle_time / cfg.physics.timestep));
-  bool rested = false;
-  for (int s = 0; s < settle_steps && ok; ++s) {
-    if (at_rest(cfg.rest_linear, cfg.rest_angular)) {
-      rested = true;
-      break;
-    }
-    ok = step();
-  }
-  heap.simulated_time = heap.steps * cfg.physics.timestep;
-  if (ok && !rested) {
-    heap.settle_capped = true;
-    char buf[160];
-    std::snprintf(buf, sizeof(buf),
-                  "seed %llu: heap still moving after the %.1f s settle cap; kept as is",
-                  static_cast<unsigned long long>(plan.seed), cfg.max_settle_time);
-    heap.notes.push_back(buf);
   }
 
-  // objects outside the bin's inner volume left the workspace (the MuJoCo test)
+  BulletWorld& bw_;
+  const HeapDropPlan& plan_;
+  const std::vector<const ObjectModel*>& models_;
+  const std::vector<BodyShape>& shapes_;
+  const HeapConfig& cfg_;
+  BulletHeap& heap_;
+  std::vector<btRigidBody*> bodies_;
+  std::string failure_;
+};
+
+// the final poses; objects outside the bin's inner volume left the workspace (the MuJoCo test)
+void RecordObjects(const std::vector<btRigidBody*>& bodies, const HeapDropPlan& plan,
+                   const std::vector<BodyShape>& shapes, const HeapConfig& cfg, BulletHeap& heap) {
+  const int n = static_cast<int>(plan.drops.size());
   const double hx = cfg.bin.InnerHalfX(), hy = cfg.bin.InnerHalfY();
   for (int k = 0; k < n; ++k) {
     const btTransform& t = bodies.size() > static_cast<size_t>(k)
@@ -305,32 +309,80 @@ BulletHeap SimulateBulletHeap(const HeapDropPlan& plan,
     if (!o.in_bin) heap.notes.push_back("object " + o.name + " left the workspace");
     heap.objects.push_back(o);
   }
+}
 
-  // resting contacts: fresh collision detection at the final poses
+// resting contacts: fresh collision detection at the final poses. Records the deepest among
+// objects kept in the bin; "" or the failure (a contact deeper than the limit: the solver lost
+// the heap)
+std::string CheckRestingContacts(btDiscreteDynamicsWorld& world,
+                                 const std::vector<btRigidBody*>& bodies, const HeapConfig& cfg,
+                                 BulletHeap& heap) {
+  world.performDiscreteCollisionDetection();
+  btDispatcher* dispatcher = world.getDispatcher();
+  auto removed = [&](const btCollisionObject* c) {
+    for (size_t k = 0; k < bodies.size(); ++k) {
+      if (bodies[k] == c) return !heap.objects[k].in_bin;
+    }
+    return false;
+  };
+  double deepest_all = 0.0;
+  for (int i = 0; i < dispatcher->getNumManifolds(); ++i) {
+    const btPersistentManifold* mf = dispatcher->getManifoldByIndexInternal(i);
+    const bool kept = !removed(mf->getBody0()) && !removed(mf->getBody1());
+    for (int c = 0; c < mf->getNumContacts(); ++c) {
+      const double depth = -static_cast<double>(mf->getContactPoint(c).getDistance());
+      deepest_all = std::max(deepest_all, depth);
+      if (kept) heap.max_penetration = std::max(heap.max_penetration, depth);
+    }
+  }
+  if (deepest_all > cfg.max_penetration)
+    return "penetration of " + std::to_string(deepest_all * 1000) + " mm after settling";
+  return "";
+}
+
+}  // namespace
+
+BulletHeap SimulateBulletHeap(const HeapDropPlan& plan,
+                              const std::vector<const ObjectModel*>& models,
+                              const HeapConfig& config, const BulletOptions& options) {
+  if (models.size() != plan.drops.size()) {
+    throw std::invalid_argument("SimulateBulletHeap: one model per drop");
+  }
+  const HeapConfig& cfg = config;
+  const int n = static_cast<int>(plan.drops.size());
+  BulletHeap heap;
+  heap.seed = plan.seed;
+  heap.attempt = plan.attempt;
+  // the bodies' shapes and the bin
+  const auto t0 = Clock::now();
+  std::vector<BodyShape> shapes;
+  shapes.reserve(models.size());
+  for (const ObjectModel* m : models) shapes.push_back(MakeBodyShape(*m, options));
+  BulletWorld bw(cfg, options);
+  const auto t1 = Clock::now();
+  heap.build_s = Seconds(t0, t1);
+
+  // drop one by one: each waits until the heap is quiet or its time is up; then settle
+  DropRun run(bw, plan, models, shapes, cfg, heap);
+  bool ok = true;
+  for (int k = 0; k < n && ok; ++k) ok = run.Drop(k);
+  bool rested = false;
+  if (ok) ok = run.Settle(rested);
+  std::string failure = run.failure();
+  heap.simulated_time = heap.steps * cfg.physics.timestep;
+  if (ok && !rested) {
+    heap.settle_capped = true;
+    char buf[160];
+    std::snprintf(buf, sizeof(buf),
+                  "seed %llu: heap still moving after the %.1f s settle cap; kept as is",
+                  static_cast<unsigned long long>(plan.seed), cfg.max_settle_time);
+    heap.notes.push_back(buf);
+  }
+
+  RecordObjects(run.bodies(), plan, shapes, cfg, heap);
   if (ok) {
-    world.performDiscreteCollisionDetection();
-    btDispatcher* dispatcher = world.getDispatcher();
-    auto removed = [&](const btCollisionObject* c) {
-      for (size_t k = 0; k < bodies.size(); ++k) {
-        if (bodies[k] == c) return !heap.objects[k].in_bin;
-      }
-      return false;
-    };
-    double deepest_all = 0.0;
-    for (int i = 0; i < dispatcher->getNumManifolds(); ++i) {
-      const btPersistentManifold* mf = dispatcher->getManifoldByIndexInternal(i);
-      const bool kept = !removed(mf->getBody0()) && !removed(mf->getBody1());
-      for (int c = 0; c < mf->getNumContacts(); ++c) {
-        const double depth = -static_cast<double>(mf->getContactPoint(c).getDistance());
-        deepest_all = std::max(deepest_all, depth);
-        if (kept) heap.max_penetration = std::max(heap.max_penetration, depth);
-      }
-    }
-    // a resting contact deeper than the limit means the solver lost the heap
-    if (deepest_all > cfg.max_penetration) {
-      ok = false;
-      failure = "penetration of " + std::to_string(deepest_all * 1000) + " mm after settling";
-    }
+    failure = CheckRestingContacts(bw.world(), run.bodies(), cfg, heap);
+    ok = failure.empty();
   }
   if (!ok) {
     heap.blew_up = true;

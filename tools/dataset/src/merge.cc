@@ -215,4 +215,15 @@ AssembleResult MergeDatasets(const std::vector<fs::path>& sources, const fs::pat
   return AssembleDataset(out);
 }
 
+nlohmann::json AssembleResultJson(const AssembleResult& r) {
+  return {{"scenes", r.scenes},
+          {"complete", r.complete},
+          {"failed", r.failed},
+          {"missing", r.missing},
+          {"missing_heaps", r.missing_heaps},
+          {"images", r.images},
+          {"annotations", r.annotations},
+          {"written", r.written}};
+}
+
 }  // namespace mechsearch

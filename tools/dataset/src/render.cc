@@ -398,4 +398,29 @@ DatasetRunStats RenderDataset(const ObjectSet& objects, const DatasetConfig& con
   return stats;
 }
 
+nlohmann::json DatasetRunStatsJson(const DatasetConfig& config, const DatasetRunOptions& options,
+                                   const DatasetRunStats& s) {
+  const double rate = s.wall_s > 0 ? s.images / s.wall_s : 0.0;
+  return {
+      {"heaps", config.heaps},
+      {"views", config.views},
+      {"shard", std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count)},
+      {"jobs", options.jobs},
+      {"heaps_in_shard", s.heaps_in_shard},
+      {"heaps_rendered", s.heaps_rendered},
+      {"heaps_skipped", s.heaps_skipped},
+      {"heaps_failed", s.heaps_failed},
+      {"images", s.images},
+      {"annotations", s.annotations},
+      {"wall_s", s.wall_s},
+      {"images_per_s", rate},
+      {"generate_s", s.generate_s},
+      {"render_s", s.render_s},
+      {"write_s", s.write_s},
+      {"peak_rss_kb", s.peak_rss_kb},
+      {"global_files_written", s.assembled},
+      {"scenes_missing", s.scenes_missing},
+      {"notes", s.notes}};
+}
+
 }  // namespace mechsearch

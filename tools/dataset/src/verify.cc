@@ -440,4 +440,12 @@ VerifyReport VerifyDataset(const fs::path& dir, int jobs) {
   return report;
 }
 
+nlohmann::json VerifyReportJson(const VerifyReport& r) {
+  return {{"scenes", r.scenes},
+          {"images", r.images},
+          {"annotations", r.annotations},
+          {"ok", r.ok()},
+          {"problems", r.problems}};
+}
+
 }  // namespace mechsearch

@@ -13,6 +13,7 @@
 #include "mechsearch/base/text.h"
 #include "mechsearch/base/worker_pool.h"
 #include "mechsearch/policies/oracle.h"
+#include "mechsearch/policies/primitive_registry.h"
 #include "mechsearch/policies/search_trial.h"
 #include "mechsearch/policies/seed_simulator.h"
 #include "mechsearch/sim/heap_sim.h"
@@ -71,17 +72,19 @@ std::vector<GraspTrial> EvaluateHeap(HeapGenerator& generator, Renderer& rendere
   const uint64_t heap_seed = DeriveSeed(cfg.seed, static_cast<uint64_t>(heap_index));
   HeapSim sim(generator.Generate(heap_seed, renderer));
   const SimSnapshot start = sim.Save();
-  const bool seed_mode = cfg.simulator == SimulatorMode::kSeed;
+  const PlanningInput input = PlanningInputOf(cfg.simulator);
   Observation obs = OracleObservation(sim, renderer, kRenderRgb);
-  if (seed_mode) obs.state = &sim;
+  if (input == PlanningInput::kFullState) obs.state = &sim;
   const std::vector<int> visible = RandomVisibleObjects(obs, cfg, heap_seed);
 
   const std::unique_ptr<ActionExecutor> executor =
       MakeActionExecutor(cfg.simulator, cfg.execution, cfg.seed_simulator.rollout);
   std::vector<GraspTrial> trials;
+  const PrimitiveRegistry primitives = PrimitiveRegistry::Builtin();
   for (Primitive p : cfg.primitives) {
-    const std::unique_ptr<ActionPlanner> planner = MakeModePlanner(
-        p, cfg.simulator, cfg.heap.tools, cfg.planner, cfg.seed_simulator.rollout.approach, tables);
+    const std::unique_ptr<ActionPlanner> planner =
+        primitives.MakePlanner(p, PlannerContext{input, cfg.heap.tools, cfg.planner,
+                                                 cfg.seed_simulator.rollout.approach, tables});
     for (int object : visible) {
       GraspTrial t;
       t.heap_seed = heap_seed;
@@ -237,6 +240,16 @@ nlohmann::json SealLoadJson(const SealLoad& l) {
           {"neighbour_force_n", l.neighbour_force},
           {"penetration_m", l.penetration},
           {"lift_height_m", l.lift_height}};
+}
+
+GraspEvalConfig GraspEvalConfigFrom(const SimulationConfig& config) {
+  GraspEvalConfig cfg;
+  cfg.heap = config.heap;
+  cfg.planner = config.trial.planner;
+  cfg.execution = config.trial.execution;
+  cfg.simulator = config.trial.simulator;
+  cfg.seed_simulator = config.trial.seed_simulator;
+  return cfg;
 }
 
 nlohmann::json GraspEvalToJson(const GraspEvalResult& r, const GraspEvalConfig& cfg) {

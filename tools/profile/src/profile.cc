@@ -135,10 +135,13 @@ void TimeActionDetails(const ProfileConfig& cfg, HeapSim& sim, Renderer& rendere
     table.Add("  detail: perception: segment depth", "detail", p.segment_ms);
     table.Add("  detail: perception: recognise target", "detail", p.recognize_ms);
   }
-  for (const ActionPlanner* p : {planners.suction.get(), planners.jaw.get(), planners.push.get()}) {
-    // the seed's full-state planners read the simulation, which the action has since
-    // changed: their cost is in the rollout's plan rows, not re-timed here
-    if (cfg.trial.simulator == SimulatorMode::kSeed && p->primitive() != Primitive::kPush) continue;
+  for (const PlannerSlot& slot : planners.view().slots) {
+    const ActionPlanner* p = slot.planner;
+    // the full-state planners read the simulation, which the action has since changed:
+    // their cost is in the rollout's plan rows, not re-timed here
+    if (PlanningInputOf(cfg.trial.simulator) == PlanningInput::kFullState &&
+        slot.role == SelectionRole::kGrasp)
+      continue;
     auto p0 = Clock::now();
     (void)p->Plan(again, mask, 7);
     table.Add(std::string("  detail: plan ") + PrimitiveName(p->primitive()) + " (one object)",

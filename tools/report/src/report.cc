@@ -137,8 +137,10 @@ StudyReport SummarizeStudy(const fs::path& dir, const std::set<std::pair<int, in
   r.sizes = r.run.sizes;
   r.perception = r.run.perception;
   r.simulator = r.run.simulator;
+  // the shard's trials: units (heap, size) index, index + count, ... (an uneven split too)
   r.trials_expected =
-      static_cast<int>(r.policies.size() * r.sizes.size()) * r.run.heaps / r.run.shard_count;
+      ShardTrialCount(r.run.heaps, static_cast<int>(r.sizes.size()),
+                      static_cast<int>(r.policies.size()), r.run.shard_index, r.run.shard_count);
   std::vector<TrialRecord> trials = ReadTrials(dir / "trials.jsonl");
   SortTrials(trials, r.policies);
   std::set<std::tuple<int, int>> failed_heaps;

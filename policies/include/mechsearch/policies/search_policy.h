@@ -12,6 +12,7 @@
 #include "mechsearch/base/random.h"
 #include "mechsearch/policies/observation.h"
 #include "mechsearch/policies/planner.h"
+#include "mechsearch/policies/primitive_registry.h"
 
 namespace mechsearch {
 
@@ -55,20 +56,6 @@ class SearchPolicy {
   virtual std::vector<int> Prioritize(const Observation& obs, Rng& rng) const = 0;
 };
 
-// the planners a policy queries (not owned)
-struct PlannerSet {
-  const ActionPlanner* suction = nullptr;
-  const ActionPlanner* jaw = nullptr;
-  const ActionPlanner* push = nullptr;
-};
-
-// the planners of the seed, owned. Move-only.
-struct OwnedPlanners {
-  std::unique_ptr<ActionPlanner> suction, jaw, push;
-  explicit OwnedPlanners(const ToolSpec& tools = {}, const PlannerConfig& config = {});
-  PlannerSet view() const { return {suction.get(), jaw.get(), push.get()}; }
-};
-
 enum class StopReason { kNone, kNoAction, kPushLimit };
 
 // one decision of a policy. Value type.
@@ -86,9 +73,10 @@ struct Decision {
 double GraspThreshold(const SearchPolicy& policy, const SearchConfig& config,
                       const Observation& obs, int label);
 
-// the seed's rule: walk the priority list, plan suction and parallel jaw on each object and
-// execute the better of the two if its quality exceeds t(o); failing that, a policy that
-// pushes executes the first valid push along the list, unless that would be push number
+// the seed's rule: walk the priority list, plan every grasp (the planners of role kGrasp,
+// suction and the parallel jaw) on each object and execute the preferred one if its quality
+// exceeds t(o); failing that, a policy that pushes executes the first valid reposition (role
+// kReposition, the push) along the list, unless that would be push number
 // max_consecutive_pushes + 1 in a row. A pure function of its inputs and seed.
 Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,
                       const Observation& obs, const std::vector<int>& priority,

@@ -194,12 +194,14 @@ class SearchTrial {
   TrialRecord record_;
 };
 
-// the planners of a trial configuration for heaps of `heap` (its tools): the image
-// planners in the physical mode; in the seed's, the full-state grasp planners on `tables`
-// (required: throws std::invalid_argument without) and the image push planner. `tables`
-// must outlive them. Checks the pair first (CheckSimulationConfig).
+// the planners of a trial configuration for heaps of `heap` (its tools), one per primitive of
+// `primitives`, each made for what the trial's simulator plans from (PlanningInputOf): the
+// image planners in the physical mode; in the seed's, the full-state grasp planners on
+// `tables` (required: throws std::invalid_argument without) and the image push planner.
+// `tables` must outlive them. Checks the pair first (CheckSimulationConfig).
 OwnedPlanners MakeTrialPlanners(const HeapConfig& heap, const TrialConfig& config,
-                                const GraspTableStore* tables = nullptr);
+                                const GraspTableStore* tables = nullptr,
+                                const PrimitiveRegistry& primitives = PrimitiveRegistry::Builtin());
 
 // throws std::invalid_argument, naming the setting, where the heap and trial
 // configurations cannot run together: heap.max_object_mass under the seed's simulator,

@@ -86,12 +86,4 @@ std::unique_ptr<ActionPlanner> MakeFullStateJawPlanner(const GraspTableStore& ta
                                                        const PlannerConfig& config,
                                                        const ApproachCheckConfig& approach);
 
-// the planner of a primitive in a simulator mode: the full-state grasp planners on `tables`
-// in the seed's mode (required there: throws std::invalid_argument without), else, and for
-// pushes, the image planner
-std::unique_ptr<ActionPlanner> MakeModePlanner(Primitive p, SimulatorMode mode,
-                                               const ToolSpec& tools, const PlannerConfig& config,
-                                               const ApproachCheckConfig& approach,
-                                               const GraspTableStore* tables);
-
 }  // namespace mechsearch

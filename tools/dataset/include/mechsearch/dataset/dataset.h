@@ -107,6 +107,10 @@ struct DatasetRunStats {
 DatasetRunStats RenderDataset(const ObjectSet& objects, const DatasetConfig& config,
                               const std::filesystem::path& dir, const DatasetRunOptions& options);
 
+// the figures of a run, as `dataset generate --json` writes them
+nlohmann::json DatasetRunStatsJson(const DatasetConfig& config, const DatasetRunOptions& options,
+                                   const DatasetRunStats& stats);
+
 // counts of an assembly
 struct AssembleResult {
   int scenes = 0;    // heaps of the dataset
@@ -122,6 +126,9 @@ struct AssembleResult {
 // rebuilds the global files (camera.json, coco/*.json, splits/*.txt) from the per-scene
 // files, in heap order. Idempotent: the same scenes give the same bytes.
 AssembleResult AssembleDataset(const std::filesystem::path& dir);
+
+// the counts as JSON
+nlohmann::json AssembleResultJson(const AssembleResult& result);
 
 // copies the complete scenes of every source into out (created; may be one of the
 // sources) and assembles. Every dataset.json must agree; a scene complete in two sources
@@ -153,6 +160,8 @@ struct VerifyReport {
 // checks a dataset: files present and intact, masks against the COCO RLE and the modal
 // ids, depth PNG (mm) against float32 (m), poses against masks and depth.
 VerifyReport VerifyDataset(const std::filesystem::path& dir, int jobs = 1);
+// the report as JSON: its counts, "ok" and the problems
+nlohmann::json VerifyReportJson(const VerifyReport& report);
 
 // COCO run-length encoding: alternating run lengths of 0 and 1 over the mask in
 // column-major order, starting with a (possibly empty) run of 0.

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "mechsearch/models/object_set.h"
+#include "mechsearch/policies/config.h"
 #include "mechsearch/policies/observation.h"
 #include "mechsearch/policies/planner.h"
 #include "mechsearch/policies/quality_calibration.h"
@@ -39,6 +40,10 @@ struct GraspEvalConfig {
   std::filesystem::path show_dir;  // non-empty: one picture per trial here
   int show_limit = 60;
 };
+
+// the evaluation of a simulation configuration: its heap, planners, execution and simulator
+// (the command's --config); the rest at its defaults
+GraspEvalConfig GraspEvalConfigFrom(const SimulationConfig& config);
 
 // one planned-and-executed action. Value type.
 struct GraspTrial {
