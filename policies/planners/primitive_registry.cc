@@ -24,7 +24,8 @@ const char* SelectionRoleName(SelectionRole role) {
 
 PrimitiveRegistry PrimitiveRegistry::Builtin() {
   PrimitiveRegistry r;
-  // the two grasps, suction first: a tie in quality keeps suction (the seed's rule as we read it)
+  // the two grasps, suction first: a tie in quality keeps suction (the seed says nothing of
+  // ties; GraspPreference names the alternatives)
   r.Add({Primitive::kSuction, SelectionRole::kGrasp,
          [](const PlannerContext& c) { return MakeSuctionPlanner(c.tools, c.config); },
          [](const PlannerContext& c) {
@@ -81,8 +82,15 @@ OwnedPlanners::OwnedPlanners(const ToolSpec& tools, const PlannerConfig& config)
           PlannerContext{PlanningInput::kImages, tools, config, ApproachCheckConfig{}, nullptr}) {}
 
 OwnedPlanners::OwnedPlanners(const PrimitiveRegistry& primitives, const PlannerContext& context) {
-  for (const PrimitiveEntry& e : primitives.entries())
-    planners_.emplace_back(e.role, primitives.MakePlanner(e.primitive, context));
+  for (const PrimitiveEntry& e : primitives.entries()) {
+    std::unique_ptr<ActionPlanner> planner = primitives.MakePlanner(e.primitive, context);
+    // the selection's seeds and lookups go by the planner's own primitive
+    if (!planner || planner->primitive() != e.primitive)
+      throw std::logic_error(std::string("the factory of primitive '") +
+                             PrimitiveName(e.primitive) + "' made " +
+                             (planner ? "a planner of another primitive" : "no planner"));
+    planners_.emplace_back(e.role, std::move(planner));
+  }
 }
 
 PlannerSet OwnedPlanners::view() const {

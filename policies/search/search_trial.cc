@@ -210,6 +210,9 @@ OwnedPlanners MakeTrialPlanners(const HeapConfig& heap, const TrialConfig& confi
                                 const GraspTableStore* tables,
                                 const PrimitiveRegistry& primitives) {
   CheckSimulationConfig(heap, config.simulator);
+  // the image planners' calibrations are checked in every mode, used or not
+  config.planner.suction_calibration.Validate();
+  config.planner.jaw_calibration.Validate();
   // each primitive's planner for what the mode plans from
   return OwnedPlanners(primitives,
                        PlannerContext{PlanningInputOf(config.simulator), heap.tools, config.planner,

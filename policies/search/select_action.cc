@@ -49,7 +49,7 @@ Decision SelectAction(const SearchPolicy& policy, const SearchConfig& config,
     out.plan_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     return out;
   };
-  // grasps: the preferred of the two planners' grasps on each object, executed if above t(o)
+  // grasps: the preferred of the grasp planners' grasps on each object, executed if above t(o)
   for (int label : priority) {
     const cv::Mat mask = obs.Mask(label);
     const uint64_t object_seed = DeriveSeed(seed, static_cast<uint64_t>(label));

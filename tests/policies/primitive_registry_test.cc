@@ -4,6 +4,7 @@
 
 #include <map>
 #include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -23,13 +24,14 @@ Observation TwoObjects() {
   return obs;
 }
 
-// a planner of fixed quality on every object; counts its calls
+// a planner of fixed quality on every object; counts its calls and keeps the seeds given
 class FixedPlanner final : public ActionPlanner {
  public:
   FixedPlanner(Primitive p, double quality) : p_(p), quality_(quality) {}
   Primitive primitive() const override { return p_; }
-  Action Plan(const Observation&, const cv::Mat&, uint64_t) const override {
+  Action Plan(const Observation&, const cv::Mat&, uint64_t seed) const override {
     ++calls;
+    seeds.push_back(seed);
     Action a;
     a.primitive = p_;
     a.valid = true;
@@ -37,6 +39,7 @@ class FixedPlanner final : public ActionPlanner {
     return a;
   }
   mutable int calls = 0;
+  mutable std::vector<uint64_t> seeds;
 
  private:
   Primitive p_;
@@ -157,7 +160,7 @@ TEST(PrimitiveRegistry, TheSelectionFollowsTheRegisteredRolesAndOrder) {
   EXPECT_EQ(push.action.primitive, Primitive::kPush);
   EXPECT_EQ(push.label, 1);
   EXPECT_EQ(static_cast<const FixedPlanner*>(planners.Find(Primitive::kPush))->calls, 1);
-  // a grasp registered as a reposition is not taken as a grasp
+  // a grasp registered as a reposition is not taken as a grasp, only as a reposition
   PrimitiveRegistry as_reposition;
   as_reposition.Add({Primitive::kParallelJaw,
                      SelectionRole::kReposition,
@@ -165,6 +168,42 @@ TEST(PrimitiveRegistry, TheSelectionFollowsTheRegisteredRolesAndOrder) {
                      {}});
   const OwnedPlanners jaw_reposition(as_reposition, context);
   EXPECT_FALSE(SelectAction(*lf, SearchConfig{}, obs, {1, 2}, jaw_reposition.view(), 0, 1).act);
+  const Decision moved =
+      SelectAction(*lf_push, SearchConfig{}, obs, {1, 2}, jaw_reposition.view(), 0, 1);
+  ASSERT_TRUE(moved.act);
+  EXPECT_EQ(moved.action.primitive, Primitive::kParallelJaw);
+  EXPECT_EQ(moved.planner_calls, 1);
+}
+
+TEST(PrimitiveRegistry, EachPlannerDrawsFromTheSeedsStreamOfItsObjectAndPrimitive) {
+  const ToolSpec tools;
+  const PlannerConfig config;
+  const ApproachCheckConfig approach;
+  const Observation obs = TwoObjects();
+  // no grasp qualifies (quality 0.1 < t_high on object 2 and < t_thresh on the target)
+  PrimitiveRegistry r;
+  for (Primitive p : {Primitive::kSuction, Primitive::kParallelJaw})
+    r.Add({p, SelectionRole::kGrasp, Fixed(p, 0.1), {}});
+  r.Add({Primitive::kPush, SelectionRole::kReposition, Fixed(Primitive::kPush, 1.0), {}});
+  const OwnedPlanners planners(r, ImagesContext(tools, config, approach));
+  const uint64_t seed = 77;
+  const Decision d = SelectAction(*MakeSearchPolicy("largest-first-push"), SearchConfig{}, obs,
+                                  {2, 1}, planners.view(), 0, seed);
+  ASSERT_TRUE(d.act);
+  EXPECT_EQ(d.planner_calls, 5);  // two grasps on each object, then the push on the first
+  // the grasps: the object's stream, then the primitive's; the push: a stream of its own
+  for (Primitive p : {Primitive::kSuction, Primitive::kParallelJaw}) {
+    const auto* planner = static_cast<const FixedPlanner*>(planners.Find(p));
+    const uint64_t k = static_cast<uint64_t>(p);
+    EXPECT_EQ(planner->seeds, (std::vector<uint64_t>{DeriveSeed(DeriveSeed(seed, 2), k),
+                                                     DeriveSeed(DeriveSeed(seed, 1), k)}));
+  }
+  const auto* push = static_cast<const FixedPlanner*>(planners.Find(Primitive::kPush));
+  EXPECT_EQ(push->seeds, std::vector<uint64_t>{DeriveSeed(seed, 1000003 + 2)});
+  // a factory that makes another primitive's planner is refused
+  PrimitiveRegistry wrong;
+  wrong.Add({Primitive::kSuction, SelectionRole::kGrasp, Fixed(Primitive::kPush, 1.0), {}});
+  EXPECT_THROW(OwnedPlanners(wrong, ImagesContext(tools, config, approach)), std::logic_error);
 }
 
 }  // namespace

@@ -301,9 +301,13 @@ def test_the_running_commands_in_python_give_the_commands_figures(objects, tmp_p
         out = tmp_path / (args[0] + ".json")
         command(args + ["--json", str(out)])
         assert without_clock(figures) == without_clock(json.load(open(out))), args[0]
-    # the grasps were executed: each planned one either held or says why not
-    trials = mechsearch.grasp_eval(objects, num_objects=5, heaps=2, objects_per_heap=2)["trials"]
-    assert trials and all(t["success"] or t["reason"] for t in trials if t["planned"])
+    # the summaries count the trials: planned and held per primitive
+    figures = mechsearch.grasp_eval(objects, num_objects=5, heaps=2, objects_per_heap=2)
+    for s in figures["primitives"]:
+        mine = [t for t in figures["trials"] if t["primitive"] == s["primitive"]]
+        assert s["planned"] == sum(t["planned"] for t in mine), s["primitive"]
+        assert s["succeeded"] == sum(t["planned"] and t["success"] for t in mine), s["primitive"]
+    assert {s["primitive"] for s in figures["primitives"]} == {"suction", "jaw", "push"}
 
     # rollout: the record returned is the trial.json the command writes
     record = mechsearch.rollout(objects, str(tmp_path / "py_rollout"), num_objects=5, heap=1)

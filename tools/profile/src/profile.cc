@@ -135,7 +135,8 @@ void TimeActionDetails(const ProfileConfig& cfg, HeapSim& sim, Renderer& rendere
     table.Add("  detail: perception: segment depth", "detail", p.segment_ms);
     table.Add("  detail: perception: recognise target", "detail", p.recognize_ms);
   }
-  for (const PlannerSlot& slot : planners.view().slots) {
+  const PlannerSet view = planners.view();
+  for (const PlannerSlot& slot : view.slots) {
     const ActionPlanner* p = slot.planner;
     // the full-state planners read the simulation, which the action has since changed:
     // their cost is in the rollout's plan rows, not re-timed here

@@ -23,7 +23,8 @@ enum class SelectionRole {
   // executed if its quality exceeds the object's threshold t(o)
   kGrasp,
   // planned only when no grasp qualifies, and only by policies that push: the first valid one
-  // along the list is executed, at most max_consecutive_pushes in a row
+  // along the list is executed. SelectAction stops at one more than max_consecutive_pushes in
+  // a row; the trial counts the push primitive's actions (Primitive::kPush) toward that limit
   kReposition,
 };
 const char* SelectionRoleName(SelectionRole role);  // "grasp", "reposition"
@@ -51,9 +52,10 @@ struct PrimitiveEntry {
   PlannerFactory state_planner;
 };
 
-// the primitives a trial plans with, in the order the selection asks them (among grasps of
-// equal quality the first registered is kept). Value type: a program copies Builtin() and
-// adds its own; nothing global changes. Const methods are thread-safe when the factories are.
+// the primitives a trial plans with, in the order the selection asks them (under
+// GraspPreference::kQuality, among grasps of equal quality the first registered is kept).
+// Value type: a program copies Builtin() and adds its own; nothing global changes. Const
+// methods are thread-safe when the factories are.
 class PrimitiveRegistry {
  public:
   PrimitiveRegistry() = default;
@@ -94,7 +96,8 @@ class OwnedPlanners {
  public:
   // the built-in primitives' image planners (the physical mode's)
   explicit OwnedPlanners(const ToolSpec& tools = {}, const PlannerConfig& config = {});
-  // every primitive of `primitives`, made for `context`
+  // every primitive of `primitives`, made for `context`; throws std::logic_error for a factory
+  // that returns no planner or a planner of another primitive
   OwnedPlanners(const PrimitiveRegistry& primitives, const PlannerContext& context);
   OwnedPlanners(OwnedPlanners&&) noexcept = default;
   OwnedPlanners& operator=(OwnedPlanners&&) noexcept = default;

@@ -20,7 +20,7 @@ namespace mechsearch {
 // returned action with the highest quality metric among the two grasping policies" (section
 // V-C) and says nothing of ties; its qualities are fractions of samples, so ties are common
 enum class GraspPreference {
-  kQuality,         // the higher quality; a tie goes to suction (today's rule)
+  kQuality,  // the higher quality; a tie goes to the first registered grasp, suction (today's rule)
   kQualityJawTies,  // the higher quality; a tie goes to the jaw
   // the jaw whenever it clears the object's threshold: not the seed's rule, a bound on how
   // often a jaw grasp was there to take (issue 38)
