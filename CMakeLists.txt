@@ -33,8 +33,11 @@ if(MECHSEARCH_WERROR)
   target_compile_options(mechsearch_warnings INTERFACE -Werror)
 endif()
 
+# MuJoCo: the pinned release, PyPI's wheel in .venv/ (tools/install_deps.sh) or -DMUJOCO_ROOT
+include(cmake/mechsearch_mujoco.cmake)
+# an installed program or module finds the libmujoco it was linked with where it was found
+list(APPEND CMAKE_INSTALL_RPATH ${MUJOCO_LIBRARY_DIR})
 # packaged dependencies (Debian 12)
-find_package(mujoco 2.2 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(assimp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
@@ -63,10 +66,13 @@ endif()
 # the applications built on the core (study, report, evaluation, profile, dataset) and the CLI
 add_subdirectory(tools)
 
-# the Python package over the core and the tools (pybind11): Debian's interpreter, whose
-# python3-numpy and python3-pytest the install script brings, unless one is named
+# the Python package over the core and the tools (pybind11): the project's environment .venv/
+# (Debian's interpreter with its python3-numpy and python3-pytest, and PyPI's mujoco), else
+# Debian's interpreter, unless one is named
 if(MECHSEARCH_BUILD_PYTHON)
-  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+    set(Python3_EXECUTABLE ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+  elseif(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python3_EXECUTABLE /usr/bin/python3)
   endif()
   find_package(Python3 3.9 COMPONENTS Interpreter Development.Module)

@@ -21,4 +21,5 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/mechsearchConfigVersion.c
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/mechsearchConfig.cmake
               ${PROJECT_BINARY_DIR}/mechsearchConfigVersion.cmake
+              ${PROJECT_SOURCE_DIR}/cmake/mechsearch_mujoco.cmake
         DESTINATION ${MECHSEARCH_CMAKE_DIR})

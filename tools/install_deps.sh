@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package that mechsearch needs to build, test and run.
-# Idempotent: when everything is present it only checks, in about a second.
+# Installs every Debian 12 package that mechsearch needs to build, test and run, and MuJoCo
+# (the version pinned in tools/python_requirements.txt, PyPI's official build: its wheel ships
+# libmujoco and the C headers) into the project's own virtual environment, .venv/.
+# Idempotent: when everything is present it only checks, in a few seconds.
 set -euo pipefail
 
 packages=(
   # toolchain
   build-essential cmake pkg-config git
-  # physics: MuJoCo 2.2 (its CMake config also needs the qhull headers)
-  libmujoco-dev libqhull-dev libccd-dev liblodepng-dev libtinyxml2-dev
+  # physics: MuJoCo itself comes from PyPI (below), into a virtual environment of Debian's Python
+  python3-venv
   # geometry and meshes
   libeigen3-dev libassimp-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   # real meshes for the perception tests (tools/objects/make_real_mesh_set.sh)
@@ -37,12 +39,29 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install_deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -q
+  $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-echo "install_deps: installing ${#missing[@]} missing packages: ${missing[*]}"
-sudo=""
-if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -q
-$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+# MuJoCo from PyPI into .venv/ (Debian's interpreter, seeing Debian's numpy and pytest), at the
+# pinned version; CMake finds its library and headers there (cmake/mechsearch_mujoco.cmake)
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="$root/.venv"
+requirements="$root/tools/python_requirements.txt"
+pinned="$(sed -n 's/^mujoco==\([0-9.]*\).*/\1/p' "$requirements")"
+if [ ! -x "$venv/bin/python" ]; then
+  echo "install_deps: making the virtual environment $venv"
+  /usr/bin/python3 -m venv --system-site-packages "$venv"
+fi
+have="$("$venv/bin/python" -c 'import importlib.metadata as m; print(m.version("mujoco"))' 2>/dev/null || true)"
+if [ "$have" = "$pinned" ]; then
+  echo "install_deps: MuJoCo $pinned present in $venv"
+else
+  echo "install_deps: installing MuJoCo $pinned from PyPI into $venv${have:+ (was $have)}"
+  "$venv/bin/python" -m pip install --disable-pip-version-check -q -r "$requirements"
+fi

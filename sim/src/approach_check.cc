@@ -18,11 +18,10 @@ struct Hit {
 };
 
 Hit CastRay(const HeapSim& sim, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir) {
-  // every geom of the world (MuJoCo 2.2's geomgroup filter misreports the hit geom); an
-  // object's visual and hull geoms share its body
+  // every geom of the world; an object's visual and hull geoms share its body
   int geom = -1;
   const double d =
-      mj_ray(sim.model(), sim.data(), origin.data(), dir.data(), nullptr, 1, -1, &geom);
+      mj_ray(sim.model(), sim.data(), origin.data(), dir.data(), nullptr, 1, -1, &geom, nullptr);
   Hit h;
   if (d >= 0 && geom >= 0) h = {d, sim.model()->geom_bodyid[geom]};
   return h;

@@ -222,14 +222,13 @@ bool TestSeal(const HeapSim& sim, const Eigen::Vector3d& tip, const Eigen::Vecto
   const mjModel* m = sim.model();
   const mjData* d = sim.data();
   const ToolIndex& t = sim.tools();
-  // every geom but the cup's own (MuJoCo 2.2's geomgroup filter in mj_ray misreports the
-  // hit geom, so none is used); an object's visual and hull geoms share its body
+  // every geom but the cup's own body's; an object's visual and hull geoms share its body
   const int cup_body = m->geom_bodyid[t.cup_geom];
   const Eigen::Vector3d u = dir.unitOrthogonal(), v = dir.cross(u);
   const double radius = sim.scene().spec.tools.cup_radius;
   auto ray = [&](const Eigen::Vector3d& origin, int* geom) {
     Eigen::Vector3d o = origin - 0.005 * dir;
-    return mj_ray(m, d, o.data(), dir.data(), nullptr, 1, cup_body, geom);
+    return mj_ray(m, d, o.data(), dir.data(), nullptr, 1, cup_body, geom, nullptr);
   };
   int centre_geom = -1;
   centre = ray(tip, &centre_geom);

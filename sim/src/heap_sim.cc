@@ -334,7 +334,7 @@ SimSnapshot HeapSim::Save() const {
   SimSnapshot s;
   static_cast<WorldState&>(s) = CaptureState(m, world_.data());
   s.parked = parked_;
-  s.eq_active.assign(m->eq_active, m->eq_active + m->neq);
+  s.eq_active.assign(world_.data()->eq_active, world_.data()->eq_active + m->neq);
   return s;
 }
 
@@ -347,7 +347,7 @@ void HeapSim::Restore(const SimSnapshot& s) {
   mj_resetData(m, d);
   ApplyState(s, m, d);
   parked_ = s.parked;
-  std::copy(s.eq_active.begin(), s.eq_active.end(), world_.model()->eq_active);
+  std::copy(s.eq_active.begin(), s.eq_active.end(), d->eq_active);
   mj_forward(m, d);
 }
 

@@ -2,6 +2,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <mujoco/mujoco.h>
+
 #include "mechsearch/sim/scene.h"
 
 namespace mechsearch {
@@ -63,12 +65,16 @@ void AppendOptions(std::ostringstream& x, const SceneSpec& scene) {
     << "\" noslip_iterations=\"" << scene.physics.noslip_iterations << "\">\n";
   x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable")
     << "\"/>\n  </option>\n";
-  // MuJoCo's automatic stack is 5 njmax^2 numbers (hundreds of MB); the Newton solver
-  // needs about nefc x nv plus nv^2, so size it from the degrees of freedom instead
+  // one arena holds the contacts, the constraint rows and the solver's stack; size it for the
+  // capacities above: the stack the Newton solver needs (about nefc x nv plus nv^2 numbers),
+  // a contact record each and each row's own arrays (its dense Jacobian row and a few dozen
+  // scalars), with 4 MB to spare
   const long nv = 6L * static_cast<long>(scene.objects.size()) + 12;
-  const long nstack = 500000L + 4L * (static_cast<long>(buffers.njmax) * nv + nv * nv);
-  x << "  <size nconmax=\"" << buffers.nconmax << "\" njmax=\"" << buffers.njmax << "\" nstack=\""
-    << nstack << "\"/>\n";
+  const long stack = 8L * (4L * (static_cast<long>(buffers.njmax) * nv + nv * nv));
+  const long contacts = static_cast<long>(buffers.nconmax) * static_cast<long>(sizeof(mjContact));
+  const long rows = static_cast<long>(buffers.njmax) * 8L * (2L * nv + 40L);
+  const long kib = (stack + contacts + rows) / 1024 + 4096;
+  x << "  <size memory=\"" << kib << "K\"/>\n";
   // explicit clip planes so depth converts exactly: near = znear * extent
   x << "  <statistic extent=\"1\" center=\"0 0 0.1\"/>\n";
   x << "  <visual>\n    <global offwidth=\"" << off_w << "\" offheight=\"" << off_h << "\"/>\n";

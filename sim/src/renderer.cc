@@ -69,7 +69,7 @@ uint64_t ModelFingerprint(const mjModel* m) {
   auto add = [&h](const void* data, size_t bytes) {
     h = Fnv1a(std::string_view(static_cast<const char*>(data), bytes), h);
   };
-  const int counts[] = {m->ngeom, m->nmesh, m->nmeshvert, m->nmeshface, m->ntex, m->nbody};
+  const int64_t counts[] = {m->ngeom, m->nmesh, m->nmeshvert, m->nmeshface, m->ntex, m->nbody};
   add(counts, sizeof(counts));
   add(m->mesh_vert, sizeof(float) * 3 * static_cast<size_t>(m->nmeshvert));
   add(m->mesh_face, sizeof(int) * 3 * static_cast<size_t>(m->nmeshface));
@@ -77,7 +77,7 @@ uint64_t ModelFingerprint(const mjModel* m) {
   add(m->geom_dataid, sizeof(int) * static_cast<size_t>(m->ngeom));
   add(m->geom_bodyid, sizeof(int) * static_cast<size_t>(m->ngeom));
   add(m->names, static_cast<size_t>(m->nnames));
-  if (m->ntexdata > 0) add(m->tex_rgb, static_cast<size_t>(m->ntexdata));
+  if (m->ntexdata > 0) add(m->tex_data, static_cast<size_t>(m->ntexdata));
   return h;
 }
 
@@ -91,7 +91,7 @@ void Renderer::Bind(const mjModel* m) {
   // scene and GPU buffers follow the model: meshes are uploaded once per model
   mjr_freeContext(&s.context);
   mjv_freeScene(&s.scene);
-  mjv_makeScene(m, &s.scene, std::max(1000, 2 * m->ngeom + 100));
+  mjv_makeScene(m, &s.scene, std::max<int>(1000, 2 * static_cast<int>(m->ngeom) + 100));
   mjr_makeContext(m, &s.context, mjFONTSCALE_50);
   if (s.context.offWidth <= 0) throw std::runtime_error("MuJoCo: offscreen buffer unavailable");
   mjr_setBuffer(mjFB_OFFSCREEN, &s.context);

@@ -80,7 +80,7 @@ SuctionSeal::SuctionSeal(HeapSim& sim, int goal, const Eigen::Vector3d& seal_poi
     e[6] = rel_q_.w(), e[7] = rel_q_.x(), e[8] = rel_q_.y(), e[9] = rel_q_.z();
     e[10] = 1.0;
   }
-  m->eq_active[equality_] = 1;
+  sim.world().data()->eq_active[equality_] = 1;
   // while sealed, the object is held by the seal, not pushed by the cup's own shape
   const int cup = sim.tools().cup_geom;
   cup_contype_ = m->geom_contype[cup], cup_conaffinity_ = m->geom_conaffinity[cup];
@@ -94,7 +94,7 @@ void SuctionSeal::Release() {
   if (released_) return;
   released_ = true;
   mjModel* m = sim_.world().model();
-  m->eq_active[equality_] = 0;
+  sim_.world().data()->eq_active[equality_] = 0;
   const int cup = sim_.tools().cup_geom;
   m->geom_contype[cup] = cup_contype_;
   m->geom_conaffinity[cup] = cup_conaffinity_;

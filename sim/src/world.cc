@@ -10,11 +10,10 @@ ModelPtr CompileMjcf(const std::string& xml) {
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   const char* name = "scene.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+  if (mj_addBufferVFS(vfs.get(), name, xml.data(), static_cast<int>(xml.size())) != 0) {
+    mj_deleteVFS(vfs.get());
     throw std::runtime_error("MuJoCo: cannot allocate the in-memory scene file");
   }
-  int index = mj_findFileVFS(vfs.get(), name);
-  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
   char error[1024] = "";
   mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof(error));
   mj_deleteVFS(vfs.get());
@@ -29,9 +28,8 @@ World::World(ModelPtr model) : model_(std::move(model)), data_(mj_makeData(model
 
 std::vector<std::string> World::TakeWarnings() {
   static const char* kNames[mjNWARNING] = {"near-singular inertia matrix",
-                                           "contact buffer full (nconmax too small)",
-                                           "constraint buffer full (njmax too small)",
-                                           "visual geom buffer full",
+                                           "contact buffer full (the arena, sized by nconmax)",
+                                           "constraint buffer full (the arena, sized by njmax)",
                                            "bad number in qpos",
                                            "bad number in qvel",
                                            "bad number in qacc",

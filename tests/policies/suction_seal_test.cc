@@ -106,7 +106,9 @@ TEST_F(SuctionSealTest, AMomentBeyondTheBendingLimitBreaksTheSeal) {
 }
 
 TEST_F(SuctionSealTest, TheSealLeavesNothingSwitchedOnAfterAHoldOrABreak) {
-  for (const double density : {400.0, 2800.0}) {  // held, then broken on bending
+  // held (the swing of the lift peaks at about 0.7 of the bending limit; at 400 kg/m^3 it
+  // reaches 1.02 on MuJoCo 4.2, 0.051 N m static), then broken on bending
+  for (const double density : {300.0, 2800.0}) {
     HeapSim sim = Scene({BoxObject("bar", {0.18, 0.04, 0.03}, density)}, {{0.0, 0.0, 0.016}});
     const ToolIndex& t = sim.tools();
     const int contype = sim.model()->geom_contype[t.cup_geom];
@@ -114,7 +116,7 @@ TEST_F(SuctionSealTest, TheSealLeavesNothingSwitchedOnAfterAHoldOrABreak) {
     ASSERT_TRUE(out.seal.measured) << out.reason;
     EXPECT_EQ(out.seal.limit == SealLimit::kNone, density < 1000) << out.reason;
     for (int e = 0; e < sim.model()->neq; ++e) {
-      if (sim.model()->eq_active[e]) {
+      if (sim.data()->eq_active[e]) {
         EXPECT_STRNE(mj_id2name(sim.model(), mjOBJ_EQUALITY, e), "seal_0");
       }
     }

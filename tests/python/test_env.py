@@ -58,7 +58,10 @@ def test_the_same_seed_gives_the_same_observations_and_outcomes(objects):
 
 def test_bad_actions_raise_value_error_and_leave_the_episode_usable(env):
     obs, _ = env.reset(seed=1)
-    label = int(obs["target_label"] or np.unique(obs["labels"])[-1])
+    # an object with a valid suction plan: the target when it has one, else the first that does
+    labels = [int(obs["target_label"])] if obs["target_label"] else []
+    labels += [int(l) for l in np.unique(obs["labels"]) if l > 0]
+    label = next(l for l in labels if env.plan("suction", l)["valid"])
     depth_before = obs["depth"].copy()
     good = env.plan("suction", label)
     bad = [

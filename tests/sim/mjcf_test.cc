@@ -39,15 +39,16 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
   int hulls = 0;
   for (const ObjectModel& o : models) hulls += static_cast<int>(o.hulls.size());
   EXPECT_EQ(colliding, hulls);
-  // buffers are sized from the scene, not MuJoCo's defaults
-  EXPECT_GE(m->nconmax, 40 + 4 * hulls);
-  EXPECT_LT(m->nstack, 20000000);  // not MuJoCo's automatic 5 njmax^2
+  // the arena is sized from the scene: room for a contact per hull pair estimate, and far
+  // below what a fixed large arena would cost per world
+  EXPECT_GE(m->narena, static_cast<mjtSize>(sizeof(mjContact)) * (40 + 4 * hulls));
+  EXPECT_LT(m->narena, mjtSize{64} << 20);
   // with the tools, objects keep their state addresses and the tools add theirs after
   scene.tools.include = true;
   World with_tools = World::FromXml(BuildMjcf(scene));
   EXPECT_EQ(ObjectQposAddress(with_tools.model(), 12), 7 * 12);
   EXPECT_EQ(with_tools.model()->nmocap, 3);
-  EXPECT_LT(m->njmax, 20000);
+  EXPECT_LT(with_tools.model()->narena, mjtSize{64} << 20);
   // the hull meshes appear where the object model put them (MuJoCo recentres meshes)
   mj_forward(m, world.data());
   int body0 = mj_name2id(m, mjOBJ_BODY, ObjectBodyName(0).c_str());
@@ -58,7 +59,7 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
     for (int v = m->mesh_vertadr[mesh]; v < m->mesh_vertadr[mesh] + m->mesh_vertnum[mesh]; ++v) {
       mjtNum local[3] = {m->mesh_vert[3 * v], m->mesh_vert[3 * v + 1], m->mesh_vert[3 * v + 2]},
              world_pt[3];
-      mju_rotVecMat(world_pt, local, world.data()->geom_xmat + 9 * g);
+      mju_mulMatVec3(world_pt, world.data()->geom_xmat + 9 * g, local);
       Eigen::Vector3d p(world_pt[0] + world.data()->geom_xpos[3 * g],
                         world_pt[1] + world.data()->geom_xpos[3 * g + 1],
                         world_pt[2] + world.data()->geom_xpos[3 * g + 2]);
@@ -81,13 +82,14 @@ TEST_F(MjcfTest, BadXmlIsAnErrorWithMujocosReason) {
 
 TEST_F(MjcfTest, WarningsAreReportedAndCleared) {
   World world = World::FromXml(
-      "<mujoco><size nconmax='1'/><worldbody><geom type='plane' size='1 1 1'/>"
+      "<mujoco><size memory='2K'/><worldbody><geom type='plane' size='1 1 1'/>"
       "<body pos='0 0 0.01'><freejoint/><geom type='box' size='.1 .1 .1'/></body>"
       "</worldbody></mujoco>");
   mj_step(world.model(), world.data());
   std::vector<std::string> w = world.TakeWarnings();
   ASSERT_EQ(w.size(), 1u);
-  EXPECT_NE(w[0].find("contact buffer full"), std::string::npos);
+  // a box on a plane needs more than a 2 KB arena holds
+  EXPECT_NE(w[0].find("constraint buffer full"), std::string::npos);
   EXPECT_TRUE(world.TakeWarnings().empty());
   testing::WarningLog::Get().Take();  // this test provoked its warning on purpose
 }

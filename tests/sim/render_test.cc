@@ -113,10 +113,11 @@ TEST_F(RenderTest, ModalInsideAmodalAndIdsMapToTheBody) {
 }
 
 TEST_F(RenderTest, ANewModelAtTheAddressOfTheLastOneIsRenderedAsItself) {
-  // two heaps' models of the same sizes: a box, then a box of other proportions
+  // two heaps' models of the same sizes: a box, then the same box 1.5 times as large (its
+  // mesh, bounding volumes and buffer sizes alike, its vertices elsewhere)
   Build(OverheadCamera(0.8));
   mjModel* model = mj_copyModel(nullptr, world_->model());
-  box_ = BoxObject({0.04, 0.04, 0.12});
+  box_ = BoxObject({0.15, 0.12, 0.075});
   world_.reset();
   Build(OverheadCamera(0.8));
   mjData* data = mj_makeData(model);

@@ -29,7 +29,7 @@ struct ToolIndex {
 // are on. Value type.
 struct SimSnapshot : WorldState {
   std::vector<char> parked;
-  std::vector<mjtByte> eq_active;  // suction welds live in the model
+  std::vector<mjtByte> eq_active;  // the suction welds that are on (mjData::eq_active)
 };
 
 // objects at rest sleep: held where they are (at zero velocity), their contacts with the bin
