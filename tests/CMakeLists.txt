@@ -136,3 +136,12 @@ if(TARGET mechsearch_python)
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MECHSEARCH_EXAMPLES=${PROJECT_SOURCE_DIR}/examples/python;MECHSEARCH_CACHE=${CMAKE_CURRENT_BINARY_DIR}/python_cache_${suite};MECHSEARCH_CLI=$<TARGET_FILE:mechsearch>")
   endforeach()
 endif()
+
+# determinism across machines: the committed reference trials (tests/data/engine_reference)
+# rerun here with two workers, every one identical action for action
+add_test(NAME engine_reference
+         COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:mechsearch>
+                 -DREF=${CMAKE_CURRENT_SOURCE_DIR}/data/engine_reference
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/engine_reference
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/engine_reference.cmake)
+set_tests_properties(engine_reference PROPERTIES TIMEOUT 600 LABELS determinism)

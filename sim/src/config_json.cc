@@ -102,6 +102,9 @@ void Fields(V& v, PhysicsOptions& p) {
   v("floor_condim", p.floor_condim, OneOf{{1, 3, 4, 6}});
   v("rolling_friction", p.rolling_friction, NonNegative{});
   v("multiccd", p.multiccd);
+  v("nativeccd", p.nativeccd);
+  v("islands", p.islands);
+  v("sleep", p.sleep);
   v("object_damping", p.object_damping, NonNegative{});
   v("nconmax", p.nconmax, InRange{0, 100000});
   v("njmax", p.njmax, InRange{0, 1000000});

@@ -63,8 +63,10 @@ void AppendOptions(std::ostringstream& x, const SceneSpec& scene) {
     << Num(scene.physics.tolerance) << "\" cone=\"" << scene.physics.cone << "\" impratio=\""
     << Num(scene.physics.impratio) << "\" jacobian=\"" << scene.physics.jacobian
     << "\" noslip_iterations=\"" << scene.physics.noslip_iterations << "\">\n";
-  x << "    <flag multiccd=\"" << (scene.physics.multiccd ? "enable" : "disable")
-    << "\"/>\n  </option>\n";
+  auto flag = [](bool on) { return on ? "enable" : "disable"; };
+  x << "    <flag multiccd=\"" << flag(scene.physics.multiccd) << "\" nativeccd=\""
+    << flag(scene.physics.nativeccd) << "\" island=\"" << flag(scene.physics.islands)
+    << "\" sleep=\"" << flag(scene.physics.sleep) << "\"/>\n  </option>\n";
   // one arena holds the contacts, the constraint rows and the solver's stack; size it for the
   // capacities above: the stack the Newton solver needs (about nefc x nv plus nv^2 numbers),
   // a contact record each and each row's own arrays (its dense Jacobian row and a few dozen

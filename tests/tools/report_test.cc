@@ -461,17 +461,27 @@ TEST_F(ProfileTest, EveryPhaseIsTimedAndMujocoTimersSplitTheStep) {
   EXPECT_GT(r.steps_heap, 0);
   EXPECT_GT(r.peak_rss_kb, 0);
   std::set<std::string> names;
-  double step = 0, parts = 0;
+  double step = 0, parts = 0, collision = 0, collision_parts = 0;
   for (const PhaseCost& p : r.phases) {
     names.insert(p.name);
     EXPECT_FALSE(p.ms.empty()) << p.name;
     if (p.name == "heap: mj_step (all)") step = p.total_ms;
-    if (p.group == "mujoco" && p.name.rfind("heap:  ", 0) == 0) parts += p.total_ms;
+    if (p.name == "heap:   collision (broad + narrow)") collision = p.total_ms;
+    // the step's parts one level in; collision's own two a level further
+    if (p.group == "mujoco" && p.name.rfind("heap:    ", 0) == 0) {
+      collision_parts += p.total_ms;
+    } else if (p.group == "mujoco" && p.name.rfind("heap:  ", 0) == 0) {
+      parts += p.total_ms;
+    }
   }
   for (const char* n : {"heap: model compile", "heap: drop + settle steps",
-                        "heap:   collision (broad + narrow)", "heap:   constraint solve"}) {
+                        "heap:   collision (broad + narrow)", "heap:     broad phase",
+                        "heap:     narrow phase", "heap:   constraint solve",
+                        "heap:   advance (integrator)"}) {
     EXPECT_TRUE(names.count(n)) << n;
   }
+  EXPECT_GT(collision_parts, 0);
+  EXPECT_LE(collision_parts, collision * 1.01);
   // MuJoCo's sub-timers run inside the step: they add up to no more than it. How much of it
   // they cover is a timing (a loaded machine preempts the thread between them), not checked
   EXPECT_GT(step, 0);

@@ -283,11 +283,21 @@ TEST_F(BenchTest, ResumeAndMergeRefuseAnotherConfigurationOrCodeVersionNamingThe
   c.heaps = 1;
   const auto dir = testing::TempDir("bench_tools");
   RunBench(set, c, dir, false);
-  // the manifest holds the whole configuration, the object set's content and the code version
+  // the manifest holds the whole configuration, the object set's content, the code version
+  // and the engine's
   const nlohmann::json manifest = nlohmann::json::parse(ReadFile(dir / "run.json"));
   EXPECT_EQ(manifest.at("config"), nlohmann::json(SimulationConfig{c.heap, c.trial}));
   EXPECT_EQ(manifest.at("objects").at("content_hash"), set.ContentHash());
   EXPECT_EQ(manifest.at("code_version"), CodeVersion());
+  EXPECT_EQ(manifest.at("mujoco_version"), std::string(mj_versionString()));
+  // another engine's folder: refused, naming the key with both values
+  {
+    nlohmann::json other = manifest;
+    other["mujoco_version"] = "2.2.2";
+    WriteFileAtomic(dir / "run.json", other.dump(2));
+    EXPECT_NE(RefusalOf(set, c, dir).find("mujoco_version"), std::string::npos);
+    WriteFileAtomic(dir / "run.json", manifest.dump(2));
+  }
   // one tool parameter changed: refused, naming it with both values
   BenchConfig tools = c;
   tools.heap.tools.finger_damping = 100;

@@ -130,6 +130,10 @@ std::vector<PhysicsSetting> PhysicsSweepSettings() {
       {"CG solver", [](HeapConfig& c) { c.physics.solver = "CG"; }},
       {"impratio 1", [](HeapConfig& c) { c.physics.impratio = 1.0; }},
       {"multiccd off", [](HeapConfig& c) { c.physics.multiccd = false; }},
+      // the engine's own options since 2.2
+      {"native CCD off (libccd's MPR)", [](HeapConfig& c) { c.physics.nativeccd = false; }},
+      {"constraint islands off", [](HeapConfig& c) { c.physics.islands = false; }},
+      {"sleeping on", [](HeapConfig& c) { c.physics.sleep = true; }},
       {"rest thresholds x2 (0.01 m/s, 0.2 rad/s)",
        [](HeapConfig& c) { c.rest_linear = 0.01, c.rest_angular = 0.2; }},
   };

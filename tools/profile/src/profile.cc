@@ -27,18 +27,21 @@ mjtNum MicrosecondsNow() {
       std::chrono::duration<double, std::micro>(Clock::now().time_since_epoch()).count());
 }
 
-// MuJoCo's step timers (their sum is the step's time; collision holds broad and narrow
-// phase together: MuJoCo 2.2 times them as one)
+// MuJoCo's step timers: the indented ones add up to the step (collision is broad and narrow
+// phase, shown under it); the integrator's advance is timed apart since MuJoCo 3
 constexpr std::pair<int, const char*> kMujocoTimers[] = {
     {mjTIMER_STEP, "mj_step (all)"},
     {mjTIMER_POS_KINEMATICS, "  kinematics"},
     {mjTIMER_POS_INERTIA, "  inertia"},
     {mjTIMER_POS_COLLISION, "  collision (broad + narrow)"},
+    {mjTIMER_COL_BROAD, "    broad phase"},
+    {mjTIMER_COL_NARROW, "    narrow phase"},
     {mjTIMER_POS_MAKE, "  make constraints"},
     {mjTIMER_POS_PROJECT, "  project constraints"},
     {mjTIMER_VELOCITY, "  velocity"},
     {mjTIMER_ACTUATION, "  actuation"},
     {mjTIMER_CONSTRAINT, "  constraint solve"},
+    {mjTIMER_ADVANCE, "  advance (integrator)"},
 };
 
 // the phases' costs, listed where each first appeared

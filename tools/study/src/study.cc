@@ -18,6 +18,8 @@
 #include <stdexcept>
 #include <tuple>
 
+#include <mujoco/mujoco.h>
+
 #include "mechsearch/base/folder_lock.h"
 #include "mechsearch/base/io.h"
 #include "mechsearch/base/json_fields.h"
@@ -176,7 +178,8 @@ nlohmann::json BenchManifest(const BenchConfig& c, const ObjectSet& objects,
           {"shard", {{"index", c.shard_index}, {"count", c.shard_count}}},
           {"objects", {{"count", objects.size()}, {"content_hash", objects.ContentHash()}}},
           {"config", SimulationConfig{c.heap, c.trial}},
-          {"code_version", c.code_version}};
+          {"code_version", c.code_version},
+          {"mujoco_version", mj_versionString()}};
 }
 
 std::vector<TrialRecord> ReadTrials(const fs::path& file, int* torn) {
@@ -449,6 +452,7 @@ nlohmann::json SessionLine(const BenchConfig& config, Clock::time_point start, i
           {"heaps_from_store", heaps.loaded.load()},
           {"workers", config.workers},
           {"code_version", config.code_version},
+          {"mujoco_version", mj_versionString()},
           {"shard", {{"index", config.shard_index}, {"count", config.shard_count}}},
           {"hardware_threads", HardwareWorkers()},
           {"interrupted", !finished_run}};

@@ -46,6 +46,14 @@ struct PhysicsOptions {
   int floor_condim = 3;              // the bin floor (6 adds rolling friction; measured slower)
   double rolling_friction = 0.0001;  // m, with condim 6
   bool multiccd = true;              // several contact points per convex pair (stable stacking)
+  // MuJoCo's own convex collision (GJK/EPA, since 3.3 its default); false: libccd's MPR, as 2.2
+  bool nativeccd = true;
+  // constraint islands: the solver works on each group of touching bodies apart (MuJoCo's
+  // default since 3.3.6)
+  bool islands = true;
+  // MuJoCo's sleeping: a body at rest for a while is taken out of the step until touched
+  // (off: MuJoCo's default; docs/throughput.md, section 10)
+  bool sleep = false;
   // damping of each object's free joint, one value for all six degrees of freedom (N s/m,
   // N m s/rad). It acts almost only on rotation (a 5 cm box of 50 g: I / d about 10 ms,
   // m / d 25 s): it takes the spin out of a landing object, as deformation does for real
