@@ -145,3 +145,9 @@ add_test(NAME engine_reference
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/engine_reference
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/engine_reference.cmake)
 set_tests_properties(engine_reference PROPERTIES TIMEOUT 600 LABELS determinism)
+
+# configure refuses a MuJoCo other than the pinned one, and takes the pinned one by -DMUJOCO_ROOT
+add_test(NAME mujoco_pin
+         COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/mujoco_pin
+                 -DPINNED_ROOT=${MUJOCO_FOUND_ROOT} -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/mujoco_pin.cmake)
+set_tests_properties(mujoco_pin PROPERTIES TIMEOUT 120)

@@ -117,7 +117,7 @@ EglContext::EglContext() {
     Release();
     throw std::runtime_error(EglError("eglBindAPI(OpenGL)"));
   }
-  // MuJoCo 2.2 renders with the compatibility profile
+  // MuJoCo's legacy renderer (mjr_*) draws with the compatibility profile
   const EGLint context_attribs[] = {EGL_CONTEXT_OPENGL_PROFILE_MASK,
                                     EGL_CONTEXT_OPENGL_COMPATIBILITY_PROFILE_BIT, EGL_NONE};
   context_ = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);

@@ -474,10 +474,10 @@ TEST_F(ProfileTest, EveryPhaseIsTimedAndMujocoTimersSplitTheStep) {
       parts += p.total_ms;
     }
   }
-  for (const char* n : {"heap: model compile", "heap: drop + settle steps",
-                        "heap:   collision (broad + narrow)", "heap:     broad phase",
-                        "heap:     narrow phase", "heap:   constraint solve",
-                        "heap:   advance (integrator)"}) {
+  for (const char* n :
+       {"heap: model compile", "heap: drop + settle steps", "heap:   collision (broad + narrow)",
+        "heap:     broad phase", "heap:     narrow phase", "heap:   constraint solve",
+        "heap:   advance (integrator)"}) {
     EXPECT_TRUE(names.count(n)) << n;
   }
   EXPECT_GT(collision_parts, 0);

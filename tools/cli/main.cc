@@ -23,6 +23,13 @@ void MujocoWarning(const char* msg) { std::fprintf(stderr, "MuJoCo warning: %s\n
 int main(int argc, char** argv) {
   mju_user_warning = MujocoWarning;
   mju_user_error = MujocoError;
+  // the library loaded is the one compiled against (an older libmujoco on the path would
+  // step other physics under the pinned version's name)
+  if (mj_version() != mjVERSION_HEADER) {
+    std::fprintf(stderr, "mechsearch: libmujoco %s loaded, but built against MuJoCo %d\n",
+                 mj_versionString(), mjVERSION_HEADER);
+    return 1;
+  }
   CLI::App app{"mechsearch: simulate robotic mechanical search (MuJoCo + EGL + OpenCV)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Every command's options");
