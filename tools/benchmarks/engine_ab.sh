@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Two builds of mechsearch on the same heap seeds, alternating on the same machine: ms per
 # MuJoCo step at N = 10, 15, 20 (`profile`, MuJoCo's timers), heap generation and trial
-# worker-seconds in both modes (`study run`, tools/study/budget.py), and MuJoCo against Bullet
+# worker-seconds in both modes (`study run` at N = 10, 15, 20, the 1000-heap study's mix;
+# tools/study/budget.py), and MuJoCo against Bullet
 # (`peer`, where the build has it). Each figure is measured ROUNDS times per build, A then B
 # then A..., and the medians go to OUT/summary.json (every run's own JSON beside it).
 #
@@ -32,9 +33,9 @@ measure() {
     "$cli" profile --num-objects "$n" --heaps "$heaps_profile" --json "$dir/profile_n$n.json" \
       > "$dir/profile_n$n.txt" 2>&1
   done
-  "$cli" study run --simulator seed --num-objects 15 --heaps "$heaps_study" --policies seed \
+  "$cli" study run --simulator seed --num-objects 10,15,20 --heaps "$heaps_study" --policies seed \
     --jobs 2 --out "$dir/seed" > /dev/null 2>&1
-  "$cli" study run --simulator physical --config "$payload" --num-objects 15 \
+  "$cli" study run --simulator physical --config "$payload" --num-objects 10,15,20 \
     --heaps "$heaps_study" --policies seed --jobs 2 --out "$dir/physical" > /dev/null 2>&1
   for mode in seed physical; do
     python3 "$root/tools/study/budget.py" "$dir/$mode" --workers 2 --json "$dir/budget_$mode.json" \

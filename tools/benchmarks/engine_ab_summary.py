@@ -25,11 +25,12 @@ def phase_ms(profile, name):
     return None
 
 
-def heap_seconds(folder):
-    # each heap's generation, once (its trials share it)
+def heap_seconds(folder, n):
+    # each heap of size n's generation, once (its trials share it)
     seen = {}
     for _, _, t in trial_lines(folder):
-        seen[(t["num_objects"], t["heap_index"])] = t["heap_s"]
+        if t["num_objects"] == n:
+            seen[t["heap_index"]] = t["heap_s"]
     return statistics.median(seen.values()) if seen else None
 
 
@@ -58,7 +59,7 @@ def round_figures(d):
             f[f"{mode}_worker_s_per_trial"] = row["worker_s_per_trial"]
             f[f"{mode}_execute_s_per_trial"] = row["execute_s"]
             f[f"{mode}_heap_s_per_trial"] = row["heap_s"]
-            f[f"{mode}_heap_generation_s_n15"] = heap_seconds(os.path.join(d, mode))
+            f[f"{mode}_heap_generation_s_n15"] = heap_seconds(os.path.join(d, mode), 15)
             ok = [t["success"] for _, _, t in trial_lines(os.path.join(d, mode))]
             f[f"{mode}_success"] = sum(ok) / len(ok)
     path = os.path.join(d, "peer.json")
