@@ -20,7 +20,9 @@ if(NOT MECHSEARCH_MUJOCO_VERSION MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+$")
 endif()
 
 # the candidate folders: the one given, else the project's environment's package
-set(MUJOCO_ROOT "" CACHE PATH "MuJoCo release folder or installed mujoco Python package folder")
+if(NOT DEFINED MUJOCO_ROOT)
+  set(MUJOCO_ROOT "" CACHE PATH "MuJoCo release folder or installed mujoco Python package folder")
+endif()
 set(_roots)
 if(MUJOCO_ROOT)
   list(APPEND _roots ${MUJOCO_ROOT})
@@ -38,6 +40,9 @@ set(_MECHSEARCH_MUJOCO_SEARCHED "${MUJOCO_ROOT};${MECHSEARCH_MUJOCO_VERSION}" CA
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h PATHS ${_roots} PATH_SUFFIXES include NO_DEFAULT_PATH)
 find_library(MUJOCO_LIBRARY NAMES mujoco libmujoco.so.${MECHSEARCH_MUJOCO_VERSION}
              PATHS ${_roots} PATH_SUFFIXES lib "" NO_DEFAULT_PATH)
+# a new pin or a reinstalled MuJoCo configures again
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_LIST_DIR}/../tools/python_requirements.txt)
 if(NOT MUJOCO_INCLUDE_DIR OR NOT MUJOCO_LIBRARY)
   message(FATAL_ERROR
     "mechsearch: MuJoCo ${MECHSEARCH_MUJOCO_VERSION} not found (looked in '${_roots}'). "
@@ -49,7 +54,7 @@ endif()
 file(STRINGS ${MUJOCO_INCLUDE_DIR}/mujoco/mujoco.h _line REGEX "^#define mjVERSION_HEADER ")
 string(REGEX REPLACE "^#define mjVERSION_HEADER ([0-9]+).*" "\\1" _code "${_line}")
 if(_code LESS 1000)
-  # before 3.0 the code was 100 major + 10 minor + patch (2.2.2: 222)
+  # before semantic versioning (3.5) the code was 100 major + 10 minor + patch (2.2.2: 222)
   math(EXPR _major "${_code} / 100")
   math(EXPR _minor "(${_code} / 10) % 10")
   math(EXPR _patch "${_code} % 10")

@@ -133,7 +133,7 @@ if(TARGET mechsearch_python)
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/${suite}.py)
     set_tests_properties(python_${suite} PROPERTIES TIMEOUT 600 LABELS python ENVIRONMENT
-      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MECHSEARCH_EXAMPLES=${PROJECT_SOURCE_DIR}/examples/python;MECHSEARCH_CACHE=${CMAKE_CURRENT_BINARY_DIR}/python_cache_${suite};MECHSEARCH_CLI=$<TARGET_FILE:mechsearch>")
+      "PYTHONNOUSERSITE=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;MECHSEARCH_EXAMPLES=${PROJECT_SOURCE_DIR}/examples/python;MECHSEARCH_CACHE=${CMAKE_CURRENT_BINARY_DIR}/python_cache_${suite};MECHSEARCH_CLI=$<TARGET_FILE:mechsearch>")
   endforeach()
 endif()
 

@@ -54,14 +54,17 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$root/.venv"
 requirements="$root/tools/python_requirements.txt"
 pinned="$(sed -n 's/^mujoco==\([0-9.]*\).*/\1/p' "$requirements")"
-if [ ! -x "$venv/bin/python" ]; then
+# an environment without a working pip (an interrupted creation) is made again
+if ! "$venv/bin/python" -s -m pip --version > /dev/null 2>&1; then
   echo "install_deps: making the virtual environment $venv"
-  /usr/bin/python3 -m venv --system-site-packages "$venv"
+  /usr/bin/python3 -m venv --clear --system-site-packages "$venv"
 fi
-have="$("$venv/bin/python" -c 'import importlib.metadata as m; print(m.version("mujoco"))' 2>/dev/null || true)"
+# the pinned version, installed in the environment itself (not a user's or the system's)
+have="$("$venv/bin/python" -s -c 'import importlib.metadata as m; print(m.version("mujoco"))' 2>/dev/null || true)"
+ls "$venv"/lib/python3*/site-packages/mujoco/libmujoco.so."$pinned" > /dev/null 2>&1 || have=""
 if [ "$have" = "$pinned" ]; then
   echo "install_deps: MuJoCo $pinned present in $venv"
 else
   echo "install_deps: installing MuJoCo $pinned from PyPI into $venv${have:+ (was $have)}"
-  "$venv/bin/python" -m pip install --disable-pip-version-check -q -r "$requirements"
+  PIP_USER=0 "$venv/bin/python" -s -m pip install --disable-pip-version-check -q -r "$requirements"
 fi

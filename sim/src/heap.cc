@@ -60,8 +60,9 @@ void SetUpParkedScene(const HeapConfig& cfg, const HeapDropPlan& plan, int buffe
   for (const ObjectModel& model : out.models) hulls += static_cast<int>(model.hulls.size());
   if (out.spec.physics.nconmax <= 0) out.spec.physics.nconmax = buffer_scale * (40 + 4 * hulls);
   if (out.spec.physics.njmax <= 0) {
-    const int rows = out.spec.physics.cone == "elliptic" ? out.spec.physics.condim
-                                                         : 2 * (out.spec.physics.condim - 1);
+    // rows per contact, as the MJCF writer counts them
+    const int condim = std::max(out.spec.physics.condim, out.spec.physics.floor_condim);
+    const int rows = std::max(1, out.spec.physics.cone == "elliptic" ? condim : 2 * (condim - 1));
     out.spec.physics.njmax = rows * out.spec.physics.nconmax;
   }
   for (int k = 0; k < cfg.num_objects; ++k) {

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 #include <stdexcept>
@@ -46,8 +47,9 @@ ContactBuffers SizeContactBuffers(const SceneSpec& scene) {
   for (const PlacedObject& o : scene.objects) hulls += static_cast<int>(o.model->hulls.size());
   ContactBuffers b;
   b.nconmax = scene.physics.nconmax > 0 ? scene.physics.nconmax : 40 + 4 * hulls;
-  const int rows =
-      scene.physics.cone == "elliptic" ? scene.physics.condim : 2 * (scene.physics.condim - 1);
+  // rows per contact: the larger of the objects' and the floor's contact dimension, at least one
+  const int condim = std::max(scene.physics.condim, scene.physics.floor_condim);
+  const int rows = std::max(1, scene.physics.cone == "elliptic" ? condim : 2 * (condim - 1));
   b.njmax = scene.physics.njmax > 0 ? scene.physics.njmax : rows * b.nconmax;
   return b;
 }

@@ -1,6 +1,6 @@
 #include "mechsearch/sim/world.h"
 
-#include <cstring>
+#include <iterator>
 #include <stdexcept>
 
 namespace mechsearch {
@@ -27,13 +27,14 @@ World::World(ModelPtr model) : model_(std::move(model)), data_(mj_makeData(model
 }
 
 std::vector<std::string> World::TakeWarnings() {
-  static const char* kNames[mjNWARNING] = {"near-singular inertia matrix",
-                                           "contact buffer full (the arena, sized by nconmax)",
-                                           "constraint buffer full (the arena, sized by njmax)",
-                                           "bad number in qpos",
-                                           "bad number in qvel",
-                                           "bad number in qacc",
-                                           "bad number in ctrl"};
+  static const char* const kNames[] = {"near-singular inertia matrix",
+                                       "contact buffer full (the arena, sized by nconmax)",
+                                       "constraint buffer full (the arena, sized by njmax)",
+                                       "bad number in qpos",
+                                       "bad number in qvel",
+                                       "bad number in qacc",
+                                       "bad number in ctrl"};
+  static_assert(std::size(kNames) == mjNWARNING, "a name for each of MuJoCo's warnings");
   std::vector<std::string> out;
   for (int i = 0; i < mjNWARNING; ++i) {
     mjWarningStat& w = data_->warning[i];

@@ -1,4 +1,7 @@
 // MJCF compilation: scenes compile from memory, buffers are sized, bad input is an error.
+#include <limits>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "../support/mujoco_test.h"
@@ -39,9 +42,18 @@ TEST_F(MjcfTest, HeapSceneCompilesWithOneFreeBodyPerObject) {
   int hulls = 0;
   for (const ObjectModel& o : models) hulls += static_cast<int>(o.hulls.size());
   EXPECT_EQ(colliding, hulls);
-  // the arena is sized from the scene: room for a contact per hull pair estimate, and far
-  // below what a fixed large arena would cost per world
-  EXPECT_GE(m->narena, static_cast<mjtSize>(sizeof(mjContact)) * (40 + 4 * hulls));
+  // the arena is the scene's own figure (not MuJoCo's default guess), it grows with the heap,
+  // and it stays far below what a fixed large arena would cost per world
+  auto arena_of = [](const SceneSpec& s) {
+    const std::string xml = BuildMjcf(s);
+    const size_t at = xml.find("<size memory=\"");
+    EXPECT_NE(at, std::string::npos);
+    return mjtSize{1024} * std::stol(xml.substr(at + 14));
+  };
+  EXPECT_EQ(m->narena, arena_of(scene));
+  SceneSpec smaller = scene;
+  smaller.objects.resize(4);
+  EXPECT_LT(arena_of(smaller), arena_of(scene));
   EXPECT_LT(m->narena, mjtSize{64} << 20);
   // with the tools, objects keep their state addresses and the tools add theirs after
   scene.tools.include = true;
@@ -91,6 +103,15 @@ TEST_F(MjcfTest, WarningsAreReportedAndCleared) {
   // a box on a plane needs more than a 2 KB arena holds
   EXPECT_NE(w[0].find("constraint buffer full"), std::string::npos);
   EXPECT_TRUE(world.TakeWarnings().empty());
+  // each warning under its own name: a bad number in qpos
+  World other = World::FromXml(
+      "<mujoco><worldbody><body><freejoint/><geom type='box' size='.1 .1 .1'/></body>"
+      "</worldbody></mujoco>");
+  other.data()->qpos[0] = std::numeric_limits<mjtNum>::quiet_NaN();
+  mj_step(other.model(), other.data());
+  w = other.TakeWarnings();
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("bad number in qpos"), std::string::npos) << w[0];
   testing::WarningLog::Get().Take();  // this test provoked its warning on purpose
 }
 

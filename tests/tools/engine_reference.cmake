@@ -19,8 +19,10 @@ foreach(mode seed physical)
   file(READ ${REF}/${mode}/run.json manifest)
   string(JSON heaps GET "${manifest}" heaps)
   string(JSON size GET "${manifest}" sizes 0)
+  string(JSON seed GET "${manifest}" seed)
   execute_process(COMMAND ${env} ${CLI} study run --simulator ${mode} --num-objects ${size}
-                          --heaps ${heaps} --policies seed --jobs 2 --out ${WORK}/${mode}
+                          --heaps ${heaps} --seed ${seed} --policies seed --jobs 2
+                          --out ${WORK}/${mode}
                   RESULT_VARIABLE rc OUTPUT_QUIET)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${mode}: study run failed (${rc})")
@@ -35,8 +37,9 @@ foreach(mode seed physical)
   file(READ ${WORK}/${mode}.json compared)
   string(JSON shared GET "${compared}" shared_trials)
   string(JSON identical GET "${compared}" identical_trials)
-  file(STRINGS ${REF}/${mode}/trials.jsonl lines)
-  list(LENGTH lines expected)
+  file(READ ${REF}/${mode}/trials.jsonl trials)
+  string(REGEX MATCHALL "\n" ends "${trials}")
+  list(LENGTH ends expected)
   message(STATUS "${mode}: ${identical} of ${shared} trials identical (reference: ${expected})")
   if(NOT shared EQUAL expected OR NOT identical EQUAL expected)
     message(FATAL_ERROR "${mode}: ${identical} of ${expected} reference trials identical "

@@ -1,9 +1,9 @@
-# Configure refuses a MuJoCo other than the pinned one (ctest mujoco_pin): a release folder
-# whose headers say 2.2.2, then one whose headers say 3.3.0, each refused naming the version
-# found and the pin; the pinned one found through -DMUJOCO_ROOT configures.
+# Configure refuses a MuJoCo other than the pinned one (ctest mujoco_pin): release folders
+# whose headers say 2.2.2, 3.3.0 (both in the older version code) and 4.1.0, each refused naming
+# the version found and the pin; the pinned one found through -DMUJOCO_ROOT configures.
 #   cmake -DSRC=<source tree> -DWORK=<scratch folder> -DPINNED_ROOT=<folder of the pinned one> -P mujoco_pin.cmake
 file(REMOVE_RECURSE ${WORK})
-foreach(case "222;2.2.2" "3003000;3.3.0")
+foreach(case "222;2.2.2" "330;3.3.0" "4001000;4.1.0")
   list(GET case 0 code)
   list(GET case 1 shown)
   set(root ${WORK}/mujoco-${shown})

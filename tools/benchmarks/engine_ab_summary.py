@@ -18,10 +18,10 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from trial_lines import trial_lines  # noqa: E402
 
 
-def phase_ms(profile, name):
+def phase_ms(profile, name, key="median_ms"):
     for p in profile["phases"]:
         if p["phase"] == name:
-            return p["median_ms"]
+            return p[key]
     return None
 
 
@@ -43,10 +43,11 @@ def round_figures(d):
                 p = json.load(fh)
             f[f"heap_ms_per_step_n{n}"] = phase_ms(p, "heap: mj_step (all)")
             f[f"rollout_ms_per_step_n{n}"] = phase_ms(p, "rollout: mj_step (all)")
+            # shares of the rollouts' whole step time (totals, not medians of medians)
             f[f"collision_share_n{n}"] = None
-            step = phase_ms(p, "rollout: mj_step (all)")
-            col = phase_ms(p, "rollout:   collision (broad + narrow)")
-            solve = phase_ms(p, "rollout:   constraint solve")
+            step = phase_ms(p, "rollout: mj_step (all)", "total_ms")
+            col = phase_ms(p, "rollout:   collision (broad + narrow)", "total_ms")
+            solve = phase_ms(p, "rollout:   constraint solve", "total_ms")
             if step and col is not None and solve is not None:
                 f[f"collision_share_n{n}"] = col / step
                 f[f"solver_share_n{n}"] = solve / step
@@ -57,6 +58,10 @@ def round_figures(d):
                 rows = json.load(fh)["rows"]
             row = next(r for r in rows if r["num_objects"] == "all")
             f[f"{mode}_worker_s_per_trial"] = row["worker_s_per_trial"]
+            n15 = next((r for r in rows if r["num_objects"] == 15), None)
+            if n15:
+                f[f"{mode}_heap_s_per_trial_n15"] = n15["heap_s"]
+                f[f"{mode}_worker_s_per_trial_n15"] = n15["worker_s_per_trial"]
             f[f"{mode}_execute_s_per_trial"] = row["execute_s"]
             f[f"{mode}_heap_s_per_trial"] = row["heap_s"]
             f[f"{mode}_heap_generation_s_n15"] = heap_seconds(os.path.join(d, mode), 15)
