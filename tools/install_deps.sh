@@ -26,8 +26,9 @@ packages=(
   zstd
   # the Python package (python/): bindings, the interpreter's headers, arrays, its tests
   pybind11-dev python3-dev python3-numpy python3-pytest
-  # mechsearch slurm: the test brings up a single-node Slurm 22.05 with its own munge
-  slurm-wlm munge
+  # mechsearch slurm: the test brings up a single-node Slurm 22.05 with its own munge, and
+  # checks the generated scripts with shellcheck
+  slurm-wlm munge shellcheck
 )
 
 missing=()

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -144,6 +145,102 @@ TEST(SlurmScripts, SettingsTheScriptsCannotCarryAreRefusedNamingThem) {
   j = SmallJob("/scratch/job");
   j.shard_command.clear();
   refused(j, "shard command");
+}
+
+// every file under dir, as paths relative to it
+std::vector<std::string> FilesUnder(const fs::path& dir) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    files.push_back(fs::relative(e.path(), dir).string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(SlurmScripts, NamesThatAShellWouldRunRunNothingAndThePathsPrintedAreTheRealOnes) {
+  const fs::path scratch = testing::FreshScratchDir("slurm_hostile");
+  // a stand-in sbatch that answers with a job id, as `sbatch --parsable` does
+  const fs::path bin = scratch / "bin";
+  fs::create_directories(bin);
+  WriteFileAtomic(bin / "sbatch", "#!/bin/sh\necho 4242\n");
+  fs::permissions(bin / "sbatch", fs::perms::owner_all);
+  const std::string shellcheck = FindOnPath("shellcheck");
+  const std::vector<std::string> hostile = {"y$(touch${IFS}PWNED)",
+                                            "b`touch${IFS}PWNED`",
+                                            "s;touch${IFS}PWNED",
+                                            "a&&touch${IFS}PWNED",
+                                            "p|touch${IFS}PWNED",
+                                            "star*",
+                                            "-lead",
+                                            "$HOME{x}"};
+  for (const std::string& name : hostile) {
+    for (const char* kind : {"study", "dataset"}) {
+      const fs::path work = scratch / "w";
+      fs::remove_all(work);
+      fs::create_directories(work);
+      // the name in every string that enters the scripts: the folder, the commands' words,
+      // partition, time, memory, job name and an sbatch option
+      ShardedJob job = SmallJob(work / ("jobs" + std::string(kind)) / name);
+      job.kind = kind;
+      job.shard_command.push_back("--objects");
+      job.shard_command.push_back((work / name).string());
+      job.merge_commands[0].push_back(name);
+      job.resources.partition = name;
+      job.resources.time = name;
+      job.resources.memory = name;
+      job.resources.job_name = name;
+      job.resources.extra = {"--comment=" + name};
+      const fs::path scripts = WriteSlurmJob(job);
+      for (const char* script : {"array.sbatch", "merge.sbatch", "submit.sh"}) {
+        const fs::path file = scripts / script;
+        EXPECT_EQ(RunChild({"/bin/bash", "-n", file.string()}, {}).exit_code, 0) << file;
+        if (!shellcheck.empty()) {
+          const fs::path report = scratch / "shellcheck.txt";
+          const ChildStatus st = RunChild({shellcheck, "-s", "bash", file.string()}, {}, report);
+          EXPECT_EQ(st.exit_code, 0) << file << ":\n" << ReadFile(report);
+        }
+      }
+      // submit.sh as --submit runs it, with the stand-in sbatch first on PATH
+      const std::vector<std::string> before = FilesUnder(work);
+      const fs::path out = scratch / "submit.txt";
+      const ChildStatus st =
+          RunChild({"/bin/bash", "-c",
+                    "cd " + ShellQuote(work.string()) + " && PATH=" + ShellQuote(bin.string()) +
+                        ":\"$PATH\" bash " + ShellQuote((scripts / "submit.sh").string())},
+                   {}, out);
+      const std::string printed = ReadFile(out);
+      EXPECT_EQ(st.exit_code, 0) << name << ": " << printed;
+      // it made its record and nothing else; the folder it names is the real one
+      std::vector<std::string> after = FilesUnder(work), made;
+      std::set_difference(after.begin(), after.end(), before.begin(), before.end(),
+                          std::back_inserter(made));
+      EXPECT_EQ(made, std::vector<std::string>{fs::relative(scripts / "submitted.json", work)})
+          << name;
+      EXPECT_FALSE(fs::exists(scratch / "PWNED") || fs::exists(work / "PWNED")) << name;
+      EXPECT_NE(printed.find((job.dir / "shards").string()), std::string::npos)
+          << name << ": " << printed;
+      EXPECT_NE(printed.find("slurm status " + ShellQuote(job.dir.string())), std::string::npos)
+          << name << ": " << printed;
+    }
+  }
+  // what a #SBATCH line cannot carry is refused, naming the option and the character
+  for (const std::string bad : {"it's", "say\"hi\"", "back\\slash", "two words"}) {
+    ShardedJob job = SmallJob(scratch / "ok");
+    job.resources.partition = bad;
+    try {
+      MakeSlurmScripts(job);
+      ADD_FAILURE() << "--partition '" << bad << "' accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--partition"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("#SBATCH line cannot carry"), std::string::npos)
+          << e.what();
+    }
+  }
+  try {
+    MakeSlurmScripts(SmallJob(scratch / "it's"));
+    ADD_FAILURE() << "a job folder with a quote accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("job folder"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SlurmJob, WrittenScriptsAreExecutableAndAFreshJobReadsAsNotStarted) {

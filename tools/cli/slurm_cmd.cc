@@ -104,8 +104,8 @@ void WriteAndMaybeSubmit(const ShardedJob& job, const JobArgs& a, const std::str
               MergedFolder(job.dir).c_str());
   std::printf("  %s/submit.sh     (submits both)\n", scripts.c_str());
   if (!a.submit) {
-    std::printf("submit with: bash %s/submit.sh   (or run this command again with --submit)\n",
-                scripts.c_str());
+    std::printf("submit with: bash %s   (or run this command again with --submit)\n",
+                ShellQuote((scripts / "submit.sh").string()).c_str());
     return;
   }
   const SubmittedJob s = SubmitSlurmJob(job.dir);

@@ -23,13 +23,51 @@ namespace {
 constexpr const char* kJobFormat = "mechsearch-slurm-1";
 constexpr int kMaxShards = 100000;
 
+// after the shebang of every script: user text stays in single quotes so that nothing in it
+// expands, which shellcheck would otherwise flag as a mistake (SC2016)
+std::string ScriptHead() {
+  return "#!/bin/bash\n"
+         "# every user-given word below is single-quoted on purpose: nothing in it expands\n"
+         "# shellcheck disable=SC2016\n";
+}
+
 // the folder of a job's scripts
 fs::path ScriptFolder(const fs::path& dir) { return dir / "slurm"; }
 
-// throws when text cannot sit on one #SBATCH line
+// throws when text cannot sit on one line of a script
 void CheckOneLine(const std::string& what, const std::string& text) {
   if (text.find_first_of("\n\r") != std::string::npos)
     throw std::invalid_argument(what + " '" + text + "' holds a line break");
+}
+
+// the characters a #SBATCH line cannot carry as written: sbatch splits its directives at
+// whitespace and reads quotes and backslashes there (no shell expands them, so `$(...)`,
+// backticks, ';' and the like are only text to it)
+const char* SbatchCharName(char c) {
+  switch (c) {
+    case ' ':
+      return "' ' (a space)";
+    case '\t':
+      return "a tab";
+    case '\'':
+      return "\"'\" (a quote)";
+    case '"':
+      return "'\"' (a quote)";
+    case '\\':
+      return "'\\' (a backslash)";
+    default:
+      return nullptr;
+  }
+}
+
+// throws, naming the option and the character, when text cannot sit in a #SBATCH directive
+void CheckDirective(const std::string& what, const std::string& text) {
+  CheckOneLine(what, text);
+  for (char c : text) {
+    if (const char* name = SbatchCharName(c))
+      throw std::invalid_argument(what + " '" + text + "' holds " + name +
+                                  ", which a #SBATCH line cannot carry");
+  }
 }
 
 void CheckJob(const ShardedJob& job) {
@@ -40,6 +78,7 @@ void CheckJob(const ShardedJob& job) {
   if (d.find_first_of(" \t\n\r%") != std::string::npos)
     throw std::invalid_argument("job folder '" + d +
                                 "' holds whitespace or '%', which Slurm's --output cannot carry");
+  CheckDirective("job folder", d);
   if (job.shards < 1 || job.shards > kMaxShards)
     throw std::invalid_argument("--array " + std::to_string(job.shards) + " is outside 1-" +
                                 std::to_string(kMaxShards));
@@ -49,12 +88,12 @@ void CheckJob(const ShardedJob& job) {
   if (job.shard_command.empty()) throw std::invalid_argument("the shard command is empty");
   if (job.kind != "study" && job.kind != "dataset")
     throw std::invalid_argument("job kind '" + job.kind + "' is neither study nor dataset");
-  CheckOneLine("--partition", job.resources.partition);
-  CheckOneLine("--time", job.resources.time);
-  CheckOneLine("--mem", job.resources.memory);
-  CheckOneLine("--job-name", job.resources.job_name);
+  CheckDirective("--partition", job.resources.partition);
+  CheckDirective("--time", job.resources.time);
+  CheckDirective("--mem", job.resources.memory);
+  CheckDirective("--job-name", job.resources.job_name);
   for (const std::string& o : job.resources.extra) {
-    CheckOneLine("--sbatch-option", o);
+    CheckDirective("--sbatch-option", o);
     if (o.rfind("-", 0) != 0)
       throw std::invalid_argument("--sbatch-option '" + o + "' is not an option (starts with -)");
   }
@@ -114,9 +153,7 @@ std::string ArrayScript(const ShardedJob& job) {
   const std::string dir = job.dir.string();
   const std::string n = std::to_string(job.shards);
   std::string out =
-      "#!/bin/bash\n"
-      "# mechsearch " +
-      job.kind + ", shard i of " + n +
+      ScriptHead() + "# mechsearch " + job.kind + ", shard i of " + n +
       " per array task (written by "
       "`mechsearch slurm " +
       job.kind +
@@ -126,7 +163,7 @@ std::string ArrayScript(const ShardedJob& job) {
       (job.kind == "study" ? "trials" : "scenes") +
       " are kept and none is repeated. Submit with submit.sh, or alone:\n"
       "#   sbatch " +
-      dir + "/slurm/array.sbatch   (sbatch --array=K ... reruns shard K)\n";
+      ShellQuote(dir + "/slurm/array.sbatch") + "   (sbatch --array=K ... reruns shard K)\n";
   out += "#SBATCH --job-name=" + r.job_name + "-shards\n";
   out += "#SBATCH --array=0-" + std::to_string(job.shards - 1) + "\n";
   out += "#SBATCH --ntasks=1\n";
@@ -153,15 +190,12 @@ std::string MergeScript(const ShardedJob& job) {
   const std::string dir = job.dir.string();
   const std::string n = std::to_string(job.shards);
   const std::vector<std::string> folders = ShardFolders(job);
-  std::string out =
-      "#!/bin/bash\n"
-      "# mechsearch " +
-      job.kind + ": joins the " + n + " shards into " + dir +
-      "/merged (written by `mechsearch slurm " + job.kind +
-      "`).\n"
-      "# submit.sh submits it to run after every array task succeeded; run it alone\n"
-      "# (bash or sbatch) once `mechsearch slurm status " +
-      dir + "` says all are done.\n";
+  std::string out = ScriptHead() + "# mechsearch " + job.kind + ": joins the " + n +
+                    " shards into " + dir + "/merged (written by `mechsearch slurm " + job.kind +
+                    "`).\n"
+                    "# submit.sh submits it to run after every array task succeeded; run it alone\n"
+                    "# (bash or sbatch) once `mechsearch slurm status " +
+                    ShellQuote(dir) + "` says all are done.\n";
   out += "#SBATCH --job-name=" + r.job_name + "-merge\n";
   out += "#SBATCH --ntasks=1\n";
   out += "#SBATCH --cpus-per-task=1\n";
@@ -189,7 +223,7 @@ std::string SubmitScript(const ShardedJob& job) {
   const std::string dir = job.dir.string();
   const std::string n = std::to_string(job.shards);
   std::string out =
-      "#!/bin/bash\n"
+      ScriptHead() +
       "# submits the array job, then the merge to run once every task succeeded\n"
       "set -euo pipefail\n"
       "cd " +
@@ -202,14 +236,15 @@ std::string SubmitScript(const ShardedJob& job) {
       "printf '{\"array_job\": \"%s\", \"merge_job\": \"%s\"}\\n' \"$array\" \"$merge\" "
       "> slurm/submitted.json.tmp\n"
       "mv slurm/submitted.json.tmp slurm/submitted.json\n"
-      "echo \"array job $array: " +
-      n + " tasks, shards in " + dir + "/shards, logs in " + dir +
-      "/logs\"\n"
-      "echo \"merge job $merge: after every task succeeded, into " +
-      dir +
-      "/merged\"\n"
-      "echo \"progress: mechsearch slurm status " +
-      dir + "\"\n";
+      "printf 'array job %s: " +
+      n + " tasks, shards in %s, logs in %s\\n' \"$array\" " + ShellQuote(dir + "/shards") + " " +
+      ShellQuote(dir + "/logs") +
+      "\n"
+      "printf 'merge job %s: after every task succeeded, into %s\\n' \"$merge\" " +
+      ShellQuote(dir + "/merged") +
+      "\n"
+      "printf 'progress: mechsearch slurm status %s\\n' " +
+      ShellQuote(ShellQuote(dir)) + "\n";
   return out;
 }
 
