@@ -60,10 +60,7 @@ void SetUpParkedScene(const HeapConfig& cfg, const HeapDropPlan& plan, int buffe
   for (const ObjectModel& model : out.models) hulls += static_cast<int>(model.hulls.size());
   if (out.spec.physics.nconmax <= 0) out.spec.physics.nconmax = buffer_scale * (40 + 4 * hulls);
   if (out.spec.physics.njmax <= 0) {
-    // rows per contact, as the MJCF writer counts them
-    const int condim = std::max(out.spec.physics.condim, out.spec.physics.floor_condim);
-    const int rows = std::max(1, out.spec.physics.cone == "elliptic" ? condim : 2 * (condim - 1));
-    out.spec.physics.njmax = rows * out.spec.physics.nconmax;
+    out.spec.physics.njmax = ConstraintRowsPerContact(out.spec.physics) * out.spec.physics.nconmax;
   }
   for (int k = 0; k < cfg.num_objects; ++k) {
     out.spec.objects.push_back({&out.models[static_cast<size_t>(k)], ParkingSpot(k),

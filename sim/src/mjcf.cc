@@ -37,6 +37,15 @@ void AppendPoints(std::ostringstream& out, const std::vector<Eigen::Vector3d>& p
   }
 }
 
+}  // namespace
+
+int ConstraintRowsPerContact(const PhysicsOptions& physics) {
+  const int condim = std::max(physics.condim, physics.floor_condim);
+  return std::max(1, physics.cone == "elliptic" ? condim : 2 * (condim - 1));
+}
+
+namespace {
+
 // contact and constraint buffers: the caller's, else sized from the collision parts
 struct ContactBuffers {
   int nconmax = 0, njmax = 0;
@@ -47,9 +56,7 @@ ContactBuffers SizeContactBuffers(const SceneSpec& scene) {
   for (const PlacedObject& o : scene.objects) hulls += static_cast<int>(o.model->hulls.size());
   ContactBuffers b;
   b.nconmax = scene.physics.nconmax > 0 ? scene.physics.nconmax : 40 + 4 * hulls;
-  // rows per contact: the larger of the objects' and the floor's contact dimension, at least one
-  const int condim = std::max(scene.physics.condim, scene.physics.floor_condim);
-  const int rows = std::max(1, scene.physics.cone == "elliptic" ? condim : 2 * (condim - 1));
+  const int rows = ConstraintRowsPerContact(scene.physics);
   b.njmax = scene.physics.njmax > 0 ? scene.physics.njmax : rows * b.nconmax;
   return b;
 }

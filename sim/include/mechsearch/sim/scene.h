@@ -114,5 +114,8 @@ inline constexpr const char* kFingerActuators[2] = {"finger_left_motor", "finger
 
 // compiles a scene to MJCF text (no files referenced: meshes are inline).
 std::string BuildMjcf(const SceneSpec& scene);
+// constraint rows one contact takes: the larger of the objects' and the floor's contact
+// dimension, pyramidal or elliptic cone; at least one
+int ConstraintRowsPerContact(const PhysicsOptions& physics);
 
 }  // namespace mechsearch
